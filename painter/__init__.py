@@ -1,0 +1,70 @@
+"""Painterly's painting engine: photographs into stroke-based paintings.
+
+The pipeline, one module per stage:
+
+=====================  ====================================================
+``painter.imageio``    decode (guarded) and encode images
+``painter.fields``     gradients, tensor edge field, diffusion
+``painter.style``      the :class:`Style` parameters and presets
+``painter.hertzmann``  multi-layer stroke planning (Hertzmann 1998)
+``painter.tracing``    tracing strokes along the field, all at once
+``painter.color``      stroke colour shifts and jitter
+``painter.ordering``   stroke ordering (random, RGB, HSV; Kagaya §5.3)
+``painter.spline``     the B-spline curve of a stroke
+``painter.render``     textured stroke rasteriser with a height map
+``painter.lighting``   Phong lighting of the height map
+``painter.svg``        SVG output
+``painter.painting``   :func:`paint`, which runs them all
+=====================  ====================================================
+
+Example
+-------
+>>> import painter
+>>> from skimage import data
+>>> image = painter.to_float(data.astronaut()[::4, ::4])
+>>> result = painter.paint(image, painter.get_preset("impressionist").style, seed=1)
+>>> result.canvas.shape
+(128, 128, 3)
+"""
+
+import importlib
+
+__all__ = [
+    "paint", "Painting", "Style", "Preset", "PRESETS", "get_preset",
+    "Stroke", "StrokeSet", "EdgeField", "edge_field",
+    "Ordering", "parse_ordering", "order_strokes",
+    "load_image", "inspect_image", "normalize_upload", "encode_png", "resize_to_max",
+    "to_float", "to_uint8",
+    "PainterError", "ImageError", "UnsupportedImageFormat", "ImageTooLarge",
+    "ImageDecodeError", "StyleError", "PaintingCancelled",
+]
+
+# Public names are loaded on first use, so that `import painter` stays cheap
+# (the CLI prints its help without compiling anything).
+_LOCATIONS = {
+    "paint": "painting", "Painting": "painting",
+    "Style": "style", "Preset": "style", "PRESETS": "style", "get_preset": "style",
+    "Stroke": "strokes", "StrokeSet": "strokes",
+    "EdgeField": "fields", "edge_field": "fields",
+    "Ordering": "ordering", "parse_ordering": "ordering", "order_strokes": "ordering",
+    "load_image": "imageio", "inspect_image": "imageio", "normalize_upload": "imageio",
+    "encode_png": "imageio", "resize_to_max": "imageio", "to_float": "imageio",
+    "to_uint8": "imageio",
+    "PainterError": "errors", "ImageError": "errors", "UnsupportedImageFormat": "errors",
+    "ImageTooLarge": "errors", "ImageDecodeError": "errors", "StyleError": "errors",
+    "PaintingCancelled": "errors",
+}
+
+
+def __getattr__(name):
+    try:
+        module = _LOCATIONS[name]
+    except KeyError:
+        raise AttributeError(f"module 'painter' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -1,0 +1,168 @@
+"""Command line of the painting engine: ``painterly paint`` and ``painterly presets``.
+
+Every failure the user can cause (a missing or bad file, an unknown preset, a
+bad value) prints one line on stderr and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+__all__ = ["main", "build_parser"]
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def build_parser(prog="painterly"):
+    parser = _Parser(prog=prog, description="Turn photographs into stroke-based paintings.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = sub.add_parser("paint", help="paint an image")
+    p.add_argument("input", help="photo to paint (PNG, JPEG, WebP, BMP, TIFF or GIF)")
+    p.add_argument("-o", "--output", required=True, help="where to write the painting (PNG)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--preset", default=None, help="preset name (see `painterly presets`)")
+    group.add_argument("--style", default=None, metavar="FILE.json",
+                       help="style JSON file (full or partial, over the impressionist preset)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one style field (repeatable)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--max-size", type=int, default=None, metavar="PX",
+                   help="shrink the photo so its longest side is at most PX")
+    p.add_argument("--ordering", default="random",
+                   help="stroke order: random, rgb-min, rgb-max or hsv:H(min)S(min)V(min)[@deg]")
+    p.add_argument("--svg", default=None, metavar="F", help="also write the strokes as SVG")
+    p.add_argument("--strokes", default=None, metavar="F", help="also write the stroke JSON")
+    p.add_argument("--no-lighting", action="store_true", help="skip the lighting post-process")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    sub.add_parser("presets", help="list the presets")
+    return parser
+
+
+def _parse_value(text):
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
+
+
+def _style_from_args(args):
+    from .style import PRESETS, Style, get_preset
+
+    if args.style:
+        try:
+            with open(args.style, encoding="utf-8") as fh:
+                data = json.load(fh)
+        except OSError as exc:
+            raise _UsageError(f"cannot read style file {args.style!r}: {exc.strerror}") from None
+        except ValueError as exc:
+            raise _UsageError(f"style file {args.style!r} is not valid JSON: {exc}") from None
+        style = Style.from_dict(data, base=PRESETS["impressionist"].style)
+    else:
+        style = get_preset(args.preset or "impressionist").style
+    changes = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise _UsageError(f"--set expects KEY=VALUE, got {item!r}")
+        changes[key.strip()] = _parse_value(value.strip())
+    return Style.from_dict(changes, base=style) if changes else style
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Bar:
+    """tqdm progress bar on stderr driven by the engine's progress callback."""
+
+    def __init__(self, enabled):
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+            self.bar = tqdm(total=100, file=sys.stderr, unit="%", leave=False,
+                            bar_format="{desc:<24} {bar} {n_fmt}% [{elapsed}]")
+
+    def __call__(self, fraction, stage):
+        if self.bar is not None:
+            self.bar.set_description_str(stage)
+            self.bar.update(int(round(fraction * 100)) - self.bar.n)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _paint(args):
+    from . import imageio
+    from .painting import paint
+
+    style = _style_from_args(args)
+    t0 = time.perf_counter()
+    image = imageio.load_image(args.input)
+    if args.max_size is not None:
+        if args.max_size < 1:
+            raise _UsageError(f"--max-size must be a positive integer, got {args.max_size}")
+        image = imageio.resize_to_max(image, args.max_size)
+    if args.seed < 0:
+        raise _UsageError(f"--seed must be non-negative, got {args.seed}")
+    bar = _Bar(not args.quiet and sys.stderr.isatty())
+    try:
+        result = paint(image, style, seed=args.seed, ordering=args.ordering,
+                       lighting=not args.no_lighting, progress=bar)
+    finally:
+        bar.close()
+    outputs = [(args.output, result.to_png())]
+    if args.svg:
+        outputs.append((args.svg, result.to_svg().encode("utf-8")))
+    if args.strokes:
+        outputs.append((args.strokes, result.strokes_json().encode("utf-8")))
+    for path, data in outputs:
+        try:
+            with open(path, "wb") as fh:
+                fh.write(data)
+        except OSError as exc:
+            raise _UsageError(f"cannot write {path!r}: {exc.strerror}") from None
+    h, w = result.canvas.shape[:2]
+    if not args.quiet:
+        print(f"painted {w}x{h} with {len(result.strokes)} strokes in "
+              f"{result.timings['total']:.2f} s (process {time.perf_counter() - t0:.2f} s) "
+              f"-> {args.output}", file=sys.stderr)
+    return 0
+
+
+def _presets():
+    from .style import PRESETS
+
+    width = max(len(n) for n in PRESETS)
+    for p in PRESETS.values():
+        print(f"{p.name:<{width}}  {p.label}: {p.description} [{p.source}]")
+    return 0
+
+
+def main(argv=None):
+    """Run the command line; returns the exit status."""
+    from .errors import PainterError
+
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "paint":
+            return _paint(args)
+        return _presets()
+    except (PainterError, _UsageError) as exc:
+        print(f"painterly: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("painterly: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,379 @@
+"""Image input and output: the only place where image bytes are decoded.
+
+Every image entering the engine passes through the same guards, in this
+order, so that hostile data is rejected before any pixel is decompressed:
+
+1. **Source** -- bytes, a path or a binary file object; an empty byte string
+   or a missing file is rejected straight away.
+2. **Format allow-list** -- :func:`PIL.Image.open` is called lazily with
+   ``formats=`` restricted to PNG, JPEG, WebP, BMP, TIFF and GIF, so Pillow
+   reads nothing but the header and never tries any other plugin (SVG, PDF,
+   PSD, ... are :class:`~painter.errors.UnsupportedImageFormat`).
+3. **Declared size** -- the width and height from the header are checked
+   against ``max_pixels``, then the frame count against :data:`MAX_FRAMES`
+   (Pillow itself refuses zero-size headers, reported as unsupported).  Only
+   the first frame is ever decoded.  Pillow's own decompression-bomb guard
+   stays in place as a backstop: it fires inside :func:`PIL.Image.open` for
+   images above :data:`PIL.Image.MAX_IMAGE_PIXELS`, its warning is turned
+   into an error for that call only, and both are reported as
+   :class:`~painter.errors.ImageTooLarge`, so the effective cap is
+   ``min(max_pixels, Image.MAX_IMAGE_PIXELS)``.
+4. **Decode** -- only now is the first frame loaded; any Pillow failure on
+   truncated or corrupt data becomes :class:`~painter.errors.ImageDecodeError`.
+5. **Orientation and colour** -- the EXIF orientation is applied, then the
+   pixels are converted to RGB (alpha composited over white).
+
+OpenCV is used only for resizing, never for decoding.
+"""
+
+from __future__ import annotations
+
+import io
+import operator
+import os
+import struct
+import warnings
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from PIL import Image, ImageOps, UnidentifiedImageError
+
+from .errors import ImageDecodeError, ImageTooLarge, UnsupportedImageFormat
+
+__all__ = [
+    "ImageInfo",
+    "load_image",
+    "inspect_image",
+    "normalize_upload",
+    "encode_png",
+    "to_uint8",
+    "to_float",
+    "resize_to_max",
+]
+
+DEFAULT_MAX_PIXELS = 25_000_000
+MAX_FRAMES = 10_000
+ACCEPTED_FORMATS = ("PNG", "JPEG", "WEBP", "BMP", "TIFF", "GIF")
+
+_DECODE_ERRORS = (OSError, SyntaxError, ValueError, struct.error, EOFError, IndexError)
+_BOMB_ERRORS = (Image.DecompressionBombError, Image.DecompressionBombWarning)
+
+
+@dataclass(frozen=True)
+class ImageInfo:
+    """What an image header declares, read without decoding any pixel.
+
+    Attributes
+    ----------
+    format : str
+        Pillow's format name: ``"PNG"``, ``"JPEG"``, ``"WEBP"``, ``"BMP"``,
+        ``"TIFF"``, ``"GIF"`` (or ``"MPO"`` for multi-picture JPEG files).
+    width, height : int
+        Size in pixels as stored, before any EXIF orientation is applied.
+    frames : int
+        Number of frames (1 for still images); only the first is ever decoded.
+    """
+
+    format: str
+    width: int
+    height: int
+    frames: int
+
+
+def _check_positive_int(value, name):
+    """Return ``value`` as an int, or raise ValueError naming ``name``."""
+    if not isinstance(value, bool):
+        try:
+            value = operator.index(value)
+        except TypeError:
+            pass
+        else:
+            if value > 0:
+                return value
+    raise ValueError(f"{name} must be a positive integer, got {value!r}.")
+
+
+def _open(source, max_pixels):
+    """Open ``source`` lazily and run the header checks (steps 1-3).
+
+    Returns an unloaded :class:`PIL.Image.Image`; the caller must close it.
+    """
+    max_pixels = _check_positive_int(max_pixels, "max_pixels")
+    if isinstance(source, (bytes, bytearray, memoryview)):
+        if len(source) == 0:
+            raise UnsupportedImageFormat("The image data is empty.")
+        fp = io.BytesIO(source)
+    elif isinstance(source, (str, os.PathLike)):
+        if not os.path.isfile(source):
+            raise ImageDecodeError(f"No image file found at {os.fspath(source)!r}.")
+        fp = source
+    elif hasattr(source, "read"):
+        fp = source
+    else:
+        raise TypeError(
+            f"source must be bytes, a path or a binary file, got {type(source).__name__}."
+        )
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            im = Image.open(fp, formats=ACCEPTED_FORMATS)
+    except _BOMB_ERRORS:
+        limit = min(max_pixels, Image.MAX_IMAGE_PIXELS)
+        raise ImageTooLarge(
+            f"The image declares more pixels than the limit of {limit:,} pixels."
+        ) from None
+    except UnidentifiedImageError:
+        raise UnsupportedImageFormat(
+            "The data is not a PNG, JPEG, WebP, BMP, TIFF or GIF image."
+        ) from None
+    except _DECODE_ERRORS as exc:
+        raise ImageDecodeError(f"The image header could not be read ({exc}).") from None
+
+    try:
+        width, height = im.size
+        if width * height > max_pixels:
+            raise ImageTooLarge(
+                f"The image is {width}x{height} ({width * height:,} pixels), "
+                f"more than the limit of {max_pixels:,} pixels."
+            )
+        try:
+            frames = getattr(im, "n_frames", 1)
+        except _DECODE_ERRORS as exc:
+            raise ImageDecodeError(f"The image frames could not be read ({exc}).") from None
+        if frames > MAX_FRAMES:
+            raise ImageTooLarge(
+                f"The image declares {frames:,} frames, more than the limit of {MAX_FRAMES:,}."
+            )
+    except BaseException:
+        im.close()
+        raise
+    return im
+
+
+def _decode(im):
+    """Decode the first frame and apply EXIF orientation (steps 4-5).
+
+    Returns
+    -------
+    rgb : ndarray, shape (H, W, 3)
+        uint8 for 8-bit sources, uint16 for 16-bit and 32-bit integer
+        grayscale, float32 in [0, 1] for floating-point grayscale.
+    """
+    try:
+        ImageOps.exif_transpose(im, in_place=True)
+        if im.mode in ("I;16", "I;16L", "I;16B", "I;16N", "I", "F"):
+            gray = np.asarray(im)
+            if im.mode == "F":
+                gray = np.clip(np.nan_to_num(gray), 0.0, 1.0).astype(np.float32)
+            else:
+                gray = np.clip(gray, 0, 65535).astype(np.uint16)
+            return np.repeat(gray[:, :, None], 3, axis=2)
+        if im.has_transparency_data:
+            rgba = im.convert("RGBA")
+            white = Image.new("RGBA", rgba.size, (255, 255, 255, 255))
+            return np.asarray(Image.alpha_composite(white, rgba).convert("RGB"))
+        return np.asarray(im.convert("RGB"))
+    except _BOMB_ERRORS:
+        raise ImageTooLarge("The image is larger than Pillow's safety limit.") from None
+    except _DECODE_ERRORS as exc:
+        raise ImageDecodeError(
+            f"The image is truncated or corrupt and could not be decoded ({exc})."
+        ) from None
+
+
+def load_image(source, *, max_pixels=DEFAULT_MAX_PIXELS):
+    """Decode an image into the engine's float RGB representation.
+
+    Parameters
+    ----------
+    source : bytes, str, os.PathLike or binary file object
+        Encoded PNG, JPEG, WebP, BMP, TIFF or GIF data (first frame only).
+        A file object is read from its start and is not closed.
+    max_pixels : int, optional
+        Largest accepted ``width * height``, checked before decoding.
+
+    Returns
+    -------
+    image : ndarray, shape (H, W, 3), dtype float32
+        RGB values in [0, 1], EXIF orientation applied, any alpha composited
+        over white.
+
+    Raises
+    ------
+    UnsupportedImageFormat
+        Empty data, zero-size image or not one of the accepted formats.
+    ImageTooLarge
+        More than ``max_pixels`` pixels or an absurd number of frames.
+    ImageDecodeError
+        Missing file, unreadable header, truncated or corrupt pixel data.
+    """
+    with _open(source, max_pixels) as im:
+        return to_float(_decode(im))
+
+
+def inspect_image(data, *, max_pixels=DEFAULT_MAX_PIXELS):
+    """Read an image header and run every check that needs no decoding.
+
+    Parameters
+    ----------
+    data : bytes, str, os.PathLike or binary file object
+        Encoded image, as for :func:`load_image`.
+    max_pixels : int, optional
+        Largest accepted ``width * height``.
+
+    Returns
+    -------
+    info : ImageInfo
+        Format, stored width and height (before EXIF orientation) and frame
+        count.
+
+    Raises
+    ------
+    UnsupportedImageFormat, ImageTooLarge, ImageDecodeError
+        As :func:`load_image`, except that corrupt pixel data is only found
+        when decoding.
+    """
+    with _open(data, max_pixels) as im:
+        return ImageInfo(im.format, im.width, im.height, getattr(im, "n_frames", 1))
+
+
+def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS):
+    """Re-encode an uploaded image as a clean 8-bit RGB PNG.
+
+    The EXIF orientation is applied, alpha is composited over white and all
+    metadata (EXIF, ICC profile, text chunks, trailing data) is dropped.
+
+    Parameters
+    ----------
+    data : bytes, str, os.PathLike or binary file object
+        Encoded image, as for :func:`load_image`.
+    max_pixels : int, optional
+        Largest accepted ``width * height``, checked before decoding.
+
+    Returns
+    -------
+    png : bytes
+        8-bit RGB PNG holding only the IHDR, IDAT and IEND chunks.
+    width, height : int
+        Size of the re-encoded image (after orientation).
+
+    Raises
+    ------
+    UnsupportedImageFormat, ImageTooLarge, ImageDecodeError
+        As :func:`load_image`.
+    """
+    with _open(data, max_pixels) as im:
+        rgb = to_uint8(_decode(im))
+    return encode_png(rgb), rgb.shape[1], rgb.shape[0]
+
+
+def encode_png(image):
+    """Encode an image as PNG bytes, deterministically.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W), (H, W, 3) or (H, W, 4)
+        Float values in [0, 1] (clipped) or uint8; grayscale, RGB or RGBA.
+
+    Returns
+    -------
+    png : bytes
+        The PNG file: no metadata, no timestamp, so equal inputs give equal
+        bytes.
+    """
+    image = np.asarray(image)
+    if not (image.ndim == 2 or (image.ndim == 3 and image.shape[2] in (3, 4))) or image.size == 0:
+        raise ValueError(
+            f"image must have shape (H, W), (H, W, 3) or (H, W, 4), got {image.shape}."
+        )
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(to_uint8(image))).save(
+        buffer, format="PNG", compress_level=6
+    )
+    return buffer.getvalue()
+
+
+def to_uint8(image):
+    """Convert an image to uint8, rounding to the nearest level.
+
+    Parameters
+    ----------
+    image : ndarray, any shape
+        Float values in [0, 1] (clipped, NaN becomes 0), bool, uint8 or uint16.
+
+    Returns
+    -------
+    out : ndarray, same shape, dtype uint8
+        A new array; the input is not modified.
+    """
+    image = np.asarray(image)
+    if image.dtype == np.uint8:
+        return image.copy()
+    if image.dtype == np.uint16:
+        return np.rint(image / 257.0).astype(np.uint8)
+    if image.dtype == np.bool_:
+        return image.astype(np.uint8) * np.uint8(255)
+    if np.issubdtype(image.dtype, np.floating):
+        scaled = np.clip(np.nan_to_num(image, nan=0.0), 0.0, 1.0) * 255.0
+        return np.rint(scaled).astype(np.uint8)
+    raise ValueError(f"image dtype must be float, bool, uint8 or uint16, got {image.dtype}.")
+
+
+def to_float(image):
+    """Convert an image to float32 in [0, 1].
+
+    Parameters
+    ----------
+    image : ndarray, any shape
+        uint8 (divided by 255), uint16 (divided by 65535), bool or float
+        (values kept as they are).
+
+    Returns
+    -------
+    out : ndarray, same shape, dtype float32
+        A new array; the input is not modified.
+    """
+    image = np.asarray(image)
+    if image.dtype == np.uint8:
+        return image.astype(np.float32) / np.float32(255)
+    if image.dtype == np.uint16:
+        return image.astype(np.float32) / np.float32(65535)
+    if image.dtype == np.bool_ or np.issubdtype(image.dtype, np.floating):
+        return image.astype(np.float32)
+    raise ValueError(f"image dtype must be float, bool, uint8 or uint16, got {image.dtype}.")
+
+
+def resize_to_max(image, max_size):
+    """Shrink an image so that its longest side is at most ``max_size``.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W) or (H, W, C)
+        Any dtype OpenCV can resize (float32, uint8, ...).
+    max_size : int
+        Largest allowed height or width, in pixels; must be positive.
+
+    Returns
+    -------
+    out : ndarray, shape (H', W') or (H', W', C), same dtype
+        A new array, resampled with area averaging (``cv2.INTER_AREA``) and
+        the aspect ratio kept; a copy when the image is already small enough
+        (never upscaled).
+    """
+    max_size = _check_positive_int(max_size, "max_size")
+    image = np.asarray(image)
+    if image.ndim not in (2, 3) or image.size == 0:
+        raise ValueError(f"image must have shape (H, W) or (H, W, C), got {image.shape}.")
+    height, width = image.shape[:2]
+    longest = max(height, width)
+    if longest <= max_size:
+        return image.copy()
+    scale = max_size / longest
+    new_width = max(1, min(max_size, round(width * scale)))
+    new_height = max(1, min(max_size, round(height * scale)))
+    out = cv2.resize(
+        np.ascontiguousarray(image), (new_width, new_height), interpolation=cv2.INTER_AREA
+    )
+    return out.reshape((new_height, new_width) + image.shape[2:])

@@ -1,0 +1,164 @@
+"""Tracing curved strokes along a direction field, all strokes at once.
+
+This is the inner loop of Hertzmann's PAINTSTROKE (seed 001) and of Kagaya's
+``tracestrokes`` (seed 002, §5.4): from a seed point, step one brush radius
+along the major eigenvector of the edge field, flip the direction when it
+turns by more than 90°, filter it with the curvature factor f_c, and stop
+
+* at the maximum length,
+* when the field vanishes at the first step (a degenerate point),
+* outside the canvas or outside the seed's region (if a label map is given),
+* after the minimum length, when the reference colour at the new point is
+  closer to the painting so far than to the stroke colour.
+
+The loop over strokes is compiled with numba and runs in parallel; each stroke
+writes only its own output row, so the result does not depend on threads.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["trace_strokes"]
+
+
+@numba.njit(cache=True, inline="always")
+def _dist2(img, row, col, c0, c1, c2):
+    d0 = img[row, col, 0] - c0
+    d1 = img[row, col, 1] - c1
+    d2 = img[row, col, 2] - c2
+    return d0 * d0 + d1 * d1 + d2 * d2
+
+
+@numba.njit(cache=True, parallel=True)
+def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas,
+           directions, labels, out, counts):
+    n = seeds.shape[0]
+    h = reference.shape[0]
+    w = reference.shape[1]
+    for i in numba.prange(n):
+        x = seeds[i, 0]
+        y = seeds[i, 1]
+        out[i, 0, 0] = x
+        out[i, 0, 1] = y
+        count = 1
+        r = radius[i]
+        c0 = colors[i, 0]
+        c1 = colors[i, 1]
+        c2 = colors[i, 2]
+        lmin = min_len[i]
+        lmax = max_len[i]
+        fc = curvature[i]
+        col = min(max(int(x + 0.5), 0), w - 1)
+        row = min(max(int(y + 0.5), 0), h - 1)
+        region = labels[row, col]
+        last_dx = 0.0
+        last_dy = 0.0
+        for k in range(1, lmax + 1):
+            col = min(max(int(x + 0.5), 0), w - 1)
+            row = min(max(int(y + 0.5), 0), h - 1)
+            dx = directions[row, col, 0]
+            dy = directions[row, col, 1]
+            if dx == 0.0 and dy == 0.0:
+                if k == 1:
+                    break
+                dx = last_dx
+                dy = last_dy
+            else:
+                if last_dx * dx + last_dy * dy < 0.0:
+                    dx = -dx
+                    dy = -dy
+                if k > 1:
+                    dx = fc * dx + (1.0 - fc) * last_dx
+                    dy = fc * dy + (1.0 - fc) * last_dy
+                    norm = np.sqrt(dx * dx + dy * dy)
+                    if norm == 0.0:
+                        break
+                    dx /= norm
+                    dy /= norm
+            nx = x + r * dx
+            ny = y + r * dy
+            if nx < 0.0 or ny < 0.0 or nx > w - 1 or ny > h - 1:
+                break
+            col = int(nx + 0.5)
+            row = int(ny + 0.5)
+            if col > w - 1:
+                col = w - 1
+            if row > h - 1:
+                row = h - 1
+            if labels[row, col] != region:
+                break
+            if k > lmin:
+                if _dist2(reference, row, col, canvas[row, col, 0], canvas[row, col, 1],
+                          canvas[row, col, 2]) < _dist2(reference, row, col, c0, c1, c2):
+                    break
+            x = nx
+            y = ny
+            out[i, count, 0] = x
+            out[i, count, 1] = y
+            count += 1
+            last_dx = dx
+            last_dy = dy
+        counts[i] = count
+
+
+def trace_strokes(seeds, colors, radius, *, reference, canvas, directions, min_length,
+                  max_length, curvature_filter, labels=None):
+    """Trace every stroke of a layer along a direction field.
+
+    Parameters
+    ----------
+    seeds : (N, 2) float32 ndarray
+        Start points ``(x, y)`` in pixels.
+    colors : (N, 3) float32 ndarray
+        Stroke colours (used by the colour stopping test).
+    radius : (N,) float32 ndarray or float
+        Brush radius; also the step between control points.
+    reference : (H, W, 3) float32 ndarray
+        Blurred reference image of the layer.
+    canvas : (H, W, 3) float32 ndarray
+        The painting so far.
+    directions : (H, W, 2) float32 ndarray
+        Unit stroke directions ``(dx, dy)``; zero marks a degenerate point.
+    min_length, max_length : (N,) int ndarray or int
+        Control-point counts (beyond the seed) as in PAINTSTROKE.
+    curvature_filter : (N,) float32 ndarray or float
+        f_c in [0, 1].
+    labels : (H, W) int32 ndarray, optional
+        Region map; a stroke stops before leaving its seed's region.
+
+    Returns
+    -------
+    points : (P, 2) float32 ndarray
+        Control points of all strokes, concatenated.
+    offsets : (N + 1,) int64 ndarray
+        Stroke ``i`` owns ``points[offsets[i]:offsets[i + 1]]`` (at least the seed).
+    """
+    seeds = np.ascontiguousarray(seeds, np.float32).reshape(-1, 2)
+    n = len(seeds)
+    h, w = reference.shape[:2]
+    if canvas.shape != reference.shape or directions.shape != (h, w, 2):
+        raise ValueError("reference, canvas and directions must share the image size, got "
+                         f"{reference.shape}, {canvas.shape}, {directions.shape}")
+    per = lambda v, dt: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dt), (n,)))
+    radius = per(radius, np.float32)
+    min_len = per(min_length, np.int64)
+    max_len = per(max_length, np.int64)
+    curv = per(curvature_filter, np.float32)
+    if labels is None:
+        labels = np.zeros((1, 1), np.int32)
+        labels = np.broadcast_to(labels, (h, w))
+    labels = np.ascontiguousarray(labels, np.int32)
+    longest = int(max_len.max()) if n else 0
+    out = np.empty((n, longest + 1, 2), np.float32)
+    counts = np.empty(n, np.int64)
+    if n:
+        _trace(seeds, np.ascontiguousarray(colors, np.float32), radius, min_len, max_len,
+               curv, np.ascontiguousarray(reference, np.float32),
+               np.ascontiguousarray(canvas, np.float32),
+               np.ascontiguousarray(directions, np.float32), labels, out, counts)
+    offsets = np.zeros(n + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    keep = np.arange(longest + 1)[None, :] < counts[:, None]
+    return out[keep], offsets

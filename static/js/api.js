@@ -1,0 +1,156 @@
+/**
+ * The Painterly HTTP API v1 as plain async functions.
+ *
+ * Every error the server sends is JSON `{"error": {"code", "message"}}`; `request` turns it (and network
+ * failures, and any non-JSON answer a proxy may give) into an `ApiError` whose `message` can be shown to a
+ * person as it is.
+ */
+
+/** An API call that did not succeed. `status` is 0 when the server could not be reached. */
+export class ApiError extends Error {
+  /**
+   * @param {number} status HTTP status, or 0 for a network failure
+   * @param {string} code snake_case error code from the server, or one chosen here
+   * @param {string} message readable sentence
+   */
+  constructor(status, code, message) {
+    super(message);
+    this.name = 'ApiError';
+    this.status = status;
+    this.code = code;
+  }
+}
+
+const FALLBACK_MESSAGES = {
+  400: 'The request was not understood.',
+  404: 'That item no longer exists.',
+  409: 'That item is not ready yet.',
+  413: 'The file is too large for the server.',
+  415: 'That file type is not supported.',
+  422: 'The image could not be read.',
+  429: 'Too many requests; wait a moment and try again.',
+  503: 'The service is unavailable right now; try again shortly.',
+};
+
+function fallbackMessage(response) {
+  return FALLBACK_MESSAGES[response.status]
+    ?? `The server answered ${response.status}${response.statusText ? ` ${response.statusText}` : ''}.`;
+}
+
+async function readBody(response) {
+  if (response.status === 204) return null;
+  const text = await response.text();
+  if (!text) return null;
+  try {
+    return JSON.parse(text);
+  } catch {
+    return undefined;
+  }
+}
+
+/**
+ * Build the API client.
+ *
+ * @param {string} root base URL of API v1, e.g. "/api/v1"
+ */
+export function createApi(root) {
+  const base = root.replace(/\/+$/, '');
+
+  /**
+   * Send one request and return the parsed JSON body (null for an empty body).
+   *
+   * @param {string} method
+   * @param {string} path path below the API root, starting with "/"
+   * @param {{json?: any, form?: FormData, signal?: AbortSignal}} [options]
+   * @returns {Promise<{body: any, response: Response}>}
+   */
+  async function request(method, path, { json, form, signal } = {}) {
+    const headers = { Accept: 'application/json' };
+    let body;
+    if (json !== undefined) {
+      headers['Content-Type'] = 'application/json';
+      body = JSON.stringify(json);
+    } else if (form !== undefined) {
+      body = form;
+    }
+    let response;
+    try {
+      response = await fetch(base + path, {
+        method, headers, body, signal, credentials: 'same-origin',
+      });
+    } catch (err) {
+      if (err.name === 'AbortError') throw err;
+      throw new ApiError(0, 'network_error',
+        'The Painterly server cannot be reached. Check that it is running and try again.');
+    }
+    const data = await readBody(response);
+    if (!response.ok) {
+      const error = data && typeof data === 'object' ? data.error : undefined;
+      const message = error && typeof error.message === 'string' && error.message
+        ? error.message : fallbackMessage(response);
+      const code = error && typeof error.code === 'string' ? error.code : `http_${response.status}`;
+      throw new ApiError(response.status, code, message);
+    }
+    if (data === undefined) {
+      throw new ApiError(response.status, 'bad_response', 'The server sent an answer that is not JSON.');
+    }
+    return { body: data, response };
+  }
+
+  const id = (value) => encodeURIComponent(value);
+
+  return {
+    request,
+
+    /** @returns {Promise<{presets: object[], parameters: object[]}>} */
+    async listPresets() {
+      return (await request('GET', '/presets')).body;
+    },
+
+    /**
+     * Upload a photo (multipart field "file").
+     *
+     * @param {File} file
+     * @returns {Promise<{id: string, width: number, height: number, url: string, content_url: string}>}
+     */
+    async uploadImage(file) {
+      const form = new FormData();
+      form.append('file', file, file.name);
+      return (await request('POST', '/images', { form })).body;
+    },
+
+    async getImage(imageId) {
+      return (await request('GET', `/images/${id(imageId)}`)).body;
+    },
+
+    /**
+     * Start a painting job.
+     *
+     * @param {object} params {image_id, preset?, style?, seed?, max_size?, ordering?, lighting?}
+     * @returns {Promise<object>} the painting resource (status "queued" or later)
+     */
+    async createPainting(params) {
+      return (await request('POST', '/paintings', { json: params })).body;
+    },
+
+    async getPainting(paintingId, { signal } = {}) {
+      return (await request('GET', `/paintings/${id(paintingId)}`, { signal })).body;
+    },
+
+    /**
+     * Cancel a queued or running painting, or delete a finished one.
+     *
+     * @returns {Promise<{deleted: boolean, painting: object|null}>} `deleted` is true for the 204 answer
+     */
+    async deletePainting(paintingId) {
+      const { body, response } = await request('DELETE', `/paintings/${id(paintingId)}`);
+      return { deleted: response.status === 204, painting: body };
+    },
+
+    /** @returns {Promise<object[]>} the owner's paintings, newest first */
+    async listPaintings() {
+      const body = (await request('GET', '/paintings')).body;
+      return Array.isArray(body?.paintings) ? body.paintings : [];
+    },
+  };
+}

@@ -1,0 +1,475 @@
+"""Tests for painter.imageio: decoding guards, conversions, PNG output, resizing."""
+
+import io
+import struct
+import tracemalloc
+import zipfile
+import zlib
+
+import numpy as np
+import pytest
+from PIL import Image, ImageCms, ImageFile, PngImagePlugin
+from skimage import data
+
+from painter import imageio
+from painter.errors import (
+    ImageDecodeError,
+    ImageError,
+    ImageTooLarge,
+    PainterError,
+    UnsupportedImageFormat,
+)
+from painter.imageio import (
+    ImageInfo,
+    encode_png,
+    inspect_image,
+    load_image,
+    normalize_upload,
+    resize_to_max,
+    to_float,
+    to_uint8,
+)
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def encode(image, fmt, **params):
+    """Encode a uint8 array or PIL image with Pillow, in memory."""
+    if isinstance(image, np.ndarray):
+        image = Image.fromarray(image)
+    buffer = io.BytesIO()
+    image.save(buffer, fmt, **params)
+    return buffer.getvalue()
+
+
+def png_chunk(kind, payload):
+    crc = struct.pack(">I", zlib.crc32(kind + payload))
+    return struct.pack(">I", len(payload)) + kind + payload + crc
+
+
+def crafted_png(width, height, extra=b""):
+    """A PNG whose IHDR declares width x height, with a tiny IDAT (correct CRCs)."""
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return (
+        PNG_SIGNATURE
+        + png_chunk(b"IHDR", ihdr)
+        + extra
+        + png_chunk(b"IDAT", zlib.compress(b"\0" * 64))
+        + png_chunk(b"IEND", b"")
+    )
+
+
+def assert_bare_png(png):
+    """The PNG holds nothing but IHDR, IDAT... and IEND (no metadata chunks)."""
+    assert png.startswith(PNG_SIGNATURE)
+    kinds, pos = [], len(PNG_SIGNATURE)
+    while pos < len(png):
+        (length,) = struct.unpack(">I", png[pos : pos + 4])
+        kinds.append(png[pos + 4 : pos + 8].decode("ascii"))
+        pos += 12 + length
+    assert kinds[0] == "IHDR" and kinds[-1] == "IEND"
+    assert set(kinds[1:-1]) == {"IDAT"}
+
+
+def decode_png(png):
+    return np.asarray(Image.open(io.BytesIO(png)))
+
+
+@pytest.fixture(scope="module")
+def astronaut():
+    return data.astronaut()
+
+
+@pytest.fixture(scope="module")
+def chelsea():
+    return data.chelsea()
+
+
+# -- decoding ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "fmt, params, exact",
+    [
+        ("PNG", {}, True),
+        ("BMP", {}, True),
+        ("TIFF", {}, True),
+        ("TIFF", {"compression": "tiff_lzw"}, True),
+        ("WEBP", {"lossless": True}, True),
+        ("WEBP", {"quality": 90}, False),
+        ("JPEG", {"quality": 95}, False),
+    ],
+)
+def test_roundtrip_formats(chelsea, fmt, params, exact):
+    image = load_image(encode(chelsea, fmt, **params))
+    assert image.shape == chelsea.shape
+    assert image.dtype == np.float32
+    assert 0.0 <= image.min() and image.max() <= 1.0
+    if exact:
+        np.testing.assert_array_equal(to_uint8(image), chelsea)
+    else:
+        assert np.abs(image - to_float(chelsea)).mean() < 0.03
+
+
+def test_gif_first_frame_only():
+    red = np.zeros((6, 8, 3), np.uint8)
+    red[..., 0] = 255
+    blue = np.zeros_like(red)
+    blue[..., 2] = 255
+    frames = [Image.fromarray(blue), Image.fromarray(red[..., ::-1] // 2)]
+    gif = encode(Image.fromarray(red), "GIF", save_all=True, append_images=frames)
+    info = inspect_image(gif)
+    assert info == ImageInfo("GIF", 8, 6, 3)
+    np.testing.assert_array_equal(to_uint8(load_image(gif)), red)
+
+
+def test_sources_bytes_path_file(tmp_path, astronaut):
+    png = encode(astronaut, "PNG")
+    path = tmp_path / "astronaut.png"
+    path.write_bytes(png)
+    expected = load_image(png)
+    assert expected.shape == (512, 512, 3)
+    np.testing.assert_array_equal(load_image(path), expected)
+    np.testing.assert_array_equal(load_image(str(path)), expected)
+    np.testing.assert_array_equal(load_image(bytearray(png)), expected)
+    with open(path, "rb") as handle:
+        np.testing.assert_array_equal(load_image(handle), expected)
+        assert not handle.closed
+
+
+def test_missing_path_names_the_path(tmp_path):
+    missing = tmp_path / "nowhere.png"
+    with pytest.raises(ImageDecodeError, match="nowhere.png"):
+        load_image(missing)
+    with pytest.raises(ImageDecodeError):
+        inspect_image(str(tmp_path))
+
+
+def test_source_of_wrong_type():
+    with pytest.raises(TypeError, match="source"):
+        load_image(42)
+
+
+def test_exif_orientation_applied():
+    stored = np.zeros((20, 40, 3), np.uint8)
+    stored[:, :20] = (255, 0, 0)  # left half red
+    stored[:, 20:] = (0, 0, 255)  # right half blue
+    exif = Image.Exif()
+    exif[0x0112] = 6  # display = stored rotated 90 degrees clockwise
+    jpeg = encode(stored, "JPEG", quality=95, exif=exif)
+
+    assert inspect_image(jpeg) == ImageInfo("JPEG", 40, 20, 1)
+    image = load_image(jpeg)
+    assert image.shape == (40, 20, 3)
+    top, bottom = image[:16].mean(axis=(0, 1)), image[24:].mean(axis=(0, 1))
+    assert top[0] > 0.9 and top[2] < 0.1  # left went to the top
+    assert bottom[2] > 0.9 and bottom[0] < 0.1
+
+    png, width, height = normalize_upload(jpeg)
+    assert (width, height) == (20, 40)
+    assert Image.open(io.BytesIO(png)).size == (20, 40)
+
+
+def test_rgba_composited_over_white():
+    rgba = np.zeros((2, 3, 4), np.uint8)
+    rgba[0, 0] = (255, 0, 0, 255)  # opaque red
+    rgba[0, 1] = (0, 255, 0, 0)  # fully transparent
+    rgba[0, 2] = (0, 0, 0, 128)  # half-transparent black
+    rgba[1] = (0, 0, 255, 255)
+    image = load_image(encode(rgba, "PNG"))
+    assert image.shape == (2, 3, 3)
+    np.testing.assert_allclose(image[0, 0], [1, 0, 0])
+    np.testing.assert_allclose(image[0, 1], [1, 1, 1])
+    np.testing.assert_allclose(image[0, 2], [0.5, 0.5, 0.5], atol=1 / 255)
+    np.testing.assert_allclose(image[1], [[0, 0, 1]] * 3)
+
+
+def test_palette_transparency_over_white():
+    palette_image = Image.new("P", (4, 4), 0)
+    palette_image.putpalette([0, 0, 0, 255, 0, 0] + [0] * 762)
+    palette_image.putpixel((0, 0), 1)
+    png = encode(palette_image, "PNG", transparency=0)
+    image = load_image(png)
+    np.testing.assert_allclose(image[0, 0], [1, 0, 0])
+    np.testing.assert_allclose(image[3, 3], [1, 1, 1])
+
+
+@pytest.mark.parametrize(
+    "mode, fmt",
+    [
+        ("1", "PNG"), ("L", "PNG"), ("LA", "PNG"), ("P", "GIF"), ("I;16", "PNG"),
+        ("I;16", "TIFF"), ("I", "TIFF"), ("F", "TIFF"), ("CMYK", "JPEG"), ("CMYK", "TIFF"),
+        ("YCbCr", "TIFF"), ("LA", "WEBP"),
+    ],
+)
+def test_modes_become_float_rgb(mode, fmt):
+    image = load_image(encode(Image.new(mode, (5, 3)), fmt))
+    assert image.shape == (3, 5, 3)
+    assert image.dtype == np.float32
+    assert 0.0 <= image.min() and image.max() <= 1.0
+
+
+def test_sixteen_bit_grayscale_keeps_precision():
+    gray = np.array([[0, 1, 32768, 65535]], np.uint16)
+    image = load_image(encode(Image.fromarray(gray), "PNG"))
+    np.testing.assert_allclose(image[0, :, 0], gray[0] / 65535, rtol=1e-6)
+    np.testing.assert_array_equal(image[..., 0], image[..., 2])
+
+
+def test_cmyk_white_and_black():
+    cmyk = Image.new("CMYK", (2, 1), (0, 0, 0, 0))
+    cmyk.putpixel((1, 0), (0, 0, 0, 255))
+    image = load_image(encode(cmyk, "TIFF"))
+    np.testing.assert_allclose(image[0], [[1, 1, 1], [0, 0, 0]])
+
+
+# -- hostile input ----------------------------------------------------------
+
+
+def _zip_with_png_header():
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as archive:
+        archive.writestr("payload.txt", "not an image")
+    return PNG_SIGNATURE + buffer.getvalue()
+
+
+def _truncated_png():
+    png = encode(data.astronaut(), "PNG")
+    return png[: len(png) // 2]
+
+
+HOSTILE = {
+    "empty": (b"", UnsupportedImageFormat),
+    "random": (np.random.default_rng(0).bytes(4096), UnsupportedImageFormat),
+    "svg": (
+        b'<?xml version="1.0"?><svg xmlns="http://www.w3.org/2000/svg" width="9" height="9"/>',
+        UnsupportedImageFormat,
+    ),
+    "pdf": (b"%PDF-1.4\n1 0 obj << /Type /Catalog >> endobj\ntrailer << /Root 1 0 R >>\n%%EOF\n",
+            UnsupportedImageFormat),
+    "ppm (not allowed)": (encode(np.zeros((4, 4, 3), np.uint8), "PPM"), UnsupportedImageFormat),
+    "ico (not allowed)": (encode(np.zeros((16, 16, 3), np.uint8), "ICO"), UnsupportedImageFormat),
+    "zip with png header": (_zip_with_png_header(), UnsupportedImageFormat),
+    "gif header then png": (b"GIF89a" + encode(np.zeros((4, 4, 3), np.uint8), "PNG"), ImageError),
+    "zero width": (crafted_png(0, 10), UnsupportedImageFormat),
+    "bomb 100000x100000": (crafted_png(100_000, 100_000), ImageTooLarge),
+    "bomb 6000x5000": (crafted_png(6000, 5000), ImageTooLarge),
+    "truncated png": (_truncated_png(), ImageDecodeError),
+    "corrupt idat": (
+        PNG_SIGNATURE
+        + png_chunk(b"IHDR", struct.pack(">IIBBBBB", 64, 64, 8, 2, 0, 0, 0))
+        + png_chunk(b"IDAT", b"\xff" * 100)
+        + png_chunk(b"IEND", b""),
+        ImageDecodeError,
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(HOSTILE))
+def test_hostile_input_rejected_with_engine_errors(name):
+    payload, error = HOSTILE[name]
+    tracemalloc.start()
+    try:
+        for function in (load_image, normalize_upload):
+            with pytest.raises(error) as caught:
+                function(payload)
+            assert isinstance(caught.value, PainterError)
+            message = str(caught.value)
+            assert message.endswith(".") and "\n" not in message
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 50 * 2**20
+
+
+@pytest.mark.parametrize(
+    "name", ["empty", "random", "svg", "zip with png header", "bomb 100000x100000"]
+)
+def test_inspect_rejects_hostile_headers(name):
+    payload, error = HOSTILE[name]
+    with pytest.raises(error):
+        inspect_image(payload)
+
+
+def test_pixel_cap_checked_before_decoding(monkeypatch, astronaut):
+    def refuse(self):
+        raise AssertionError("pixels decoded before the size check")
+
+    png = encode(astronaut, "PNG")
+    monkeypatch.setattr(ImageFile.ImageFile, "load", refuse)
+    for function in (inspect_image, load_image, normalize_upload):
+        with pytest.raises(ImageTooLarge, match="512x512"):
+            function(png, max_pixels=512 * 512 - 1)
+    with pytest.raises(ImageTooLarge, match="30,000,000"):
+        load_image(crafted_png(6000, 5000))
+
+
+def test_pixel_cap_boundary(astronaut):
+    png = encode(astronaut, "PNG")
+    assert inspect_image(png, max_pixels=512 * 512).width == 512
+    assert load_image(png, max_pixels=512 * 512).shape == (512, 512, 3)
+    for bad in (0, -5, 2.5, True, "100"):
+        with pytest.raises(ValueError, match="max_pixels"):
+            load_image(png, max_pixels=bad)
+
+
+def test_pillow_global_limit_untouched():
+    before = Image.MAX_IMAGE_PIXELS
+    with pytest.raises(ImageTooLarge):
+        load_image(crafted_png(100_000, 100_000), max_pixels=10**12)
+    assert Image.MAX_IMAGE_PIXELS == before
+
+
+def test_absurd_frame_counts_rejected(monkeypatch):
+    actl = png_chunk(b"acTL", struct.pack(">II", 1_000_000, 0))
+    with pytest.raises(ImageTooLarge, match="frames"):
+        inspect_image(crafted_png(4, 4, extra=actl))
+    frames = [Image.new("RGB", (4, 4), (i * 60, 0, 0)) for i in range(4)]
+    gif = encode(frames[0], "GIF", save_all=True, append_images=frames[1:])
+    monkeypatch.setattr(imageio, "MAX_FRAMES", 3)
+    with pytest.raises(ImageTooLarge, match="4 frames"):
+        load_image(gif)
+
+
+def test_polyglots_keep_only_the_image():
+    red = np.zeros((4, 4, 3), np.uint8)
+    red[..., 0] = 255
+    png_with_zip = encode(red, "PNG") + _zip_with_png_header()[len(PNG_SIGNATURE) :]
+    clean, width, height = normalize_upload(png_with_zip)
+    assert (width, height) == (4, 4)
+    assert b"PK\x03\x04" not in clean
+    embedded_png = encode(np.zeros((2, 2, 3), np.uint8), "PNG")
+    gif = encode(red, "GIF", comment=embedded_png)
+    assert b"IHDR" in gif
+    np.testing.assert_array_equal(to_uint8(load_image(gif)), red)
+    clean, _, _ = normalize_upload(gif)
+    assert clean.count(b"IHDR") == 1
+
+
+# -- normalize_upload -------------------------------------------------------
+
+
+def test_normalize_upload_strips_metadata(astronaut):
+    icc = ImageCms.ImageCmsProfile(ImageCms.createProfile("sRGB")).tobytes()
+    exif = Image.Exif()
+    exif[0x010E] = "secret description"
+    exif[0x0112] = 1
+    text = PngImagePlugin.PngInfo()
+    text.add_text("Comment", "secret comment")
+    text.add_itxt("Author", "secret author")
+    rgba = np.dstack([astronaut, np.full(astronaut.shape[:2], 200, np.uint8)])
+    uploads = [
+        encode(astronaut, "JPEG", exif=exif, icc_profile=icc),
+        encode(rgba, "PNG", exif=exif, icc_profile=icc, pnginfo=text),
+        encode(astronaut, "WEBP", exif=exif, icc_profile=icc),
+        encode(astronaut, "TIFF", exif=exif),
+    ]
+    for upload in uploads:
+        png, width, height = normalize_upload(upload)
+        assert (width, height) == (512, 512)
+        assert_bare_png(png)
+        assert b"secret" not in png
+        reopened = Image.open(io.BytesIO(png))
+        assert reopened.mode == "RGB"
+        assert "exif" not in reopened.info and "icc_profile" not in reopened.info
+        assert not reopened.text
+
+
+def test_normalize_upload_pixels_match_load_image(chelsea):
+    png = encode(chelsea, "PNG")
+    clean, width, height = normalize_upload(png)
+    assert (width, height) == (451, 300)
+    np.testing.assert_array_equal(decode_png(clean), chelsea)
+    np.testing.assert_array_equal(load_image(clean), load_image(png))
+
+
+# -- encode_png and dtype conversions --------------------------------------
+
+
+def test_encode_png_roundtrips_uint8_exactly(astronaut):
+    png = encode_png(astronaut)
+    assert png == encode_png(astronaut.copy())
+    assert_bare_png(png)
+    np.testing.assert_array_equal(decode_png(png), astronaut)
+
+
+def test_encode_png_float_gray_and_rgba(astronaut):
+    as_float = to_float(astronaut)
+    assert encode_png(as_float) == encode_png(as_float)
+    np.testing.assert_array_equal(decode_png(encode_png(as_float)), astronaut)
+    gray = np.linspace(0, 1, 12, dtype=np.float32).reshape(3, 4)
+    reopened = Image.open(io.BytesIO(encode_png(gray)))
+    assert reopened.mode == "L"
+    np.testing.assert_array_equal(np.asarray(reopened), to_uint8(gray))
+    rgba = np.zeros((2, 2, 4), np.uint8)
+    assert Image.open(io.BytesIO(encode_png(rgba))).mode == "RGBA"
+
+
+@pytest.mark.parametrize(
+    "bad", [np.zeros((4, 4, 2)), np.zeros(4), np.zeros((0, 4, 3)), np.zeros((2, 2, 3), np.int64)]
+)
+def test_encode_png_rejects_bad_arrays(bad):
+    with pytest.raises(ValueError):
+        encode_png(bad)
+
+
+def test_to_uint8_rounds_and_clips():
+    values = np.array([0.0, 0.4 / 255, 0.6 / 255, 0.5, 1.0, 1.5, -0.2, np.nan], np.float32)
+    np.testing.assert_array_equal(to_uint8(values), [0, 0, 1, 128, 255, 255, 0, 0])
+    np.testing.assert_array_equal(to_uint8(np.array([0, 257, 65535], np.uint16)), [0, 1, 255])
+    np.testing.assert_array_equal(to_uint8(np.array([True, False])), [255, 0])
+
+
+def test_to_float_scales_and_roundtrips(astronaut):
+    original = astronaut.copy()
+    as_float = to_float(astronaut)
+    assert as_float.dtype == np.float32 and as_float.shape == astronaut.shape
+    assert as_float.min() == 0.0 and as_float.max() == 1.0
+    np.testing.assert_array_equal(to_uint8(as_float), astronaut)
+    np.testing.assert_array_equal(astronaut, original)
+    levels = np.arange(256, dtype=np.uint8)
+    np.testing.assert_array_equal(to_uint8(to_float(levels)), levels)
+    np.testing.assert_allclose(to_float(np.array([0, 65535], np.uint16)), [0.0, 1.0])
+    assert to_float(np.array([0.25], np.float64)).dtype == np.float32
+
+
+@pytest.mark.parametrize("function", [to_uint8, to_float])
+def test_conversions_reject_other_dtypes(function):
+    with pytest.raises(ValueError, match="int32"):
+        function(np.zeros(3, np.int32))
+
+
+# -- resize_to_max -----------------------------------------------------------
+
+
+def test_resize_to_max_shrinks_longest_side(chelsea):
+    image = to_float(chelsea)  # 300 x 451
+    small = resize_to_max(image, 100)
+    assert small.shape == (67, 100, 3)
+    assert small.dtype == np.float32
+    assert abs(small.mean() - image.mean()) < 0.01
+    tall = resize_to_max(np.ones((90, 30), np.uint8), 45)
+    assert tall.shape == (45, 15) and tall.dtype == np.uint8
+    np.testing.assert_array_equal(tall, 1)
+    assert resize_to_max(np.zeros((1000, 1, 3), np.float32), 10).shape == (10, 1, 3)
+    assert resize_to_max(np.zeros((8, 8, 1), np.float32), 4).shape == (4, 4, 1)
+
+
+def test_resize_to_max_never_upscales(chelsea):
+    same = resize_to_max(chelsea, 451)
+    assert same is not chelsea
+    np.testing.assert_array_equal(same, chelsea)
+    same[0, 0] = 0
+    assert resize_to_max(chelsea, 10_000).shape == chelsea.shape
+
+
+def test_resize_to_max_leaves_input_alone(chelsea):
+    original = chelsea.copy()
+    resize_to_max(chelsea, 50)
+    np.testing.assert_array_equal(chelsea, original)
+
+
+@pytest.mark.parametrize("bad", [0, -3, 12.5, "64", None, True])
+def test_resize_to_max_rejects_bad_max_size(bad):
+    with pytest.raises(ValueError, match="max_size"):
+        resize_to_max(np.zeros((4, 4, 3), np.float32), bad)
