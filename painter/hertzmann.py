@@ -14,6 +14,7 @@ Python loop over cells or strokes.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .color import stroke_colors
@@ -23,13 +24,45 @@ from .tracing import trace_strokes
 __all__ = ["cell_errors", "plan_layer"]
 
 
-def cell_errors(difference, grid):
-    """Mean and worst pixel of a per-pixel error over grid cells.
+@numba.njit(cache=True, parallel=True)
+def _cell_errors(canvas, reference, grid, mean, worst):
+    h, w = canvas.shape[:2]
+    ny, nx = mean.shape
+    for cy in numba.prange(ny):
+        r0 = cy * grid
+        r1 = min(r0 + grid, h)
+        for cx in range(nx):
+            c0 = cx * grid
+            c1 = min(c0 + grid, w)
+            total = 0.0
+            best = -1.0
+            br = r0
+            bc = c0
+            for r in range(r0, r1):
+                for c in range(c0, c1):
+                    d0 = canvas[r, c, 0] - reference[r, c, 0]
+                    d1 = canvas[r, c, 1] - reference[r, c, 1]
+                    d2 = canvas[r, c, 2] - reference[r, c, 2]
+                    d = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                    total += d
+                    if d > best:
+                        best = d
+                        br = r
+                        bc = c
+            mean[cy, cx] = 255.0 * total / ((r1 - r0) * (c1 - c0))
+            worst[cy, cx, 0] = br
+            worst[cy, cx, 1] = bc
+
+
+def cell_errors(canvas, reference, grid):
+    """Mean and worst pixel of the colour error over grid cells.
+
+    The error of a pixel is the Euclidean RGB distance between the painting
+    and the reference, on Hertzmann's 0-255 scale.
 
     Parameters
     ----------
-    difference : (H, W) float32 ndarray
-        Non-negative per-pixel error.
+    canvas, reference : (H, W, 3) float32 ndarray
     grid : int
         Cell side in pixels (>= 1).
 
@@ -39,26 +72,22 @@ def cell_errors(difference, grid):
         Mean error per cell (partial cells at the border average their own
         pixels only).
     worst : (ny, nx, 2) int64 ndarray
-        ``(row, col)`` of the largest error in each cell.
+        ``(row, col)`` of the largest error in each cell (the first one on ties).
     """
-    difference = np.asarray(difference, np.float32)
     if grid < 1:
         raise ValueError(f"grid must be >= 1, got {grid}")
-    h, w = difference.shape
+    if canvas.shape != reference.shape:
+        raise ValueError(f"canvas {canvas.shape} and reference {reference.shape} differ in shape")
+    h, w = canvas.shape[:2]
     ny, nx = -(-h // grid), -(-w // grid)
-    padded = np.full((ny * grid, nx * grid), -1.0, np.float32)
-    padded[:h, :w] = difference
-    blocks = padded.reshape(ny, grid, nx, grid).transpose(0, 2, 1, 3).reshape(ny, nx, -1)
-    counts = (np.minimum(grid, h - np.arange(ny) * grid)[:, None]
-              * np.minimum(grid, w - np.arange(nx) * grid)[None, :])
-    sums = np.maximum(blocks, 0.0).sum(axis=2)
-    arg = blocks.argmax(axis=2)
-    rows = np.arange(ny)[:, None] * grid + arg // grid
-    cols = np.arange(nx)[None, :] * grid + arg % grid
-    return (sums / counts).astype(np.float32), np.stack([rows, cols], axis=-1)
+    mean = np.empty((ny, nx), np.float32)
+    worst = np.empty((ny, nx, 2), np.int64)
+    _cell_errors(np.ascontiguousarray(canvas, np.float32),
+                 np.ascontiguousarray(reference, np.float32), int(grid), mean, worst)
+    return mean, worst
 
 
-def plan_layer(reference, canvas, directions, *, radius, style, layer, first, rng,
+def plan_layer(reference, canvas, tensor, *, radius, style, layer, first, rng,
                labels=None):
     """Plan the strokes of one layer (not yet ordered or rendered).
 
@@ -68,8 +97,8 @@ def plan_layer(reference, canvas, directions, *, radius, style, layer, first, rn
         The layer's blurred reference image.
     canvas : (H, W, 3) float32 ndarray
         The painting so far.
-    directions : (H, W, 2) float32 ndarray
-        Unit stroke directions (see :meth:`painter.fields.EdgeField.directions`).
+    tensor : (H, W, 2) float32 ndarray
+        Edge tensor field (:attr:`painter.fields.EdgeField.tensor`).
     radius : float
         Brush radius of the layer in pixels.
     style : Style
@@ -88,8 +117,7 @@ def plan_layer(reference, canvas, directions, *, radius, style, layer, first, rn
     """
     h, w = reference.shape[:2]
     grid = max(1, int(round(style.grid_factor * radius)))
-    diff = np.sqrt(np.sum((canvas - reference) ** 2, axis=2)) * 255.0
-    mean, worst = cell_errors(diff, grid)
+    mean, worst = cell_errors(canvas, reference, grid)
     if first:
         ny, nx = mean.shape
         rows = np.minimum(np.arange(ny) * grid + grid // 2, h - 1)
@@ -115,7 +143,7 @@ def plan_layer(reference, canvas, directions, *, radius, style, layer, first, rn
         jitter_rgb=style.jitter_rgb)
     texture = rng.integers(0, 2**32, size=n, dtype=np.uint32)
     points, offsets = trace_strokes(
-        seeds, colors, radius, reference=reference, canvas=canvas, directions=directions,
+        seeds, colors, radius, reference=reference, canvas=canvas, tensor=tensor,
         min_length=style.min_length, max_length=style.max_length,
         curvature_filter=style.curvature_filter, labels=labels)
     rgba = np.concatenate([colors, np.full((n, 1), style.opacity, np.float32)], axis=1)

@@ -178,7 +178,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         field = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
                       scale=min(1.0, 2.0 / radius))
         strokes = timed("strokes", f"{tag}: strokes", plan_layer, reference, canvas,
-                        field.directions(), radius=radius, style=style, layer=i,
+                        field.tensor, radius=radius, style=style, layer=i,
                         first=i == 0, rng=rng)
         strokes = timed("order", f"{tag}: ordering", lambda s: s.take(
             order_strokes(s.color, ordering, rng=rng)), strokes)

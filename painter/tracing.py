@@ -33,7 +33,7 @@ def _dist2(img, row, col, c0, c1, c2):
 
 @numba.njit(cache=True, parallel=True)
 def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas,
-           directions, labels, out, counts):
+           tensor, labels, use_labels, out, counts):
     n = seeds.shape[0]
     h = reference.shape[0]
     w = reference.shape[1]
@@ -52,14 +52,25 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
         fc = curvature[i]
         col = min(max(int(x + 0.5), 0), w - 1)
         row = min(max(int(y + 0.5), 0), h - 1)
-        region = labels[row, col]
+        region = labels[row, col] if use_labels else 0
         last_dx = 0.0
         last_dy = 0.0
         for k in range(1, lmax + 1):
             col = min(max(int(x + 0.5), 0), w - 1)
             row = min(max(int(y + 0.5), 0), h - 1)
-            dx = directions[row, col, 0]
-            dy = directions[row, col, 1]
+            # Major eigenvector of [[a, b], [b, -a]] by the half-angle formulas.
+            a = tensor[row, col, 0]
+            b = tensor[row, col, 1]
+            mag = np.sqrt(a * a + b * b)
+            if mag > 1e-9:
+                c = a / mag
+                dx = np.sqrt(max(0.0, 0.5 * (1.0 + c)))
+                dy = np.sqrt(max(0.0, 0.5 * (1.0 - c)))
+                if b < 0.0:
+                    dy = -dy
+            else:
+                dx = 0.0
+                dy = 0.0
             if dx == 0.0 and dy == 0.0:
                 if k == 1:
                     break
@@ -87,7 +98,7 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
                 col = w - 1
             if row > h - 1:
                 row = h - 1
-            if labels[row, col] != region:
+            if use_labels and labels[row, col] != region:
                 break
             if k > lmin:
                 if _dist2(reference, row, col, canvas[row, col, 0], canvas[row, col, 1],
@@ -103,7 +114,7 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
         counts[i] = count
 
 
-def trace_strokes(seeds, colors, radius, *, reference, canvas, directions, min_length,
+def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_length,
                   max_length, curvature_filter, labels=None):
     """Trace every stroke of a layer along a direction field.
 
@@ -119,8 +130,10 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, directions, min_l
         Blurred reference image of the layer.
     canvas : (H, W, 3) float32 ndarray
         The painting so far.
-    directions : (H, W, 2) float32 ndarray
-        Unit stroke directions ``(dx, dy)``; zero marks a degenerate point.
+    tensor : (H, W, 2) float32 ndarray
+        Edge tensor components ``(µ cos θ, µ sin θ)`` (see
+        :class:`painter.fields.EdgeField`); strokes follow its major
+        eigenvector, and µ = 0 marks a degenerate point.
     min_length, max_length : (N,) int ndarray or int
         Control-point counts (beyond the seed) as in PAINTSTROKE.
     curvature_filter : (N,) float32 ndarray or float
@@ -138,18 +151,21 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, directions, min_l
     seeds = np.ascontiguousarray(seeds, np.float32).reshape(-1, 2)
     n = len(seeds)
     h, w = reference.shape[:2]
-    if canvas.shape != reference.shape or directions.shape != (h, w, 2):
-        raise ValueError("reference, canvas and directions must share the image size, got "
-                         f"{reference.shape}, {canvas.shape}, {directions.shape}")
+    if canvas.shape != reference.shape or tensor.shape != (h, w, 2):
+        raise ValueError("reference, canvas and tensor must share the image size, got "
+                         f"{reference.shape}, {canvas.shape}, {tensor.shape}")
     per = lambda v, dt: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dt), (n,)))
     radius = per(radius, np.float32)
     min_len = per(min_length, np.int64)
     max_len = per(max_length, np.int64)
     curv = per(curvature_filter, np.float32)
-    if labels is None:
+    use_labels = labels is not None
+    if use_labels:
+        labels = np.ascontiguousarray(labels, np.int32)
+        if labels.shape != (h, w):
+            raise ValueError(f"labels must have shape {(h, w)}, got {labels.shape}")
+    else:
         labels = np.zeros((1, 1), np.int32)
-        labels = np.broadcast_to(labels, (h, w))
-    labels = np.ascontiguousarray(labels, np.int32)
     longest = int(max_len.max()) if n else 0
     out = np.empty((n, longest + 1, 2), np.float32)
     counts = np.empty(n, np.int64)
@@ -157,8 +173,10 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, directions, min_l
         _trace(seeds, np.ascontiguousarray(colors, np.float32), radius, min_len, max_len,
                curv, np.ascontiguousarray(reference, np.float32),
                np.ascontiguousarray(canvas, np.float32),
-               np.ascontiguousarray(directions, np.float32), labels, out, counts)
+               np.ascontiguousarray(tensor, np.float32), labels, use_labels, out, counts)
     offsets = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
-    keep = np.arange(longest + 1)[None, :] < counts[:, None]
-    return out[keep], offsets
+    # Gather the used rows: point j of stroke i sits at out[i, j].
+    flat = np.repeat(np.arange(n, dtype=np.int64) * (longest + 1) - offsets[:-1], counts)
+    flat += np.arange(offsets[-1], dtype=np.int64)
+    return out.reshape(-1, 2)[flat], offsets

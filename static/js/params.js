@@ -122,6 +122,7 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       listen(reset, 'click', () => {
         set(param.name, base[param.name]);
         showProblem(param.name, null);
+        range.focus(); // the reset button is disabled now and would drop the focus
       }),
     );
   }

@@ -1,0 +1,127 @@
+"""Lighting post-process: Phong shading of the paint's height field.
+
+Kagaya's thesis §5.5 ("Post Processing", after Hertzmann's "Fast paint
+texture", NPAR 2002): the strokes are rendered twice, once with their colours
+and once as a height field (:func:`painter.render.render_strokes` does both at
+once); each pixel of the colour image is then lit by a directional light with
+the Phong model, using the normals of the height field.  The style parameters
+are pp1 = light azimuth (the light stands 45° above the canvas), pp2 = texture
+scale, pp3 = brush height and pp4 = stroke height; the last three shape the
+height field.  Setting brush_height and stroke_height to zero gives a flat
+height field, and a flat height field means no shading: this module shades
+*relative to a flat surface*, so wherever the height field has no slope the
+colour is returned unchanged, bit for bit.
+
+Model, with ``N`` the unit normal of ``z = height(x, y)`` (x = column,
+y = row, z towards the viewer), ``L`` the unit direction towards the light,
+``V = (0, 0, 1)`` and ``R = 2 (N.L) N - L``::
+
+    diffuse  = (ka + kd * max(N.L, 0)) / (ka + kd * L_z)       (1 on flat paint)
+    specular = ks * (max(R.V, 0)^n - L_z^n)                    (0 on flat paint)
+    out      = clip(canvas * diffuse + specular, 0, 1)
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+__all__ = ["apply_lighting", "light_direction"]
+
+
+def light_direction(azimuth, *, elevation=45.0):
+    """Unit vector towards a directional light, in image axes.
+
+    Parameters
+    ----------
+    azimuth : float
+        Degrees counter-clockwise as seen on screen: 0 = light from the right
+        (+x, increasing column), 90 = from the top of the image (towards
+        row 0), 180 = from the left, 270 = from the bottom.
+    elevation : float, optional
+        Degrees above the canvas plane (45 in Kagaya's system).
+
+    Returns
+    -------
+    (3,) float64 ndarray
+        ``(x, y, z)`` with y pointing down the rows and z towards the viewer.
+    """
+    az = math.radians(float(azimuth))
+    el = math.radians(float(elevation))
+    return np.array([math.cos(az) * math.cos(el), -math.sin(az) * math.cos(el), math.sin(el)])
+
+
+def apply_lighting(canvas, height, *, azimuth, elevation=45.0, ambient=0.3, diffuse=0.7,
+                   specular=0.15, shininess=20.0):
+    """Shade a painted canvas with the relief of its height field.
+
+    Parameters
+    ----------
+    canvas : (H, W, 3) float32 ndarray
+        Unlit colours in [0, 1].  Not modified.
+    height : (H, W) float32 ndarray
+        Paint height in pixel units (from :func:`painter.render.render_strokes`).
+        A constant field (e.g. brush_height = stroke_height = 0) means no
+        shading: the output then equals ``canvas``.
+    azimuth : float
+        Light direction in degrees: 0 = from the right, 90 = from the top.
+    elevation : float, optional
+        Light angle above the canvas in degrees (pp1 stands at 45°).
+    ambient, diffuse, specular : float, optional
+        Phong coefficients ``ka``, ``kd``, ``ks`` (``ka + kd > 0``).
+    shininess : float, optional
+        Phong exponent ``n`` of the specular highlight.
+
+    Returns
+    -------
+    (H, W, 3) float32 ndarray
+        New lit image, clipped to [0, 1]; pixels where the height field has
+        zero slope are exactly the input's.
+
+    Raises
+    ------
+    ValueError
+        If the shapes disagree or a parameter is not finite / out of range.
+    """
+    canvas = np.asarray(canvas)
+    height = np.asarray(height)
+    if canvas.ndim != 3 or canvas.shape[2] != 3:
+        raise ValueError(f"canvas must have shape (H, W, 3), got {canvas.shape}")
+    if height.shape != canvas.shape[:2]:
+        raise ValueError(f"height must have shape {canvas.shape[:2]}, got {height.shape}")
+    for name, value in (("azimuth", azimuth), ("elevation", elevation), ("ambient", ambient),
+                        ("diffuse", diffuse), ("specular", specular), ("shininess", shininess)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+                or not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if not 0.0 < elevation <= 90.0:
+        raise ValueError(f"elevation must lie in (0, 90] degrees, got {elevation!r}")
+    if ambient < 0 or diffuse < 0 or specular < 0 or ambient + diffuse <= 0 or shininess <= 0:
+        raise ValueError(f"Phong coefficients must be >= 0 with ambient + diffuse > 0 and "
+                         f"shininess > 0, got ka={ambient}, kd={diffuse}, ks={specular}, "
+                         f"n={shininess}")
+    src = np.array(canvas, dtype=np.float32, order="C", copy=True)
+    if src.size == 0:
+        return src
+    hgt = np.ascontiguousarray(height, dtype=np.float32)
+    # Central differences (no smoothing: the bristle relief is 1-3 px fine).
+    gx = cv2.Sobel(hgt, cv2.CV_32F, 1, 0, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
+    gy = cv2.Sobel(hgt, cv2.CV_32F, 0, 1, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
+    sloped = (gx != 0) | (gy != 0)
+    if not sloped.any():
+        return src
+    lx, ly, lz = (np.float32(c) for c in light_direction(azimuth, elevation=elevation))
+    inv = np.float32(1.0) / np.sqrt(gx * gx + gy * gy + np.float32(1.0))
+    nz = inv
+    ndl = (-gx * lx - gy * ly + lz) * inv
+    rdv = np.float32(2.0) * ndl * nz - lz
+    ka, kd, ks = np.float32(ambient), np.float32(diffuse), np.float32(specular)
+    flat = ka + kd * lz
+    factor = np.float32(1.0) + kd * (np.maximum(ndl, np.float32(0.0)) - lz) / flat
+    spec = ks * (np.maximum(rdv, np.float32(0.0)) ** np.float32(shininess)
+                 - lz ** np.float32(shininess))
+    lit = src * factor[..., None] + spec[..., None]
+    np.clip(lit, 0.0, 1.0, out=lit)
+    return np.where(sloped[..., None], lit, src).astype(np.float32, copy=False)

@@ -1,0 +1,98 @@
+"""Painterly's web studio: a Flask app, Celery jobs, a database and an HTTP API.
+
+``create_app()`` builds the app (Flask's factory pattern); ``painterly serve``
+runs it with an embedded Celery worker, ``painterly worker`` runs real Celery
+workers for scaling out (see :mod:`server.cli`).
+
+Modules
+-------
+``server.config``      default settings, the instance secret key
+``server.models``      database tables
+``server.db``          the database resource (engine, per-context session)
+``server.identity``    session owners and API tokens
+``server.errors``      JSON error responses
+``server.api``         the HTTP API v1 blueprint
+``server.validation``  request body checks
+``server.openapi``     the OpenAPI 3.1 document
+``server.pages``       the editor page blueprint
+``server.health``      ``GET /healthz``
+``server.thumbnails``  preset thumbnails painted by the engine
+``server.jobs``        a job's life: claim, run, store, cancel, watchdog checks
+``server.tasks``       ``celery_init_app`` and the painting task
+``server.watchdog``    the thread that runs the watchdog checks
+``server.embedded``    the in-process Celery worker of ``painterly serve``
+``server.cli``         ``painterly serve`` and ``painterly worker``
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from flask import Flask
+
+__all__ = ["create_app", "celery_init_app", "REPO_ROOT"]
+
+#: The repository (or source tree) root holding ``templates/`` and ``static/``.
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+def create_app(test_config=None, *, instance_path=None):
+    """Build the Flask app.
+
+    Configuration is read in this order, later sources winning: the
+    defaults (:data:`server.config.DEFAULTS`), the instance folder's
+    ``config.py``, ``test_config``, then ``PAINTERLY_*`` environment
+    variables.
+
+    Parameters
+    ----------
+    test_config : mapping, optional
+        Settings for tests (``DATABASE_URL``, ``BROKER_URL``, limits, ...).
+    instance_path : str or os.PathLike, optional
+        The instance folder (database, broker queue, secret key); Flask's
+        default when omitted.
+
+    Returns
+    -------
+    flask.Flask
+        With ``app.extensions["celery"]`` set.
+    """
+    from . import api, config, db, errors, health, pages
+    from .tasks import celery_init_app as _celery_init_app
+
+    app = Flask(__name__, instance_path=os.fspath(instance_path) if instance_path else None,
+                instance_relative_config=True,
+                template_folder=str(REPO_ROOT / "templates"),
+                static_folder=str(REPO_ROOT / "static"), static_url_path="/static")
+    app.config.from_mapping(config.DEFAULTS)
+    app.config.from_pyfile("config.py", silent=True)
+    if test_config is not None:
+        app.config.from_mapping(test_config)
+    app.config.from_prefixed_env("PAINTERLY")
+    os.makedirs(app.instance_path, exist_ok=True)
+    if not app.config.get("SECRET_KEY"):
+        app.config["SECRET_KEY"] = config.load_secret_key(app.instance_path)
+    app.json.sort_keys = False
+
+    errors.init_app(app)
+    db.init_app(app)
+    _celery_init_app(app)
+    app.register_blueprint(pages.bp)
+    app.register_blueprint(api.bp)
+    app.register_blueprint(health.bp)
+
+    @app.after_request
+    def _security_headers(response):
+        response.headers.setdefault("X-Content-Type-Options", "nosniff")
+        response.headers.setdefault("Referrer-Policy", "same-origin")
+        return response
+
+    return app
+
+
+def celery_init_app(app):
+    """Create (again) the Celery app of ``app``; see :mod:`server.tasks`."""
+    from .tasks import celery_init_app as _celery_init_app
+
+    return _celery_init_app(app)

@@ -1,0 +1,167 @@
+"""``painterly serve`` and ``painterly worker``.
+
+``painterly serve [--host H] [--port P] [--instance DIR]``
+    The web studio (waitress WSGI server) with an embedded Celery worker
+    (threads pool, one thread per core) and the watchdog, all in one process.
+    With no ``PAINTERLY_BROKER_URL`` the broker is the filesystem transport in
+    the instance folder: nothing else needs to run.  On start it publishes
+    again the jobs a previous run left queued.
+
+``painterly worker [--instance DIR] [--concurrency N] [--loglevel L]``
+    A real Celery prefork worker with a watchdog thread, for scaling out:
+    point every web server and worker at the same ``PAINTERLY_DATABASE_URL``
+    and ``PAINTERLY_BROKER_URL`` (e.g. ``redis://host:6379/0``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import signal
+import sys
+
+__all__ = ["main", "serve_command", "worker_command"]
+
+log = logging.getLogger("painterly")
+
+
+def _instance_path(value):
+    return os.path.abspath(value or os.path.join(os.getcwd(), "instance"))
+
+
+def _serve_parser():
+    parser = argparse.ArgumentParser(prog="painterly serve",
+                                     description="Run the web studio with an embedded worker.")
+    parser.add_argument("--host", default="127.0.0.1", help="address to listen on "
+                        "(default 127.0.0.1)")
+    parser.add_argument("--port", type=int, default=5000, help="port (default 5000)")
+    parser.add_argument("--instance", metavar="DIR",
+                        help="instance folder: database, queue, secret key "
+                             "(default ./instance)")
+    parser.add_argument("--concurrency", type=int, default=None,
+                        help="embedded worker threads (default: number of cores)")
+    parser.add_argument("--threads", type=int, default=8,
+                        help="HTTP request threads (default 8)")
+    parser.add_argument("--no-worker", action="store_true",
+                        help="serve HTTP only; separate 'painterly worker' processes paint")
+    parser.add_argument("--loglevel", default="INFO")
+    return parser
+
+
+def _worker_parser():
+    parser = argparse.ArgumentParser(prog="painterly worker",
+                                     description="Run a Celery prefork worker.")
+    parser.add_argument("--instance", metavar="DIR",
+                        help="instance folder (default ./instance)")
+    parser.add_argument("--concurrency", type=int, default=None,
+                        help="worker processes (default: number of cores)")
+    parser.add_argument("--loglevel", default="INFO")
+    parser.add_argument("--hostname", default=None, help="Celery node name")
+    return parser
+
+
+def _setup_logging(level):
+    logging.basicConfig(level=getattr(logging, str(level).upper(), logging.INFO),
+                        format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+
+
+def _raise_keyboard_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def serve_command(argv):
+    """Run ``painterly serve`` with the arguments after ``serve``; returns 0."""
+    args = _serve_parser().parse_args(argv)
+    _setup_logging(args.loglevel)
+    from waitress import create_server
+
+    from . import create_app
+    from .embedded import EmbeddedWorker, recover_jobs
+    from .tasks import broker_url, is_filesystem_broker
+    from .watchdog import Watchdog
+
+    app = create_app(instance_path=_instance_path(args.instance))
+    worker = watchdog = None
+    server = create_server(app, host=args.host, port=args.port, threads=args.threads,
+                           ident="painterly", max_request_body_size=app.config[
+                               "MAX_CONTENT_LENGTH"] + 1024 * 1024)
+    try:
+        if not args.no_worker:
+            if is_filesystem_broker(app):
+                recover_jobs(app)
+            worker = EmbeddedWorker(app, concurrency=args.concurrency).start()
+        watchdog = Watchdog(app)
+        watchdog.check_once()
+        watchdog.start()
+        signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+        log.info("Painterly studio on http://%s:%d/ (instance %s, broker %s)",
+                 args.host, server.effective_port, app.instance_path,
+                 broker_url(app).split("@")[-1])
+        server.run()
+    except KeyboardInterrupt:
+        log.info("shutting down")
+    finally:
+        server.close()
+        if watchdog is not None:
+            watchdog.stop()
+        if worker is not None:
+            worker.stop()
+    return 0
+
+
+def worker_command(argv):
+    """Run ``painterly worker`` with the arguments after ``worker``; returns its status."""
+    args = _worker_parser().parse_args(argv)
+    _setup_logging(args.loglevel)
+    from celery import signals
+
+    from . import create_app
+    from .db import database
+    from .watchdog import Watchdog
+
+    app = create_app(instance_path=_instance_path(args.instance))
+    celery = app.extensions["celery"]
+    watchdogs = []
+
+    def start_watchdog(sender=None, **kwargs):
+        watchdogs.append(Watchdog(app).start())
+
+    def stop_watchdog(sender=None, **kwargs):
+        for watchdog in watchdogs:
+            watchdog.stop()
+
+    def fresh_pool(**kwargs):
+        # A forked child must not share the parent's database connections.
+        database(app).dispose(close=False)
+
+    signals.worker_ready.connect(start_watchdog, weak=False)
+    signals.worker_shutdown.connect(stop_watchdog, weak=False)
+    signals.worker_process_init.connect(fresh_pool, weak=False)
+    database(app).dispose()
+    concurrency = args.concurrency or os.cpu_count() or 1
+    celery_argv = ["worker", "--pool=prefork", f"--concurrency={concurrency}",
+                   f"--loglevel={args.loglevel}", f"--queues={app.config['QUEUE_NAME']}",
+                   "--without-gossip", "--without-mingle"]
+    if args.hostname:
+        celery_argv.append(f"--hostname={args.hostname}")
+    try:
+        celery.worker_main(celery_argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    return 0
+
+
+def main(argv=None):
+    """Dispatch ``serve ...`` or ``worker ...``; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    commands = {"serve": serve_command, "worker": worker_command}
+    if not argv or argv[0] not in commands:
+        print("usage: painterly {serve,worker} [options]  (see --help of each)",
+              file=sys.stderr)
+        return 2
+    return commands[argv[0]](argv[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,121 @@
+"""The database resource: one SQLAlchemy engine per Flask app, one session per
+application context (Flask's ``get_x()`` / ``init_app(app)`` pattern).
+
+SQLite in the instance folder is the default; ``DATABASE_URL`` (environment
+``PAINTERLY_DATABASE_URL``) selects another database, e.g.
+``postgresql://user@host/db`` (driven by psycopg 3).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import secrets
+
+from flask import current_app, g
+from sqlalchemy import create_engine, event, select
+from sqlalchemy.engine import make_url
+from sqlalchemy.orm import sessionmaker
+
+from .models import Base, Blob
+
+__all__ = ["Database", "init_app", "get_db", "database", "new_id", "store_blob", "read_blob"]
+
+
+def new_id():
+    """A random 128-bit identifier as 32 lowercase hex digits."""
+    return secrets.token_hex(16)
+
+
+def normalize_database_url(url):
+    """Pick the psycopg 3 driver for bare ``postgresql://`` URLs."""
+    if url.startswith("postgres://"):
+        url = "postgresql://" + url[len("postgres://"):]
+    if url.startswith("postgresql://"):
+        url = "postgresql+psycopg://" + url[len("postgresql://"):]
+    return url
+
+
+def _sqlite_pragmas(dbapi_connection, connection_record):
+    cursor = dbapi_connection.cursor()
+    cursor.execute("PRAGMA journal_mode=WAL")
+    cursor.execute("PRAGMA synchronous=NORMAL")
+    cursor.execute("PRAGMA foreign_keys=ON")
+    cursor.execute("PRAGMA busy_timeout=30000")
+    cursor.close()
+
+
+class Database:
+    """An engine and its session factory.
+
+    Parameters
+    ----------
+    url : str
+        SQLAlchemy URL.
+    """
+
+    def __init__(self, url):
+        self.url = normalize_database_url(url)
+        backend = make_url(self.url).get_backend_name()
+        kwargs = {"pool_pre_ping": True}
+        if backend == "sqlite":
+            kwargs["connect_args"] = {"timeout": 30, "check_same_thread": False}
+        self.engine = create_engine(self.url, **kwargs)
+        if backend == "sqlite":
+            event.listen(self.engine, "connect", _sqlite_pragmas)
+        self.backend = backend
+        self.sessionmaker = sessionmaker(self.engine, expire_on_commit=False)
+
+    def create_all(self):
+        Base.metadata.create_all(self.engine)
+
+    def session(self):
+        return self.sessionmaker()
+
+    def dispose(self, *, close=True):
+        self.engine.dispose(close=close)
+
+
+def init_app(app):
+    """Create the app's database (tables included) and register the teardown."""
+    url = app.config.get("DATABASE_URL")
+    if not url:
+        url = "sqlite:///" + os.path.join(app.instance_path, "painterly.sqlite3")
+    db = Database(url)
+    db.create_all()
+    app.extensions["painterly.db"] = db
+    app.teardown_appcontext(_close_session)
+    return db
+
+
+def database(app=None):
+    """The :class:`Database` of ``app`` (default: the current app)."""
+    return (app or current_app).extensions["painterly.db"]
+
+
+def get_db():
+    """The session of the current application context, created on first use."""
+    if "db_session" not in g:
+        g.db_session = database().session()
+    return g.db_session
+
+
+def _close_session(exc):
+    session = g.pop("db_session", None)
+    if session is not None:
+        session.close()
+
+
+def store_blob(session, data, *, kind, media_type, cache_key=None):
+    """Add a blob holding ``data`` to ``session`` (not committed); returns it."""
+    blob = Blob(id=new_id(), kind=kind, media_type=media_type, size=len(data),
+                sha256=hashlib.sha256(data).hexdigest(), cache_key=cache_key, data=data)
+    session.add(blob)
+    return blob
+
+
+def read_blob(session, blob_id):
+    """Return ``(data, media_type, sha256)`` of a blob, or None."""
+    row = session.execute(select(Blob.data, Blob.media_type, Blob.sha256)
+                          .where(Blob.id == blob_id)).first()
+    return None if row is None else tuple(row)

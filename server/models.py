@@ -1,0 +1,176 @@
+"""Database tables of the web studio (SQLAlchemy 2 declarative models).
+
+Everything the web servers and the workers share lives here, so that they need
+nothing but a database URL and a broker URL in common:
+
+``owners``
+    An anonymous browser session or a program; the unit of access control.
+``tokens``
+    API tokens (only their SHA-256 is stored), each belonging to one owner.
+``blobs``
+    Bytes: uploaded images re-encoded as PNG, painting results, cached preset
+    thumbnails (``cache_key``).  ``data`` is deferred so listing rows never
+    loads the bytes.
+``images``
+    An uploaded photo: its owner, size and the blob holding the PNG.
+``jobs``
+    A painting job and the source of truth about it: status, progress, stage,
+    error, timestamps, the full parameters and the seed, the attempt counter
+    and the current attempt's ``claim``.
+``results``
+    The blobs a finished job produced, one per ``(job_id, kind)``; the
+    primary key makes writing a result idempotent.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+
+from sqlalchemy import (JSON, BigInteger, Boolean, CheckConstraint, DateTime, Float,
+                        ForeignKey, Index, Integer, LargeBinary, String, Text)
+from sqlalchemy.orm import DeclarativeBase, Mapped, deferred, mapped_column
+from sqlalchemy.types import TypeDecorator
+
+__all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result",
+           "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "utcnow"]
+
+JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
+ACTIVE_STATUSES = ("queued", "running")
+FINAL_STATUSES = ("done", "failed", "cancelled")
+ID_LENGTH = 32
+
+
+def utcnow():
+    """The current time as an aware UTC datetime."""
+    return dt.datetime.now(dt.timezone.utc)
+
+
+class UTCDateTime(TypeDecorator):
+    """Timestamps stored as naive UTC and returned as aware UTC datetimes.
+
+    SQLite keeps no time zone, PostgreSQL's ``timestamp`` neither; storing
+    UTC everywhere makes both behave the same.
+    """
+
+    impl = DateTime
+    cache_ok = True
+
+    def process_bind_param(self, value, dialect):
+        if value is None:
+            return None
+        if value.tzinfo is None:
+            raise ValueError(f"naive datetime {value!r}: use aware UTC datetimes")
+        return value.astimezone(dt.timezone.utc).replace(tzinfo=None)
+
+    def process_result_value(self, value, dialect):
+        if value is None:
+            return None
+        return value.replace(tzinfo=dt.timezone.utc)
+
+
+class Base(DeclarativeBase):
+    pass
+
+
+def _id_column(**kwargs):
+    return mapped_column(String(ID_LENGTH), primary_key=True, **kwargs)
+
+
+def _owner_fk():
+    return mapped_column(String(ID_LENGTH), ForeignKey("owners.id", ondelete="CASCADE"),
+                         nullable=False)
+
+
+class Owner(Base):
+    __tablename__ = "owners"
+
+    id: Mapped[str] = _id_column()
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Token(Base):
+    __tablename__ = "tokens"
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    token_hash: Mapped[str] = mapped_column(String(64), unique=True, nullable=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Blob(Base):
+    __tablename__ = "blobs"
+
+    id: Mapped[str] = _id_column()
+    kind: Mapped[str] = mapped_column(String(32), nullable=False)
+    media_type: Mapped[str] = mapped_column(String(64), nullable=False)
+    size: Mapped[int] = mapped_column(BigInteger, nullable=False)
+    sha256: Mapped[str] = mapped_column(String(64), nullable=False)
+    cache_key: Mapped[str | None] = mapped_column(String(200), unique=True)
+    data: Mapped[bytes] = deferred(mapped_column(LargeBinary, nullable=False))
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Image(Base):
+    __tablename__ = "images"
+    __table_args__ = (Index("ix_images_owner", "owner_id", "created_at"),)
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), ForeignKey("blobs.id"),
+                                         nullable=False)
+    width: Mapped[int] = mapped_column(Integer, nullable=False)
+    height: Mapped[int] = mapped_column(Integer, nullable=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Job(Base):
+    __tablename__ = "jobs"
+    __table_args__ = (
+        CheckConstraint("status IN ('queued', 'running', 'done', 'failed', 'cancelled')",
+                        name="ck_jobs_status"),
+        CheckConstraint("progress >= 0 AND progress <= 1", name="ck_jobs_progress"),
+        Index("ix_jobs_owner", "owner_id", "created_at"),
+        Index("ix_jobs_status", "status"),
+    )
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    image_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                          ForeignKey("images.id", ondelete="CASCADE"),
+                                          nullable=False)
+    status: Mapped[str] = mapped_column(String(16), nullable=False, default="queued")
+    progress: Mapped[float] = mapped_column(Float, nullable=False, default=0.0)
+    stage: Mapped[str | None] = mapped_column(String(64))
+    error_code: Mapped[str | None] = mapped_column(String(64))
+    error_message: Mapped[str | None] = mapped_column(Text)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    finished_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    heartbeat_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    attempts: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    claim: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    worker: Mapped[str | None] = mapped_column(String(255))
+    # Full parameters: the style is stored complete, not as overrides.
+    preset: Mapped[str] = mapped_column(String(64), nullable=False)
+    style: Mapped[dict] = mapped_column(JSON, nullable=False)
+    seed: Mapped[int] = mapped_column(BigInteger, nullable=False)
+    max_size: Mapped[int] = mapped_column(Integer, nullable=False)
+    ordering: Mapped[str] = mapped_column(String(100), nullable=False)
+    lighting: Mapped[bool] = mapped_column(Boolean, nullable=False)
+    # Filled in when the job is done.
+    timings: Mapped[dict | None] = mapped_column(JSON)
+    stroke_count: Mapped[int | None] = mapped_column(Integer)
+    width: Mapped[int | None] = mapped_column(Integer)
+    height: Mapped[int | None] = mapped_column(Integer)
+
+
+class Result(Base):
+    __tablename__ = "results"
+
+    job_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                        ForeignKey("jobs.id", ondelete="CASCADE"),
+                                        primary_key=True)
+    kind: Mapped[str] = mapped_column(String(32), primary_key=True)
+    blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), ForeignKey("blobs.id"),
+                                         nullable=False)

@@ -1,0 +1,97 @@
+/**
+ * The painting options outside the style: seed (with a dice for a random one), max size, stroke order and
+ * lighting on or off.
+ */
+
+import { el } from './dom.js';
+import { listen, combine } from './events.js';
+
+export const MAX_SEED = 2 ** 32 - 1;
+export const MAX_SIZE_RANGE = { min: 16, max: 4096 };
+
+/** A random seed from the browser's cryptographic generator. */
+export function randomSeed() {
+  return window.crypto.getRandomValues(new Uint32Array(1))[0];
+}
+
+/**
+ * @param {{seed: HTMLInputElement, dice: HTMLButtonElement, maxSize: HTMLInputElement,
+ *          ordering: HTMLSelectElement, lighting: HTMLInputElement, lightingState: HTMLElement}} inputs
+ * @param {{onLightingChange?: (on: boolean) => void}} [options]
+ */
+export function createOptions(inputs, { onLightingChange = () => {} } = {}) {
+  const { seed, dice, maxSize, ordering, lighting, lightingState } = inputs;
+
+  function showLighting() {
+    lightingState.textContent = lighting.checked ? 'On' : 'Off';
+    onLightingChange(lighting.checked);
+  }
+
+  const invalid = (input, message) => {
+    input.setAttribute('aria-invalid', 'true');
+    return { ok: false, input, message };
+  };
+
+  const remove = combine([
+    listen(dice, 'click', () => {
+      seed.value = String(randomSeed());
+      seed.removeAttribute('aria-invalid');
+    }),
+    listen(lighting, 'change', showLighting),
+    ...[seed, maxSize].map((input) => listen(input, 'input', () => input.removeAttribute('aria-invalid'))),
+  ]);
+
+  showLighting();
+
+  return {
+    /**
+     * Read and check the options.
+     *
+     * @returns {{ok: true, values: {seed?: number, max_size: number, ordering: string, lighting: boolean}}
+     *          | {ok: false, input: HTMLElement, message: string}}
+     */
+    read() {
+      const values = { ordering: ordering.value, lighting: lighting.checked };
+      const seedText = seed.value.trim();
+      if (seed.validity.badInput) {
+        return invalid(seed, `The seed must be a whole number from 0 to ${MAX_SEED}, or empty for a random one.`);
+      }
+      if (seedText !== '') {
+        const value = Number(seedText);
+        if (!Number.isInteger(value) || value < 0 || value > MAX_SEED) {
+          return invalid(seed, `The seed must be a whole number from 0 to ${MAX_SEED}, or empty for a random one.`);
+        }
+        values.seed = value;
+      }
+      const size = Number(maxSize.value.trim());
+      if (maxSize.value.trim() === '' || !Number.isInteger(size)
+          || size < MAX_SIZE_RANGE.min || size > MAX_SIZE_RANGE.max) {
+        return invalid(maxSize,
+          `Max size must be a whole number of pixels from ${MAX_SIZE_RANGE.min} to ${MAX_SIZE_RANGE.max}.`);
+      }
+      values.max_size = size;
+      return { ok: true, values };
+    },
+
+    /**
+     * Show the options an earlier painting was made with.
+     *
+     * @param {{seed?: number, max_size?: number, ordering?: string, lighting?: boolean}} params
+     */
+    setValues(params) {
+      if (Number.isInteger(params.seed)) seed.value = String(params.seed);
+      if (Number.isInteger(params.max_size)) maxSize.value = String(params.max_size);
+      if (typeof params.ordering === 'string') {
+        if (![...ordering.options].some((option) => option.value === params.ordering)) {
+          ordering.append(el('option', { value: params.ordering, textContent: params.ordering }));
+        }
+        ordering.value = params.ordering;
+      }
+      if (typeof params.lighting === 'boolean') lighting.checked = params.lighting;
+      for (const input of [seed, maxSize]) input.removeAttribute('aria-invalid');
+      showLighting();
+    },
+
+    destroy: remove,
+  };
+}

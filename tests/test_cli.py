@@ -1,0 +1,74 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import painter
+from painter.cli import main
+
+
+@pytest.fixture()
+def photo(tmp_path, astronaut_small):
+    path = tmp_path / "in.png"
+    path.write_bytes(painter.encode_png(astronaut_small))
+    return path
+
+
+def test_paint_writes_png_svg_and_json(tmp_path, photo, capsys):
+    out, svg, js = tmp_path / "out.png", tmp_path / "out.svg", tmp_path / "s.json"
+    code = main(["paint", str(photo), "-o", str(out), "--preset", "van-gogh", "--seed", "3",
+                 "--svg", str(svg), "--strokes", str(js), "--set", "opacity=0.8",
+                 "--max-size", "64"])
+    assert code == 0
+    img = painter.load_image(out.read_bytes())
+    assert img.shape == (64, 64, 3)
+    assert svg.read_text().startswith("<?xml") or "<svg" in svg.read_text()
+    doc = json.loads(js.read_text())
+    assert doc["width"] == 64 and all(s["color"][3] == 0.8 for s in doc["strokes"])
+
+
+def test_style_file_and_no_lighting(tmp_path, photo):
+    style = tmp_path / "style.json"
+    style.write_text(json.dumps({"stroke_size": 8, "layers": 2}))
+    out = tmp_path / "o.png"
+    assert main(["paint", str(photo), "-o", str(out), "--style", str(style),
+                 "--no-lighting", "--quiet"]) == 0
+    assert out.exists()
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["paint", "missing.png", "-o", "x.png"], "missing.png"),
+    (["paint", "{photo}", "-o", "x.png", "--preset", "cubist"], "cubist"),
+    (["paint", "{photo}", "-o", "x.png", "--set", "opacity=7"], "opacity"),
+    (["paint", "{photo}", "-o", "x.png", "--set", "nonsense"], "KEY=VALUE"),
+    (["paint", "{photo}", "-o", "x.png", "--ordering", "hsv:Q(min)"], "Q"),
+    (["paint", "{bad}", "-o", "x.png"], "bad.png"),
+])
+def test_errors_are_one_line_exit_2(argv, needle, photo, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.png"
+    bad.write_bytes(b"\x89PNG\r\n\x1a\n garbage")
+    argv = [a.format(photo=photo, bad=bad) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_presets_lists_all(capsys):
+    assert main(["presets"]) == 0
+    out = capsys.readouterr().out
+    for name in painter.PRESETS:
+        assert name in out
+
+
+def test_console_script_runs_as_a_process(photo, tmp_path):
+    out = tmp_path / "p.png"
+    proc = subprocess.run([sys.executable, "-m", "server.commands", "paint", str(photo), "-o",
+                           str(out), "--quiet"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert out.stat().st_size > 100
+    proc = subprocess.run([sys.executable, "-m", "server.commands", "paint", str(photo),
+                           "-o", str(out), "--seed", "x"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr

@@ -1,0 +1,111 @@
+import numpy as np
+import pytest
+
+from painter.color import hsv_to_rgb, rgb_to_hsv, stroke_colors
+from painter.fields import edge_field
+from painter.hertzmann import cell_errors, plan_layer
+from painter.style import Style
+from painter.tracing import trace_strokes
+
+
+def test_cell_errors_by_hand():
+    canvas = np.zeros((3, 5, 3), np.float32)
+    ref = np.zeros_like(canvas)
+    ref[0, 1] = (1, 0, 0)          # distance 1 -> 255
+    ref[2, 4] = (0, 0.5, 0)        # distance 0.5, alone in a partial cell
+    mean, worst = cell_errors(canvas, ref, 2)
+    assert mean.shape == (2, 3)
+    assert mean[0, 0] == pytest.approx(255 / 4)
+    assert tuple(worst[0, 0]) == (0, 1)
+    assert mean[1, 2] == pytest.approx(127.5)  # one pixel in the corner cell
+    assert tuple(worst[1, 2]) == (2, 4)
+    assert mean[0, 1] == 0
+
+
+def _uniform_tensor(h, w, angle):
+    t = np.zeros((h, w, 2), np.float32)
+    t[..., 0], t[..., 1] = np.cos(2 * angle), np.sin(2 * angle)
+    return t
+
+
+def test_tracing_follows_field_flips_and_stops():
+    h, w = 60, 80
+    ref = np.full((h, w, 3), 0.5, np.float32)
+    canvas = np.ones_like(ref)
+    seeds = np.array([[10, 30], [70, 30]], np.float32)
+    colors = np.full((2, 3), 0.5, np.float32)
+    pts, off = trace_strokes(seeds, colors, 3.0, reference=ref, canvas=canvas,
+                             tensor=_uniform_tensor(h, w, 0.0), min_length=2, max_length=8,
+                             curvature_filter=1.0)
+    first = pts[off[0]:off[1]]
+    assert len(first) == 9                                     # seed + max_length
+    assert np.allclose(np.diff(first, axis=0), [3, 0])         # steps of one radius along x
+    second = pts[off[1]:off[2]]
+    assert second[-1, 0] <= w - 1 and len(second) < 9          # stopped at the border
+    # Colour test: where the canvas already matches the reference, stop after min_length.
+    done = ref.copy()
+    pts, off = trace_strokes(seeds[:1], np.zeros((1, 3), np.float32), 3.0, reference=ref,
+                             canvas=done, tensor=_uniform_tensor(h, w, 0.0), min_length=2,
+                             max_length=8, curvature_filter=1.0)
+    assert off[1] == 3
+    # Degenerate field: a dab.
+    pts, off = trace_strokes(seeds[:1], colors[:1], 3.0, reference=ref, canvas=canvas,
+                             tensor=np.zeros((h, w, 2), np.float32), min_length=2,
+                             max_length=8, curvature_filter=1.0)
+    assert off[1] == 1
+
+
+def test_tracing_stops_at_region_boundary():
+    h, w = 40, 40
+    ref = np.full((h, w, 3), 0.5, np.float32)
+    labels = np.zeros((h, w), np.int32)
+    labels[:, 20:] = 1
+    pts, off = trace_strokes(np.array([[5, 20]], np.float32), np.full((1, 3), 0.5, np.float32),
+                             2.0, reference=ref, canvas=np.ones_like(ref),
+                             tensor=_uniform_tensor(h, w, 0.0), min_length=0, max_length=30,
+                             curvature_filter=1.0, labels=labels)
+    assert pts[:, 0].max() < 20 - 0.5
+
+
+def test_curvature_filter_straightens():
+    h, w = 80, 80
+    ref = np.full((h, w, 3), 0.5, np.float32)
+    yy, xx = np.mgrid[0:h, 0:w]
+    angle = np.arctan2(yy - 40, xx - 40) + np.pi / 2   # circles
+    t = np.stack([np.cos(2 * angle), np.sin(2 * angle)], -1).astype(np.float32)
+    seeds = np.array([[40, 15]], np.float32)
+    ends = []
+    for fc in (1.0, 0.1):
+        pts, off = trace_strokes(seeds, np.full((1, 3), 0.5, np.float32), 3.0, reference=ref,
+                                 canvas=np.ones_like(ref), tensor=t, min_length=0,
+                                 max_length=10, curvature_filter=fc)
+        d = np.hypot(pts[:, 0] - 40, pts[:, 1] - 40)
+        ends.append(d.max() - d.min())
+    assert ends[1] > ends[0] * 2  # the filtered stroke leaves the circle
+
+
+def test_plan_layer_first_layer_covers_grid(astronaut_small):
+    style = Style(stroke_size=8, layers=1, max_length=4, min_length=1)
+    canvas = np.ones_like(astronaut_small)
+    field = edge_field(astronaut_small)
+    s = plan_layer(astronaut_small, canvas, field.tensor, radius=4.0, style=style, layer=0,
+                   first=True, rng=np.random.default_rng(0))
+    assert len(s) == (96 // 4) ** 2
+    assert np.allclose(s.color[:, 3], 1.0) and (s.radius == 4).all()
+    upper = plan_layer(astronaut_small, astronaut_small.copy(), field.tensor, radius=2.0,
+                       style=style, layer=1, first=False, rng=np.random.default_rng(0))
+    assert len(upper) == 0   # nothing to fix where the canvas equals the reference
+
+
+def test_color_shift_and_jitter():
+    base = np.array([[0.8, 0.2, 0.2], [0.5, 0.5, 0.5]], np.float32)
+    rng = np.random.default_rng(0)
+    same = stroke_colors(base, rng=rng)
+    assert np.allclose(same, base)
+    shifted = stroke_colors(base, rng=rng, shift_hue=1 / 3)
+    assert np.argmax(shifted[0]) == 1            # red turned green
+    assert np.allclose(shifted[1], base[1])      # grey has no hue to shift
+    hsv = rgb_to_hsv(base)
+    assert np.allclose(hsv_to_rgb(hsv), base, atol=1e-5)
+    j = stroke_colors(np.full((500, 3), 0.5, np.float32), rng=rng, jitter_rgb=0.2)
+    assert j.min() >= 0.3 - 1e-6 and j.max() <= 0.7 + 1e-6 and j.std() > 0.05
