@@ -102,11 +102,15 @@ class _Bar:
 
 def _paint(args):
     from . import imageio
+    from .errors import PainterError
     from .painting import paint
 
     style = _style_from_args(args)
     t0 = time.perf_counter()
-    image = imageio.load_image(args.input)
+    try:
+        image = imageio.load_image(args.input)
+    except PainterError as exc:
+        raise _UsageError(f"{args.input}: {exc}") from None
     if args.max_size is not None:
         if args.max_size < 1:
             raise _UsageError(f"--max-size must be a positive integer, got {args.max_size}")

@@ -176,7 +176,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         reference = timed("reference", f"{tag}: reference", blur, image,
                           style.blur_factor * radius)
         field = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
-                      scale=min(1.0, 2.0 / radius))
+                      scale=min(1.0, 1.0 / radius))
         strokes = timed("strokes", f"{tag}: strokes", plan_layer, reference, canvas,
                         field.tensor, radius=radius, style=style, layer=i,
                         first=i == 0, rng=rng)

@@ -1,44 +1,46 @@
 """Rasterise brush strokes onto a canvas and its height field.
 
 This is Kagaya's explicit renderer (thesis §5.4, after Hertzmann's "Paint by
-relaxation" and "Fast paint texture", NPAR 2002): every stroke is its spline
-(:mod:`painter.spline`) thickened to the brush width and textured with an
-opacity map, drawn in order with "over" compositing; the same strokes with a
-height texture give the height field that :mod:`painter.lighting` shades
-(§5.5).  Instead of tessellating triangle strips, the strip is rasterised
-directly from the signed distance to the stroke's centre line, which gives the
-same picture (strip coordinates ``u`` along and ``v`` across the stroke) with
-exact anti-aliasing and round caps.
+relaxation" and "Fast paint texture", NPAR 2002): each stroke's spline
+(:mod:`painter.spline`) is thickened into a triangle strip of the brush's
+width, textured with an opacity map and drawn in order with "over"
+compositing; the same strokes with a height texture give the height field that
+:mod:`painter.lighting` shades (§5.5).  The strip is scan-converted directly:
+it is cut into one quad per chord of the sampled spline, bounded by the
+joints' bisectors, and every pixel takes its strip coordinates from the
+chord, which gives exact signed-distance anti-aliasing and round joins; round
+caps close both ends.
 
 Conventions
 -----------
 * Pixel ``[row, col]`` has its centre at ``x = col, y = row``.
 * Stroke ``i`` is drawn before stroke ``i + 1`` (the :class:`StrokeSet`'s
-  order); every pixel is composited at most once per stroke, so a stroke that
-  crosses itself does not darken where it overlaps.
+  order).  A pixel is composited at most once per stroke, so a stroke that
+  crosses itself does not double its paint there.
 * Strip coordinates: ``u`` is the arc length along the centre line in pixels
-  (extended past the end points inside the round caps), ``s`` the signed
-  across-stroke offset in pixels and ``v = s / radius`` in ``[-1, 1]``.
+  (continued past the end points into the round caps), ``s`` the signed
+  offset across it, ``d = |s|`` the distance to it and ``v = s / radius``.
 
 Per pixel covered by stroke ``i`` (radius ``r``, colour ``c``, opacity
-``alpha``)::
+``alpha = color[i, 3]``)::
 
-    coverage = clip(r + 0.5 - d, 0, 1)            d = distance to centre line
-    a        = alpha * coverage * opacity_map(u, v)
+    coverage = clip(r + 0.5 - d, 0, 1)          (a 1 px anti-aliased edge)
+    a        = alpha * coverage * opacity_map(u, s)
     canvas   = (1 - a) * canvas + a * c
-    height   = (1 - a) * height + a * (stroke_height * sqrt(1 - (d/r)^2)
-                                       + brush_height * texture(u, v))
+    height   = (1 - a) * height + a * (stroke_height * sqrt(1 - (d / r)^2)
+                                       + brush_height * texture(u, s))
 
-``texture`` is hashed value noise seeded by ``strokes.texture[i]``: streaks
-running along the stroke (frequency across the stroke, slow variation along
-it), with a spacing of ``texture_scale * (1 + r / 4)`` pixels.  The opacity map
-is ``(1 - bristle * (1 - texture)) * (1 - bristle * (1 - tips))`` where
-``tips`` fades each bristle out at a slightly different place inside the round
-caps; ``bristle = 0`` gives a uniform, opaque body.
+``texture`` in [0, 1] is hashed value noise seeded by ``strokes.texture[i]``:
+bristle streaks that run along the stroke (a coarse octave that also drifts
+slowly along ``u``, plus a fine octave across), spaced
+``texture_scale * (1 + r / 4)`` pixels apart.  The opacity map is
+``(1 - bristle * (1 - texture)) * (1 - bristle * (1 - tips))``, where ``tips``
+lets every bristle end at its own place inside the round caps; with
+``bristle = 0`` the body is uniform and opaque (``a = alpha * coverage``).
 
-Everything is deterministic and independent of the number of threads: the
-canvas is cut into interleaved bands of rows, each band draws every stroke in
-order but only into its own rows.
+The result is deterministic and does not depend on the number of threads:
+the canvas is cut into interleaved bands of rows; each thread draws every
+stroke in order, but only into its own bands.
 """
 
 from __future__ import annotations
@@ -52,7 +54,16 @@ from .spline import sample_strokes
 __all__ = ["render_strokes"]
 
 _BAND_ROWS = 8          # rows per band of the parallel row interleaving
-_NOISE_ALONG = 8.0      # along-stroke texture period, in bristle spacings
+_TILE_SHIFT = 5         # coverage bookkeeping: tiles of _BAND_ROWS x 32 pixels...
+_RUN_SHIFT = 4          # ...and runs of 16 pixels within a row
+_COVERED = np.float32(2.0 ** -10)   # transmittance below which a pixel is covered
+_NOISE_ALONG = 8.0      # along-stroke period of the coarse octave, in bristle spacings
+
+# Per-stroke shading constants, packed in one array for the pixel loop.
+(_P_RADIUS, _P_ALPHA, _P_R, _P_G, _P_B, _P_BRISTLE, _P_BRUSH_H, _P_STROKE_H,
+ _P_INV_FINE, _P_INV_ALONG, _P_PHASE_Q, _P_PHASE_U, _P_LENGTH, _P_FADE,
+ _P_INV_RADIUS, _P_DAB, _P_TEXTURED) = range(17)
+_N_PAR = 17
 
 
 # ----------------------------------------------------------------- noise
@@ -75,141 +86,100 @@ def _lattice(seed, i, j):
     return np.float32(_mix64(h) >> np.uint64(40)) * np.float32(1.0 / 16777216.0)
 
 
-# ------------------------------------------------------------ textures
-# Per-stroke shading constants, packed so the pixel loops take few arguments.
-_P_RADIUS, _P_ALPHA, _P_R, _P_G, _P_B, _P_BRISTLE, _P_BRUSH_H, _P_STROKE_H, \
-    _P_INV_PERIOD, _P_INV_ALONG, _P_PHASE_Q, _P_PHASE_U, _P_LENGTH, _P_FADE, \
-    _P_INV_RADIUS, _P_DAB, _P_TEXTURED = range(17)
-_N_PAR = 17
-
-
 @numba.njit(cache=True)
-def _fill_table(tab, seed, q0, nq, w0, nw):
-    """Lattice values of a stroke's noise on cells [q0, q0+nq) x [w0, w0+nw)."""
-    for j in range(nw):
-        for i in range(nq):
-            tab[j * nq + i] = _lattice(seed, q0 + i, w0 + j)
+def _build_texture(tab, tabf, tabj, seed, nqf, nw, want_jit):
+    """Fill a stroke's texture image and its bristles' end jitter.
 
-
-@numba.njit(cache=True, inline="always")
-def _smooth(t):
-    return t * t * (np.float32(3.0) - np.float32(2.0) * t)
-
-
-@numba.njit(cache=True, inline="always")
-def _cell(x, c0, n):
-    """Lattice cell of x in a table of n cells from c0, and the offset in it."""
-    f = np.floor(x)
-    i = np.int64(f) - c0
-    t = x - f
-    if i < 0:
-        return 0, np.float32(0.0)
-    if i > n - 2:
-        return n - 2, np.float32(1.0)
-    return i, t
-
-
-@numba.njit(cache=True, inline="always")
-def _cells(lo, hi):
-    """First lattice cell and cell count (>= 2) covering [lo, hi] with margin."""
-    c0 = np.int64(np.floor(lo)) - 1
-    return c0, np.int64(np.floor(hi)) - c0 + 3
-
-
-@numba.njit(cache=True, inline="always")
-def _shade(canvas, height, y, x, d, s, u, par, ipar, tab, tab2, tabj):
-    """Composite the current stroke over pixel (y, x).
-
-    ``d`` is the distance to the centre line, ``s`` the signed offset across
-    and ``u`` the arc length along the stroke, all in pixels.
+    ``tab[j * nqf + i]`` is the bristle texture at fine cell ``i`` across the
+    stroke (half a bristle spacing each) and coarse cell ``j`` along it: a
+    coarse octave of value noise (one value per bristle spacing and per
+    ``_NOISE_ALONG`` spacings along, smoothly interpolated across) plus a
+    fine octave across, with contrast, clipped to [0, 1].
     """
-    one = np.float32(1.0)
-    zero = np.float32(0.0)
-    rf = par[_P_RADIUS]
-    cov = rf + np.float32(0.5) - d
-    if cov <= zero:
-        return
-    if cov > one:
-        cov = one
-    a = par[_P_ALPHA] * cov
-    tex = one
-    if par[_P_TEXTURED] > zero:
-        q = s * par[_P_INV_PERIOD] + par[_P_PHASE_Q]
-        w = u * par[_P_INV_ALONG] + par[_P_PHASE_U]
-        iq, tq = _cell(q, ipar[0], ipar[1])
-        iw, tw = _cell(w, ipar[2], ipar[3])
-        sq = _smooth(tq)
-        sw = _smooth(tw)
-        nq = ipar[1]
-        k = iw * nq + iq
-        lo = tab[k] + (tab[k + 1] - tab[k]) * sq
-        hi = tab[k + nq] + (tab[k + nq + 1] - tab[k + nq]) * sq
-        coarse = lo + (hi - lo) * sw
-        # A finer octave across the stroke only: thin bristle lines.
-        i2, t2 = _cell(np.float32(2.0) * q, ipar[4], ipar[5])
-        fine = tab2[i2] + (tab2[i2 + 1] - tab2[i2]) * _smooth(t2)
-        # Contrast: bristle ridges with darker gaps between them.
-        tex = np.float32(1.6) * (np.float32(0.65) * coarse + np.float32(0.35) * fine) \
-            - np.float32(0.3)
-        if tex < zero:
-            tex = zero
-        elif tex > one:
-            tex = one
-        b = par[_P_BRISTLE]
-        if b > zero:
-            # Each bristle ends at its own place inside the round caps.
-            jit = tabj[iq] + (tabj[iq + 1] - tabj[iq]) * sq
-            if par[_P_DAB] > zero:
-                end = np.float32(0.45) * rf - d
+    s_fine = seed ^ np.uint64(0x5851F42D4C957F2D)
+    s_jit = seed ^ np.uint64(0x2545F4914F6CDD1D)
+    for i in range(nqf):
+        tabf[i] = _lattice(s_fine, i, 0)
+        if want_jit:
+            tabj[i] = _lattice(s_jit, i, 0)
+    half = np.float32(0.5)
+    for j in range(nw):
+        c_prev = _lattice(seed, 0, j)
+        for i in range(nqf):
+            if i % 2 == 0:
+                c_prev = _lattice(seed, i // 2, j)
+                c = c_prev
             else:
-                end = min(u, par[_P_LENGTH] - u)
-            tip = (end + rf * (np.float32(0.9) - np.float32(0.6) * jit)) * par[_P_FADE]
-            if tip < zero:
-                tip = zero
-            elif tip > one:
-                tip = one
-            a *= (one - b * (one - tex)) * (one - b * (one - tip))
-    if a <= zero:
-        return
-    ia = one - a
-    canvas[y, x, 0] = ia * canvas[y, x, 0] + a * par[_P_R]
-    canvas[y, x, 1] = ia * canvas[y, x, 1] + a * par[_P_G]
-    canvas[y, x, 2] = ia * canvas[y, x, 2] + a * par[_P_B]
-    vv = d * par[_P_INV_RADIUS]
-    body = zero
-    if vv < one:
-        body = np.sqrt(one - vv * vv)
-    height[y, x] = ia * height[y, x] + a * (par[_P_STROKE_H] * body + par[_P_BRUSH_H] * tex)
+                c = half * (c_prev + _lattice(seed, i // 2 + 1, j))
+            v = np.float32(1.04) * c + np.float32(0.56) * tabf[i] - np.float32(0.3)
+            tab[j * nqf + i] = min(max(v, np.float32(0.0)), np.float32(1.0))
 
 
 # ------------------------------------------------------------ geometry
 @numba.njit(cache=True, inline="always")
-def _edge_span(xa, ya, xb, yb, y, lo, hi):
-    """Widen [lo, hi] by where edge a-b crosses row y."""
+def _edge(xa, ya, xb, yb):
+    """An edge as (y_min, y_max, x at y = 0, dx/dy); horizontal edges are empty.
+
+    A horizontal edge can be skipped: its neighbours end at its end points.
+    """
     if ya == yb:
-        if y == ya:
-            lo = min(lo, xa, xb)
-            hi = max(hi, xa, xb)
-        return lo, hi
-    if (y - ya) * (y - yb) <= 0.0:
-        x = xa + (y - ya) * (xb - xa) / (yb - ya)
+        return 1e30, -1e30, 0.0, 0.0
+    slope = (xb - xa) / (yb - ya)
+    return min(ya, yb), max(ya, yb), xa - ya * slope, slope
+
+
+@numba.njit(cache=True, inline="always")
+def _edge_span(e, y, lo, hi):
+    """Widen [lo, hi] by where edge ``e`` crosses row y."""
+    if e[0] <= y <= e[1]:
+        x = e[2] + y * e[3]
         lo = min(lo, x)
         hi = max(hi, x)
     return lo, hi
 
 
-@numba.njit(cache=True)
-def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, item, n_items, stroke,
-                 stamp, canvas, height, par, ipar, tab, tab2, tabj):
-    """One piece of the triangle strip: the quad between the joint lines at a and b.
+@numba.njit(cache=True, inline="always")
+def _rows(y_lo, y_hi, item, n_items):
+    """First band of ``item`` that can meet rows [y_lo, y_hi], and the last band."""
+    b0 = y_lo // _BAND_ROWS
+    return b0 + (item - b0) % n_items, y_hi // _BAND_ROWS
 
-    ``(dx, dy)`` is the unit direction a -> b and ``na``, ``nb`` the strip's
-    half-width vectors at a and b (along the joints' bisectors).  A pixel gets
-    its distance to the chord (so joins are round), its signed offset across
-    and its arc length along the stroke.
+
+@numba.njit(cache=True, inline="always")
+def _any_live(x_lo, x_hi, first, last, n_items, width, tiles, n_tcols):
+    """Whether some tile of this item's bands between columns x_lo..x_hi
+    still has an uncovered pixel (its counter is below zero)."""
+    c0 = max(x_lo, 0) >> _TILE_SHIFT
+    c1 = min(x_hi, width - 1) >> _TILE_SHIFT
+    for band in range(first, last + 1, n_items):
+        base = band * n_tcols
+        for c in range(c0, c1 + 1):
+            if tiles[base + c] < 0:
+                return True
+    return False
+
+
+@numba.njit(cache=True, inline="always")
+def _row_live(y, x_lo, x_hi, width, height, tiles, n_tcols):
+    """Whether row y has an uncovered pixel among columns x_lo..x_hi."""
+    n_rcols = (width + (1 << _RUN_SHIFT) - 1) >> _RUN_SHIFT
+    base = ((height + _BAND_ROWS - 1) // _BAND_ROWS) * n_tcols + y * n_rcols
+    for c in range(max(x_lo, 0) >> _RUN_SHIFT, (min(x_hi, width - 1) >> _RUN_SHIFT) + 1):
+        if tiles[base + c] < 0:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n_items,
+                 stroke, width, height, stamp, trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, nt):
+    """Claim the pixels of one strip quad: the chord a-b between its joint lines.
+
+    ``(dx, dy)`` is the unit direction a -> b, ``ln`` the chord's length and
+    ``na``, ``nb`` the strip's half-width vectors at a and b (along the
+    joints' bisectors).  A pixel records its distance to the chord (so joins
+    are round), its signed offset across and its arc length along.
     """
-    h, w = stamp.shape
-    wh = np.float64(par[_P_RADIUS]) + 0.5
     x0 = ax + nax
     y0 = ay + nay
     x1 = bx + nbx
@@ -219,30 +189,43 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, item, n_ite
     x3 = ax - nax
     y3 = ay - nay
     y_lo = max(0, int(np.ceil(min(min(y0, y1), min(y2, y3)))))
-    y_hi = min(h - 1, int(np.floor(max(max(y0, y1), max(y2, y3)))))
+    y_hi = min(height - 1, int(np.floor(max(max(y0, y1), max(y2, y3)))))
     if y_lo > y_hi:
-        return
-    b0 = y_lo // _BAND_ROWS
-    b1 = y_hi // _BAND_ROWS
+        return nt
+    first, last = _rows(y_lo, y_hi, item, n_items)
+    if first > last:
+        return nt
+    bx_lo = int(np.floor(min(min(x0, x1), min(x2, x3))))
+    bx_hi = int(np.ceil(max(max(x0, x1), max(x2, x3))))
+    if not _any_live(bx_lo, bx_hi, first, last, n_items, width, tiles, n_tcols):
+        return nt           # everything here is already covered by later strokes
     wh2 = wh * wh
-    for band in range(b0 + (item - b0) % n_items, b1 + 1, n_items):
+    e0 = _edge(x0, y0, x1, y1)
+    e1 = _edge(x1, y1, x2, y2)
+    e2 = _edge(x2, y2, x3, y3)
+    e3 = _edge(x3, y3, x0, y0)
+    for band in range(first, last + 1, n_items):
         for y in range(max(y_lo, band * _BAND_ROWS),
                        min(y_hi, band * _BAND_ROWS + _BAND_ROWS - 1) + 1):
+            if not _row_live(y, bx_lo, bx_hi, width, height, tiles, n_tcols):
+                continue
             fy = np.float64(y)
             lo = 1e30
             hi = -1e30
-            lo, hi = _edge_span(x0, y0, x1, y1, fy, lo, hi)
-            lo, hi = _edge_span(x1, y1, x2, y2, fy, lo, hi)
-            lo, hi = _edge_span(x2, y2, x3, y3, fy, lo, hi)
-            lo, hi = _edge_span(x3, y3, x0, y0, fy, lo, hi)
+            lo, hi = _edge_span(e0, fy, lo, hi)
+            lo, hi = _edge_span(e1, fy, lo, hi)
+            lo, hi = _edge_span(e2, fy, lo, hi)
+            lo, hi = _edge_span(e3, fy, lo, hi)
             if lo > hi:
                 continue
             xs = max(0, int(np.ceil(lo - 1e-4)))
-            xe = min(w - 1, int(np.floor(hi + 1e-4)))
+            xe = min(width - 1, int(np.floor(hi + 1e-4)))
             py = fy - ay
             qy = fy - by
+            row = y * width
             for x in range(xs, xe + 1):
-                if stamp[y, x] == stroke:
+                p = row + x
+                if trans[p] < _COVERED or stamp[p] == stroke:
                     continue
                 px = x - ax
                 t = px * dx + py * dy
@@ -265,55 +248,65 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, item, n_ite
                     if d > wh:
                         continue
                     s = cr
-                stamp[y, x] = stroke
-                _shade(canvas, height, y, x, np.float32(d), np.float32(s), np.float32(ua + t),
-                       par, ipar, tab, tab2, tabj)
+                stamp[p] = stroke
+                t_pix[nt] = p
+                t_d[nt] = d
+                t_s[nt] = s
+                t_u[nt] = ua + t
+                nt += 1
+    return nt
 
 
 @numba.njit(cache=True)
-def _raster_disc(cx, cy, dx, dy, u0, item, n_items, stroke, stamp, canvas, height, par, ipar,
-                 tab, tab2, tabj):
-    """The disc of radius ``r + 0.5`` at (cx, cy): a dab or a stroke's round cap.
+def _raster_disc(cx, cy, dx, dy, u0, wh, item, n_items, stroke, width, height, stamp,
+                 trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, nt):
+    """Claim the disc of radius ``wh`` at (cx, cy): a dab or a round cap.
 
-    ``(dx, dy)`` is the texture's "along" axis; ``u = u0 + along offset``.
+    ``(dx, dy)`` is the texture's "along" axis and ``u = u0 + along offset``.
     """
-    h, w = stamp.shape
-    wh = np.float64(par[_P_RADIUS]) + 0.5
     y_lo = max(0, int(np.ceil(cy - wh)))
-    y_hi = min(h - 1, int(np.floor(cy + wh)))
+    y_hi = min(height - 1, int(np.floor(cy + wh)))
     if y_lo > y_hi:
-        return
-    b0 = y_lo // _BAND_ROWS
-    b1 = y_hi // _BAND_ROWS
+        return nt
+    first, last = _rows(y_lo, y_hi, item, n_items)
+    bx_lo = int(np.floor(cx - wh))
+    bx_hi = int(np.ceil(cx + wh))
+    if first > last or not _any_live(bx_lo, bx_hi, first, last, n_items, width, tiles,
+                                     n_tcols):
+        return nt
     wh2 = wh * wh
-    for band in range(b0 + (item - b0) % n_items, b1 + 1, n_items):
+    for band in range(first, last + 1, n_items):
         for y in range(max(y_lo, band * _BAND_ROWS),
                        min(y_hi, band * _BAND_ROWS + _BAND_ROWS - 1) + 1):
             py = y - cy
-            if py * py > wh2:
+            if py * py > wh2 or not _row_live(y, bx_lo, bx_hi, width, height, tiles, n_tcols):
                 continue
             e = np.sqrt(wh2 - py * py)
             xs = max(0, int(np.ceil(cx - e)))
-            xe = min(w - 1, int(np.floor(cx + e)))
+            xe = min(width - 1, int(np.floor(cx + e)))
+            row = y * width
             for x in range(xs, xe + 1):
-                if stamp[y, x] == stroke:
+                p = row + x
+                if trans[p] < _COVERED or stamp[p] == stroke:
                     continue
                 px = x - cx
                 d2 = px * px + py * py
                 if d2 > wh2:
                     continue
-                stamp[y, x] = stroke
-                _shade(canvas, height, y, x, np.float32(np.sqrt(d2)),
-                       np.float32(dx * py - dy * px), np.float32(u0 + px * dx + py * dy),
-                       par, ipar, tab, tab2, tabj)
+                stamp[p] = stroke
+                t_pix[nt] = p
+                t_d[nt] = np.sqrt(d2)
+                t_s[nt] = dx * py - dy * px
+                t_u[nt] = u0 + px * dx + py * dy
+                nt += 1
+    return nt
 
 
 @numba.njit(cache=True)
-def _raster_stroke(samples, arclen, s0, s1, item, n_items, stroke, stamp, dirs, canvas, height,
-                   par, ipar, tab, tab2, tabj):
-    """Draw one stroke of two or more samples: its strip, then its round caps."""
+def _raster_stroke(samples, arclen, s0, s1, wh, item, n_items, stroke, width, height, stamp,
+                   trans, tiles, n_tcols, dirs, t_pix, t_d, t_s, t_u):
+    """Claim the pixels of a stroke of two or more samples: strip, then caps."""
     m = s1 - s0
-    wh = np.float64(par[_P_RADIUS]) + 0.5
     # Unit directions of the chords; degenerate chords borrow a neighbour's.
     valid = -1
     for k in range(m - 1):
@@ -332,6 +325,7 @@ def _raster_stroke(samples, arclen, s0, s1, item, n_items, stroke, stamp, dirs, 
     for k in range(valid):
         dirs[k, 0] = dirs[valid, 0]
         dirs[k, 1] = dirs[valid, 1]
+    nt = 0
     # Half-width vector at the first sample: perpendicular to the first chord.
     nax = -dirs[0, 1] * wh
     nay = dirs[0, 0] * wh
@@ -356,43 +350,143 @@ def _raster_stroke(samples, arclen, s0, s1, item, n_items, stroke, stamp, dirs, 
             nbx = -dy * wh
             nby = dx * wh
         if dirs[k, 2] > 1e-6:
-            _raster_quad(np.float64(samples[s0 + k, 0]), np.float64(samples[s0 + k, 1]),
-                         np.float64(samples[s0 + k + 1, 0]), np.float64(samples[s0 + k + 1, 1]),
-                         dx, dy, dirs[k, 2], nax, nay, nbx, nby, np.float64(arclen[s0 + k]),
-                         item, n_items, stroke, stamp, canvas, height, par, ipar, tab, tab2, tabj)
+            nt = _raster_quad(np.float64(samples[s0 + k, 0]), np.float64(samples[s0 + k, 1]),
+                              np.float64(samples[s0 + k + 1, 0]),
+                              np.float64(samples[s0 + k + 1, 1]), dx, dy, dirs[k, 2],
+                              nax, nay, nbx, nby, np.float64(arclen[s0 + k]), wh, item, n_items,
+                              stroke, width, height, stamp, trans, tiles, n_tcols,
+                              t_pix, t_d, t_s, t_u, nt)
         nax = nbx
         nay = nby
     # Round caps; the strip already owns the pixels in front of them.
-    _raster_disc(np.float64(samples[s0, 0]), np.float64(samples[s0, 1]), dirs[0, 0], dirs[0, 1],
-                 0.0, item, n_items, stroke, stamp, canvas, height, par, ipar, tab, tab2, tabj)
-    _raster_disc(np.float64(samples[s1 - 1, 0]), np.float64(samples[s1 - 1, 1]),
-                 dirs[m - 2, 0], dirs[m - 2, 1], np.float64(arclen[s1 - 1]), item, n_items,
-                 stroke, stamp, canvas, height, par, ipar, tab, tab2, tabj)
+    nt = _raster_disc(np.float64(samples[s0, 0]), np.float64(samples[s0, 1]), dirs[0, 0],
+                      dirs[0, 1], 0.0, wh, item, n_items, stroke, width, height, stamp,
+                      trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, nt)
+    nt = _raster_disc(np.float64(samples[s1 - 1, 0]), np.float64(samples[s1 - 1, 1]),
+                      dirs[m - 2, 0], dirs[m - 2, 1], np.float64(arclen[s1 - 1]), wh, item,
+                      n_items, stroke, width, height, stamp, trans, tiles, n_tcols,
+                      t_pix, t_d, t_s, t_u, nt)
+    return nt
+
+
+# --------------------------------------------------------------- shading
+@numba.njit(cache=True)
+def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
+           n_tcols, width, run_base):
+    """Composite the current stroke under the later ones at its claimed pixels.
+
+    Two passes: the opacity and height target of every pixel first (written
+    over ``t_s`` and ``t_u``), then the front-to-back compositing; short
+    independent loops keep the CPU busier than one long chain per pixel.
+    """
+    one = np.float32(1.0)
+    zero = np.float32(0.0)
+    rf = par[_P_RADIUS]
+    edge = rf + np.float32(0.5)
+    a0 = par[_P_ALPHA]
+    b = par[_P_BRISTLE]
+    bh = par[_P_BRUSH_H]
+    sh = par[_P_STROKE_H]
+    inv_r = par[_P_INV_RADIUS]
+    if par[_P_TEXTURED] > zero:
+        inv_f = par[_P_INV_FINE]
+        inv_along = par[_P_INV_ALONG]
+        phase_q = par[_P_PHASE_Q]
+        phase_u = par[_P_PHASE_U]
+        total = par[_P_LENGTH]
+        fade = par[_P_FADE]
+        dab = par[_P_DAB] > zero
+        q_max = np.float32(nqf - 1) - np.float32(1e-3)
+        w_max = np.float32(nw - 1) - np.float32(1e-3)
+        # Farther than this from the ends every bristle is at full strength.
+        tip_zone = np.float32(0.1) * rf + np.float32(0.5)
+        unqf = np.uint64(nqf)
+        u1 = np.uint64(1)
+        for k in range(nt):
+            d = t_d[k]
+            uk = t_u[k]
+            q = min(max(t_s[k] * inv_f + phase_q, zero), q_max)
+            w = min(max(uk * inv_along + phase_u, zero), w_max)
+            # Unsigned indices: no negative-index wraparound in the lookups.
+            iq = np.uint64(q)
+            iw = np.uint64(w)
+            fq = q - np.float32(iq)
+            fq = fq * fq * (np.float32(3.0) - np.float32(2.0) * fq)
+            fw = w - np.float32(iw)
+            j = iw * unqf + iq
+            lo = tab[j] + (tab[j + u1] - tab[j]) * fq
+            hi = tab[j + unqf] + (tab[j + unqf + u1] - tab[j + unqf]) * fq
+            tex = lo + (hi - lo) * fw
+            a = a0 * min(max(edge - d, zero), one)
+            if b > zero:
+                if dab:
+                    end = np.float32(0.45) * rf - d
+                else:
+                    end = min(uk, total - uk)
+                tip = one
+                if end < tip_zone:
+                    # Each bristle ends at its own place inside the round caps.
+                    jit = tabj[iq] + (tabj[iq + u1] - tabj[iq]) * fq
+                    tip = min(max((end + rf * (np.float32(0.9) - np.float32(0.6) * jit))
+                                  * fade, zero), one)
+                a *= (one - b * (one - tex)) * (one - b * (one - tip))
+            vv = min(d * inv_r, one)
+            t_s[k] = a
+            t_u[k] = sh * np.sqrt(one - vv * vv) + bh * tex
+    else:
+        for k in range(nt):
+            d = t_d[k]
+            vv = min(d * inv_r, one)
+            t_s[k] = a0 * min(max(edge - d, zero), one)
+            t_u[k] = sh * np.sqrt(one - vv * vv)
+    cr = par[_P_R]
+    cg = par[_P_G]
+    cb = par[_P_B]
+    n_rcols = (width + (1 << _RUN_SHIFT) - 1) >> _RUN_SHIFT
+    for k in range(nt):
+        a = t_s[k]
+        if a <= zero:
+            continue
+        p = t_pix[k]
+        t0 = trans[p]
+        wgt = t0 * a
+        c = 3 * p
+        acc[c] += wgt * cr
+        acc[c + 1] += wgt * cg
+        acc[c + 2] += wgt * cb
+        acc_h[p] += wgt * t_u[k]
+        t1 = t0 * (one - a)
+        trans[p] = t1
+        if t1 < _COVERED:
+            y = p // width
+            x = p - y * width
+            tiles[(y // _BAND_ROWS) * n_tcols + (x >> _TILE_SHIFT)] += 1
+            tiles[run_base + y * n_rcols + (x >> _RUN_SHIFT)] += 1
 
 
 # --------------------------------------------------------------- kernel
-@numba.njit(cache=True, parallel=True)
-def _render_kernel(canvas, height, samples, sample_off, arclen, y_range, radius, color, seeds,
-                   bristle, tscale, brush_h, stroke_h, n_items, max_samples):
-    h, w = height.shape
-    stamp = np.full((h, w), -1, np.int32)
-    for item in prange(n_items):
-        _render_item(item, n_items, stamp, canvas, height, samples, sample_off, arclen, y_range,
-                     radius, color, seeds, bristle, tscale, brush_h, stroke_h, max_samples)
-
-
 @numba.njit(cache=True)
-def _render_item(item, n_items, stamp, canvas, height, samples, sample_off, arclen, y_range,
-                 radius, color, seeds, bristle, tscale, brush_h, stroke_h, max_samples):
-    """Draw every stroke, in order, into the rows that belong to ``item``."""
+def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
+                 samples, sample_off, arclen, y_range, radius, color, seeds, bristle, tscale,
+                 brush_h, stroke_h, max_samples, max_touched):
+    """Draw every stroke into the rows of the bands of ``item``, front to back.
+
+    The strokes are visited last first and composited *under* what is
+    already there: ``acc += trans * a * colour``, ``trans *= 1 - a``.  This
+    equals drawing them first to last with "over", and pixels (and whole
+    tiles) that later strokes already cover are skipped.
+    """
     n = len(radius)
     dirs = np.empty((max(1, max_samples), 3), np.float64)
+    t_pix = np.empty(max_touched, np.int64)
+    t_d = np.empty(max_touched, np.float32)
+    t_s = np.empty(max_touched, np.float32)
+    t_u = np.empty(max_touched, np.float32)
     par = np.zeros(_N_PAR, np.float32)
-    ipar = np.zeros(6, np.int64)
-    tab = np.zeros(64, np.float32)
-    tab2 = np.zeros(16, np.float32)
-    tabj = np.zeros(16, np.float32)
-    for i in range(n):
+    tab = np.zeros(256, np.float32)
+    tabf = np.zeros(32, np.float32)
+    tabj = np.zeros(32, np.float32)
+    for i in range(n - 1, -1, -1):
         alpha0 = color[i, 3]
         if alpha0 <= 0.0:
             continue
@@ -400,9 +494,8 @@ def _render_item(item, n_items, stamp, canvas, height, samples, sample_off, arcl
         y_hi = y_range[i, 1]
         if y_lo > y_hi:
             continue
-        b0 = y_lo // _BAND_ROWS
-        b1 = y_hi // _BAND_ROWS
-        if b1 - b0 + 1 < n_items and b0 + (item - b0) % n_items > b1:
+        first, last = _rows(y_lo, y_hi, item, n_items)
+        if first > last:
             continue            # no row of this stroke belongs to this item
         r = np.float64(radius[i])
         wh = r + 0.5
@@ -412,13 +505,27 @@ def _render_item(item, n_items, stamp, canvas, height, samples, sample_off, arcl
         total = np.float64(arclen[s1 - 1])
         dab = s1 - s0 == 1 or total < 1e-3
         if dab:
+            # A dab: the texture's direction comes from the seed.
             total = 0.0
+            ang = 6.283185307179586 * _lattice(seed, 7, 11)
+            nt = _raster_disc(np.float64(samples[s0, 0]), np.float64(samples[s0, 1]),
+                              np.cos(ang), np.sin(ang), 0.0, wh, item, n_items, i, width,
+                              height, stamp, trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, 0)
+        else:
+            nt = _raster_stroke(samples, arclen, s0, s1, wh, item, n_items, i, width, height,
+                                stamp, trans, tiles, n_tcols, dirs, t_pix, t_d, t_s, t_u)
+        if nt == 0:
+            continue
         b = bristle[i]
         textured = b > 0.0 or brush_h[i] > 0.0
-        inv_p = 1.0 / (tscale[i] * (1.0 + 0.25 * r))
-        inv_along = inv_p / _NOISE_ALONG
-        phase_q = 64.0 * _lattice(seed, 1, 3)
-        phase_u = 64.0 * _lattice(seed, 2, 5)
+        # Texture coordinates: fine cells (half a bristle spacing) across,
+        # coarse cells along; random phases, shifted so both start at 0.
+        inv_f = 2.0 / (tscale[i] * (1.0 + 0.25 * r))
+        inv_along = 0.5 * inv_f / _NOISE_ALONG
+        phase_q = wh * inv_f + _lattice(seed, 1, 3)
+        phase_u = wh * inv_along + _lattice(seed, 2, 5)
+        nqf = np.int64(2.0 * wh * inv_f + 1.0) + 2
+        nw = np.int64((total + 2.0 * wh) * inv_along + 1.0) + 2
         par[_P_RADIUS] = r
         par[_P_ALPHA] = alpha0
         par[_P_R] = color[i, 0]
@@ -427,7 +534,7 @@ def _render_item(item, n_items, stamp, canvas, height, samples, sample_off, arcl
         par[_P_BRISTLE] = b
         par[_P_BRUSH_H] = brush_h[i]
         par[_P_STROKE_H] = stroke_h[i]
-        par[_P_INV_PERIOD] = inv_p
+        par[_P_INV_FINE] = inv_f
         par[_P_INV_ALONG] = inv_along
         par[_P_PHASE_Q] = phase_q
         par[_P_PHASE_U] = phase_u
@@ -437,38 +544,87 @@ def _render_item(item, n_items, stamp, canvas, height, samples, sample_off, arcl
         par[_P_DAB] = 1.0 if dab else 0.0
         par[_P_TEXTURED] = 1.0 if textured else 0.0
         if textured:
-            # Lattice tables of the stroke's texture noise, over the
-            # (q, w) range its pixels can reach.
-            q_lo = phase_q - wh * inv_p
-            q_hi = phase_q + wh * inv_p
-            q0, nq = _cells(q_lo, q_hi)
-            w0, nw = _cells(phase_u - wh * inv_along, phase_u + (total + wh) * inv_along)
-            q20, nq2 = _cells(2.0 * q_lo, 2.0 * q_hi)
-            ipar[0] = q0
-            ipar[1] = nq
-            ipar[2] = w0
-            ipar[3] = nw
-            ipar[4] = q20
-            ipar[5] = nq2
-            if nq * nw > tab.size:
-                tab = np.zeros(2 * nq * nw, np.float32)
-            if nq2 > tab2.size:
-                tab2 = np.zeros(2 * nq2, np.float32)
-            if nq > tabj.size:
-                tabj = np.zeros(2 * nq, np.float32)
-            _fill_table(tab, seed, q0, nq, w0, nw)
-            _fill_table(tab2, seed ^ np.uint64(0x5851F42D4C957F2D), q20, nq2, 0, 1)
-            if b > 0.0:
-                _fill_table(tabj, seed ^ np.uint64(0x2545F4914F6CDD1D), q0, nq, 0, 1)
-        if dab:
-            # A dab: the texture's direction comes from the seed.
-            ang = 6.283185307179586 * _lattice(seed, 7, 11)
-            _raster_disc(np.float64(samples[s0, 0]), np.float64(samples[s0, 1]),
-                         np.cos(ang), np.sin(ang), 0.0, item, n_items, i, stamp,
-                         canvas, height, par, ipar, tab, tab2, tabj)
-        else:
-            _raster_stroke(samples, arclen, s0, s1, item, n_items, i, stamp, dirs,
-                           canvas, height, par, ipar, tab, tab2, tabj)
+            if nqf * nw > tab.size:
+                tab = np.zeros(2 * nqf * nw, np.float32)
+            if nqf > tabf.size:
+                tabf = np.zeros(2 * nqf, np.float32)
+                tabj = np.zeros(2 * nqf, np.float32)
+            _build_texture(tab, tabf, tabj, seed, nqf, nw, b > 0.0)
+        _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
+               n_tcols, width, ((height + _BAND_ROWS - 1) // _BAND_ROWS) * n_tcols)
+
+
+@numba.njit(cache=True)
+def _stroke_rows(samples, sample_off, radius, height, width):
+    """Clipped row range of every stroke and the largest clipped bbox area."""
+    n = len(radius)
+    rows = np.empty((n, 2), np.int64)
+    biggest = 1
+    for i in range(n):
+        wh = np.float64(radius[i]) + 0.5
+        x_lo = 1e30
+        x_hi = -1e30
+        y_lo = 1e30
+        y_hi = -1e30
+        for k in range(sample_off[i], sample_off[i + 1]):
+            x_lo = min(x_lo, samples[k, 0])
+            x_hi = max(x_hi, samples[k, 0])
+            y_lo = min(y_lo, samples[k, 1])
+            y_hi = max(y_hi, samples[k, 1])
+        r0 = max(0.0, np.ceil(y_lo - wh))
+        r1 = min(height - 1.0, np.floor(y_hi + wh))
+        c0 = max(0.0, np.ceil(x_lo - wh))
+        c1 = min(width - 1.0, np.floor(x_hi + wh))
+        if r0 > r1 or c0 > c1:
+            rows[i, 0] = 0
+            rows[i, 1] = -1
+            continue
+        rows[i, 0] = np.int64(r0)
+        rows[i, 1] = np.int64(r1)
+        biggest = max(biggest, np.int64((r1 - r0 + 1) * (c1 - c0 + 1)))
+    return rows, biggest
+
+
+@numba.njit(cache=True, parallel=True)
+def _render_kernel(canvas, hfield, samples, sample_off, arclen, radius, color, seeds,
+                   bristle, tscale, brush_h, stroke_h, n_items, max_samples):
+    height, width = hfield.shape
+    rows, max_touched = _stroke_rows(samples, sample_off, radius, height, width)
+    npix = height * width
+    stamp = np.full(npix, -1, np.int32)
+    trans = np.ones(npix, np.float32)
+    acc = np.zeros(3 * npix, np.float32)
+    acc_h = np.zeros(npix, np.float32)
+    # Coverage counters of tiles, then of row runs: minus the pixel count,
+    # +1 for every pixel that becomes covered; 0 means fully covered.
+    n_trows = (height + _BAND_ROWS - 1) // _BAND_ROWS
+    tile_w = 1 << _TILE_SHIFT
+    n_tcols = (width + tile_w - 1) >> _TILE_SHIFT
+    run_w = 1 << _RUN_SHIFT
+    n_rcols = (width + run_w - 1) >> _RUN_SHIFT
+    run_base = n_trows * n_tcols
+    tiles = np.empty(run_base + height * n_rcols, np.int32)
+    for tr in range(n_trows):
+        th = min(_BAND_ROWS, height - tr * _BAND_ROWS)
+        for tc in range(n_tcols):
+            tiles[tr * n_tcols + tc] = -th * min(tile_w, width - tc * tile_w)
+    for y in range(height):
+        for rc in range(n_rcols):
+            tiles[run_base + y * n_rcols + rc] = -min(run_w, width - rc * run_w)
+    for item in prange(n_items):
+        _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
+                     samples, sample_off, arclen, rows, radius, color, seeds, bristle, tscale,
+                     brush_h, stroke_h, max_samples, max_touched)
+    # What shows through the strokes: the canvas and height painted over.
+    flat_canvas = canvas.reshape(-1)
+    flat_height = hfield.reshape(-1)
+    for y in prange(height):
+        for p in range(y * width, (y + 1) * width):
+            t = trans[p]
+            flat_canvas[3 * p] = acc[3 * p] + t * flat_canvas[3 * p]
+            flat_canvas[3 * p + 1] = acc[3 * p + 1] + t * flat_canvas[3 * p + 1]
+            flat_canvas[3 * p + 2] = acc[3 * p + 2] + t * flat_canvas[3 * p + 2]
+            flat_height[p] = acc_h[p] + t * flat_height[p]
 
 
 # ------------------------------------------------------------------ API
@@ -492,17 +648,17 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     Parameters
     ----------
     strokes : StrokeSet
-        Strokes in drawing order (first drawn first); geometry in pixels of
-        ``canvas`` (pixel ``[row, col]`` is centred at ``x = col, y = row``).
+        Strokes in drawing order (first drawn first), geometry in pixels of
+        ``canvas``: pixel ``[row, col]`` is centred at ``x = col, y = row``.
     canvas : (H, W, 3) float32 ndarray
         Colour image in [0, 1] to paint over.  Not modified.
     height : (H, W) float32 ndarray
-        Height field to paint over (0 for bare canvas).  Not modified.
+        Height field to paint over (zeros for a bare canvas).  Not modified.
     bristle : float or (N,) array_like, optional
         Strength in [0, 1] of the bristle streaks and ragged tips in each
-        stroke's opacity map; 0 paints a uniform, opaque body.
+        stroke's opacity map; 0 paints a uniform body of the stroke's opacity.
     texture_scale : float or (N,) array_like, optional
-        Spacing of the bristle texture (pp2); larger is coarser.  > 0.
+        Spacing of the bristle texture (pp2); larger is coarser.  Must be > 0.
     brush_height : float or (N,) array_like, optional
         Relief of the bristle texture in the height field (pp3).  >= 0.
     stroke_height : float or (N,) array_like, optional
@@ -514,13 +670,22 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     canvas : (H, W, 3) float32 ndarray
         New painted image.
     height : (H, W) float32 ndarray
-        New height field, in pixel units, for :func:`painter.lighting.apply_lighting`.
+        New height field in pixel units, for
+        :func:`painter.lighting.apply_lighting`.  With ``brush_height`` and
+        ``stroke_height`` both 0 it is ``height`` unchanged wherever opaque
+        paint covers it... and ``(1 - a) * height`` elsewhere, so a zero input
+        stays zero: no shading.
 
     Raises
     ------
     ValueError
-        If the arrays have the wrong shape, a radius is not positive and
-        finite, or a parameter is out of range.
+        If an array has the wrong shape, a radius is not positive and finite
+        or a parameter is out of range.
+
+    Notes
+    -----
+    Runs in numba-compiled code on all of numba's threads; the output does
+    not depend on the thread count.
     """
     canvas = np.asarray(canvas)
     height = np.asarray(height)
@@ -540,29 +705,22 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     if n == 0 or out.size == 0:
         return out, out_h
     radius = strokes.radius
-    if not np.all(np.isfinite(radius)) or np.any(radius <= 0):
-        bad = radius[~(np.isfinite(radius) & (radius > 0))][0]
-        raise ValueError(f"stroke radii must be positive and finite, got {float(bad)}")
-    color = np.clip(np.nan_to_num(strokes.color, nan=0.0), 0.0, 1.0).astype(np.float32)
+    ok = np.isfinite(radius) & (radius > 0)
+    if not ok.all():
+        raise ValueError(f"stroke radii must be positive and finite, got {float(radius[~ok][0])}")
+    color = strokes.color
+    if not np.all(np.isfinite(color)):
+        raise ValueError("stroke colours must be finite")
+    color = np.clip(color, 0.0, 1.0).astype(np.float32)
 
-    # Chords no longer than a radius (>= 1 px) and within 0.1 px of the curve:
+    # Chords no longer than a radius (>= 1 px) and within 0.2 px of the curve:
     # the strip follows the spline to well under the anti-aliasing ramp.
     spacing = np.maximum(1.0, radius.astype(np.float64))
     samples, sample_off, arclen = sample_strokes(strokes.points, strokes.offsets,
-                                                 spacing=spacing, tolerance=0.1)
-    starts = sample_off[:-1]
-    big_r = radius.astype(np.float64) + 0.5
-    ys = samples[:, 1].astype(np.float64)
-    xs = samples[:, 0].astype(np.float64)
-    h, w = out_h.shape
-    y_lo = np.clip(np.ceil(np.minimum.reduceat(ys, starts) - big_r), 0, h)
-    y_hi = np.clip(np.floor(np.maximum.reduceat(ys, starts) + big_r), -1, h - 1)
-    x_lo = np.clip(np.ceil(np.minimum.reduceat(xs, starts) - big_r), 0, w)
-    x_hi = np.clip(np.floor(np.maximum.reduceat(xs, starts) + big_r), -1, w - 1)
-    visible = (y_lo <= y_hi) & (x_lo <= x_hi)
-    y_range = np.stack([y_lo, np.where(visible, y_hi, -1)], axis=1).astype(np.int64)
+                                                 spacing=spacing, tolerance=0.2)
+    h = out_h.shape[0]
     n_items = max(1, min(numba.get_num_threads(), (h + _BAND_ROWS - 1) // _BAND_ROWS))
-    _render_kernel(out, out_h, samples, sample_off, arclen, y_range, radius, color,
-                   strokes.texture, bristle, texture_scale, brush_height, stroke_height,
-                   n_items, int(np.diff(sample_off).max()))
+    _render_kernel(out, out_h, samples, sample_off, arclen, radius, color, strokes.texture,
+                   bristle, texture_scale, brush_height, stroke_height, n_items,
+                   int(np.diff(sample_off).max()))
     return out, out_h

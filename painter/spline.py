@@ -43,6 +43,42 @@ def _check_points(points, offsets):
     return points, offsets
 
 
+@numba.njit(cache=True)
+def _bezier_all(points, offsets, seg_off):
+    n = len(offsets) - 1
+    bez = np.empty((seg_off[-1], 4, 2), np.float64)
+    for i in range(n):
+        p0 = offsets[i]
+        k = offsets[i + 1] - p0
+        m0 = seg_off[i]
+        if k == 1:
+            for c in range(4):
+                bez[m0, c, 0] = points[p0, 0]
+                bez[m0, c, 1] = points[p0, 1]
+            continue
+        for j in range(k + 1):
+            m = m0 + j
+            i0 = p0 + min(max(j - 2, 0), k - 1)
+            i1 = p0 + min(max(j - 1, 0), k - 1)
+            i2 = p0 + min(j, k - 1)
+            i3 = p0 + min(j + 1, k - 1)
+            for c in range(2):
+                q0 = np.float64(points[i0, c])
+                q1 = np.float64(points[i1, c])
+                q2 = np.float64(points[i2, c])
+                q3 = np.float64(points[i3, c])
+                bez[m, 0, c] = (q0 + 4.0 * q1 + q2) / 6.0
+                bez[m, 1, c] = (2.0 * q1 + q2) / 3.0
+                bez[m, 2, c] = (q1 + 2.0 * q2) / 3.0
+                bez[m, 3, c] = (q1 + 4.0 * q2 + q3) / 6.0
+        # The curve's ends are the control points exactly (the formulas above
+        # give them up to rounding only).
+        for c in range(2):
+            bez[m0, 0, c] = points[p0, c]
+            bez[m0 + k, 3, c] = points[p0 + k - 1, c]
+    return bez
+
+
 def strokes_to_bezier(points, offsets):
     """Convert the splines of many strokes to cubic Bezier segments at once.
 
@@ -64,27 +100,9 @@ def strokes_to_bezier(points, offsets):
     """
     points, offsets = _check_points(points, offsets)
     lengths = np.diff(offsets)
-    nseg = np.where(lengths == 1, 1, lengths + 1)
     seg_off = np.zeros(len(lengths) + 1, np.int64)
-    np.cumsum(nseg, out=seg_off[1:])
-    stroke = np.repeat(np.arange(len(lengths), dtype=np.int64), nseg)
-    j = np.arange(seg_off[-1], dtype=np.int64) - seg_off[:-1][stroke]
-    k = lengths[stroke]
-    idx = np.clip(j[:, None] - 2 + np.arange(4)[None, :], 0, (k - 1)[:, None])
-    q = points.astype(np.float64)[offsets[:-1][stroke][:, None] + idx]      # (M, 4, 2)
-    q0, q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    bez = np.empty_like(q)
-    bez[:, 0] = (q0 + 4.0 * q1 + q2) / 6.0
-    bez[:, 1] = (2.0 * q1 + q2) / 3.0
-    bez[:, 2] = (q1 + 2.0 * q2) / 3.0
-    bez[:, 3] = (q1 + 4.0 * q2 + q3) / 6.0
-    # Pin the curve's ends to the control points exactly (the formulas above
-    # give them up to rounding only).
-    first = seg_off[:-1]
-    last = seg_off[1:] - 1
-    bez[first, 0] = points[offsets[:-1]]
-    bez[last, 3] = points[offsets[1:] - 1]
-    return bez, seg_off
+    np.cumsum(np.where(lengths == 1, 1, lengths + 1), out=seg_off[1:])
+    return _bezier_all(points, offsets, seg_off), seg_off
 
 
 def bspline_to_bezier(points):
@@ -119,9 +137,8 @@ def bspline_to_bezier(points):
 
 @numba.njit(cache=True)
 def _segment_counts(bez, seg_off, spacing, tolerance):
-    """Number of chords per Bezier segment (0 for zero-length segments)."""
-    n_seg = bez.shape[0]
-    counts = np.zeros(n_seg, np.int64)
+    """Number of chords per Bezier segment (0: the segment needs none)."""
+    counts = np.zeros(bez.shape[0], np.int64)
     n_strokes = len(seg_off) - 1
     for i in range(n_strokes):
         sp = spacing[i]
@@ -133,12 +150,10 @@ def _segment_counts(bez, seg_off, spacing, tolerance):
                 poly += np.sqrt(dx * dx + dy * dy)
             if poly <= 1e-9:
                 continue
-            # Chord count: no chord longer than `spacing` (the control polygon
-            # bounds the arc length) and no chord farther than `tolerance`
-            # from the curve.  The curve lies in the hull of B0..B3, so its
-            # distance from the chord B0-B3 is at most the inner points'
-            # distance f; uniform subdivision into n pieces shrinks that
-            # bound like f / n^2.
+            # No chord longer than `spacing` (the control polygon bounds the
+            # arc length) and none farther than `tolerance` from the curve:
+            # a cubic stays within 3/4 of its inner control points' distance
+            # f from the chord, and n uniform pieces shrink that like 1/n^2.
             cx = bez[m, 3, 0] - bez[m, 0, 0]
             cy = bez[m, 3, 1] - bez[m, 0, 1]
             cl = np.sqrt(cx * cx + cy * cy)
@@ -152,10 +167,19 @@ def _segment_counts(bez, seg_off, spacing, tolerance):
                     e = np.sqrt(ex * ex + ey * ey)
                 f = max(f, e)
             n = np.ceil(poly / sp)
-            nf = np.ceil(np.sqrt(f / tolerance))
+            nf = np.ceil(np.sqrt(0.75 * f / tolerance))
             if nf > n:
                 n = nf
             counts[m] = max(1, int(n))
+        # The first and last segments of a clamped spline are straight and
+        # tangent to their neighbours: their chords merge into the next ones.
+        m0 = seg_off[i]
+        m1 = seg_off[i + 1] - 1
+        if m1 - m0 >= 2:
+            if counts[m0] == 1 and counts[m0 + 1] > 0:
+                counts[m0] = 0
+            if counts[m1] == 1 and counts[m1 - 1] > 0:
+                counts[m1] = 0
     return counts
 
 
@@ -165,11 +189,11 @@ def _sample_fill(bez, seg_off, counts, sample_off, samples, arclen):
     for i in range(n_strokes):
         s = sample_off[i]
         m0 = seg_off[i]
-        samples[s, 0] = bez[m0, 0, 0]
-        samples[s, 1] = bez[m0, 0, 1]
-        arclen[s] = 0.0
         px = bez[m0, 0, 0]
         py = bez[m0, 0, 1]
+        samples[s, 0] = px
+        samples[s, 1] = py
+        arclen[s] = 0.0
         acc = 0.0
         s += 1
         for m in range(seg_off[i], seg_off[i + 1]):
@@ -187,6 +211,10 @@ def _sample_fill(bez, seg_off, counts, sample_off, samples, arclen):
                     w3 = t * t * t
                     x = w0 * bez[m, 0, 0] + w1 * bez[m, 1, 0] + w2 * bez[m, 2, 0] + w3 * bez[m, 3, 0]
                     y = w0 * bez[m, 0, 1] + w1 * bez[m, 1, 1] + w2 * bez[m, 2, 1] + w3 * bez[m, 3, 1]
+                if s == sample_off[i + 1] - 1:
+                    # The last sample is the curve's end point exactly.
+                    x = bez[seg_off[i + 1] - 1, 3, 0]
+                    y = bez[seg_off[i + 1] - 1, 3, 1]
                 dx = x - px
                 dy = y - py
                 acc += np.sqrt(dx * dx + dy * dy)
@@ -250,7 +278,4 @@ def sample_strokes(strokes_points, offsets, *, spacing=1.0, tolerance=0.1):
     samples = np.empty((sample_off[-1], 2), np.float32)
     arclen = np.empty(sample_off[-1], np.float32)
     _sample_fill(bez, seg_off, counts, sample_off, samples, arclen)
-    if n:
-        # Exact end points even when the final spline segment has zero length.
-        samples[sample_off[1:] - 1] = points[offsets[1:] - 1]
     return samples, sample_off, arclen

@@ -63,10 +63,17 @@ class EmbeddedWorker:
         self._thread = None
 
     def start(self):
+        from celery.app.trace import setup_worker_optimizations
+
+        hostname = f"embedded@{os.uname().nodename}"
+        # Tasks are looked up in the current Celery app: make it this one.
+        self.celery.set_default()
+        self.celery.set_current()
+        setup_worker_optimizations(self.celery, hostname)
         self.worker = self.celery.WorkController(
             pool_cls="threads", concurrency=self.concurrency, loglevel=self.loglevel,
             queues=[self.app.config["QUEUE_NAME"]], without_heartbeat=True,
-            without_mingle=True, without_gossip=True, hostname=f"embedded@{os.uname().nodename}")
+            without_mingle=True, without_gossip=True, hostname=hostname)
         self._thread = threading.Thread(target=self.worker.start, name="painterly-worker",
                                         daemon=True)
         self._thread.start()

@@ -63,7 +63,7 @@ def _id_param(name, description):
 def _schemas():
     from painter.style import PRESETS, Style, style_schema
 
-    from .validation import MAX_SIZE_RANGE, SEED_MAX
+    from .validation import MAX_SIZE_RANGE, ORDERING_PATTERN, SEED_MAX
 
     partial = style_schema()
     partial.pop("$schema", None)
@@ -125,7 +125,10 @@ def _schemas():
             "properties": {
                 "image_id": _ID,
                 "preset": {"type": "string", "enum": preset_names, "default": "impressionist"},
-                "style": _ref("StyleOverrides"),
+                "style": {**_ref("StyleOverrides"),
+                          "description": "Overrides of the preset's style. Also needed: "
+                                         "min_length <= max_length, and stroke_size / "
+                                         "2^layers >= 0.5 (else 422)."},
                 "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
                          "description": "Random when omitted; the same seed and parameters "
                                         "give the same painting."},
@@ -134,6 +137,7 @@ def _schemas():
                              "description": "Longest side of the painting in pixels (the "
                                             "photo is never enlarged)."},
                 "ordering": {"type": "string", "default": "random",
+                             "pattern": ORDERING_PATTERN,
                              "description": "random, rgb-min, rgb-max or "
                                             "hsv:H(min|max|warm|cool)S(min|max)V(min|max) "
                                             "in any letter order, optional @<hue cut deg>."},
@@ -189,6 +193,8 @@ def _schemas():
 
 
 def _paths():
+    from painter.style import PRESETS
+
     painting_id = _id_param("painting_id", "Id of the painting job.")
     image_id = _id_param("image_id", "Id of the uploaded image.")
     return {
@@ -222,7 +228,7 @@ def _paths():
         "/api/v1/presets/{name}/thumbnail.png": {"get": {
             "operationId": "getPresetThumbnail", "tags": ["presets"],
             "parameters": [{"name": "name", "in": "path", "required": True,
-                            "schema": {"type": "string"}}],
+                            "schema": {"type": "string", "enum": list(PRESETS)}}],
             "responses": {**_file("The preset painted from a sample photo.", "image/png"),
                           **_errors(404)}}},
         "/api/v1/paintings": {

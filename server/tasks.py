@@ -82,7 +82,12 @@ def celery_init_app(app):
 
     celery_app = Celery(app.name, task_cls=FlaskTask)
     celery_app.config_from_object(celery_config(app))
-    celery_app.set_default()
+    # Unlike Flask's guide, no ``set_default()`` here: a worker looks a task
+    # up in Celery's *current* app, so a process holding several apps (tests)
+    # must make the worker's app current when the worker starts, and only
+    # then (``server.embedded``; ``celery worker`` does it by itself).  The web
+    # side never relies on a current app: it publishes through
+    # ``app.extensions["celery"]``.
     app.extensions["celery"] = celery_app
     return celery_app
 

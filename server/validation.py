@@ -7,18 +7,35 @@ preset or ordering) answer 422 ``invalid_value``.  Both name the field.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
+import re
 
 from flask import current_app, request
 
 from .errors import ApiError
 
-__all__ = ["read_json_object", "painting_parameters", "SEED_MAX", "MAX_SIZE_RANGE"]
+__all__ = ["read_json_object", "painting_parameters", "SEED_MAX", "MAX_SIZE_RANGE",
+           "ORDERING_PATTERN"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
 MAX_SIZE_RANGE = (16, 4096)
 PAINTING_FIELDS = ("image_id", "preset", "style", "seed", "max_size", "ordering", "lighting")
+
+
+def _ordering_pattern():
+    """The text forms of an ordering: its grammar, exactly (see painter.ordering)."""
+    modes = {"H": "H\\((?:min|max|warm|cool)\\)", "S": "S\\((?:min|max)\\)",
+             "V": "V\\((?:min|max)\\)"}
+    bodies = "|".join("".join(modes[c] for c in order)
+                      for order in itertools.permutations("HSV"))
+    degrees = "(?:[0-9]|[1-9][0-9]|[12][0-9]{2}|3[0-5][0-9])(?:\\.[0-9]+)?"
+    return f"^(?:random|rgb-min|rgb-max|hsv:(?:{bodies})(?:@{degrees})?)$"
+
+
+#: A regular expression (ECMA 262 and Python alike) of the accepted orderings.
+ORDERING_PATTERN = _ordering_pattern()
 
 
 def _bad_request(message, field=None):
@@ -66,8 +83,15 @@ def read_json_object(*, allow_empty=False):
     return data
 
 
-def _is_int(value):
-    return isinstance(value, int) and not isinstance(value, bool)
+def _as_int(value):
+    """``value`` as an int if JSON Schema calls it an integer (``3`` or ``3.0``), else None."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        return int(value)
+    return None
 
 
 def _is_number(value):
@@ -139,14 +163,15 @@ def painting_parameters(body):
 
     seed = body.get("seed")
     if seed is not None:
-        if not _is_int(seed):
-            raise _bad_request(f"'seed' must be an integer, not {_type_name(seed)}.", "seed")
+        if _as_int(seed) is None:
+            raise _bad_request(f"'seed' must be an integer, got {seed!r}.", "seed")
+        seed = _as_int(seed)
         if not 0 <= seed <= SEED_MAX:
             raise _bad_value(f"'seed' must lie in [0, {SEED_MAX}], got {seed}.", "seed")
 
-    max_size = body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"])
-    if not _is_int(max_size):
-        raise _bad_request(f"'max_size' must be an integer, not {_type_name(max_size)}.",
+    max_size = _as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
+    if max_size is None:
+        raise _bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
                            "max_size")
     lo, hi = MAX_SIZE_RANGE
     if not lo <= max_size <= hi:
@@ -156,6 +181,11 @@ def painting_parameters(body):
     if not isinstance(ordering, str):
         raise _bad_request(f"'ordering' must be a string, not {_type_name(ordering)}.",
                            "ordering")
+    if not re.fullmatch(ORDERING_PATTERN, ordering):
+        raise _bad_value(f"Invalid 'ordering' {ordering[:80]!r}: expected random, rgb-min, "
+                         "rgb-max or hsv: followed by H(min|max|warm|cool), S(min|max) and "
+                         "V(min|max) in any order, with an optional @<hue cut in [0, 360)>.",
+                         "ordering")
     try:
         ordering = parse_ordering(ordering).to_string()
     except ValueError as exc:

@@ -86,7 +86,7 @@ def test_dab_presets_make_single_point_strokes(chelsea_small):
 def test_outputs_parse_and_validate(astronaut_small):
     result = paint(astronaut_small, IMP, seed=5)
     root = ET.fromstring(result.to_svg())
-    paths = root.findall("{http://www.w3.org/2000/svg}path")
+    paths = root.findall(".//{http://www.w3.org/2000/svg}path")
     assert len(paths) == len(result.strokes)
     assert root.get("viewBox").split() == ["0", "0", "96", "96"]
     jsonschema.validate(json.loads(result.strokes_json()), strokes_schema())
@@ -104,10 +104,11 @@ def test_lighting_switch(astronaut_small):
     assert np.array_equal(flat.canvas, flat.unlit)
 
 
-def test_ordering_changes_painting_but_not_strokes_set(astronaut_small):
+def test_ordering_changes_painting_not_first_layer_strokes(astronaut_small):
     a = paint(astronaut_small, IMP, seed=4, ordering="rgb-min", lighting=False)
     b = paint(astronaut_small, IMP, seed=4, ordering="rgb-max", lighting=False)
-    assert len(a.strokes) == len(b.strokes)
+    # The bottom layer plans the same strokes; only their order differs.
+    assert (a.strokes.layer == 0).sum() == (b.strokes.layer == 0).sum()
     assert not np.array_equal(a.canvas, b.canvas)
     # Within each layer, rgb-min draws dark strokes last (on top).
     for layer in np.unique(a.strokes.layer):

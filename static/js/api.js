@@ -1,7 +1,7 @@
 /**
  * The Painterly HTTP API v1 as plain async functions.
  *
- * Every error the server sends is JSON `{"error": {"code", "message"}}`; `request` turns it (and network
+ * Every error the server sends is JSON `{"error": {"code", "message", "field"?}}`; `request` turns it (and network
  * failures, and any non-JSON answer a proxy may give) into an `ApiError` whose `message` can be shown to a
  * person as it is.
  */
@@ -12,12 +12,14 @@ export class ApiError extends Error {
    * @param {number} status HTTP status, or 0 for a network failure
    * @param {string} code snake_case error code from the server, or one chosen here
    * @param {string} message readable sentence
+   * @param {string|null} [field] the request field the server blames, e.g. "seed" or "style.opacity"
    */
-  constructor(status, code, message) {
+  constructor(status, code, message, field = null) {
     super(message);
     this.name = 'ApiError';
     this.status = status;
     this.code = code;
+    this.field = field;
   }
 }
 
@@ -89,7 +91,8 @@ export function createApi(root) {
       const message = error && typeof error.message === 'string' && error.message
         ? error.message : fallbackMessage(response);
       const code = error && typeof error.code === 'string' ? error.code : `http_${response.status}`;
-      throw new ApiError(response.status, code, message);
+      const field = error && typeof error.field === 'string' ? error.field : null;
+      throw new ApiError(response.status, code, message, field);
     }
     if (data === undefined) {
       throw new ApiError(response.status, 'bad_response', 'The server sent an answer that is not JSON.');

@@ -3,7 +3,7 @@
  * the chosen preset, the running job).
  */
 
-import { createApi } from './api.js';
+import { ApiError, createApi } from './api.js';
 import { byIds, loadImage } from './dom.js';
 import { listen } from './events.js';
 import { eventPoint } from './geometry.js';
@@ -122,9 +122,10 @@ async function handleFile(file) {
     showPhoto({ ...image, name: file.name }, img);
     notice.success(`“${file.name}” is ready (${image.width} × ${image.height} px). Pick a style and paint.`);
   } catch (err) {
-    notice.error(err.status === 0
-      ? `“${file.name}” could not be uploaded: ${err.message}`
-      : `“${file.name}” was not accepted: ${err.message}`);
+    // A refusal by the server is shown in its own words; anything else is a failure on the way.
+    notice.error(err instanceof ApiError && err.status !== 0
+      ? `“${file.name}” was not accepted: ${err.message}`
+      : `“${file.name}” could not be uploaded: ${err.message}`);
   } finally {
     state.uploading = false;
     ui.stageWrap.classList.remove('is-busy');
@@ -228,12 +229,20 @@ async function paint(event) {
     if (err.name !== 'AbortError') {
       renderJob(jobView, null);
       notice.error(`The painting could not be started: ${err.message}`);
+      pointAtField(err.field, err.message);
     }
   } finally {
     state.job = null;
     updatePaintButton();
     history.refresh();
   }
+}
+
+/** Show the control a refused request blames ("style.opacity", "seed", ...), when there is one. */
+function pointAtField(field, message) {
+  if (!field) return;
+  if (field.startsWith('style.')) params?.flag(field.slice('style.'.length), message);
+  else options.flag(field);
 }
 
 async function cancelPainting() {

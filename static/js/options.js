@@ -6,7 +6,8 @@
 import { el } from './dom.js';
 import { listen, combine } from './events.js';
 
-export const MAX_SEED = 2 ** 32 - 1;
+/** The server takes seeds in [0, 2^53 - 1]; the dice picks 32-bit ones. */
+export const MAX_SEED = Number.MAX_SAFE_INTEGER;
 export const MAX_SIZE_RANGE = { min: 16, max: 4096 };
 
 /** A random seed from the browser's cryptographic generator. */
@@ -38,7 +39,8 @@ export function createOptions(inputs, { onLightingChange = () => {} } = {}) {
       seed.removeAttribute('aria-invalid');
     }),
     listen(lighting, 'change', showLighting),
-    ...[seed, maxSize].map((input) => listen(input, 'input', () => input.removeAttribute('aria-invalid'))),
+    ...[seed, maxSize, ordering, lighting].map((input) => listen(input, 'input',
+      () => input.removeAttribute('aria-invalid'))),
   ]);
 
   showLighting();
@@ -74,6 +76,20 @@ export function createOptions(inputs, { onLightingChange = () => {} } = {}) {
     },
 
     /**
+     * Point at an option the server refused (its error's "field"): mark it and focus it.
+     *
+     * @param {string} field "seed", "max_size", "ordering" or "lighting"
+     * @returns {boolean} false when the field is not one of these
+     */
+    flag(field) {
+      const input = { seed, max_size: maxSize, ordering, lighting }[field];
+      if (!input) return false;
+      input.setAttribute('aria-invalid', 'true');
+      input.focus();
+      return true;
+    },
+
+    /**
      * Show the options an earlier painting was made with.
      *
      * @param {{seed?: number, max_size?: number, ordering?: string, lighting?: boolean}} params
@@ -88,7 +104,7 @@ export function createOptions(inputs, { onLightingChange = () => {} } = {}) {
         ordering.value = params.ordering;
       }
       if (typeof params.lighting === 'boolean') lighting.checked = params.lighting;
-      for (const input of [seed, maxSize]) input.removeAttribute('aria-invalid');
+      for (const input of [seed, maxSize, ordering, lighting]) input.removeAttribute('aria-invalid');
       showLighting();
     },
 

@@ -36,7 +36,7 @@ function sameValue(a, b) {
 }
 
 function formatValue(param, value) {
-  const text = param.integer ? String(Math.round(value)) : String(roundValue(param, value));
+  const text = param.integer ? String(Math.round(value)) : String(Math.round(value * 1e6) / 1e6);
   return param.unit ? `${text} ${param.unit}` : text;
 }
 
@@ -112,7 +112,7 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       listen(number, 'input', () => {
         const problem = check(param, number.value);
         showProblem(param.name, problem);
-        if (!problem) set(param.name, Number(number.value), { keepNumber: true });
+        if (!problem) set(param.name, Number(number.value), { typed: true });
       }),
       // On leaving the field, whatever was left typed becomes the value in force again.
       listen(number, 'change', () => {
@@ -145,10 +145,12 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
     else number.removeAttribute('aria-invalid');
   }
 
-  function set(name, value, { keepNumber = false } = {}) {
+  /** A typed number is kept as typed (to 6 decimals); a slider position is rounded to the slider's step. */
+  function set(name, value, { typed = false } = {}) {
     const { param } = rows.get(name);
-    values[name] = roundValue(param, Math.min(param.max, Math.max(param.min, value)));
-    render(name, { keepNumber });
+    const clamped = Math.min(param.max, Math.max(param.min, value));
+    values[name] = typed && !param.integer ? Math.round(clamped * 1e6) / 1e6 : roundValue(param, clamped);
+    render(name, { keepNumber: typed });
     summarise();
   }
 
@@ -226,6 +228,22 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
     /** A plain copy of every value shown. */
     toData() {
       return { ...values };
+    },
+
+    /**
+     * Point at a value the server refused: open its group, show the reason by it and focus it.
+     *
+     * @param {string} name style field name
+     * @param {string} message the server's message
+     * @returns {boolean} false when there is no such parameter
+     */
+    flag(name, message) {
+      const entry = rows.get(name);
+      if (!entry) return false;
+      groups.get(entry.param.group).details.open = true;
+      showProblem(name, message);
+      entry.range.focus();
+      return true;
     },
 
     /** Grey out a whole group (the lighting group while lighting is off). */

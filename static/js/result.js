@@ -79,7 +79,10 @@ export function createResultView(view) {
       view.json.setAttribute('aria-label', 'Download the strokes as JSON');
 
       const timings = painting.timings && typeof painting.timings === 'object' ? painting.timings : null;
-      const engineSeconds = timings ? Object.values(timings).reduce((sum, t) => sum + (Number(t) || 0), 0) : NaN;
+      // "total" is the engine's own time; "server_*" entries are the server's decode and encode work.
+      const engineSeconds = timings ? Number(timings.total ?? Object.entries(timings)
+        .filter(([stage]) => !stage.startsWith('server_'))
+        .reduce((sum, [, t]) => sum + (Number(t) || 0), 0)) : NaN;
       const facts = [
         ['Seed', Number.isInteger(parameters.seed) ? String(parameters.seed) : '–'],
         ['Strokes', Number.isInteger(painting.stroke_count) ? painting.stroke_count.toLocaleString() : '–'],

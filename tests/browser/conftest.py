@@ -42,10 +42,16 @@ def live_server(tmp_path_factory):
     from werkzeug.serving import make_server
 
     from server import create_app
+    from server.db import database
     from server.embedded import EmbeddedWorker
 
     instance = tmp_path_factory.mktemp("instance")
-    app = create_app(test_config={"TESTING": True, "THUMBNAIL_SIZE": 64}, instance_path=instance)
+    with pytest.MonkeyPatch.context() as env:
+        # A developer's PAINTERLY_DATABASE_URL or PAINTERLY_BROKER_URL must not reach the test app.
+        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
+            env.delenv(key)
+        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
+                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
     worker = EmbeddedWorker(app, concurrency=2).start()
     httpd = make_server("127.0.0.1", 0, app, threaded=True)
     thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
@@ -56,6 +62,7 @@ def live_server(tmp_path_factory):
         httpd.shutdown()
         thread.join(10)
         worker.stop(timeout=10)
+        database(app).dispose()
 
 
 @pytest.fixture(scope="session")

@@ -218,3 +218,24 @@ def test_zoom_keeps_the_pixel_under_the_pointer_and_drag_pans(page, astronaut_pn
     expect(page.locator("#zoom-level")).not_to_have_text(zoom_before)
     page.get_by_role("button", name="Fit the picture to the view").click()
     expect(page.locator("#zoom-level")).to_have_text(zoom_before)
+
+
+def test_a_style_the_server_refuses_points_at_its_parameter(page, astronaut_png):
+    expect = _expect()
+    page.goto("/")
+    page.set_input_files("#file-input", astronaut_png)
+    expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded")
+
+    # Each value is in its own range, but together they break min_length <= max_length.
+    page.get_by_label("Maximum length, exact value").fill("2")
+    page.keyboard.press("Tab")
+    expect(page.locator("#params-summary")).to_contain_text("1 value differs")
+    page.get_by_role("button", name="Paint", exact=True).click()
+
+    expect(page.locator("#notice")).to_have_attribute("data-kind", "error")
+    expect(page.locator("#notice-text")).to_contain_text("could not be started")
+    expect(page.locator("#notice-text")).to_contain_text("min_length")
+    expect(page.locator("[data-name=min_length] .param-message")).to_contain_text("max_length")
+    expect(page.get_by_role("slider", name="Minimum length", exact=True)).to_be_focused()
+    expect(page.locator("#job")).to_be_hidden()
+    expect(page.get_by_role("button", name="Paint", exact=True)).to_be_enabled()

@@ -5,6 +5,7 @@ Imported by ``conftest.py`` and the test modules of this folder.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import socket
 import time
@@ -83,6 +84,7 @@ class Backend:
             raise ValueError(f"unknown backend {name!r}")
         self.name = name
         self.schemas = []
+        self.queues = []
 
     @property
     def uses_redis(self):
@@ -96,6 +98,7 @@ class Backend:
         config = {}
         if self.uses_redis:
             config.update(_redis_config())
+            self.queues.append(config["QUEUE_NAME"])
         if self.uses_postgres:
             schema = _create_schema()
             self.schemas.append(schema)
@@ -103,14 +106,22 @@ class Backend:
         return config
 
     def close(self):
-        if not self.schemas:
-            return
-        import psycopg
+        if self.queues:
+            import redis
 
-        with psycopg.connect(PG_DSN, autocommit=True) as conn:
-            for schema in self.schemas:
-                conn.execute(f'DROP SCHEMA IF EXISTS "{schema}" CASCADE')
-        self.schemas.clear()
+            client = redis.Redis(host=REDIS_HOST, port=REDIS_PORT, db=15)
+            for queue in self.queues:
+                client.delete(queue, f"_kombu.binding.{queue}",
+                              f"_kombu.binding_permanent.{queue}")
+            client.close()
+            self.queues.clear()
+        if self.schemas:
+            import psycopg
+
+            with psycopg.connect(PG_DSN, autocommit=True) as conn:
+                for schema in self.schemas:
+                    conn.execute(f'DROP SCHEMA IF EXISTS "{schema}" CASCADE')
+            self.schemas.clear()
 
 
 def base_config(**overrides):
@@ -127,15 +138,29 @@ def base_config(**overrides):
     return config
 
 
+@contextlib.contextmanager
 def worker_for(app, concurrency=2):
+    """A real Celery worker (threads pool) for ``app``, in a thread of this process.
+
+    A worker runs tasks from Celery's current app, which ``start_worker``
+    sets to this one; the previous default comes back afterwards, so a
+    longer-lived worker of another app keeps running its own tasks.
+    """
+    from celery import _state
     from celery.contrib.testing.worker import start_worker
 
-    return start_worker(app.extensions["celery"], pool="threads", concurrency=concurrency,
-                        perform_ping_check=False, queues=[app.config["QUEUE_NAME"]],
-                        loglevel="WARNING", shutdown_timeout=60)
+    previous = _state.default_app
+    try:
+        with start_worker(app.extensions["celery"], pool="threads", concurrency=concurrency,
+                          perform_ping_check=False, queues=[app.config["QUEUE_NAME"]],
+                          loglevel="WARNING", shutdown_timeout=60) as worker:
+            yield worker
+    finally:
+        if previous is not None:
+            previous.set_default()
+            previous.set_current()
 
 
-# ------------------------------------------------------------ images
 def png_bytes(array):
     buffer = io.BytesIO()
     Image.fromarray(np.asarray(array, dtype=np.uint8)).save(buffer, format="PNG")

@@ -186,7 +186,7 @@ def test_bad_values_are_422_naming_the_field(bare_client, astronaut_png, text, f
     ('{"image_id": "%s", "seed": 1.5}', "seed"),
     ('{"image_id": "%s", "seed": NaN}', "seed"),
     ('{"image_id": "%s", "seed": "7"}', "seed"),
-    ('{"image_id": "%s", "max_size": 64.0}', "max_size"),
+    ('{"image_id": "%s", "max_size": 64.5}', "max_size"),
     ('{"image_id": "%s", "lighting": "yes"}', "lighting"),
     ('{"image_id": "%s", "ordering": 3}', "ordering"),
     ('{"image_id": "%s", "preset": ["impressionist"]}', "preset"),

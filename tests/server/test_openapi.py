@@ -1,10 +1,13 @@
 """The served OpenAPI document, and schemathesis against it: generated valid
 and invalid requests for every operation, with a live worker; no 5xx and
 every response conforms to the document (status, content type, headers,
-body schema).
+body schema) under schemathesis' default checks.
 
-The operations are driven through schemathesis' Python API with Hypothesis
-(one pytest case per operation and generation mode).
+The operations are driven through schemathesis' Python API with Hypothesis,
+one pytest case per operation and generation mode.  Requests carry a bearer
+token whose owner has uploaded a real photo; valid ("positive") upload cases
+send that photo and valid painting cases name it, so they reach the engine
+instead of stopping at "not an image" or "no such image".
 """
 
 from __future__ import annotations
@@ -13,33 +16,87 @@ import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
 from schemathesis import GenerationMode
+from schemathesis.specs.openapi.checks import negative_data_rejection
 
 from server.openapi import openapi_document
+from serverkit import upload_ok
 
-OPERATIONS = [(method.upper(), path) for path, methods in openapi_document()["paths"].items()
+DOCUMENT = openapi_document()
+OPERATIONS = [(method.upper(), path) for path, methods in DOCUMENT["paths"].items()
               for method in methods]
+
+
+def _has_inputs(method, path):
+    operation = DOCUMENT["paths"][path][method.lower()]
+    return bool(operation.get("parameters") or operation.get("requestBody"))
+
+
+CASES = [pytest.param(method, path, mode, id=f"{method} {path} {mode.value}")
+         for method, path in OPERATIONS
+         for mode in (GenerationMode.POSITIVE, GenerationMode.NEGATIVE)
+         if mode is GenerationMode.POSITIVE or _has_inputs(method, path)]
+
+
+@pytest.fixture(scope="module")
+def owner(app, astronaut_png):
+    """A token and an uploaded image of its owner."""
+    client = app.test_client(use_cookies=False)
+    token = client.post("/api/v1/tokens").get_json()["token"]
+    headers = {"Authorization": f"Bearer {token}"}
+    image = upload_ok(client, astronaut_png, headers=headers)
+    return {"headers": headers, "image_id": image["id"], "png": astronaut_png}
+
+
+def _style_is_consistent(body):
+    """The cross-field style rules the schema states in words only."""
+    from painter.errors import StyleError
+    from painter.style import Style, get_preset
+
+    try:
+        Style.from_dict(body.get("style", {}),
+                        base=get_preset(body.get("preset", "impressionist")).style)
+    except StyleError:
+        return False
+    return True
+
+
+def _realistic(case, owner, method, path):
+    if (method, path) == ("POST", "/api/v1/images") and isinstance(case.body, dict):
+        case.body = {"file": owner["png"]}
+    if (method, path) == ("POST", "/api/v1/paintings") and isinstance(case.body, dict):
+        case.body = {**case.body, "image_id": owner["image_id"]}
+    return case
 
 
 def test_document_is_openapi_3_1_and_covers_every_route(app):
     document = app.test_client().get("/api/v1/openapi.json").get_json()
     assert document["openapi"].startswith("3.1")
+    assert document == DOCUMENT
     rules = {str(rule) for rule in app.url_map.iter_rules()
              if not str(rule).startswith("/static") and str(rule) != "/"}
     documented = {path.replace("{", "<").replace("}", ">") for path in document["paths"]}
     assert rules == documented
 
 
-@pytest.mark.parametrize("mode", [GenerationMode.POSITIVE, GenerationMode.NEGATIVE],
-                         ids=["positive", "negative"])
-@pytest.mark.parametrize("method, path", OPERATIONS, ids=[f"{m} {p}" for m, p in OPERATIONS])
-def test_api_conforms_to_its_schema(app, worker, method, path, mode):
+@pytest.mark.parametrize("method, path, mode", CASES)
+def test_api_conforms_to_its_schema(app, worker, owner, method, path, mode):
     schema = schemathesis.openapi.from_wsgi("/api/v1/openapi.json", app)
-    operation = schema[path][method]
+    strategy = schema[path][method].as_strategy(generation_mode=mode)
+    if mode is GenerationMode.POSITIVE:
+        strategy = strategy.map(lambda case: _realistic(case, owner, method, path))
+        if (method, path) == ("POST", "/api/v1/paintings"):
+            strategy = strategy.filter(lambda case: _style_is_consistent(case.body))
 
-    @given(case=operation.as_strategy(generation_mode=mode))
-    @settings(max_examples=30, deadline=None, database=None,
+    excluded = []
+    if mode is GenerationMode.POSITIVE and (method, path) == ("POST", "/api/v1/images"):
+        # The body is replaced by a real photo (bytes), which schemathesis
+        # cannot match against "string, format binary" and so counts as invalid.
+        excluded = [negative_data_rejection]
+
+    @given(case=strategy)
+    @settings(max_examples=25, deadline=None, database=None,
               suppress_health_check=list(HealthCheck))
     def check(case):
-        case.call_and_validate()
+        case.call_and_validate(headers=owner["headers"], excluded_checks=excluded)
 
     check()

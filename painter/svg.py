@@ -1,0 +1,121 @@
+"""Export a stroke set as an SVG 1.1 drawing.
+
+Each stroke becomes one ``<path>`` whose curve is exactly the stroke's
+clamped B-spline, written as cubic Bezier segments
+(:func:`painter.spline.strokes_to_bezier`), stroked with the brush width,
+colour and opacity, round caps and round joins.  A dab is a zero-length path
+(``M x y L x y``) whose round caps draw a disc.  The SVG shows the strokes'
+shapes and colours, not the raster renderer's bristle texture or lighting.
+
+Pixel ``[row, col]`` of the raster renderer has its centre at
+``x = col, y = row``; in SVG that pixel covers ``[col, col + 1]``, so the
+strokes sit in a group translated by half a pixel and path coordinates are
+the stroke coordinates themselves.
+
+The text is deterministic: coordinates and widths with 2 decimals, opacity
+with 3, colours as ``#rrggbb``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .spline import strokes_to_bezier
+
+__all__ = ["strokes_to_svg"]
+
+_TAIL = ('" fill="none" stroke="#%s" stroke-opacity="%.3f" stroke-width="%.2f" '
+         'stroke-linecap="round" stroke-linejoin="round"/>\n')
+_HEX = np.array([f"{i:02x}" for i in range(256)], dtype=object)
+
+
+def _hex_colours(rgb):
+    """(N, 3) floats in [0, 1] -> (N,) object array of 'rrggbb'."""
+    q = np.rint(np.clip(np.nan_to_num(rgb, nan=0.0), 0.0, 1.0) * 255.0).astype(np.int64)
+    return _HEX[q[:, 0]] + _HEX[q[:, 1]] + _HEX[q[:, 2]]
+
+
+def _clean(values, decimals):
+    """Round for printing without ever producing '-0.00'."""
+    return np.round(np.asarray(values, dtype=np.float64), decimals) + 0.0
+
+
+def strokes_to_svg(strokes, *, background=(1.0, 1.0, 1.0)):
+    """Write strokes as an SVG 1.1 document.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        Strokes in drawing order; ``strokes.width`` x ``strokes.height`` is
+        the image size.
+    background : (3,) sequence of float, optional
+        RGB in [0, 1] of the background rectangle.
+
+    Returns
+    -------
+    str
+        The document: ``width``, ``height`` and ``viewBox="0 0 W H"`` of the
+        image, a background ``<rect>``, then one ``<path>`` per stroke in
+        drawing order (later paths paint over earlier ones).
+
+    Raises
+    ------
+    ValueError
+        If ``background`` is not three numbers in [0, 1].
+    """
+    bg = np.asarray(background, dtype=np.float64)
+    if bg.shape != (3,) or not np.all(np.isfinite(bg)) or np.any((bg < 0) | (bg > 1)):
+        raise ValueError(f"background must be three numbers in [0, 1], got {background!r}")
+    w, h = int(strokes.width), int(strokes.height)
+    head = (f'<?xml version="1.0" encoding="UTF-8"?>\n'
+            f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{w}" height="{h}" '
+            f'viewBox="0 0 {w} {h}">\n'
+            f'<rect x="0" y="0" width="{w}" height="{h}" fill="#{_hex_colours(bg[None])[0]}"/>\n'
+            f'<g transform="translate(0.5 0.5)">\n')
+    foot = "</g>\n</svg>\n"
+    n = len(strokes)
+    if n == 0:
+        return head + foot
+
+    bez, seg_off = strokes_to_bezier(strokes.points, strokes.offsets)
+    nseg = np.diff(seg_off)
+    dab = strokes.lengths == 1
+    # Numbers per stroke: the start point, then 3 points per Bezier segment
+    # (a dab: its centre again, "M x y L x y").
+    nnum = np.where(dab, 4, 2 + 6 * nseg)
+    num_off = np.zeros(n + 1, np.int64)
+    np.cumsum(nnum, out=num_off[1:])
+    nums = np.empty(num_off[-1], np.float64)
+    nums[num_off[:-1]] = bez[seg_off[:-1], 0, 0]
+    nums[num_off[:-1] + 1] = bez[seg_off[:-1], 0, 1]
+    seg_stroke = np.repeat(np.arange(n), nseg)
+    local = np.arange(len(bez)) - seg_off[:-1][seg_stroke]
+    seg_vals = bez[:, 1:, :].reshape(-1, 6)
+    curve = ~dab[seg_stroke]
+    pos = num_off[:-1][seg_stroke] + 2 + 6 * local
+    nums[(pos[curve, None] + np.arange(6)).ravel()] = seg_vals[curve].ravel()
+    dab_seg = seg_off[:-1][dab]
+    nums[(num_off[:-1][dab, None] + 2 + np.arange(2)).ravel()] = bez[dab_seg, 0, :].ravel()
+    nums = _clean(nums, 2)
+
+    # One printf template per stroke (it depends only on the segment count
+    # and on dab or curve), filled by a single %-formatting of all values.
+    kind = np.where(dab, 0, nseg)
+    kinds, inverse = np.unique(kind, return_inverse=True)
+    templates = np.array(
+        ['<path d="M %.2f %.2f L %.2f %.2f' + _TAIL if k == 0 else
+         '<path d="M %.2f %.2f C' + " %.2f" * (6 * int(k)) + _TAIL for k in kinds.tolist()],
+        dtype=object)[inverse.ravel()]
+    # Values in template order: each stroke's numbers, colour, opacity, width.
+    per = nnum + 3
+    val_off = np.zeros(n + 1, np.int64)
+    np.cumsum(per, out=val_off[1:])
+    values = np.empty(val_off[-1], dtype=object)
+    num_stroke = np.repeat(np.arange(n), nnum)
+    values[np.arange(num_off[-1]) + (val_off[:-1] - num_off[:-1])[num_stroke]] = nums
+    tail = val_off[1:] - 3
+    values[tail] = _hex_colours(strokes.color[:, :3].astype(np.float64))
+    values[tail + 1] = _clean(np.clip(np.nan_to_num(strokes.color[:, 3], nan=0.0), 0, 1), 3)
+    values[tail + 2] = _clean(2.0 * strokes.radius.astype(np.float64), 2)
+    body = "".join(templates.tolist()) % tuple(values.tolist())
+    return head + body + foot
