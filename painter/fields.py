@@ -123,7 +123,8 @@ def _jacobi(values, fixed_values, fixed, iterations):
     return values
 
 
-def diffuse(values, fixed, *, iterations=40, min_size=16, full_sweeps=None):
+def diffuse(values, fixed, *, iterations=40, min_size=16, full_sweeps=None,
+            smooth_size=None):
     """Fill unfixed pixels by solving the discrete Laplace equation.
 
     Pixels where ``fixed`` is true keep their values (Dirichlet sources); the
@@ -146,6 +147,10 @@ def diffuse(values, fixed, *, iterations=40, min_size=16, full_sweeps=None):
     full_sweeps : int, optional
         Sweeps at every level regardless of size (for a close-to-exact
         solve, e.g. in tests against a direct sparse solution).
+    smooth_size : int, optional
+        Levels larger than this side length are only interpolated from the
+        level below (sources re-imposed), without sweeps: for fields known
+        to be smooth between large sources, such as propagated styles.
 
     Returns
     -------
@@ -177,9 +182,13 @@ def diffuse(values, fixed, *, iterations=40, min_size=16, full_sweeps=None):
         levels.append((wv2, cv2.resize(w, size, interpolation=cv2.INTER_AREA)))
     # Pull: solve coarse to fine, sources fixed at each level.
     solution = None
+    finest = len(levels) - 1
     for depth, (wv, w) in enumerate(reversed(levels)):
-        known = w > 1e-6
-        src = wv / np.maximum(w, 1e-6)[..., None]
+        if depth == finest:
+            known, src = fixed, values
+        else:
+            known = w > 1e-6
+            src = wv / np.maximum(w, 1e-6)[..., None]
         if solution is None:
             mean = src[known].mean(axis=0)
             solution = np.broadcast_to(mean, src.shape).astype(np.float32).copy()
@@ -191,10 +200,13 @@ def diffuse(values, fixed, *, iterations=40, min_size=16, full_sweeps=None):
                 solution = solution[..., None]
             side = max(w.shape)
             sweeps = iterations if side <= 128 else max(2, iterations * 128 // side)
+            if smooth_size is not None and side > smooth_size:
+                sweeps = 0
         if full_sweeps is not None:
             sweeps = full_sweeps
         np.copyto(solution, src, where=known[..., None])
-        solution = _jacobi_channels(solution, src, known, sweeps)
+        if sweeps:
+            solution = _jacobi_channels(solution, src, known, sweeps)
     return solution[..., 0] if squeeze else solution
 
 

@@ -87,8 +87,14 @@ def cell_errors(canvas, reference, grid):
     return mean, worst
 
 
-def plan_layer(reference, canvas, tensor, *, radius, style, layer, first, rng,
-               labels=None):
+def _on_lattice(start, grid, spacing):
+    """Whether the cells starting at ``start`` (pixels, size ``grid``) contain
+    a multiple of the local lattice ``spacing``: thins a fine grid of cells to
+    the local seed density."""
+    return np.floor((start + grid - 1e-6) / spacing) > np.floor((start - 1e-6) / spacing)
+
+
+def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None):
     """Plan the strokes of one layer (not yet ordered or rendered).
 
     Parameters
@@ -99,53 +105,70 @@ def plan_layer(reference, canvas, tensor, *, radius, style, layer, first, rng,
         The painting so far.
     tensor : (H, W, 2) float32 ndarray
         Edge tensor field (:attr:`painter.fields.EdgeField.tensor`).
-    radius : float
-        Brush radius of the layer in pixels.
-    style : Style
     layer : int
-        Layer index stored in the strokes.
-    first : bool
-        Whether this is the bottom layer (every cell is painted).
+        Layer index (0 = bottom, largest brush): the brush radius at a pixel
+        is ``stroke_size / 2^(layer + 1)`` and only pixels whose ``layers``
+        exceed ``layer`` are painted.
+    style_map : StyleMap
+        Parameters, constant or per pixel; each stroke reads them at its seed.
     rng : numpy.random.Generator
     labels : (H, W) int32 ndarray, optional
         Region map that strokes may not leave.
 
     Returns
     -------
-    StrokeSet
+    strokes : StrokeSet
         Strokes in scanline order of their cells.
+    params : dict of str to (N,) ndarray
+        Style parameters at each stroke's seed (for the renderer).
     """
     h, w = reference.shape[:2]
-    grid = max(1, int(round(style.grid_factor * radius)))
+    scale = 0.5 ** (layer + 1)
+    # The finest local grid spacing sets the cell size; coarser areas keep
+    # only the cells on their own lattice.
+    spacing_min = style_map.min("grid_factor") * style_map.min("stroke_size") * scale
+    grid = max(1, int(round(spacing_min)))
     mean, worst = cell_errors(canvas, reference, grid)
-    if first:
-        ny, nx = mean.shape
-        rows = np.minimum(np.arange(ny) * grid + grid // 2, h - 1)
-        cols = np.minimum(np.arange(nx) * grid + grid // 2, w - 1)
-        seeds = np.stack(np.broadcast_arrays(cols[None, :], rows[:, None]), -1).reshape(-1, 2)
-    else:
-        chosen = mean > style.threshold
-        seeds = worst[chosen][:, ::-1]
+    ny, nx = mean.shape
+    rows = np.minimum(np.arange(ny) * grid + grid // 2, h - 1)
+    cols = np.minimum(np.arange(nx) * grid + grid // 2, w - 1)
+    centre = np.stack(np.broadcast_arrays(rows[:, None], cols[None, :]), -1)
+    cell = style_map.sample(centre[..., 0].ravel(), centre[..., 1].ravel())
+    local = np.maximum(1.0, np.rint(cell["grid_factor"] * cell["stroke_size"] * scale))
+    local = local.reshape(ny, nx)
+    keep = (_on_lattice((np.arange(ny) * grid)[:, None], grid, local)
+            & _on_lattice((np.arange(nx) * grid)[None, :], grid, local))
+    keep &= (cell["layers"].reshape(ny, nx) > layer)
+    if layer > 0:
+        keep &= mean > cell["threshold"].reshape(ny, nx)
+    seeds = (centre if layer == 0 else worst)[keep][:, ::-1].astype(np.float32)
+    spacing = local[keep].astype(np.float32)
     n = len(seeds)
     if n == 0:
-        return StrokeSet.empty(width=w, height=h)
-    seeds = seeds.astype(np.float32)
+        return StrokeSet.empty(width=w, height=h), {}
+    # Seed positions and parameters at the seed.
+    first = style_map.sample(*np.rint(seeds[:, ::-1]).astype(np.int64).T)
     jitter = rng.uniform(-0.5, 0.5, size=(n, 2)).astype(np.float32)
-    seeds += jitter * (style.jitter_position * grid)
+    seeds += jitter * (first["jitter_position"] * spacing)[:, None]
     seeds[:, 0] = np.clip(seeds[:, 0], 0, w - 1)
     seeds[:, 1] = np.clip(seeds[:, 1], 0, h - 1)
     pix = np.rint(seeds).astype(np.int64)
+    params = style_map.sample(pix[:, 1], pix[:, 0])
+    radius = np.maximum(0.5, params["stroke_size"] * scale).astype(np.float32)
     base = reference[pix[:, 1], pix[:, 0]]
     colors = stroke_colors(
-        base, rng=rng, shift_hue=style.shift_hue, shift_saturation=style.shift_saturation,
-        shift_value=style.shift_value, jitter_hue=style.jitter_hue,
-        jitter_saturation=style.jitter_saturation, jitter_value=style.jitter_value,
-        jitter_rgb=style.jitter_rgb)
+        base, rng=rng, shift_hue=params["shift_hue"],
+        shift_saturation=params["shift_saturation"], shift_value=params["shift_value"],
+        jitter_hue=params["jitter_hue"], jitter_saturation=params["jitter_saturation"],
+        jitter_value=params["jitter_value"], jitter_rgb=params["jitter_rgb"])
     texture = rng.integers(0, 2**32, size=n, dtype=np.uint32)
+    max_len = params["max_length"]
+    min_len = np.minimum(params["min_length"], max_len)
     points, offsets = trace_strokes(
         seeds, colors, radius, reference=reference, canvas=canvas, tensor=tensor,
-        min_length=style.min_length, max_length=style.max_length,
-        curvature_filter=style.curvature_filter, labels=labels)
-    rgba = np.concatenate([colors, np.full((n, 1), style.opacity, np.float32)], axis=1)
-    return StrokeSet(points, offsets, np.full(n, radius, np.float32), rgba,
-                     np.full(n, layer, np.int16), texture, width=w, height=h)
+        min_length=min_len, max_length=max_len,
+        curvature_filter=params["curvature_filter"], labels=labels)
+    rgba = np.concatenate([colors, params["opacity"][:, None].astype(np.float32)], axis=1)
+    strokes = StrokeSet(points, offsets, radius, rgba, np.full(n, layer, np.int16), texture,
+                        width=w, height=h)
+    return strokes, params

@@ -25,6 +25,7 @@ from .imageio import encode_png
 from .lighting import apply_lighting
 from .ordering import order_strokes, parse_ordering
 from .render import render_strokes
+from .propagation import StyleMap
 from .strokes import StrokeSet
 from .style import Style
 from .svg import strokes_to_svg
@@ -114,15 +115,56 @@ def _check_image(image):
     return image
 
 
-def paint(image, style, *, seed, ordering="random", lighting=True, progress=None):
+def _reference(image, sigma):
+    """Blur ``image`` by a constant or per-pixel Gaussian ``sigma``.
+
+    A per-pixel sigma (multi-style paintings, seed 002 §5.1 and §7.4) is
+    realised by blurring at sigmas a quarter octave apart and interpolating
+    between the two levels around each pixel's sigma, so one pass serves any
+    number of regions and smoothly propagated sizes.
+    """
+    if np.isscalar(sigma):
+        return blur(image, float(sigma))
+    sigma = np.maximum(sigma, 0.0)
+    lo, hi = float(sigma.min()), float(sigma.max())
+    if hi - lo < 1e-3:
+        return blur(image, lo)
+    octaves = np.log2(np.maximum(sigma, 0.25))
+    steps = np.arange(np.floor(octaves.min() * 4), np.ceil(octaves.max() * 4) + 1) / 4
+    position = np.interp(octaves, steps, np.arange(len(steps)))
+    below = np.floor(position).astype(np.int64)
+    frac = (position - below)[..., None].astype(np.float32)
+    out = np.zeros_like(image)
+    for i, octave in enumerate(steps):
+        level = 2.0 ** octave
+        weight = np.where((below == i)[..., None], 1 - frac, 0) + \
+            np.where((below == i - 1)[..., None], frac, 0)
+        if weight.any():
+            out += weight * blur(image, level if level > 0.25 else 0.0)
+    return out.astype(np.float32)
+
+
+def _labels_of(regions, shape):
+    if regions is None:
+        return None
+    labels = np.asarray(getattr(regions, "labels", regions))
+    if labels.shape != shape:
+        raise PainterError(f"region map has shape {labels.shape}, the image {shape}")
+    return labels.astype(np.int32, copy=False)
+
+
+def paint(image, style, *, seed, ordering="random", lighting=True, progress=None,
+          regions=None):
     """Paint an image with curved brush strokes.
 
     Parameters
     ----------
     image : (H, W, 3) float32 ndarray
         RGB photo in [0, 1], indexed ``[row, col]``.  Not modified.
-    style : Style
-        All painting parameters (see :mod:`painter.style`).
+    style : Style or StyleMap
+        All painting parameters (see :mod:`painter.style`), the same
+        everywhere or per pixel (:func:`painter.propagation.propagate_styles`).
+        Each stroke takes its parameters at its seed pixel.
     seed : int
         Seed of every random choice; the same seed and inputs give the same
         painting, byte for byte.
@@ -134,6 +176,9 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     progress : callable, optional
         ``progress(fraction, stage)`` is called after every stage of every
         layer; raising from it cancels the painting.
+    regions : (H, W) int ndarray or RegionMap, optional
+        Region labels; strokes stop where they would leave their seed's
+        region, so one region's style does not bleed into another.
 
     Returns
     -------
@@ -142,22 +187,31 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     Raises
     ------
     PainterError
-        For a bad image or style.
+        For a bad image, style or region map.
     PaintingCancelled
         If ``progress`` raised.
     """
     start = time.perf_counter()
     image = _check_image(image)
-    if not isinstance(style, Style):
-        raise PainterError(f"style must be a painter.Style, got {type(style).__name__}")
+    h, w = image.shape[:2]
+    if isinstance(style, Style):
+        style_map = StyleMap.uniform(style, (h, w))
+    elif isinstance(style, StyleMap):
+        style_map = style
+        if tuple(style_map.shape) != (h, w):
+            raise PainterError(f"style map has shape {style_map.shape}, the image {(h, w)}")
+    else:
+        raise PainterError(f"style must be a painter.Style or StyleMap, got "
+                           f"{type(style).__name__}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise PainterError(f"seed must be a non-negative integer, got {seed!r}")
     ordering = parse_ordering(ordering)
-    h, w = image.shape[:2]
-    radii = style.brush_radii
-    report = _Progress(progress, 5 * len(radii) + 1)
+    labels = _labels_of(regions, (h, w))
+    n_layers = int(round(style_map.max("layers")))
+    report = _Progress(progress, 5 * n_layers + 1)
     report("start", 0)
-    layer_rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(int(seed)).spawn(len(radii))]
+    layer_rngs = [np.random.default_rng(s)
+                  for s in np.random.SeedSequence(int(seed)).spawn(n_layers)]
     timings = dict.fromkeys(("reference", "field", "strokes", "order", "render"), 0.0)
 
     def timed(stage, label, fn, *args, **kwargs):
@@ -167,31 +221,42 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         report(label)
         return out
 
+    size = style_map.values["stroke_size"]
+    blur_factor = style_map.values["blur_factor"]
     canvas = np.empty((h, w, 3), np.float32)
     canvas[:] = CANVAS_COLOR
     height = np.zeros((h, w), np.float32)
     layers = []
-    for i, (radius, rng) in enumerate(zip(radii, layer_rngs)):
-        tag = f"layer {i + 1}/{len(radii)}"
-        reference = timed("reference", f"{tag}: reference", blur, image,
-                          style.blur_factor * radius)
+    for i, rng in enumerate(layer_rngs):
+        tag = f"layer {i + 1}/{n_layers}"
+        scale = 0.5 ** (i + 1)
+        reference = timed("reference", f"{tag}: reference", _reference, image,
+                          blur_factor * size * scale)
+        radius = max(0.5, style_map.min("stroke_size") * scale)
         field = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
                       scale=min(1.0, 1.0 / radius))
-        strokes = timed("strokes", f"{tag}: strokes", plan_layer, reference, canvas,
-                        field.tensor, radius=radius, style=style, layer=i,
-                        first=i == 0, rng=rng)
-        strokes = timed("order", f"{tag}: ordering", lambda s: s.take(
-            order_strokes(s.color, ordering, rng=rng)), strokes)
-        canvas, height = timed("render", f"{tag}: rendering", render_strokes, strokes,
-                               canvas=canvas, height=height, bristle=style.bristle,
-                               texture_scale=style.texture_scale,
-                               brush_height=style.brush_height,
-                               stroke_height=style.stroke_height)
+        strokes, params = timed("strokes", f"{tag}: strokes", plan_layer, reference, canvas,
+                                field.tensor, layer=i, style_map=style_map, rng=rng,
+                                labels=labels)
+        order = timed("order", f"{tag}: ordering", order_strokes, strokes.color, ordering,
+                      rng=rng)
+        strokes = strokes.take(order)
+        if len(strokes):
+            canvas, height = timed(
+                "render", f"{tag}: rendering", render_strokes, strokes, canvas=canvas,
+                height=height, bristle=params["bristle"][order],
+                texture_scale=params["texture_scale"][order],
+                brush_height=params["brush_height"][order],
+                stroke_height=params["stroke_height"][order])
+        else:
+            report(f"{tag}: rendering")
         layers.append(strokes)
     unlit = canvas
     t0 = time.perf_counter()
-    if lighting and style.lighting_enabled:
-        canvas = apply_lighting(unlit, height, azimuth=style.light_azimuth)
+    lit = style_map.max("brush_height") > 0 or style_map.max("stroke_height") > 0
+    if lighting and lit:
+        azimuth = style_map.values["light_azimuth"]
+        canvas = apply_lighting(unlit, height, azimuth=azimuth)
     else:
         canvas = unlit.copy()
     timings["lighting"] = time.perf_counter() - t0

@@ -54,8 +54,7 @@ from .spline import sample_strokes
 __all__ = ["render_strokes"]
 
 _BAND_ROWS = 8          # rows per band of the parallel row interleaving
-_TILE_SHIFT = 5         # coverage bookkeeping: tiles of _BAND_ROWS x 32 pixels...
-_RUN_SHIFT = 4          # ...and runs of 16 pixels within a row
+_TILE_SHIFT = 5         # coverage bookkeeping in tiles of _BAND_ROWS x 32 pixels
 _COVERED = np.float32(2.0 ** -10)   # transmittance below which a pixel is covered
 _NOISE_ALONG = 8.0      # along-stroke period of the coarse octave, in bristle spacings
 
@@ -159,17 +158,6 @@ def _any_live(x_lo, x_hi, first, last, n_items, width, tiles, n_tcols):
     return False
 
 
-@numba.njit(cache=True, inline="always")
-def _row_live(y, x_lo, x_hi, width, height, tiles, n_tcols):
-    """Whether row y has an uncovered pixel among columns x_lo..x_hi."""
-    n_rcols = (width + (1 << _RUN_SHIFT) - 1) >> _RUN_SHIFT
-    base = ((height + _BAND_ROWS - 1) // _BAND_ROWS) * n_tcols + y * n_rcols
-    for c in range(max(x_lo, 0) >> _RUN_SHIFT, (min(x_hi, width - 1) >> _RUN_SHIFT) + 1):
-        if tiles[base + c] < 0:
-            return True
-    return False
-
-
 @numba.njit(cache=True)
 def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n_items,
                  stroke, width, height, stamp, trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, nt):
@@ -207,8 +195,6 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n
     for band in range(first, last + 1, n_items):
         for y in range(max(y_lo, band * _BAND_ROWS),
                        min(y_hi, band * _BAND_ROWS + _BAND_ROWS - 1) + 1):
-            if not _row_live(y, bx_lo, bx_hi, width, height, tiles, n_tcols):
-                continue
             fy = np.float64(y)
             lo = 1e30
             hi = -1e30
@@ -279,7 +265,7 @@ def _raster_disc(cx, cy, dx, dy, u0, wh, item, n_items, stroke, width, height, s
         for y in range(max(y_lo, band * _BAND_ROWS),
                        min(y_hi, band * _BAND_ROWS + _BAND_ROWS - 1) + 1):
             py = y - cy
-            if py * py > wh2 or not _row_live(y, bx_lo, bx_hi, width, height, tiles, n_tcols):
+            if py * py > wh2:
                 continue
             e = np.sqrt(wh2 - py * py)
             xs = max(0, int(np.ceil(cx - e)))
@@ -372,7 +358,7 @@ def _raster_stroke(samples, arclen, s0, s1, wh, item, n_items, stroke, width, he
 # --------------------------------------------------------------- shading
 @numba.njit(cache=True)
 def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
-           n_tcols, width, run_base):
+           n_tcols, width):
     """Composite the current stroke under the later ones at its claimed pixels.
 
     Two passes: the opacity and height target of every pixel first (written
@@ -442,7 +428,6 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
     cr = par[_P_R]
     cg = par[_P_G]
     cb = par[_P_B]
-    n_rcols = (width + (1 << _RUN_SHIFT) - 1) >> _RUN_SHIFT
     for k in range(nt):
         a = t_s[k]
         if a <= zero:
@@ -459,9 +444,7 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
         trans[p] = t1
         if t1 < _COVERED:
             y = p // width
-            x = p - y * width
-            tiles[(y // _BAND_ROWS) * n_tcols + (x >> _TILE_SHIFT)] += 1
-            tiles[run_base + y * n_rcols + (x >> _RUN_SHIFT)] += 1
+            tiles[(y // _BAND_ROWS) * n_tcols + ((p - y * width) >> _TILE_SHIFT)] += 1
 
 
 # --------------------------------------------------------------- kernel
@@ -551,7 +534,7 @@ def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc
                 tabj = np.zeros(2 * nqf, np.float32)
             _build_texture(tab, tabf, tabj, seed, nqf, nw, b > 0.0)
         _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
-               n_tcols, width, ((height + _BAND_ROWS - 1) // _BAND_ROWS) * n_tcols)
+               n_tcols, width)
 
 
 @numba.njit(cache=True)
@@ -595,22 +578,16 @@ def _render_kernel(canvas, hfield, samples, sample_off, arclen, radius, color, s
     trans = np.ones(npix, np.float32)
     acc = np.zeros(3 * npix, np.float32)
     acc_h = np.zeros(npix, np.float32)
-    # Coverage counters of tiles, then of row runs: minus the pixel count,
-    # +1 for every pixel that becomes covered; 0 means fully covered.
+    # Coverage counters of tiles: minus the tile's pixel count, +1 for every
+    # pixel that becomes covered; 0 means fully covered.
     n_trows = (height + _BAND_ROWS - 1) // _BAND_ROWS
     tile_w = 1 << _TILE_SHIFT
     n_tcols = (width + tile_w - 1) >> _TILE_SHIFT
-    run_w = 1 << _RUN_SHIFT
-    n_rcols = (width + run_w - 1) >> _RUN_SHIFT
-    run_base = n_trows * n_tcols
-    tiles = np.empty(run_base + height * n_rcols, np.int32)
+    tiles = np.empty(n_trows * n_tcols, np.int32)
     for tr in range(n_trows):
         th = min(_BAND_ROWS, height - tr * _BAND_ROWS)
         for tc in range(n_tcols):
             tiles[tr * n_tcols + tc] = -th * min(tile_w, width - tc * tile_w)
-    for y in range(height):
-        for rc in range(n_rcols):
-            tiles[run_base + y * n_rcols + rc] = -min(run_w, width - rc * run_w)
     for item in prange(n_items):
         _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
                      samples, sample_off, arclen, rows, radius, color, seeds, bristle, tscale,

@@ -236,11 +236,15 @@ def sample_strokes(strokes_points, offsets, *, spacing=1.0, tolerance=0.1):
     offsets : (N + 1,) int64 ndarray
         Stroke ``i`` owns ``strokes_points[offsets[i]:offsets[i + 1]]``.
     spacing : float or (N,) array_like, optional
-        Longest chord between consecutive samples, in pixels (per stroke when
-        an array).
+        Chord length to aim for, in pixels (per stroke when an array): each
+        Bezier segment is cut into at least ``ceil(length / spacing)`` pieces
+        of equal parameter step, so its chords average at most ``spacing``
+        (single chords may be somewhat longer where the curve speeds up).
     tolerance : float, optional
         Largest distance, in pixels, between a chord and the curve; curved
-        parts get more samples than ``spacing`` alone would give.
+        parts get more samples than ``spacing`` alone would give.  The
+        straight first and last pieces of a clamped spline are merged into
+        their neighbours' chords.
 
     Returns
     -------

@@ -18,7 +18,7 @@ from . import jobs
 from .db import get_db, new_id, read_blob, store_blob
 from .errors import ApiError
 from .identity import create_token, current_owner_id, ensure_owner
-from .models import Image, Job, Result
+from .models import Image, Job
 from .validation import painting_parameters, read_json_object
 
 __all__ = ["bp", "painting_resource", "image_resource"]
@@ -252,17 +252,17 @@ def delete_painting(painting_id):
 
 
 def _result(painting_id, kind):
+    from .results import RESULT_KINDS, result_blob
+
     job = _owned(Job, painting_id, "painting")
     if job.status != "done":
         raise ApiError(409, "not_ready", f"The painting is {job.status}, not done; its files "
                        "exist once its status is 'done'.")
-    db = get_db()
-    blob_id = db.scalar(select(Result.blob_id).where(Result.job_id == job.id,
-                                                     Result.kind == kind))
-    if blob_id is None:
+    found = result_blob(job, kind)
+    if found is None:
         raise _not_found("result")
-    data, media_type, sha = read_blob(db, blob_id)
-    name = jobs.RESULT_KINDS[kind][1]
+    data, media_type, sha = found
+    name = RESULT_KINDS[kind][1]
     return _blob_response(data, media_type, sha, filename=f"{job.id}-{name}")
 
 

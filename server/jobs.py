@@ -28,23 +28,16 @@ from flask import current_app
 from sqlalchemy import delete, select, update
 from sqlalchemy.exc import IntegrityError
 
-from .db import get_db, new_id, read_blob, store_blob
+from .db import get_db, new_id, read_blob
 from .models import ACTIVE_STATUSES, Image, Job, Result, utcnow
+from .results import encode_painting, store_results
 
-__all__ = ["PAINT_TASK", "RESULT_KINDS", "create_job", "enqueue", "cancel_job", "delete_job",
+__all__ = ["PAINT_TASK", "create_job", "enqueue", "cancel_job", "delete_job",
            "run_job", "check_jobs", "requeue_after_restart", "Outcome"]
 
 log = logging.getLogger(__name__)
 
 PAINT_TASK = "painterly.paint"
-
-#: kind -> (media type, file name) of the blobs a finished job stores.
-RESULT_KINDS = {
-    "png": ("image/png", "painting.png"),
-    "svg": ("image/svg+xml", "painting.svg"),
-    "strokes": ("application/json", "strokes.json"),
-}
-
 
 class Outcome:
     """What :func:`run_job` did with a delivery."""
@@ -227,12 +220,6 @@ def _paint(job, reporter):
                  lighting=job.lighting, progress=reporter)
 
 
-def _encode(painting):
-    """The result files of a painting: kind -> bytes."""
-    return {"png": painting.to_png(), "svg": painting.to_svg().encode("utf-8"),
-            "strokes": painting.strokes_json().encode("utf-8")}
-
-
 def _store_result(job_id, claim, painting, outputs, timings):
     """Store the results and mark the job done, once (idempotent).
 
@@ -251,10 +238,7 @@ def _store_result(job_id, claim, painting, outputs, timings):
         if result.rowcount != 1:
             db.rollback()
             return False
-        for kind, data in outputs.items():
-            blob = store_blob(db, data, kind=f"result.{kind}", media_type=RESULT_KINDS[kind][0])
-            db.flush()
-            db.add(Result(job_id=job_id, kind=kind, blob_id=blob.id))
+        store_results(db, job_id, outputs)
         db.commit()
     except IntegrityError:
         # Results of this job exist already: a second delivery raced this one.
@@ -283,9 +267,10 @@ def run_job(job_id, *, hostname=None):
         started = time.perf_counter()
         painting = _paint(job, reporter)
         painted = time.perf_counter()
-        outputs = _encode(painting)
+        outputs = encode_painting(painting)
         timings = {str(k): round(float(v), 6) for k, v in painting.timings.items()}
-        # The server's own share: decoding + engine, then encoding the files.
+        # The server's own share: decoding + engine, then encoding the PNG and
+        # the stroke set (SVG and JSON are derived on first download).
         timings["server_paint"] = round(painted - started, 6)
         timings["server_encode"] = round(time.perf_counter() - painted, 6)
         stored = _store_result(job_id, claim, painting, outputs, timings)

@@ -4,6 +4,7 @@ import pytest
 from painter.color import hsv_to_rgb, rgb_to_hsv, stroke_colors
 from painter.fields import edge_field
 from painter.hertzmann import cell_errors, plan_layer
+from painter.propagation import StyleMap, propagate_styles
 from painter.style import Style
 from painter.tracing import trace_strokes
 
@@ -88,13 +89,35 @@ def test_plan_layer_first_layer_covers_grid(astronaut_small):
     style = Style(stroke_size=8, layers=1, max_length=4, min_length=1)
     canvas = np.ones_like(astronaut_small)
     field = edge_field(astronaut_small)
-    s = plan_layer(astronaut_small, canvas, field.tensor, radius=4.0, style=style, layer=0,
-                   first=True, rng=np.random.default_rng(0))
+    smap = StyleMap.uniform(style, (96, 96))
+    s, params = plan_layer(astronaut_small, canvas, field.tensor, layer=0, style_map=smap,
+                           rng=np.random.default_rng(0))
     assert len(s) == (96 // 4) ** 2
     assert np.allclose(s.color[:, 3], 1.0) and (s.radius == 4).all()
-    upper = plan_layer(astronaut_small, astronaut_small.copy(), field.tensor, radius=2.0,
-                       style=style, layer=1, first=False, rng=np.random.default_rng(0))
+    assert set(params) >= {"bristle", "brush_height", "stroke_height", "texture_scale"}
+    two = StyleMap.uniform(style.replace(layers=2), (96, 96))
+    upper, _ = plan_layer(astronaut_small, astronaut_small.copy(), field.tensor, layer=1,
+                          style_map=two, rng=np.random.default_rng(0))
     assert len(upper) == 0   # nothing to fix where the canvas equals the reference
+    # A layer beyond the style's layer count plans nothing.
+    none, _ = plan_layer(astronaut_small, canvas, field.tensor, layer=1, style_map=smap,
+                         rng=np.random.default_rng(0))
+    assert len(none) == 0
+
+
+def test_plan_layer_density_follows_per_pixel_size(astronaut_small):
+    labels = np.zeros((96, 96), np.int32)
+    labels[:, 48:] = 1
+    big, small = Style(stroke_size=16, layers=1), Style(stroke_size=4, layers=1)
+    smap = propagate_styles(labels, {0: big, 1: small})
+    s, params = plan_layer(astronaut_small, np.ones_like(astronaut_small),
+                           edge_field(astronaut_small).tensor, layer=0, style_map=smap,
+                           rng=np.random.default_rng(0), labels=labels)
+    seeds = s.points[s.offsets[:-1]]
+    left, right = (seeds[:, 0] < 47).sum(), (seeds[:, 0] > 48).sum()
+    assert right > 8 * left > 0               # (16/4)^2 = 16 times denser on the right
+    assert set(np.unique(s.radius[seeds[:, 0] < 47])) == {8.0}
+    assert set(np.unique(s.radius[seeds[:, 0] > 48])) == {2.0}
 
 
 def test_color_shift_and_jitter():

@@ -18,6 +18,9 @@ from PIL import Image
 from serverkit import (HttpClient, children, free_port, kill_tree, png_bytes, spawn,
                        start_painting, stop, upload_ok, wait_for, worker_for)
 
+#: The result kinds stored when a job is done (SVG and JSON follow on demand).
+STORED = ["png", "strokeset"]
+
 #: A painting that takes a few seconds, long enough to be interrupted.
 SLOW = {"preset": "pointillist", "max_size": 1024, "seed": 3,
         "style": {"stroke_size": 6, "layers": 3, "grid_factor": 0.3}}
@@ -87,7 +90,7 @@ def test_job_delivered_three_times_is_painted_and_stored_once(bare_app, bare_cli
         assert wait_for(bare_client, follow["id"])["status"] == "done"
     body = bare_client.get(painting["links"]["self"]).get_json()
     assert body["status"] == "done" and body["attempts"] == 1
-    assert _result_kinds(bare_app, painting["id"]) == ["png", "strokes", "svg"]
+    assert _result_kinds(bare_app, painting["id"]) == STORED
     # Yet another delivery, now run by hand, does nothing.
     assert _in_context(bare_app, jobs.run_job, painting["id"]) == jobs.Outcome.SKIPPED
 
@@ -97,6 +100,7 @@ def test_storing_a_result_twice_keeps_one(bare_app, bare_client, astronaut_png):
     from painter.style import get_preset
 
     from server import jobs
+    from server.results import encode_painting
 
     image = upload_ok(bare_client, astronaut_png)
     painting = start_painting(bare_client, image["id"], max_size=32)
@@ -105,10 +109,10 @@ def test_storing_a_result_twice_keeps_one(bare_app, bare_client, astronaut_png):
         assert claim is not None
         result = paint(np.full((16, 16, 3), 0.5, np.float32),
                        get_preset("pointillist").style, seed=1)
-        outputs = jobs._encode(result)
+        outputs = encode_painting(result)
         assert jobs._store_result(job.id, claim, result, outputs, {"total": 0.1})
         assert not jobs._store_result(job.id, claim, result, outputs, {"total": 0.1})
-    assert _result_kinds(bare_app, painting["id"]) == ["png", "strokes", "svg"]
+    assert _result_kinds(bare_app, painting["id"]) == STORED
 
 
 # ------------------------------------------------------------ cancelling
@@ -290,7 +294,7 @@ def test_killed_worker_job_is_redone_by_another_worker(make_app, large_png, tmp_
     assert body["status"] in ("done", "failed")
     if body["status"] == "done":
         assert body["attempts"] == 2
-        assert _result_kinds(app, painting["id"]) == ["png", "strokes", "svg"]
+        assert _result_kinds(app, painting["id"]) == STORED
     else:
         assert body["error"]["code"] in ("worker_lost", "too_many_attempts")
 
@@ -315,7 +319,7 @@ def test_killed_pool_process_job_is_redelivered_and_redone(make_app, large_png, 
         stop(worker)
     assert body["status"] == "done", body
     assert body["attempts"] == 2
-    assert _result_kinds(app, painting["id"]) == ["png", "strokes", "svg"]
+    assert _result_kinds(app, painting["id"]) == STORED
 
 
 def test_restarted_embedded_server_runs_the_jobs_it_left(make_app, large_png, astronaut_png,

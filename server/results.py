@@ -1,0 +1,122 @@
+"""The files of a finished painting, stored as blobs.
+
+When a job is done the worker stores two blobs: the PNG and the stroke set in
+a compact binary form (``.npz`` of the :class:`~painter.strokes.StrokeSet`
+arrays, milliseconds to write).  The SVG and the stroke JSON, which take far
+longer to encode than the PNG (seconds for large paintings), are derived from
+the stroke set on their first download and kept; so a job is ``done`` as soon
+as its picture exists, and nobody pays for an SVG nobody asked for.
+
+Every result row is keyed by ``(job_id, kind)``: whoever writes second,
+a duplicate delivery or a concurrent download, finds the row there and keeps
+the first.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+from sqlalchemy import select
+from sqlalchemy.exc import IntegrityError
+
+from .db import get_db, read_blob, store_blob
+from .models import Result
+
+__all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob"]
+
+#: Downloadable kind -> (media type, file name).
+RESULT_KINDS = {
+    "png": ("image/png", "painting.png"),
+    "svg": ("image/svg+xml", "painting.svg"),
+    "strokes": ("application/json", "strokes.json"),
+}
+_STROKESET = "strokeset"
+_NPZ = "application/x-npz"
+#: Kinds written when the job is done; the others are derived on demand.
+STORED_KINDS = ("png", _STROKESET)
+_ARRAYS = ("points", "offsets", "radius", "color", "layer", "texture")
+
+
+def _strokeset_bytes(strokes):
+    buffer = io.BytesIO()
+    np.savez(buffer, width=np.int64(strokes.width), height=np.int64(strokes.height),
+             **{name: getattr(strokes, name) for name in _ARRAYS})
+    return buffer.getvalue()
+
+
+def _load_strokeset(data):
+    from painter.strokes import StrokeSet
+
+    with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
+        return StrokeSet(*(arrays[name] for name in _ARRAYS), width=int(arrays["width"]),
+                         height=int(arrays["height"]))
+
+
+def _fast_png(canvas):
+    """PNG of the canvas at zlib level 1: four times faster than the engine's
+    ``to_png`` (level 6) for 11 % more bytes, which keeps encoding a 1024²
+    painting under 0.1 s.  Deterministic like ``to_png``; the pixels are
+    converted by the engine's own :func:`painter.imageio.to_uint8`."""
+    from painter.imageio import to_uint8
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(to_uint8(canvas))).save(buffer, format="PNG",
+                                                                 compress_level=1)
+    return buffer.getvalue()
+
+
+def encode_painting(painting):
+    """The blobs stored when a job is done: kind -> (bytes, media type)."""
+    return {"png": (_fast_png(painting.canvas), RESULT_KINDS["png"][0]),
+            _STROKESET: (_strokeset_bytes(painting.strokes), _NPZ)}
+
+
+def _derive(kind, strokeset, job):
+    """SVG or stroke JSON of a stored stroke set, by the engine's own Painting methods."""
+    from painter.painting import Painting
+
+    painting = Painting(canvas=None, unlit=None, height=None,
+                        strokes=_load_strokeset(strokeset), timings=job.timings or {},
+                        style=job.style, seed=job.seed, ordering=job.ordering)
+    if kind == "svg":
+        return painting.to_svg().encode("utf-8")
+    return painting.strokes_json().encode("utf-8")
+
+
+def _blob_id(db, job_id, kind):
+    return db.scalar(select(Result.blob_id).where(Result.job_id == job_id, Result.kind == kind))
+
+
+def result_blob(job, kind):
+    """``(data, media_type, sha256)`` of a done job's file, deriving it if needed.
+
+    Returns None if the job has no stored results (it is not done).
+    """
+    db = get_db()
+    blob_id = _blob_id(db, job.id, kind)
+    if blob_id is None:
+        source_id = _blob_id(db, job.id, _STROKESET)
+        if source_id is None or kind not in RESULT_KINDS:
+            return None
+        data = _derive(kind, read_blob(db, source_id)[0], job)
+        blob = store_blob(db, data, kind=f"result.{kind}", media_type=RESULT_KINDS[kind][0])
+        try:
+            db.flush()
+            db.add(Result(job_id=job.id, kind=kind, blob_id=blob.id))
+            db.commit()
+            return data, blob.media_type, blob.sha256
+        except IntegrityError:
+            # Derived concurrently by another request: keep that one.
+            db.rollback()
+            blob_id = _blob_id(db, job.id, kind)
+    return read_blob(db, blob_id)
+
+
+def store_results(db, job_id, outputs):
+    """Add the blobs and result rows of ``outputs`` to ``db`` (not committed)."""
+    for kind, (data, media_type) in outputs.items():
+        blob = store_blob(db, data, kind=f"result.{kind}", media_type=media_type)
+        db.flush()
+        db.add(Result(job_id=job_id, kind=kind, blob_id=blob.id))
