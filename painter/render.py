@@ -38,9 +38,19 @@ slowly along ``u``, plus a fine octave across), spaced
 lets every bristle end at its own place inside the round caps; with
 ``bristle = 0`` the body is uniform and opaque (``a = alpha * coverage``).
 
+How it is computed
+------------------
+The strokes are composited front to back, last stroke first, each one
+*under* what is already there (``acc += T * a * c``, ``T *= 1 - a``, and in
+the end ``canvas = acc + T * canvas``), which is the same "over" sum in
+another order.  A pixel whose transmittance ``T`` falls below ``2**-10`` is
+covered: earlier strokes skip it (and whole tiles of covered pixels), so the
+heavy overdraw of a painting's first layers costs little.  The colour error
+this leaves is below ``2**-10`` (a quarter of an 8-bit step).
+
 The result is deterministic and does not depend on the number of threads:
 the canvas is cut into interleaved bands of rows; each thread draws every
-stroke in order, but only into its own bands.
+stroke, in order, but only into its own bands.
 """
 
 from __future__ import annotations
@@ -117,21 +127,20 @@ def _build_texture(tab, tabf, tabj, seed, nqf, nw, want_jit):
 # ------------------------------------------------------------ geometry
 @numba.njit(cache=True, inline="always")
 def _edge(xa, ya, xb, yb):
-    """An edge as (y_min, y_max, x at y = 0, dx/dy); horizontal edges are empty.
+    """An edge as (y_min, y_max, xa, ya, dx/dy); horizontal edges are empty.
 
     A horizontal edge can be skipped: its neighbours end at its end points.
     """
     if ya == yb:
-        return 1e30, -1e30, 0.0, 0.0
-    slope = (xb - xa) / (yb - ya)
-    return min(ya, yb), max(ya, yb), xa - ya * slope, slope
+        return 1e30, -1e30, 0.0, 0.0, 0.0
+    return min(ya, yb), max(ya, yb), xa, ya, (xb - xa) / (yb - ya)
 
 
 @numba.njit(cache=True, inline="always")
 def _edge_span(e, y, lo, hi):
     """Widen [lo, hi] by where edge ``e`` crosses row y."""
     if e[0] <= y <= e[1]:
-        x = e[2] + y * e[3]
+        x = e[2] + (y - e[3]) * e[4]
         lo = min(lo, x)
         hi = max(hi, x)
     return lo, hi
@@ -569,15 +578,16 @@ def _stroke_rows(samples, sample_off, radius, height, width):
 
 
 @numba.njit(cache=True, parallel=True)
-def _render_kernel(canvas, hfield, samples, sample_off, arclen, radius, color, seeds,
+def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radius, color, seeds,
                    bristle, tscale, brush_h, stroke_h, n_items, max_samples):
+    """Paint into ``out`` / ``out_h`` (zeros on entry) over ``canvas`` / ``hfield``."""
     height, width = hfield.shape
     rows, max_touched = _stroke_rows(samples, sample_off, radius, height, width)
     npix = height * width
     stamp = np.full(npix, -1, np.int32)
     trans = np.ones(npix, np.float32)
-    acc = np.zeros(3 * npix, np.float32)
-    acc_h = np.zeros(npix, np.float32)
+    acc = out.reshape(-1)
+    acc_h = out_h.reshape(-1)
     # Coverage counters of tiles: minus the tile's pixel count, +1 for every
     # pixel that becomes covered; 0 means fully covered.
     n_trows = (height + _BAND_ROWS - 1) // _BAND_ROWS
@@ -598,10 +608,10 @@ def _render_kernel(canvas, hfield, samples, sample_off, arclen, radius, color, s
     for y in prange(height):
         for p in range(y * width, (y + 1) * width):
             t = trans[p]
-            flat_canvas[3 * p] = acc[3 * p] + t * flat_canvas[3 * p]
-            flat_canvas[3 * p + 1] = acc[3 * p + 1] + t * flat_canvas[3 * p + 1]
-            flat_canvas[3 * p + 2] = acc[3 * p + 2] + t * flat_canvas[3 * p + 2]
-            flat_height[p] = acc_h[p] + t * flat_height[p]
+            acc[3 * p] += t * flat_canvas[3 * p]
+            acc[3 * p + 1] += t * flat_canvas[3 * p + 1]
+            acc[3 * p + 2] += t * flat_canvas[3 * p + 2]
+            acc_h[p] += t * flat_height[p]
 
 
 # ------------------------------------------------------------------ API
@@ -616,6 +626,13 @@ def _per_stroke(value, n, name, *, positive=False):
     if not positive and np.any(arr < 0):
         raise ValueError(f"{name} must be >= 0, got {value!r:.80}")
     return np.ascontiguousarray(np.broadcast_to(arr, (n,)), dtype=np.float32)
+
+
+def _as_input(arr):
+    """C-contiguous, writeable float32 view or copy (one compiled signature);
+    the kernel only reads it."""
+    arr = np.ascontiguousarray(arr, dtype=np.float32)
+    return arr if arr.flags.writeable else arr.copy()
 
 
 def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
@@ -649,9 +666,8 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     height : (H, W) float32 ndarray
         New height field in pixel units, for
         :func:`painter.lighting.apply_lighting`.  With ``brush_height`` and
-        ``stroke_height`` both 0 it is ``height`` unchanged wherever opaque
-        paint covers it... and ``(1 - a) * height`` elsewhere, so a zero input
-        stays zero: no shading.
+        ``stroke_height`` both 0 the strokes add no relief (a zero field
+        stays zero, and a flat field means no shading).
 
     Raises
     ------
@@ -670,8 +686,6 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
         raise ValueError(f"canvas must have shape (H, W, 3), got {canvas.shape}")
     if height.shape != canvas.shape[:2]:
         raise ValueError(f"height must have shape {canvas.shape[:2]}, got {height.shape}")
-    out = np.array(canvas, dtype=np.float32, order="C", copy=True)
-    out_h = np.array(height, dtype=np.float32, order="C", copy=True)
     n = len(strokes)
     bristle = _per_stroke(bristle, n, "bristle")
     if np.any(bristle > 1):
@@ -679,8 +693,9 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     texture_scale = _per_stroke(texture_scale, n, "texture_scale", positive=True)
     brush_height = _per_stroke(brush_height, n, "brush_height")
     stroke_height = _per_stroke(stroke_height, n, "stroke_height")
-    if n == 0 or out.size == 0:
-        return out, out_h
+    if n == 0 or canvas.size == 0:
+        return (np.array(canvas, dtype=np.float32, order="C", copy=True),
+                np.array(height, dtype=np.float32, order="C", copy=True))
     radius = strokes.radius
     ok = np.isfinite(radius) & (radius > 0)
     if not ok.all():
@@ -695,9 +710,11 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     spacing = np.maximum(1.0, radius.astype(np.float64))
     samples, sample_off, arclen = sample_strokes(strokes.points, strokes.offsets,
                                                  spacing=spacing, tolerance=0.2)
-    h = out_h.shape[0]
+    h, w = height.shape
     n_items = max(1, min(numba.get_num_threads(), (h + _BAND_ROWS - 1) // _BAND_ROWS))
-    _render_kernel(out, out_h, samples, sample_off, arclen, radius, color, strokes.texture,
-                   bristle, texture_scale, brush_height, stroke_height, n_items,
-                   int(np.diff(sample_off).max()))
+    out = np.zeros((h, w, 3), np.float32)
+    out_h = np.zeros((h, w), np.float32)
+    _render_kernel(_as_input(canvas), _as_input(height), out, out_h, samples,
+                   sample_off, arclen, radius, color, strokes.texture, bristle, texture_scale,
+                   brush_height, stroke_height, n_items, int(np.diff(sample_off).max()))
     return out, out_h

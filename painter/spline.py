@@ -18,7 +18,9 @@ rather than interpolates, the inner control points).  Segment ``j`` (``0 <= j
     B2 = (Q1 + 2 Q2) / 3          B3 = (Q1 + 4 Q2 + Q3) / 6
 
 A 1-point stroke is a dab (a single point); a 2-point stroke is a straight
-segment.  Coordinates are ``x, y`` in pixels (x right, y down).
+segment.  Coordinates are ``x, y`` in pixels (x right, y down).  The
+``offsets`` layout is :class:`painter.strokes.StrokeSet`'s: stroke ``i`` owns
+``points[offsets[i]:offsets[i + 1]]``.
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ def _check_points(points, offsets):
 
 @numba.njit(cache=True)
 def _bezier_all(points, offsets, seg_off):
+    """Bezier segments of every stroke (see the module docstring)."""
     n = len(offsets) - 1
     bez = np.empty((seg_off[-1], 4, 2), np.float64)
     for i in range(n):

@@ -3,9 +3,10 @@
 Each stroke becomes one ``<path>`` whose curve is exactly the stroke's
 clamped B-spline, written as cubic Bezier segments
 (:func:`painter.spline.strokes_to_bezier`), stroked with the brush width,
-colour and opacity, round caps and round joins.  A dab is a zero-length path
-(``M x y L x y``) whose round caps draw a disc.  The SVG shows the strokes'
-shapes and colours, not the raster renderer's bristle texture or lighting.
+colour and opacity, round caps and round joins.  A dab (one control point, or
+several that all coincide) is a zero-length path ``M x y L x y`` whose round
+caps draw a disc.  The SVG shows the strokes' shapes and colours, not the
+raster renderer's bristle texture or lighting.
 
 Pixel ``[row, col]`` of the raster renderer has its centre at
 ``x = col, y = row``; in SVG that pixel covers ``[col, col + 1]``, so the
@@ -79,7 +80,10 @@ def strokes_to_svg(strokes, *, background=(1.0, 1.0, 1.0)):
 
     bez, seg_off = strokes_to_bezier(strokes.points, strokes.offsets)
     nseg = np.diff(seg_off)
-    dab = strokes.lengths == 1
+    # A dab: one control point, or several that all coincide.
+    starts = strokes.offsets[:-1]
+    pts = strokes.points
+    dab = ((np.maximum.reduceat(pts, starts) == np.minimum.reduceat(pts, starts)).all(axis=1))
     # Numbers per stroke: the start point, then 3 points per Bezier segment
     # (a dab: its centre again, "M x y L x y").
     nnum = np.where(dab, 4, 2 + 6 * nseg)

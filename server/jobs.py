@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import datetime as dt
 import logging
+import threading
 import time
 
 from flask import current_app
@@ -203,6 +204,48 @@ class ProgressReporter:
             raise _Stop("stopped")
 
 
+class Heartbeat:
+    """Beat for an attempt from a thread of its own while the engine works.
+
+    The progress callback beats too, but only between engine stages; this
+    thread keeps a long stage (a large render) from looking like a dead
+    worker.  It uses its own database session.
+    """
+
+    def __init__(self, app, job_id, claim, *, interval):
+        from .db import database
+
+        self.database = database(app)
+        self.job_id = job_id
+        self.claim = claim
+        self.interval = interval
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=f"heartbeat-{job_id[:8]}",
+                                        daemon=True)
+
+    def _run(self):
+        while not self._stop.wait(self.interval):
+            try:
+                with self.database.session() as session:
+                    result = session.execute(
+                        update(Job).where(Job.id == self.job_id, Job.claim == self.claim,
+                                          Job.status == "running")
+                        .values(heartbeat_at=utcnow()))
+                    session.commit()
+                if result.rowcount != 1:
+                    return          # cancelled or taken over: the reporter stops the engine
+            except Exception as exc:
+                log.warning("job %s: heartbeat failed: %s", self.job_id, exc)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc_info):
+        self._stop.set()
+        self._thread.join(self.interval + 5)
+
+
 def _paint(job, reporter):
     """Decode the job's image and run the engine; returns the Painting."""
     from painter.imageio import load_image, resize_to_max
@@ -263,9 +306,12 @@ def run_job(job_id, *, hostname=None):
         return job
     reporter = ProgressReporter(job_id, claim, interval=_config("PROGRESS_INTERVAL"),
                                 soft_limit=_config("JOB_SOFT_TIME_LIMIT"))
+    heartbeat = Heartbeat(current_app._get_current_object(), job_id, claim,
+                          interval=max(0.1, _config("JOB_STALE_AFTER") / 4))
     try:
         started = time.perf_counter()
-        painting = _paint(job, reporter)
+        with heartbeat:
+            painting = _paint(job, reporter)
         painted = time.perf_counter()
         outputs = encode_painting(painting)
         timings = {str(k): round(float(v), 6) for k, v in painting.timings.items()}

@@ -1,10 +1,8 @@
 import numpy as np
 import pytest
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from painter.fields import diffuse, edge_field, edge_tensor, sobel_gradients
-from conftest import concentric_circles
+from painter_synth import concentric_circles, direct_laplace
 
 
 def _tangent_cos(directions, center, min_radius=8):
@@ -67,30 +65,6 @@ def test_sobel_units():
     assert np.allclose(gy[2:-2, 2:-2], 0.0, atol=1e-6)
 
 
-def _direct_laplace(values, fixed):
-    """Direct sparse solve of the 5-point Laplace equation with Neumann borders."""
-    h, w = fixed.shape
-    n = h * w
-    idx = np.arange(n).reshape(h, w)
-    rows, cols, vals = [], [], []
-    b = np.zeros(n)
-    for (dy, dx) in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-        src = idx[max(0, -dy):h - max(0, dy), max(0, -dx):w - max(0, dx)].ravel()
-        dst = idx[max(0, dy):h - max(0, -dy) or h, max(0, dx):w - max(0, -dx) or w].ravel()
-        rows += [src, src]
-        cols += [dst, src]
-        vals += [np.ones(len(src)), -np.ones(len(src))]
-    lap = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                        shape=(n, n))
-    f = fixed.ravel()
-    A = lap.tolil()
-    for i in np.flatnonzero(f):
-        A.rows[i] = [i]
-        A.data[i] = [1.0]
-    b[f] = values.ravel()[f]
-    return spla.spsolve(A.tocsr(), b).reshape(h, w)
-
-
 def test_diffuse_matches_direct_sparse_solve_and_keeps_sources():
     h, w = 40, 48
     values = np.zeros((h, w), np.float32)
@@ -99,7 +73,7 @@ def test_diffuse_matches_direct_sparse_solve_and_keeps_sources():
     values[30:34, 36:44], fixed[30:34, 36:44] = -0.5, True
     values[20, 10:30], fixed[20, 10:30] = 0.25, True
     u = diffuse(values, fixed, full_sweeps=3000)
-    exact = _direct_laplace(values, fixed)
+    exact = direct_laplace(values, fixed)
     assert np.array_equal(u[fixed], values[fixed])
     assert u.min() >= -0.5 - 1e-6 and u.max() <= 1.0 + 1e-6
     assert np.abs(u - exact).max() < 0.02

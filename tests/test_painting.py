@@ -8,7 +8,7 @@ import pytest
 import painter
 from painter import PRESETS, PaintingCancelled, Style, get_preset, paint
 from painter.strokes import strokes_schema
-from conftest import concentric_circles
+from painter_synth import concentric_circles
 
 IMP = get_preset("impressionist").style
 

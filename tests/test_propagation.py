@@ -4,7 +4,7 @@ import pytest
 from painter.errors import StyleError
 from painter.propagation import StyleMap, propagate_styles
 from painter.style import Style
-from test_fields import _direct_laplace
+from painter_synth import direct_laplace
 
 
 def _labels():
@@ -46,7 +46,7 @@ def test_matches_direct_sparse_solve():
     smap = propagate_styles(labels, {2: A, 1: B}, iterations=400)
     fixed = (labels == 2) | (labels == 1)
     values = np.where(labels == 2, 32.0, 4.0)
-    exact = _direct_laplace(values, fixed)
+    exact = direct_laplace(values, fixed)
     assert np.abs(smap.field("stroke_size") - exact).max() < 0.5   # of a 28 range
 
 

@@ -62,13 +62,14 @@ export function byIds(ids) {
 }
 
 /**
- * Format a number of seconds for people: "0.8 s", "12 s", "2 min 5 s".
+ * Format a number of seconds for people: "40 ms", "1.8 s", "12 s", "2 min 5 s".
  *
  * @param {number} seconds
  * @returns {string}
  */
 export function formatSeconds(seconds) {
   if (!Number.isFinite(seconds)) return '–';
+  if (seconds < 1) return `${Math.max(1, Math.round(seconds * 1000))} ms`;
   if (seconds < 10) return `${seconds.toFixed(1)} s`;
   if (seconds < 60) return `${Math.round(seconds)} s`;
   const minutes = Math.floor(seconds / 60);

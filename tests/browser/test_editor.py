@@ -1,14 +1,22 @@
 """The editor page in a real browser against the real app: upload, preset, paint, progress, result,
-download; refused uploads; keyboard and screen-reader names.
+download; refused uploads; keyboard and screen-reader names; zoom and pan.
 
-Runs Debian's Chromium (see conftest.py) against ``server.create_app`` with the embedded Celery worker.
-A screenshot of the editor with a result is kept at /tmp/editor.png for people to look at.
+The app is ``server.create_app`` over a temporary instance folder (SQLite, filesystem broker) with the
+embedded Celery worker of ``painterly serve``, served by werkzeug on a free 127.0.0.1 port. The browser is
+Debian's Chromium at /usr/bin/chromium (``make test`` installs it when missing), driven by Playwright;
+Playwright's own browser downloads are never used. Without that binary or the Python package, every test
+here is skipped with a message saying why. A screenshot of the editor with a result is kept at
+/tmp/editor.png for people to look at.
+
+The fixtures live in this module rather than in a conftest.py: a second module named ``conftest`` on
+sys.path would shadow ``tests/conftest.py`` for the tests that import helpers from it.
 """
 
 from __future__ import annotations
 
-import io
+import os
 import re
+import threading
 
 import pytest
 from PIL import Image
@@ -18,8 +26,96 @@ from painter.style import PRESETS
 
 SCREENSHOT = "/tmp/editor.png"
 PAINT_TIMEOUT_MS = 180_000  # the first painting may include the engine's one-off JIT compilation
+SERVER_TIMEOUT_MS = 60_000  # an answer that needs the server (upload, refusal), on a busy 2-core machine
 PRESET = "van-gogh"
 MAX_SIZE = 128
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+    "--disable-sync", "--no-first-run",
+]
+
+
+def _missing_browser():
+    """Why the browser tests cannot run here, or None when they can."""
+    if not os.access(CHROMIUM, os.X_OK):
+        return (f"browser tests need Debian's Chromium at {CHROMIUM} "
+                "(`make browser` or `apt-get install chromium` installs it)")
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "browser tests need the Python package 'playwright' (pip install -e '.[test]')"
+    return None
+
+
+@pytest.fixture(scope="module")
+def live_server(tmp_path_factory):
+    """The real Painterly app on a free 127.0.0.1 port, with the embedded Celery worker.
+
+    Yields the base URL (no trailing slash). The instance folder (SQLite database, filesystem broker,
+    secret key) is a fresh temporary folder.
+    """
+    from werkzeug.serving import make_server
+
+    from server import create_app
+    from server.db import database
+    from server.embedded import EmbeddedWorker
+
+    instance = tmp_path_factory.mktemp("instance")
+    with pytest.MonkeyPatch.context() as env:
+        # A developer's PAINTERLY_DATABASE_URL or PAINTERLY_BROKER_URL must not reach the test app.
+        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
+            env.delenv(key)
+        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
+                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
+    # Paint one preset thumbnail first: the engine's JIT compilation (seconds on a fresh checkout) then
+    # happens here, not while the page waits on an upload behind the gallery's thumbnail requests.
+    warm = app.test_client().get(f"/api/v1/presets/{PRESET}/thumbnail.png")
+    assert warm.status_code == 200, warm.get_data(as_text=True)[:500]
+    worker = EmbeddedWorker(app, concurrency=2).start()
+    httpd = make_server("127.0.0.1", 0, app, threaded=True)
+    thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{httpd.server_port}"
+    finally:
+        httpd.shutdown()
+        thread.join(10)
+        worker.stop(timeout=10)
+        database(app).dispose()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Debian's Chromium, headless; skips the test with the reason when it cannot run."""
+    reason = _missing_browser()
+    if reason:
+        pytest.skip(reason)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+@pytest.fixture()
+def page(browser, live_server):
+    """A fresh browser context (a fresh anonymous session) on the live server; page errors fail the test."""
+    context = browser.new_context(base_url=live_server, viewport={"width": 1440, "height": 900},
+                                  accept_downloads=True)
+    context.set_default_timeout(30_000)
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    try:
+        yield page
+    finally:
+        context.close()
+    assert not errors, f"JavaScript errors on the page: {errors}"
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +145,7 @@ def test_paint_astronaut_and_download_png(page, astronaut_png, tmp_path):
     expect(page.locator(".preset")).to_have_count(len(PRESETS))
 
     page.set_input_files("#file-input", astronaut_png)
-    expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded")
+    expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
     expect(page.locator("#photo-info")).to_contain_text("512 × 512")
 
     page.get_by_role("radio", name=PRESETS[PRESET].label, exact=True).check()
@@ -64,6 +160,15 @@ def test_paint_astronaut_and_download_png(page, astronaut_png, tmp_path):
             seen.append(response)
 
     page.on("response", keep_painting_post)
+    # Every state the progress panel goes through, as drawn (not sampled by the test's own polling).
+    page.evaluate("""() => {
+        window.jobStates = [];
+        const job = document.getElementById('job');
+        const keep = () => window.jobStates.push([job.dataset.status || '',
+            Number(document.getElementById('job-progress').value)]);
+        new MutationObserver(keep).observe(job, {attributes: true, subtree: true, childList: true,
+                                                 characterData: true});
+    }""")
     page.get_by_role("button", name="Paint", exact=True).click()
 
     job = page.locator("#job")
@@ -71,6 +176,10 @@ def test_paint_astronaut_and_download_png(page, astronaut_png, tmp_path):
     expect(job).to_have_attribute("data-status", "done", timeout=PAINT_TIMEOUT_MS)
     expect(page.locator("#job-percent")).to_have_text("100 %")
     assert page.locator("#job-progress").evaluate("p => p.value") == 100
+    states = page.evaluate("window.jobStates")
+    percents = [percent for _, percent in states]
+    assert percents == sorted(percents), f"progress went backwards: {states}"
+    assert {status for status, _ in states} <= {"queued", "running", "done"}, states
     assert seen and seen[0].status == 202
     sent = seen[0].request.post_data_json
     assert sent["preset"] == PRESET and sent["max_size"] == MAX_SIZE and sent["seed"] == 7
@@ -107,6 +216,7 @@ def test_paint_astronaut_and_download_png(page, astronaut_png, tmp_path):
         assert png.size == (MAX_SIZE, MAX_SIZE)
         png.load()
 
+    page.locator(".controls").evaluate("panel => { panel.scrollTop = 0; }")
     page.screenshot(path=SCREENSHOT)
 
 
@@ -128,7 +238,7 @@ def test_refused_upload_shows_the_servers_message(page, astronaut_png, tmp_path,
 
     page.set_input_files("#file-input", path)
     notice = page.locator("#notice")
-    expect(notice).to_have_attribute("data-kind", "error")
+    expect(notice).to_have_attribute("data-kind", "error", timeout=SERVER_TIMEOUT_MS)
     expect(notice).to_have_attribute("aria-live", "assertive")
     expect(notice).to_be_visible()
     expect(page.locator("#notice-text")).to_contain_text(name)
@@ -187,7 +297,7 @@ def test_zoom_keeps_the_pixel_under_the_pointer_and_drag_pans(page, astronaut_pn
     page.goto("/")
     page.set_input_files("#file-input", astronaut_png)
     stage = page.locator("#stage")
-    expect(stage).to_have_attribute("data-photo", "loaded")
+    expect(stage).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
     box = stage.bounding_box()
     x, y = box["x"] + box["width"] / 2 + 40, box["y"] + box["height"] / 2 - 30
 
@@ -224,7 +334,7 @@ def test_a_style_the_server_refuses_points_at_its_parameter(page, astronaut_png)
     expect = _expect()
     page.goto("/")
     page.set_input_files("#file-input", astronaut_png)
-    expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded")
+    expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
 
     # Each value is in its own range, but together they break min_length <= max_length.
     page.get_by_label("Maximum length, exact value").fill("2")
@@ -232,7 +342,7 @@ def test_a_style_the_server_refuses_points_at_its_parameter(page, astronaut_png)
     expect(page.locator("#params-summary")).to_contain_text("1 value differs")
     page.get_by_role("button", name="Paint", exact=True).click()
 
-    expect(page.locator("#notice")).to_have_attribute("data-kind", "error")
+    expect(page.locator("#notice")).to_have_attribute("data-kind", "error", timeout=SERVER_TIMEOUT_MS)
     expect(page.locator("#notice-text")).to_contain_text("could not be started")
     expect(page.locator("#notice-text")).to_contain_text("min_length")
     expect(page.locator("[data-name=min_length] .param-message")).to_contain_text("max_length")

@@ -22,8 +22,7 @@ from serverkit import (HttpClient, children, free_port, kill_tree, png_bytes, sp
 STORED = ["png", "strokeset"]
 
 #: A painting that takes a few seconds, long enough to be interrupted.
-SLOW = {"preset": "pointillist", "max_size": 1024, "seed": 3,
-        "style": {"stroke_size": 6, "layers": 3, "grid_factor": 0.3}}
+SLOW = {"preset": "expressionist", "max_size": 1024, "seed": 3, "style": {"layers": 4}}
 
 
 @pytest.fixture(scope="module")
@@ -267,6 +266,10 @@ def test_restart_republishes_queued_jobs_whose_messages_were_lost(make_app, astr
 
 
 # ---------------------------------------------- real processes, SIGKILL
+#: A fresh process loads its compiled engine first; a little more slack
+#: before its silence counts as death.
+SUBPROCESS_LIMITS = {"JOB_STALE_AFTER": 4}
+
 KILL_BACKENDS = pytest.mark.parametrize("backend", ["embedded", "scaleout"], indirect=True,
                                         scope="module")
 
@@ -278,7 +281,7 @@ def test_killed_worker_job_is_redone_by_another_worker(make_app, large_png, tmp_
     image = upload_ok(client, large_png)
     painting = start_painting(client, image["id"], **SLOW)
     first = spawn("worker", app, tmp_path / "worker1.log", "--concurrency", "1",
-                  "--loglevel", "WARNING")
+                  "--loglevel", "WARNING", **SUBPROCESS_LIMITS)
     try:
         wait_for(client, painting["id"], ("running",), timeout=180,
                  predicate=lambda b: b["progress"] > 0)
@@ -286,7 +289,7 @@ def test_killed_worker_job_is_redone_by_another_worker(make_app, large_png, tmp_
         kill_tree(first)            # SIGKILL: parent and pool child, no goodbye
     assert client.get(painting["links"]["self"]).get_json()["status"] == "running"
     second = spawn("worker", app, tmp_path / "worker2.log", "--concurrency", "1",
-                   "--loglevel", "WARNING")
+                   "--loglevel", "WARNING", **SUBPROCESS_LIMITS)
     try:
         body = wait_for(client, painting["id"], timeout=300)
     finally:
@@ -306,7 +309,7 @@ def test_killed_pool_process_job_is_redelivered_and_redone(make_app, large_png, 
     image = upload_ok(client, large_png)
     painting = start_painting(client, image["id"], **SLOW)
     worker = spawn("worker", app, tmp_path / "worker.log", "--concurrency", "1",
-                   "--loglevel", "WARNING")
+                   "--loglevel", "WARNING", **SUBPROCESS_LIMITS)
     try:
         wait_for(client, painting["id"], ("running",), timeout=180,
                  predicate=lambda b: b["progress"] > 0)
@@ -328,7 +331,7 @@ def test_restarted_embedded_server_runs_the_jobs_it_left(make_app, large_png, as
     port = free_port()
     http = HttpClient(f"http://127.0.0.1:{port}")
     args = ("--port", str(port), "--concurrency", "1", "--loglevel", "WARNING")
-    server = spawn("serve", app, tmp_path / "serve1.log", *args)
+    server = spawn("serve", app, tmp_path / "serve1.log", *args, **SUBPROCESS_LIMITS)
     try:
         http.wait_until_up(server)
         status, big = http.upload(large_png)
@@ -349,7 +352,7 @@ def test_restarted_embedded_server_runs_the_jobs_it_left(make_app, large_png, as
     states = {pid: _job_row(app, pid).status for pid in [slow["id"], *queued]}
     assert states[slow["id"]] == "running"
     assert all(states[pid] == "queued" for pid in queued), states
-    server = spawn("serve", app, tmp_path / "serve2.log", *args)
+    server = spawn("serve", app, tmp_path / "serve2.log", *args, **SUBPROCESS_LIMITS)
     try:
         http.wait_until_up(server)
         finals = [http.wait_for(pid, timeout=300) for pid in [slow["id"], *queued]]

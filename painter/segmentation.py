@@ -1,0 +1,493 @@
+"""Automatic segmentation into regions of homogeneous colour.
+
+Three methods, each with one ``granularity`` control in [0, 1] (0 = coarse,
+few regions; 1 = fine, many regions), all returning a
+:class:`~painter.regions.RegionMap`:
+
+``mean_shift``
+    EDISON-like (Comaniciu & Meer 2002): ``cv2.pyrMeanShiftFiltering`` of the
+    8-bit CIE Lab image, then connected components of the filtered image
+    (4-neighbours whose filtered colours differ by less than half the colour
+    radius are joined, with a union-find), then every region smaller than a
+    minimum area is merged into its adjacent region of most similar mean
+    colour, repeatedly, until none is left.
+``slic``
+    scikit-image SLIC superpixels in Lab, then adjacent superpixels whose mean
+    colours differ by less than a fusion threshold are merged (so flat areas
+    become one region instead of a grid of cells).
+``felzenszwalb``
+    scikit-image's graph-based segmentation (Felzenszwalb & Huttenlocher
+    2004) with its own minimum component size.
+
+Granularity mappings (``g`` in [0, 1]; ``N`` = pixels of the working image,
+``dE`` = Euclidean distance in 8-bit Lab, about 2.55 per L* unit):
+
+=================  =========================================================
+mean_shift         spatial radius ``sp = round(7 - 4 g)`` px (7 .. 3), colour
+                   radius ``sr = 30 (8/30)^g`` dE (30 .. 8), minimum region
+                   area ``max(3, N / (25 * 1600^g))`` px (N/25 .. N/40000)
+slic               ``n_segments = round(4 * 500^g)`` (4 .. 2000), compactness
+                   10, fusion threshold ``10 (1/6)^g`` L*a*b* units (10 .. 1.7)
+felzenszwalb       ``scale = 1600 (1/320)^g`` (1600 .. 5), ``sigma = 0.8``,
+                   ``min_size = max(2, N / (50 * 800^g))`` px (N/50 .. N/40000)
+=================  =========================================================
+
+Every mapping is monotone (radii, thresholds, scales and minimum areas
+decrease with ``g``; SLIC's segment count increases), so the number of
+regions grows with the granularity.
+
+:func:`segment` runs a method on a copy downscaled so that its longest side is
+at most ``max_size`` and scales the labels back to the full size with
+nearest-neighbour lookup.  Region ids follow the regions' first appearance in
+raster order and regions are named ``"region 1"``, ``"region 2"``, ...
+Outputs depend only on the inputs (no randomness).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import cv2
+import numba
+import numpy as np
+from skimage.segmentation import slic as _sk_slic
+
+from .imageio import resize_to_max, to_float, to_uint8
+from .regions import MAX_REGIONS, RegionError, RegionMap, _default_regions
+
+__all__ = ["segment", "mean_shift", "slic", "felzenszwalb", "METHODS",
+           "mean_shift_parameters", "slic_parameters", "felzenszwalb_parameters"]
+
+#: Names accepted by :func:`segment`'s ``method``.
+METHODS = ("mean_shift", "slic", "felzenszwalb")
+
+
+# -- argument checks ---------------------------------------------------------
+
+def _check_granularity(granularity):
+    if (isinstance(granularity, bool) or not isinstance(granularity, numbers.Real)
+            or not math.isfinite(granularity) or not 0.0 <= granularity <= 1.0):
+        raise RegionError(f"granularity must be a number in [0, 1], got {granularity!r}")
+    return float(granularity)
+
+
+def _check_image(image):
+    arr = np.asarray(image)
+    if arr.ndim != 3 or arr.shape[2] != 3 or arr.shape[0] == 0 or arr.shape[1] == 0:
+        raise RegionError(f"image must have shape (H, W, 3), got {arr.shape}")
+    if not (np.issubdtype(arr.dtype, np.floating) or arr.dtype == np.uint8):
+        raise RegionError(f"image must be float in [0, 1] (or uint8), got dtype {arr.dtype}")
+    return arr
+
+
+def _lab8(image):
+    """8-bit CIE Lab (L scaled to 0..255, a and b offset by 128)."""
+    return cv2.cvtColor(to_uint8(image), cv2.COLOR_RGB2Lab)
+
+
+# -- parameter mappings -------------------------------------------------------
+
+def mean_shift_parameters(granularity, pixels):
+    """Mean-shift parameters for a granularity and a working-image size.
+
+    Returns
+    -------
+    params : dict
+        ``spatial_radius`` (int, px), ``color_radius`` (float, 8-bit Lab
+        units), ``min_area`` (int, px).
+    """
+    g = _check_granularity(granularity)
+    return {"spatial_radius": int(round(7.0 - 4.0 * g)),
+            "color_radius": 30.0 * (8.0 / 30.0) ** g,
+            "min_area": max(3, int(round(pixels / (25.0 * 1600.0 ** g))))}
+
+
+def slic_parameters(granularity, pixels):
+    """SLIC parameters: ``n_segments``, ``compactness``, ``fuse`` (Lab units)."""
+    g = _check_granularity(granularity)
+    return {"n_segments": max(1, min(int(round(4.0 * 500.0 ** g)), int(pixels))),
+            "compactness": 10.0,
+            "fuse": 10.0 * (1.0 / 6.0) ** g}
+
+
+def felzenszwalb_parameters(granularity, pixels):
+    """Felzenszwalb parameters: ``scale``, ``sigma``, ``min_size`` (px)."""
+    g = _check_granularity(granularity)
+    return {"scale": 1600.0 * (1.0 / 320.0) ** g,
+            "sigma": 0.8,
+            "min_size": max(2, int(round(pixels / (50.0 * 800.0 ** g))))}
+
+
+# -- label helpers (numba) ---------------------------------------------------
+
+@numba.njit(cache=True)
+def _find(parent, i):
+    root = i
+    while parent[root] != root:
+        root = parent[root]
+    while parent[i] != root:
+        nxt = parent[i]
+        parent[i] = root
+        i = nxt
+    return root
+
+
+@numba.njit(cache=True)
+def _union(parent, a, b):
+    ra = _find(parent, a)
+    rb = _find(parent, b)
+    if ra < rb:
+        parent[rb] = ra
+    elif rb < ra:
+        parent[ra] = rb
+
+
+@numba.njit(cache=True)
+def _link_similar(colors, threshold2):
+    """Connected components of 4-neighbours closer than sqrt(threshold2).
+
+    Returns int32 labels numbered in order of first appearance (raster order)
+    and their count.
+    """
+    height, width, channels = colors.shape
+    parent = np.arange(height * width)
+    for y in range(height):
+        for x in range(width):
+            i = y * width + x
+            if x + 1 < width:
+                d = 0.0
+                for c in range(channels):
+                    t = float(colors[y, x, c]) - float(colors[y, x + 1, c])
+                    d += t * t
+                if d < threshold2:
+                    _union(parent, i, i + 1)
+            if y + 1 < height:
+                d = 0.0
+                for c in range(channels):
+                    t = float(colors[y, x, c]) - float(colors[y + 1, x, c])
+                    d += t * t
+                if d < threshold2:
+                    _union(parent, i, i + width)
+    labels = np.empty((height, width), dtype=np.int32)
+    remap = np.full(height * width, -1, dtype=np.int32)
+    count = 0
+    for y in range(height):
+        for x in range(width):
+            root = _find(parent, y * width + x)
+            if remap[root] < 0:
+                remap[root] = count
+                count += 1
+            labels[y, x] = remap[root]
+    return labels, count
+
+
+@numba.njit(cache=True)
+def _relabel_first_appearance(labels, count):
+    """Renumber labels ``0 .. count-1`` in order of first appearance."""
+    height, width = labels.shape
+    remap = np.full(count, -1, dtype=np.int32)
+    out = np.empty((height, width), dtype=np.int32)
+    n = 0
+    for y in range(height):
+        for x in range(width):
+            v = labels[y, x]
+            if remap[v] < 0:
+                remap[v] = n
+                n += 1
+            out[y, x] = remap[v]
+    return out, n
+
+
+@numba.njit(cache=True)
+def _pixel_edges(labels, count):
+    """Sorted unique keys ``a * count + b`` (``a < b``) of 4-adjacent labels."""
+    height, width = labels.shape
+    n = 0
+    keys = np.empty(2 * height * width, dtype=np.int64)
+    for y in range(height):
+        for x in range(width):
+            a = np.int64(labels[y, x])
+            if x + 1 < width:
+                b = np.int64(labels[y, x + 1])
+                if a != b:
+                    keys[n] = min(a, b) * count + max(a, b)
+                    n += 1
+            if y + 1 < height:
+                b = np.int64(labels[y + 1, x])
+                if a != b:
+                    keys[n] = min(a, b) * count + max(a, b)
+                    n += 1
+    return np.unique(keys[:n])
+
+
+@numba.njit(cache=True)
+def _absorb_small_rounds(labels, colors, count, min_area):
+    """Merge every region under ``min_area`` pixels into its most similar neighbour.
+
+    Rounds on the region adjacency graph: at the start of a round every
+    region still under the limit picks the adjacent region whose mean colour
+    is nearest (ties: the lower id); then all picks are merged (union-find,
+    statistics summed at the roots).  Every round removes regions, so this
+    ends; it stops when no region is under the limit or only one is left.
+
+    Returns labels numbered ``0 .. n-1`` in raster order of first appearance
+    and ``n``.
+    """
+    channels = colors.shape[2]
+    area, sums = _region_sums(labels, colors, count)
+    keys = _pixel_edges(labels, np.int64(count))
+    edges_a = keys // count
+    edges_b = keys % count
+    parent = np.arange(count)
+    best = np.empty(count, dtype=np.int64)
+    best_d = np.empty(count, dtype=np.float64)
+    alive = count
+    while alive > 1:
+        best[:] = -1
+        best_d[:] = np.inf
+        for e in range(edges_a.shape[0]):
+            ra = _find(parent, edges_a[e])
+            rb = _find(parent, edges_b[e])
+            if ra == rb:
+                continue
+            small_a = area[ra] < min_area
+            small_b = area[rb] < min_area
+            if not (small_a or small_b):
+                continue
+            d = 0.0
+            for c in range(channels):
+                t = sums[ra, c] / area[ra] - sums[rb, c] / area[rb]
+                d += t * t
+            if small_a and (d < best_d[ra] or (d == best_d[ra] and rb < best[ra])):
+                best_d[ra] = d
+                best[ra] = rb
+            if small_b and (d < best_d[rb] or (d == best_d[rb] and ra < best[rb])):
+                best_d[rb] = d
+                best[rb] = ra
+        merged = 0
+        for r in range(count):
+            if best[r] < 0:
+                continue
+            ra = _find(parent, r)
+            rb = _find(parent, best[r])
+            if ra == rb:
+                continue
+            root, other = min(ra, rb), max(ra, rb)
+            parent[other] = root
+            area[root] += area[other]
+            for c in range(channels):
+                sums[root, c] += sums[other, c]
+            merged += 1
+        if merged == 0:
+            break
+        alive -= merged
+    return _relabel_roots(labels, parent)
+
+
+@numba.njit(cache=True)
+def _region_sums(labels, colors, count):
+    """Pixel count and colour sums of every label."""
+    height, width, channels = colors.shape
+    area = np.zeros(count, dtype=np.float64)
+    sums = np.zeros((count, channels), dtype=np.float64)
+    for y in range(height):
+        for x in range(width):
+            r = labels[y, x]
+            area[r] += 1.0
+            for c in range(channels):
+                sums[r, c] += colors[y, x, c]
+    return area, sums
+
+
+@numba.njit(cache=True)
+def _relabel_roots(labels, parent):
+    """Label every pixel by its union-find root, numbered in raster order."""
+    height, width = labels.shape
+    out = np.empty((height, width), dtype=np.int32)
+    remap = np.full(parent.shape[0], -1, dtype=np.int32)
+    n = 0
+    for y in range(height):
+        for x in range(width):
+            root = _find(parent, labels[y, x])
+            if remap[root] < 0:
+                remap[root] = n
+                n += 1
+            out[y, x] = remap[root]
+    return out, n
+
+
+@numba.njit(cache=True)
+def _fuse_similar(labels, colors, count, threshold):
+    """Join adjacent regions whose mean colours differ by less than ``threshold``.
+
+    One pass over the region adjacency graph with the initial means (so the
+    joining is transitive); returns labels in raster order and their count.
+    """
+    channels = colors.shape[2]
+    area, sums = _region_sums(labels, colors, count)
+    keys = _pixel_edges(labels, np.int64(count))
+    parent = np.arange(count)
+    limit = threshold * threshold
+    for e in range(keys.shape[0]):
+        a = keys[e] // count
+        b = keys[e] % count
+        d = 0.0
+        for c in range(channels):
+            t = sums[a, c] / area[a] - sums[b, c] / area[b]
+            d += t * t
+        if d < limit:
+            _union(parent, a, b)
+    return _relabel_roots(labels, parent)
+
+
+def _finish(labels, count):
+    """Wrap raster-ordered contiguous labels into a RegionMap with default regions."""
+    if count > MAX_REGIONS:
+        raise RegionError(f"the segmentation has {count} regions, more than the limit of "
+                          f"{MAX_REGIONS}; use a lower granularity")
+    return RegionMap(labels, _default_regions(count))
+
+
+# -- methods ------------------------------------------------------------------
+
+def mean_shift(image, *, granularity=0.5):
+    """EDISON-like mean-shift segmentation at the image's own size.
+
+    ``cv2.pyrMeanShiftFiltering`` (one pyramid level for images of at least
+    32 px, at most 5 iterations) of the 8-bit Lab image; connected components
+    of 4-neighbours whose filtered colours differ by less than half the colour
+    radius; then regions under the minimum area are merged into their most
+    similar neighbour (mean filtered Lab colour) until none is left.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), dtype float32
+        RGB in [0, 1]; not modified.
+    granularity : float in [0, 1]
+        0 = few large regions, 1 = many small ones (see
+        :func:`mean_shift_parameters`).
+
+    Returns
+    -------
+    region_map : RegionMap
+        Same ``(H, W)`` as the image; ids in raster order of first appearance.
+    """
+    image = _check_image(image)
+    height, width = image.shape[:2]
+    p = mean_shift_parameters(granularity, height * width)
+    lab = _lab8(image)
+    filtered = cv2.pyrMeanShiftFiltering(
+        lab, p["spatial_radius"], p["color_radius"],
+        maxLevel=1 if min(height, width) >= 32 else 0,
+        termcrit=(cv2.TERM_CRITERIA_MAX_ITER + cv2.TERM_CRITERIA_EPS, 5, 1))
+    join = 0.5 * p["color_radius"]
+    labels, count = _link_similar(filtered, join * join)
+    labels, count = _absorb_small_rounds(labels, filtered, count, float(p["min_area"]))
+    return _finish(labels, count)
+
+
+def slic(image, *, granularity=0.5):
+    """SLIC superpixels, with near-identical neighbours fused.
+
+    scikit-image's SLIC on the CIE Lab image (connectivity enforced, 6
+    iterations), then adjacent superpixels whose mean Lab colours differ by
+    less than the fusion threshold are joined (transitively), so that a flat
+    area is one region rather than a grid of cells.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), dtype float32
+        RGB in [0, 1]; not modified.
+    granularity : float in [0, 1]
+        See :func:`slic_parameters`.
+
+    Returns
+    -------
+    region_map : RegionMap
+    """
+    image = _check_image(image)
+    height, width = image.shape[:2]
+    p = slic_parameters(granularity, height * width)
+    lab = cv2.cvtColor(np.clip(to_float(image), 0.0, 1.0), cv2.COLOR_RGB2Lab)
+    labels = _sk_slic(lab, n_segments=p["n_segments"], compactness=p["compactness"],
+                      max_num_iter=6, convert2lab=False, enforce_connectivity=True,
+                      start_label=0, channel_axis=-1)
+    labels = np.ascontiguousarray(labels, dtype=np.int32)
+    labels, count = _fuse_similar(labels, lab, int(labels.max()) + 1, p["fuse"])
+    return _finish(labels, count)
+
+
+def felzenszwalb(image, *, granularity=0.5):
+    """Felzenszwalb-Huttenlocher graph segmentation.
+
+    OpenCV's implementation (``cv2.ximgproc.segmentation``, the algorithm of
+    ``skimage.segmentation.felzenszwalb`` at about twice the speed) on the
+    8-bit RGB image; ``scale`` is the paper's ``k`` for colours in 0..255.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), dtype float32
+        RGB in [0, 1]; not modified.
+    granularity : float in [0, 1]
+        See :func:`felzenszwalb_parameters`.
+
+    Returns
+    -------
+    region_map : RegionMap
+    """
+    image = _check_image(image)
+    height, width = image.shape[:2]
+    p = felzenszwalb_parameters(granularity, height * width)
+    graph = cv2.ximgproc.segmentation.createGraphSegmentation(
+        sigma=p["sigma"], k=p["scale"], min_size=p["min_size"])
+    labels = graph.processImage(to_uint8(image))
+    labels = np.ascontiguousarray(labels, dtype=np.int32)
+    labels, count = _relabel_first_appearance(labels, int(labels.max()) + 1)
+    return _finish(labels, count)
+
+
+_DISPATCH = {"mean_shift": mean_shift, "slic": slic, "felzenszwalb": felzenszwalb}
+
+
+def segment(image, *, method="mean_shift", granularity=0.5, max_size=512):
+    """Segment an image into regions of homogeneous colour.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), dtype float32
+        RGB in [0, 1]; not modified.
+    method : {"mean_shift", "slic", "felzenszwalb"}
+    granularity : float in [0, 1]
+        0 = coarse (few regions), 1 = fine (many regions).
+    max_size : int
+        The method runs on a copy whose longest side is at most this many
+        pixels (area-averaged, never upscaled); the labels are scaled back to
+        ``(H, W)`` with nearest-neighbour lookup, which keeps every region.
+
+    Returns
+    -------
+    region_map : RegionMap
+        Shape ``(H, W)``; ids in raster order of first appearance, regions
+        named ``"region 1"``, ``"region 2"``, ...
+
+    Raises
+    ------
+    RegionError
+        (a ValueError) for an unknown method, a granularity outside [0, 1],
+        a bad ``max_size`` or image.
+    """
+    if not isinstance(method, str) or method not in _DISPATCH:
+        raise RegionError(f"unknown segmentation method {method!r}; expected one of "
+                          f"{', '.join(METHODS)}")
+    granularity = _check_granularity(granularity)
+    if isinstance(max_size, bool) or not isinstance(max_size, numbers.Integral) or max_size < 1:
+        raise RegionError(f"max_size must be a positive integer, got {max_size!r}")
+    image = _check_image(image)
+    height, width = image.shape[:2]
+    region_map = _DISPATCH[method](resize_to_max(image, int(max_size)), granularity=granularity)
+    if region_map.shape == (height, width):
+        return region_map
+    labels = region_map.resized((height, width)).labels
+    labels, count = _relabel_first_appearance(np.array(labels), region_map.count)
+    return _finish(labels, count)
