@@ -25,40 +25,69 @@ __all__ = ["cell_errors", "plan_layer"]
 
 
 @numba.njit(cache=True, parallel=True)
-def _cell_errors(canvas, reference, grid, mean, worst):
+def _block_errors(canvas, reference, origins, sizes, mean, worst):
     h, w = canvas.shape[:2]
-    ny, nx = mean.shape
-    for cy in numba.prange(ny):
-        r0 = cy * grid
-        r1 = min(r0 + grid, h)
-        for cx in range(nx):
-            c0 = cx * grid
-            c1 = min(c0 + grid, w)
-            total = 0.0
-            best = -1.0
-            br = r0
-            bc = c0
-            for r in range(r0, r1):
-                for c in range(c0, c1):
-                    d0 = canvas[r, c, 0] - reference[r, c, 0]
-                    d1 = canvas[r, c, 1] - reference[r, c, 1]
-                    d2 = canvas[r, c, 2] - reference[r, c, 2]
-                    d = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                    total += d
-                    if d > best:
-                        best = d
-                        br = r
-                        bc = c
-            mean[cy, cx] = 255.0 * total / ((r1 - r0) * (c1 - c0))
-            worst[cy, cx, 0] = br
-            worst[cy, cx, 1] = bc
+    for k in numba.prange(len(sizes)):
+        r0 = origins[k, 0]
+        c0 = origins[k, 1]
+        r1 = min(r0 + sizes[k], h)
+        c1 = min(c0 + sizes[k], w)
+        total = 0.0
+        best = -1.0
+        br = r0
+        bc = c0
+        for r in range(r0, r1):
+            for c in range(c0, c1):
+                d0 = canvas[r, c, 0] - reference[r, c, 0]
+                d1 = canvas[r, c, 1] - reference[r, c, 1]
+                d2 = canvas[r, c, 2] - reference[r, c, 2]
+                d = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                total += d
+                if d > best:
+                    best = d
+                    br = r
+                    bc = c
+        mean[k] = 255.0 * total / ((r1 - r0) * (c1 - c0))
+        worst[k, 0] = br
+        worst[k, 1] = bc
 
 
-def cell_errors(canvas, reference, grid):
-    """Mean and worst pixel of the colour error over grid cells.
+def block_errors(canvas, reference, origins, sizes):
+    """Mean and worst pixel of the colour error over square blocks.
 
     The error of a pixel is the Euclidean RGB distance between the painting
     and the reference, on Hertzmann's 0-255 scale.
+
+    Parameters
+    ----------
+    canvas, reference : (H, W, 3) float32 ndarray
+    origins : (K, 2) int64 ndarray
+        ``(row, col)`` of each block's top-left pixel, inside the image.
+    sizes : (K,) int64 ndarray
+        Side of each block in pixels (>= 1); blocks are cut at the border.
+
+    Returns
+    -------
+    mean : (K,) float32 ndarray
+        Mean error per block over its pixels inside the image.
+    worst : (K, 2) int64 ndarray
+        ``(row, col)`` of the largest error in each block (the first on ties).
+    """
+    if canvas.shape != reference.shape:
+        raise ValueError(f"canvas {canvas.shape} and reference {reference.shape} differ in shape")
+    origins = np.ascontiguousarray(origins, np.int64).reshape(-1, 2)
+    sizes = np.ascontiguousarray(sizes, np.int64)
+    if len(sizes) and sizes.min() < 1:
+        raise ValueError(f"block sizes must be >= 1, got {sizes.min()}")
+    mean = np.empty(len(sizes), np.float32)
+    worst = np.empty((len(sizes), 2), np.int64)
+    _block_errors(np.ascontiguousarray(canvas, np.float32),
+                  np.ascontiguousarray(reference, np.float32), origins, sizes, mean, worst)
+    return mean, worst
+
+
+def cell_errors(canvas, reference, grid):
+    """Mean and worst pixel of the colour error over a regular grid of cells.
 
     Parameters
     ----------
@@ -70,21 +99,18 @@ def cell_errors(canvas, reference, grid):
     -------
     mean : (ny, nx) float32 ndarray
         Mean error per cell (partial cells at the border average their own
-        pixels only).
+        pixels only), 0-255 scale.
     worst : (ny, nx, 2) int64 ndarray
-        ``(row, col)`` of the largest error in each cell (the first one on ties).
+        ``(row, col)`` of the largest error in each cell.
     """
     if grid < 1:
         raise ValueError(f"grid must be >= 1, got {grid}")
-    if canvas.shape != reference.shape:
-        raise ValueError(f"canvas {canvas.shape} and reference {reference.shape} differ in shape")
     h, w = canvas.shape[:2]
     ny, nx = -(-h // grid), -(-w // grid)
-    mean = np.empty((ny, nx), np.float32)
-    worst = np.empty((ny, nx, 2), np.int64)
-    _cell_errors(np.ascontiguousarray(canvas, np.float32),
-                 np.ascontiguousarray(reference, np.float32), int(grid), mean, worst)
-    return mean, worst
+    origins = np.stack(np.meshgrid(np.arange(ny) * grid, np.arange(nx) * grid,
+                                   indexing="ij"), -1).reshape(-1, 2)
+    mean, worst = block_errors(canvas, reference, origins, np.full(len(origins), grid))
+    return mean.reshape(ny, nx), worst.reshape(ny, nx, 2)
 
 
 def _on_lattice(start, grid, spacing):
@@ -124,25 +150,38 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None)
     """
     h, w = reference.shape[:2]
     scale = 0.5 ** (layer + 1)
-    # The finest local grid spacing sets the cell size; coarser areas keep
-    # only the cells on their own lattice.
+    # Cells of the finest local spacing tile the canvas; where the style asks
+    # for a coarser grid only the cells on that coarser lattice stay, and
+    # each measures its error over its own (local) cell size.
     spacing_min = style_map.min("grid_factor") * style_map.min("stroke_size") * scale
     grid = max(1, int(round(spacing_min)))
-    mean, worst = cell_errors(canvas, reference, grid)
-    ny, nx = mean.shape
-    rows = np.minimum(np.arange(ny) * grid + grid // 2, h - 1)
-    cols = np.minimum(np.arange(nx) * grid + grid // 2, w - 1)
-    centre = np.stack(np.broadcast_arrays(rows[:, None], cols[None, :]), -1)
-    cell = style_map.sample(centre[..., 0].ravel(), centre[..., 1].ravel())
-    local = np.maximum(1.0, np.rint(cell["grid_factor"] * cell["stroke_size"] * scale))
-    local = local.reshape(ny, nx)
-    keep = (_on_lattice((np.arange(ny) * grid)[:, None], grid, local)
-            & _on_lattice((np.arange(nx) * grid)[None, :], grid, local))
-    keep &= (cell["layers"].reshape(ny, nx) > layer)
-    if layer > 0:
-        keep &= mean > cell["threshold"].reshape(ny, nx)
-    seeds = (centre if layer == 0 else worst)[keep][:, ::-1].astype(np.float32)
-    spacing = local[keep].astype(np.float32)
+    ny, nx = -(-h // grid), -(-w // grid)
+    origin = np.stack(np.meshgrid(np.arange(ny) * grid, np.arange(nx) * grid,
+                                  indexing="ij"), -1)
+    if style_map.is_uniform():
+        local = np.full((ny, nx), grid, np.int64)
+        keep = np.ones((ny, nx), bool)
+        layers = np.full((ny, nx), style_map.max("layers"))
+    else:
+        probe = np.minimum(origin + grid // 2, (h - 1, w - 1))
+        cell = style_map.sample(probe[..., 0].ravel(), probe[..., 1].ravel())
+        local = np.maximum(1, np.rint(cell["grid_factor"] * cell["stroke_size"] * scale))
+        local = local.reshape(ny, nx).astype(np.int64)
+        keep = (_on_lattice(origin[..., 0], grid, local)
+                & _on_lattice(origin[..., 1], grid, local))
+        layers = cell["layers"].reshape(ny, nx)
+    keep &= layers > layer
+    origin, local = origin[keep], local[keep]
+    if layer == 0:
+        seeds = np.minimum(origin + local[:, None] // 2, (h - 1, w - 1))
+    else:
+        mean, worst = block_errors(canvas, reference, origin, local)
+        centre = np.minimum(origin + local[:, None] // 2, (h - 1, w - 1))
+        threshold = style_map.sample(centre[:, 0], centre[:, 1])["threshold"]
+        chosen = mean > threshold
+        seeds, local = worst[chosen], local[chosen]
+    seeds = seeds[:, ::-1].astype(np.float32)
+    spacing = local.astype(np.float32)
     n = len(seeds)
     if n == 0:
         return StrokeSet.empty(width=w, height=h), {}
