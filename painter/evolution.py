@@ -24,10 +24,14 @@ which maps genomes to parameters and back.  Two spaces exist:
 :class:`InteractiveGA`     a rating session with explicit, serialisable state
 =========================  ==================================================
 
-Where this module departs from the paper, and why (measured with the
-simulated user of ``tests/test_evolution.py``: over 20 random targets in the
-8-D space, each generation it rates the candidate it feels most strongly
-about with ``1 - 2 * clip(rms_distance / d0, 0, 1)``):
+Where this module departs from the paper, and why.  Numbers are from the
+simulated user of ``tests/test_evolution.py`` over 20 random targets in the
+8-D space: each generation it rates the candidate it feels most strongly
+about (largest ``|score|``) with ``score = 1 - 2 * clip(rms / d0, 0, 1)``,
+``rms`` its per-gene RMS distance to the target; ``d0 = 0.8`` rates a random
+painting about neutral, ``d0 = 0.6`` is a harsh user who dislikes most first
+candidates.  "Reached 0.10" means a shown candidate within 0.10 RMS of the
+target within 25 ratings.
 
 1. *Gaussian normalisation.*  The text calls G "a Gaussian distribution" and
    assumes "the integral under the Gaussian ... well approximated by unity",
@@ -35,26 +39,39 @@ about with ``1 - 2 * clip(rms_distance / d0, 0, 1)``):
    eight dimensions peaks at (2 pi sigma^2)^-4, about 6.4e4, which would put M
    far outside [0, 1]; :func:`fitness` uses the unnormalised Gaussian
    (peak 1), so that M lies in [0, 1] exactly (|U| <= 1 and the 1/2N factor).
-2. *Sigma per gene.*  :func:`fitness` takes sigma as the paper defines it (the
+2. *Ranked roulette.*  Roulette on M itself barely selects: M is 0.5 almost
+   everywhere and at most 1 near a good rating, so the population stays a
+   uniform cloud (mean fitness flat at 0.503 after 25 ratings, unlike seed
+   000 Fig. 10) and only the display's ranking by M does the searching.
+   :class:`InteractiveGA` spins the roulette on linear ranks of M (pressure
+   1.5: the fittest individual has 1.5 times an average one's chance, the
+   least 0.5 times), still a stochastic selection with replacement biased
+   toward fitter individuals; the mean fitness then climbs steadily as in
+   Fig. 10.  Reached 0.10: 19 of 20 targets (median 8 ratings) against 12 of
+   20 (median 21.5); reaching 0.15 is unchanged (20 of 20, median 3).
+   ``selection='fitness'`` keeps the literal rule.
+3. *Sigma per gene.*  :func:`fitness` takes sigma as the paper defines it (the
    standard deviation of an isotropic Gaussian, Euclidean distance), but
    :class:`InteractiveGA` reads the paper's 0.1 per gene, i.e. Euclidean
-   ``0.1 * sqrt(D)``.  With the literal 0.1 a rating reaches no other
-   individual (in 8-D, 1000 uniform genomes hold on average 0.01 within 0.1
-   of a point), so a negative rating teaches nothing: a harsh user
-   (``d0 = 0.6``, most first candidates rated negative) then reached 0.15
-   RMS in <= 25 ratings for 8 of 20 targets, against 20 of 20 per gene; and
-   for the 21 style fields M rounds to exactly 0.5 beyond an RMS distance
-   of 0.19, which leaves the display in arbitrary order.  The literal value
-   remains available (``sigma=0.1``).
-3. *Display.*  Genomes within ``min_distance`` of one already rated are not
-   shown again, so each click teaches the model something new.
+   ``0.1 * sqrt(D)``.  With the literal 0.1 a rating reaches almost no other
+   individual (1000 uniform 8-D genomes hold on average 0.01 within 0.1 of
+   a point), so a negative rating teaches nothing: with the harsh user the
+   literal algorithm reached 0.15 for 8 of 20 targets, ranked selection with
+   the literal sigma for 20 of 20 in a median of 13 ratings, with both
+   changes in 8.5.  For the 21 style fields the literal sigma is worse still:
+   M rounds to exactly 0.5 beyond an RMS distance of 0.19, which leaves the
+   display in arbitrary order (1 of 10 random targets within 0.2 RMS in 25
+   ratings, against 10 of 10 per gene).  ``sigma=0.1`` keeps the literal
+   value.
+4. *Display.*  Genomes within ``min_distance`` of one already rated are not
+   shown again, so a click never rates a painting twice (no measurable
+   effect on the simulated user, whose candidates are distinct anyway).
 
-What we kept although we tried otherwise: roulette on M itself (windowing
-it, i.e. spinning on M minus the least fitness, collapsed the population
-onto the first well-rated genome and was slower: median 7 ratings instead
-of 3 to show a candidate within 0.15), and no elitism (keeping the fittest
-5 % unchanged showed the same unrated neighbours again and again: 16 of 20
-targets instead of 20 of 20 within 25 ratings).
+Tried and rejected: windowing the roulette (spinning on M minus the least
+fitness) collapsed the population onto the first well-rated genome (median
+7 ratings instead of 3 to reach 0.15); keeping the fittest 5 % unchanged
+(elitism, as in §2.2.3's salience GA) showed the same unrated neighbours
+again and again (16 of 20 targets instead of 20 of 20).
 """
 
 from __future__ import annotations
@@ -333,8 +350,7 @@ class ParameterSpace:
         if around is None:
             return rng.random((size, self.dim))
         centre = self._check_genome(around)
-        if not (math.isfinite(spread) and spread >= 0):
-            raise ValueError(f"spread must be a finite number >= 0, got {spread!r}")
+        _check_real(spread, "spread")
         cloud = centre + spread * rng.standard_normal((size, self.dim))
         return np.clip(cloud, 0.0, 1.0)
 
@@ -481,8 +497,7 @@ def select_display(population, fitness, *, k=9, min_distance=0.05, exclude=None)
     k = _check_count(k, "k")
     if k > pop.shape[0]:
         raise ValueError(f"cannot show k={k} of a population of {pop.shape[0]}")
-    if not (math.isfinite(min_distance) and min_distance >= 0):
-        raise ValueError(f"min_distance must be a finite number >= 0, got {min_distance!r}")
+    _check_real(min_distance, "min_distance")
     p, d = pop.shape
     order = np.argsort(-fit, kind="stable")
     ranked = pop[order]
@@ -514,34 +529,51 @@ def select_display(population, fitness, *, k=9, min_distance=0.05, exclude=None)
         dist = dist / 2 if dist > 1e-6 else 0.0
         free = np.ones(p, dtype=bool)
         free[taken] = False
-    return order[np.asarray(taken[:k], dtype=np.int64)].astype(np.int64)
+    return order[np.sort(np.asarray(taken[:k], dtype=np.int64))].astype(np.int64)
 
 
-def next_generation(population, fitness, *, rng, mutation_sd=0.1):
+def next_generation(population, fitness, *, rng, mutation_sd=0.1, selection="fitness",
+                    pressure=1.5):
     """Breed a new population of the same size (seed 000 §3.2).
 
-    Each child has two parents drawn with replacement by roulette wheel on
-    ``fitness`` (which is M, in [0, 1]; uniform when all fitness is zero);
-    each gene comes from either parent with probability 0.5 (uniform
-    crossover); every gene then gets a normal variate of sd ``mutation_sd``
-    added, and the result is clipped to [0, 1].
+    Each child has two parents drawn with replacement by roulette wheel,
+    biased toward fitter individuals; each gene comes from either parent
+    with probability 0.5 (uniform crossover); every gene then gets a normal
+    variate of sd ``mutation_sd`` added, and the result is clipped to
+    [0, 1].
 
     Parameters
     ----------
     population : (P, D) array_like of float
         Current genomes in [0, 1].
     fitness : (P,) array_like of float
-        Their fitness, finite and >= 0.
+        Their fitness, finite and >= 0 (M lies in [0, 1]).
     rng : numpy.random.Generator
         Random source; the draws are made in a fixed order, so equal inputs
         and equal generator states give equal outputs.
     mutation_sd : float
         Standard deviation of the mutation, >= 0 (seed 000: 0.1).
+    selection : {'fitness', 'rank'}
+        What the roulette wheel is spun on.  ``'fitness'``: the fitness
+        itself (fitness-proportionate, the paper's literal reading; uniform
+        when all fitness is zero).  ``'rank'``: linear ranking, weight
+        ``(2 - pressure) + 2 (pressure - 1) r / (P - 1)`` for the
+        individual of rank ``r`` (0 = least fit; tied individuals share
+        their mean rank, so equal fitness gives equal chances).
+    pressure : float
+        For ``'rank'``: expected number of children of the fittest
+        individual per child of an average one, in [1, 2].
 
     Returns
     -------
     (P, D) ndarray of float64
         The new population, in [0, 1].
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> next_generation(np.full((4, 2), 0.5), np.ones(4), rng=rng, mutation_sd=0).tolist()
+    [[0.5, 0.5], [0.5, 0.5], [0.5, 0.5], [0.5, 0.5]]
     """
     pop = np.asarray(population, dtype=np.float64)
     fit = np.asarray(fitness, dtype=np.float64)
@@ -550,11 +582,18 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1):
                          f"{pop.shape} and {fit.shape}")
     if not (np.all(np.isfinite(fit)) and np.all(fit >= 0)):
         raise ValueError("fitness must be finite and >= 0")
-    if isinstance(mutation_sd, bool) or not isinstance(mutation_sd, numbers.Real) \
-            or not math.isfinite(mutation_sd) or mutation_sd < 0:
-        raise ValueError(f"mutation_sd must be a finite number >= 0, got {mutation_sd!r}")
+    _check_real(mutation_sd, "mutation_sd")
     p, d = pop.shape
-    cdf = np.cumsum(fit)
+    if selection == "fitness":
+        weights = fit
+    elif selection == "rank":
+        _check_real(pressure, "pressure")
+        if not 1.0 <= pressure <= 2.0:
+            raise ValueError(f"pressure must lie in [1, 2], got {pressure!r}")
+        weights = (2.0 - pressure) + 2.0 * (pressure - 1.0) * _mean_ranks(fit) / max(p - 1, 1)
+    else:
+        raise ValueError(f"selection must be 'fitness' or 'rank', got {selection!r}")
+    cdf = np.cumsum(weights)
     if cdf[-1] > 0:
         draws = rng.random((2, p)) * cdf[-1]
         parents = np.minimum(np.searchsorted(cdf, draws, side="right"), p - 1)
@@ -566,10 +605,17 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1):
     return np.clip(children, 0.0, 1.0, out=children)
 
 
+def _mean_ranks(values):
+    """Ranks 0..P-1 of ``values`` (ascending), ties sharing their mean rank."""
+    _, inverse, counts = np.unique(values, return_inverse=True, return_counts=True)
+    first = np.cumsum(counts) - counts
+    return (first + (counts - 1) / 2.0)[inverse.reshape(-1)]
+
+
 # --------------------------------------------------------------------------
 # a session
 # --------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Candidate:
     """One of the genomes shown to the user.
 
@@ -591,7 +637,7 @@ class Candidate:
         return {"id": self.id, "genome": self.genome.tolist(), "fitness": self.fitness}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Rating:
     """A user's rating: which candidate, its genome, the score, the generation."""
 
@@ -676,6 +722,12 @@ class InteractiveGA:
         a candidate and a rated genome.
     mutation_sd : float
         Mutation sd (seed 000: 0.1).
+    selection : {'rank', 'fitness'}
+        Roulette on linear ranks of M (default) or on M itself (the paper's
+        literal reading); see :func:`next_generation` and the module
+        docstring.
+    pressure : float
+        Ranking pressure, in [1, 2].
 
     Notes
     -----
@@ -689,12 +741,14 @@ class InteractiveGA:
     The defaults differ from the paper in the ways listed in the module
     docstring.  With them, a simulated user (rating, each generation, the
     candidate it feels most strongly about, with a score falling linearly
-    with distance to a hidden target) reaches a candidate within 0.15
-    per-gene RMS of the target in a median of about 10 ratings.
+    with distance to a hidden target) is shown a candidate within 0.15
+    per-gene RMS of the target after a median of 3 ratings (20 of 20 random
+    8-D targets within 25), and within 0.10 after a median of 8.
     """
 
     def __init__(self, space, *, seed, population_size=1000, around=None, spread=0.15,
-                 sigma=None, display_size=9, min_distance=0.05, mutation_sd=0.1):
+                 sigma=None, display_size=9, min_distance=0.05, mutation_sd=0.1,
+                 selection="rank", pressure=1.5):
         if not isinstance(space, ParameterSpace):
             raise ValueError(f"space must be a ParameterSpace, got {type(space).__name__}")
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
@@ -718,6 +772,12 @@ class InteractiveGA:
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         if sigma == 0:
             raise ValueError("sigma must be > 0, got 0")
+        if selection not in ("rank", "fitness"):
+            raise ValueError(f"selection must be 'rank' or 'fitness', got {selection!r}")
+        if not (_check_real(pressure, "pressure") and 1.0 <= pressure <= 2.0):
+            raise ValueError(f"pressure must lie in [1, 2], got {pressure!r}")
+        self._selection = selection
+        self._pressure = float(pressure)
         self._spread = float(spread)
         self._sigma = float(sigma)
         self._min_distance = float(min_distance)
@@ -774,9 +834,12 @@ class InteractiveGA:
 
     def model(self, genomes):
         """Fitness of ``genomes``, (M, D), under the current ratings; (M,) float64."""
+        genomes = np.atleast_2d(np.asarray(genomes, dtype=np.float64))
+        if genomes.ndim != 2 or genomes.shape[1] != self._space.dim:
+            raise ValueError(f"genomes must have shape (M, {self._space.dim}), "
+                             f"got {genomes.shape}")
         rated, scores = self._rated()
-        return fitness(np.asarray(genomes, dtype=np.float64).reshape(-1, self._space.dim),
-                       rated, scores, sigma=self._sigma)
+        return fitness(genomes, rated, scores, sigma=self._sigma)
 
     # ---------------------------------------------------------- actions
     def rate(self, candidate_id, score):
@@ -839,7 +902,7 @@ class InteractiveGA:
             pool = np.concatenate([np.stack([r.genome for r in self._ratings]), pool])
         return pool[int(np.argmax(self.model(pool)))].copy()
 
-    def converged(self, window=5, threshold=0.01):
+    def converged(self, window=5, threshold=0.02):
         """Whether the search has stopped improving (seed 000 §2.2.3, §3.2).
 
         True when, over the last ``window`` generations, both the mean and
@@ -858,6 +921,16 @@ class InteractiveGA:
         -------
         bool
             False while fewer than ``window + 1`` generations exist.
+
+        Notes
+        -----
+        The best fitness moves by a few hundredths from one generation to
+        the next even late in a session (the model changes with each
+        rating), so the threshold is set above that noise.  With the
+        defaults, the simulated user of the tests (20 random 8-D targets)
+        is told to stop after a median of 26 ratings (14 to 48 for 19 of
+        them), when :meth:`best` lies a median 0.07 RMS from the target;
+        seed 000 reports 20 to 25 iterations.
         """
         window = _check_count(window, "window")
         hist = self._generations
@@ -888,7 +961,8 @@ class InteractiveGA:
                 "around": None if self._around is None else self._around.tolist(),
                 "spread": self._spread, "sigma": self._sigma,
                 "display_size": self._display, "min_distance": self._min_distance,
-                "mutation_sd": self._mutation_sd,
+                "mutation_sd": self._mutation_sd, "selection": self._selection,
+                "pressure": self._pressure,
             },
             "ratings": [r.to_dict() for r in self._ratings],
             "generation": self.generation,
@@ -956,7 +1030,8 @@ class InteractiveGA:
         current = self._generations[-1].population
         fit = fitness(current, rated, scores, sigma=self._sigma)
         pop = next_generation(current, fit, rng=self._rng(self.generation + 1),
-                              mutation_sd=self._mutation_sd)
+                              mutation_sd=self._mutation_sd, selection=self._selection,
+                              pressure=self._pressure)
         return self._finish(pop, self.generation + 1)
 
     def _finish(self, pop, generation):
@@ -983,6 +1058,13 @@ def _frozen(genome):
     out = np.array(genome, dtype=np.float64)
     out.flags.writeable = False
     return out
+
+
+def _check_real(value, name):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) \
+            or not math.isfinite(value) or value < 0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return float(value)
 
 
 def _check_count(value, name):

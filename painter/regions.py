@@ -64,7 +64,6 @@ _SHAPE_KEYS = {
     "eraser": {"type", "points", "radius"},
 }
 _GRAY_MODES = {"1", "L", "LA", "I", "I;16", "I;16L", "I;16B", "I;16N", "F"}
-_FIXED_SHIFT = 4  # sub-pixel bits of the polygon vertices given to cv2.fillPoly
 
 
 class RegionError(PainterError, ValueError):
@@ -257,7 +256,7 @@ class RegionMap:
 
     def __eq__(self, other):
         if not isinstance(other, RegionMap):
-            return NotImplemented
+            return False
         return self.regions == other.regions and np.array_equal(self.labels, other.labels)
 
     __hash__ = None
@@ -454,8 +453,9 @@ class RegionMap:
             for the JSON form):
 
             * ``{"type": "polygon" | "lasso", "points": [[x, y], ...]}``, at
-              least 3 points, filled with ``cv2.fillPoly`` (8-connected, no
-              anti-aliasing, 1/16 px vertex precision);
+              least 3 points, filled with ``cv2.fillPoly`` (no anti-aliasing;
+              as OpenCV does, vertices snap to the nearest pixel centre and
+              the pixels on the outline are included);
             * ``{"type": "brush", "points": [...], "radius": r}``: every
               pixel whose centre lies within ``r`` of the polyline through the
               points (a single point is a round dab);
@@ -496,9 +496,8 @@ class RegionMap:
                 if len(names) > MAX_REGIONS:
                     raise RegionError(f"shape {index}: more than {MAX_REGIONS} regions")
             if kind in ("polygon", "lasso"):
-                fixed = np.round(points * (1 << _FIXED_SHIFT)).astype(np.int32)
-                cv2.fillPoly(canvas, [fixed], color=int(target), lineType=cv2.LINE_8,
-                             shift=_FIXED_SHIFT)
+                vertices = np.floor(points + 0.5).astype(np.int32)
+                cv2.fillPoly(canvas, [vertices], color=int(target), lineType=cv2.LINE_8)
             else:
                 _paint_capsules(canvas, points, float(radius), np.int32(target))
         areas = np.bincount(canvas.ravel(), minlength=len(names))
@@ -601,6 +600,8 @@ def _parse_shape(index, item, width, height, n_regions):
         points = np.asarray(item.get("points"), dtype=np.float64)
     except (TypeError, ValueError):
         raise RegionError(f"{where}: points must be a list of [x, y] numbers") from None
+    if points.size == 0:
+        points = points.reshape(0, 2)
     if points.ndim != 2 or points.shape[1] != 2:
         raise RegionError(f"{where}: points must be a list of [x, y] pairs")
     minimum = 3 if kind in ("polygon", "lasso") else 1

@@ -10,31 +10,37 @@ few regions; 1 = fine, many regions), all returning a
     (4-neighbours whose filtered colours differ by less than half the colour
     radius are joined, with a union-find), then every region smaller than a
     minimum area is merged into its adjacent region of most similar mean
-    colour, repeatedly, until none is left.
+    colour, in rounds, until none is left.
 ``slic``
     scikit-image SLIC superpixels in Lab, then adjacent superpixels whose mean
-    colours differ by less than a fusion threshold are merged (so flat areas
-    become one region instead of a grid of cells).
+    colours differ by less than a fusion threshold are joined (so a flat area
+    becomes one region instead of a grid of cells).
 ``felzenszwalb``
-    scikit-image's graph-based segmentation (Felzenszwalb & Huttenlocher
-    2004) with its own minimum component size.
+    The graph-based segmentation of Felzenszwalb & Huttenlocher (2004),
+    OpenCV's implementation, with its minimum component size; the 1-2 px
+    seams that its pre-smoothing leaves along sharp edges are merged into
+    their most similar neighbour.
 
-Granularity mappings (``g`` in [0, 1]; ``N`` = pixels of the working image,
-``dE`` = Euclidean distance in 8-bit Lab, about 2.55 per L* unit):
+Granularity mappings (``g`` in [0, 1]; ``N`` = pixels of the working image):
 
-=================  =========================================================
-mean_shift         spatial radius ``sp = round(7 - 4 g)`` px (7 .. 3), colour
-                   radius ``sr = 30 (8/30)^g`` dE (30 .. 8), minimum region
-                   area ``max(3, N / (25 * 1600^g))`` px (N/25 .. N/40000)
-slic               ``n_segments = round(4 * 500^g)`` (4 .. 2000), compactness
-                   10, fusion threshold ``10 (1/6)^g`` L*a*b* units (10 .. 1.7)
-felzenszwalb       ``scale = 1600 (1/320)^g`` (1600 .. 5), ``sigma = 0.8``,
-                   ``min_size = max(2, N / (50 * 800^g))`` px (N/50 .. N/40000)
-=================  =========================================================
+============  ================================================================
+mean_shift    spatial radius ``round(6 - 3 g)`` px (6 .. 3); colour radius
+              ``24 (9/24)^g`` in 8-bit Lab units (24 .. 9; L* is scaled by
+              2.55); minimum region area ``max(4, N / (100 * 250^g))`` px
+              (N/100 .. N/25000)
+slic          ``n_segments = round(4 * 500^g)`` (4 .. 2000); compactness 10 in
+              Lab units; fusion threshold ``10 (1/6)^g`` Lab units (10 .. 1.7)
+felzenszwalb  ``scale = 1600 (1/100)^g`` (the paper's k for 0..255 colours,
+              1600 .. 16); ``sigma = 0.8``; ``min_size = max(4, N / (50 *
+              300^g))`` px (N/50 .. N/15000)
+============  ================================================================
 
 Every mapping is monotone (radii, thresholds, scales and minimum areas
-decrease with ``g``; SLIC's segment count increases), so the number of
-regions grows with the granularity.
+decrease with ``g``, SLIC's segment count increases), so the number of regions
+grows with the granularity: on photographs the counts at g = 0, 0.1, ..., 1
+are non-decreasing.  It is a property of the mappings, not a theorem about
+the algorithms: between two very close granularities (0.025 apart) a count
+can occasionally drop by one to three regions.
 
 :func:`segment` runs a method on a copy downscaled so that its longest side is
 at most ``max_size`` and scales the labels back to the full size with
@@ -62,6 +68,8 @@ __all__ = ["segment", "mean_shift", "slic", "felzenszwalb", "METHODS",
 #: Names accepted by :func:`segment`'s ``method``.
 METHODS = ("mean_shift", "slic", "felzenszwalb")
 
+_PYRAMID_PAD = 4  # px of reflected border around the mean-shift pyramid
+
 
 # -- argument checks ---------------------------------------------------------
 
@@ -76,8 +84,9 @@ def _check_image(image):
     arr = np.asarray(image)
     if arr.ndim != 3 or arr.shape[2] != 3 or arr.shape[0] == 0 or arr.shape[1] == 0:
         raise RegionError(f"image must have shape (H, W, 3), got {arr.shape}")
-    if not (np.issubdtype(arr.dtype, np.floating) or arr.dtype == np.uint8):
-        raise RegionError(f"image must be float in [0, 1] (or uint8), got dtype {arr.dtype}")
+    if not (np.issubdtype(arr.dtype, np.floating) or arr.dtype in (np.uint8, np.uint16)):
+        raise RegionError(f"image must be float in [0, 1] (or uint8, uint16), "
+                          f"got dtype {arr.dtype}")
     return arr
 
 
@@ -91,6 +100,13 @@ def _lab8(image):
 def mean_shift_parameters(granularity, pixels):
     """Mean-shift parameters for a granularity and a working-image size.
 
+    Parameters
+    ----------
+    granularity : float in [0, 1]
+        0 = coarse, 1 = fine.
+    pixels : int
+        Pixel count of the image the method runs on.
+
     Returns
     -------
     params : dict
@@ -98,13 +114,28 @@ def mean_shift_parameters(granularity, pixels):
         units), ``min_area`` (int, px).
     """
     g = _check_granularity(granularity)
-    return {"spatial_radius": int(round(7.0 - 4.0 * g)),
-            "color_radius": 30.0 * (8.0 / 30.0) ** g,
-            "min_area": max(3, int(round(pixels / (25.0 * 1600.0 ** g))))}
+    return {"spatial_radius": int(round(6.0 - 3.0 * g)),
+            "color_radius": 24.0 * (9.0 / 24.0) ** g,
+            "min_area": max(4, int(round(pixels / (100.0 * 250.0 ** g))))}
 
 
 def slic_parameters(granularity, pixels):
-    """SLIC parameters: ``n_segments``, ``compactness``, ``fuse`` (Lab units)."""
+    """SLIC parameters for a granularity and a working-image size.
+
+    Parameters
+    ----------
+    granularity : float in [0, 1]
+        0 = coarse, 1 = fine.
+    pixels : int
+        Pixel count of the image the method runs on.
+
+    Returns
+    -------
+    params : dict
+        ``n_segments`` (int, at most ``pixels``), ``compactness`` (float, Lab
+        units), ``fuse`` (float, Lab units: neighbours closer than this are
+        joined).
+    """
     g = _check_granularity(granularity)
     return {"n_segments": max(1, min(int(round(4.0 * 500.0 ** g)), int(pixels))),
             "compactness": 10.0,
@@ -112,11 +143,25 @@ def slic_parameters(granularity, pixels):
 
 
 def felzenszwalb_parameters(granularity, pixels):
-    """Felzenszwalb parameters: ``scale``, ``sigma``, ``min_size`` (px)."""
+    """Felzenszwalb-Huttenlocher parameters for a granularity and a working-image size.
+
+    Parameters
+    ----------
+    granularity : float in [0, 1]
+        0 = coarse, 1 = fine.
+    pixels : int
+        Pixel count of the image the method runs on.
+
+    Returns
+    -------
+    params : dict
+        ``scale`` (float, k for colours in 0..255), ``sigma`` (float, px),
+        ``min_size`` (int, px).
+    """
     g = _check_granularity(granularity)
-    return {"scale": 1600.0 * (1.0 / 320.0) ** g,
+    return {"scale": 1600.0 * (1.0 / 100.0) ** g,
             "sigma": 0.8,
-            "min_size": max(2, int(round(pixels / (50.0 * 800.0 ** g))))}
+            "min_size": max(4, int(round(pixels / (50.0 * 300.0 ** g))))}
 
 
 # -- label helpers (numba) ---------------------------------------------------
@@ -222,13 +267,14 @@ def _pixel_edges(labels, count):
 
 
 @numba.njit(cache=True)
-def _absorb_small_rounds(labels, colors, count, min_area):
+def _absorb_small_rounds(labels, colors, count, min_area, forced):
     """Merge every region under ``min_area`` pixels into its most similar neighbour.
 
     Rounds on the region adjacency graph: at the start of a round every
-    region still under the limit picks the adjacent region whose mean colour
-    is nearest (ties: the lower id); then all picks are merged (union-find,
-    statistics summed at the roots).  Every round removes regions, so this
+    region still under the limit (or ``forced``) picks the adjacent region
+    whose mean colour is nearest (ties: the lower id); then all picks are
+    merged (union-find, statistics summed at the roots; a merged region stays
+    forced only if both parts were).  Every round removes regions, so this
     ends; it stops when no region is under the limit or only one is left.
 
     Returns labels numbered ``0 .. n-1`` in raster order of first appearance
@@ -240,6 +286,7 @@ def _absorb_small_rounds(labels, colors, count, min_area):
     edges_a = keys // count
     edges_b = keys % count
     parent = np.arange(count)
+    forced = forced.copy()
     best = np.empty(count, dtype=np.int64)
     best_d = np.empty(count, dtype=np.float64)
     alive = count
@@ -251,8 +298,8 @@ def _absorb_small_rounds(labels, colors, count, min_area):
             rb = _find(parent, edges_b[e])
             if ra == rb:
                 continue
-            small_a = area[ra] < min_area
-            small_b = area[rb] < min_area
+            small_a = area[ra] < min_area or forced[ra]
+            small_b = area[rb] < min_area or forced[rb]
             if not (small_a or small_b):
                 continue
             d = 0.0
@@ -275,6 +322,7 @@ def _absorb_small_rounds(labels, colors, count, min_area):
                 continue
             root, other = min(ra, rb), max(ra, rb)
             parent[other] = root
+            forced[root] = forced[root] and forced[other]
             area[root] += area[other]
             for c in range(channels):
                 sums[root, c] += sums[other, c]
@@ -283,6 +331,31 @@ def _absorb_small_rounds(labels, colors, count, min_area):
             break
         alive -= merged
     return _relabel_roots(labels, parent)
+
+
+@numba.njit(cache=True)
+def _slivers(labels, count):
+    """Regions without an interior pixel (one whose 4-neighbours share its label).
+
+    Such regions are at most about 2 px thick everywhere: the seams that
+    smoothing leaves along a sharp edge.  Outside the image counts as the
+    same label.
+    """
+    height, width = labels.shape
+    interior = np.zeros(count, dtype=np.int64)
+    for y in range(height):
+        for x in range(width):
+            v = labels[y, x]
+            if x > 0 and labels[y, x - 1] != v:
+                continue
+            if x + 1 < width and labels[y, x + 1] != v:
+                continue
+            if y > 0 and labels[y - 1, x] != v:
+                continue
+            if y + 1 < height and labels[y + 1, x] != v:
+                continue
+            interior[v] += 1
+    return interior == 0
 
 
 @numba.njit(cache=True)
@@ -355,7 +428,9 @@ def mean_shift(image, *, granularity=0.5):
     """EDISON-like mean-shift segmentation at the image's own size.
 
     ``cv2.pyrMeanShiftFiltering`` (one pyramid level for images of at least
-    32 px, at most 5 iterations) of the 8-bit Lab image; connected components
+    32 px, at most 5 iterations) of the 8-bit Lab image, padded by 4 px of
+    reflection because OpenCV leaves a pyramid level's outermost pixels
+    unrefined; connected components
     of 4-neighbours whose filtered colours differ by less than half the colour
     radius; then regions under the minimum area are merged into their most
     similar neighbour (mean filtered Lab colour) until none is left.
@@ -376,14 +451,18 @@ def mean_shift(image, *, granularity=0.5):
     image = _check_image(image)
     height, width = image.shape[:2]
     p = mean_shift_parameters(granularity, height * width)
-    lab = _lab8(image)
+    # OpenCV never refines the outermost pixels of a pyramid level (they keep
+    # the blurred coarse result), so filter a copy padded by reflection.
+    pad = _PYRAMID_PAD if min(height, width) >= 32 else 0
+    lab = cv2.copyMakeBorder(_lab8(image), pad, pad, pad, pad, cv2.BORDER_REFLECT_101)
     filtered = cv2.pyrMeanShiftFiltering(
-        lab, p["spatial_radius"], p["color_radius"],
-        maxLevel=1 if min(height, width) >= 32 else 0,
+        lab, p["spatial_radius"], p["color_radius"], maxLevel=1 if pad else 0,
         termcrit=(cv2.TERM_CRITERIA_MAX_ITER + cv2.TERM_CRITERIA_EPS, 5, 1))
+    filtered = np.ascontiguousarray(filtered[pad:pad + height, pad:pad + width])
     join = 0.5 * p["color_radius"]
     labels, count = _link_similar(filtered, join * join)
-    labels, count = _absorb_small_rounds(labels, filtered, count, float(p["min_area"]))
+    labels, count = _absorb_small_rounds(labels, filtered, count, float(p["min_area"]),
+                                         np.zeros(count, dtype=np.bool_))
     return _finish(labels, count)
 
 
@@ -410,7 +489,11 @@ def slic(image, *, granularity=0.5):
     height, width = image.shape[:2]
     p = slic_parameters(granularity, height * width)
     lab = cv2.cvtColor(np.clip(to_float(image), 0.0, 1.0), cv2.COLOR_RGB2Lab)
-    labels = _sk_slic(lab, n_segments=p["n_segments"], compactness=p["compactness"],
+    # skimage rescales its input to [0, 1]; scaling the compactness by the
+    # same span keeps it in Lab units (the usual m = 10 of SLIC).
+    span = float(lab.max() - lab.min())
+    compactness = p["compactness"] / span if span > 0 else p["compactness"]
+    labels = _sk_slic(lab, n_segments=p["n_segments"], compactness=compactness,
                       max_num_iter=6, convert2lab=False, enforce_connectivity=True,
                       start_label=0, channel_axis=-1)
     labels = np.ascontiguousarray(labels, dtype=np.int32)
@@ -424,6 +507,9 @@ def felzenszwalb(image, *, granularity=0.5):
     OpenCV's implementation (``cv2.ximgproc.segmentation``, the algorithm of
     ``skimage.segmentation.felzenszwalb`` at about twice the speed) on the
     8-bit RGB image; ``scale`` is the paper's ``k`` for colours in 0..255.
+    The Gaussian pre-smoothing leaves 1-2 px seams of in-between colour along
+    sharp edges as regions of their own; every region without an interior
+    pixel is merged into its most similar neighbour (mean RGB).
 
     Parameters
     ----------
@@ -441,9 +527,10 @@ def felzenszwalb(image, *, granularity=0.5):
     p = felzenszwalb_parameters(granularity, height * width)
     graph = cv2.ximgproc.segmentation.createGraphSegmentation(
         sigma=p["sigma"], k=p["scale"], min_size=p["min_size"])
-    labels = graph.processImage(to_uint8(image))
-    labels = np.ascontiguousarray(labels, dtype=np.int32)
-    labels, count = _relabel_first_appearance(labels, int(labels.max()) + 1)
+    rgb = to_uint8(image)
+    labels = np.ascontiguousarray(graph.processImage(rgb), dtype=np.int32)
+    count = int(labels.max()) + 1
+    labels, count = _absorb_small_rounds(labels, rgb, count, 0.0, _slivers(labels, count))
     return _finish(labels, count)
 
 
