@@ -154,7 +154,7 @@ def _labels_of(regions, shape):
 
 
 def paint(image, style, *, seed, ordering="random", lighting=True, progress=None,
-          regions=None):
+          regions=None, field=None):
     """Paint an image with curved brush strokes.
 
     Parameters
@@ -179,6 +179,10 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     regions : (H, W) int ndarray or RegionMap, optional
         Region labels; strokes stop where they would leave their seed's
         region, so one region's style does not bleed into another.
+    field : EdgeField, optional
+        Stroke orientation field for every layer (e.g. a designed field from
+        :func:`painter.design.design_field`).  By default each layer uses the
+        edge field of its own blurred reference.
 
     Returns
     -------
@@ -207,6 +211,8 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         raise PainterError(f"seed must be a non-negative integer, got {seed!r}")
     ordering = parse_ordering(ordering)
     labels = _labels_of(regions, (h, w))
+    if field is not None and tuple(field.shape) != (h, w):
+        raise PainterError(f"edge field has shape {tuple(field.shape)}, the image {(h, w)}")
     n_layers = int(round(style_map.max("layers")))
     report = _Progress(progress, 5 * n_layers + 1)
     report("start", 0)
@@ -233,10 +239,14 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         reference = timed("reference", f"{tag}: reference", _reference, image,
                           blur_factor * size * scale)
         radius = max(0.5, style_map.min("stroke_size") * scale)
-        field = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
-                      scale=min(1.0, 1.0 / radius))
+        if field is None:
+            tensor = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
+                           scale=min(1.0, 1.0 / radius)).tensor
+        else:
+            tensor = field.tensor
+            report(f"{tag}: edge field")
         strokes, params = timed("strokes", f"{tag}: strokes", plan_layer, reference, canvas,
-                                field.tensor, layer=i, style_map=style_map, rng=rng,
+                                tensor, layer=i, style_map=style_map, rng=rng,
                                 labels=labels)
         order = timed("order", f"{tag}: ordering", order_strokes, strokes.color, ordering,
                       rng=rng)

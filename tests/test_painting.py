@@ -147,3 +147,24 @@ def test_inputs_are_checked_and_not_mutated(astronaut_small):
         paint(image, {"opacity": 1}, seed=0)
     with pytest.raises(ValueError):
         paint(image, IMP, seed=0, ordering="sideways")
+
+
+def test_given_field_steers_every_layer(astronaut_small):
+    from painter.fields import EdgeField
+
+    h, w = astronaut_small.shape[:2]
+    tensor = np.zeros((h, w, 2), np.float32)
+    tensor[..., 0] = -1.0          # θ = π: major eigenvector vertical
+    field = EdgeField(tensor=tensor, strong=np.zeros((h, w), bool))
+    result = paint(astronaut_small, IMP.replace(min_length=3), seed=0, field=field,
+                   lighting=False)
+    s = result.strokes
+    seg = np.diff(s.points, axis=0)
+    same = np.repeat(np.arange(len(s)), s.lengths)[1:] == np.repeat(np.arange(len(s)),
+                                                                     s.lengths)[:-1]
+    seg = seg[same]
+    assert len(seg) > 100
+    assert np.all(np.abs(seg[:, 0]) < 1e-3)     # every step is vertical
+    with pytest.raises(painter.PainterError, match="field"):
+        paint(astronaut_small, IMP, seed=0,
+              field=EdgeField(tensor=tensor[:10], strong=np.zeros((10, w), bool)))
