@@ -39,10 +39,11 @@ import cv2
 import numpy as np
 from PIL import Image, ImageOps, UnidentifiedImageError
 
-from .errors import ImageDecodeError, ImageTooLarge, UnsupportedImageFormat
+from .errors import ImageDecodeError, ImageError, ImageTooLarge, UnsupportedImageFormat
 
 __all__ = [
     "ImageInfo",
+    "check_image",
     "load_image",
     "inspect_image",
     "normalize_upload",
@@ -377,3 +378,32 @@ def resize_to_max(image, max_size):
         np.ascontiguousarray(image), (new_width, new_height), interpolation=cv2.INTER_AREA
     )
     return out.reshape((new_height, new_width) + image.shape[2:])
+
+
+def check_image(image):
+    """Validate an engine image and return it as float32.
+
+    Parameters
+    ----------
+    image : (H, W, 3) ndarray
+        RGB values in [0, 1].
+
+    Returns
+    -------
+    (H, W, 3) float32 ndarray
+        ``image`` itself when it already is float32 (not copied).
+
+    Raises
+    ------
+    ImageError
+        If it is not an array of that shape, or a value is not finite or
+        outside [0, 1].
+    """
+    if not isinstance(image, np.ndarray):
+        raise ImageError(f"image must be a numpy array, got {type(image).__name__}")
+    if image.ndim != 3 or image.shape[2] != 3 or min(image.shape[:2]) < 1:
+        raise ImageError(f"image must have shape (H, W, 3), got {image.shape}")
+    image = image.astype(np.float32, copy=False)
+    if not np.isfinite(image).all() or image.min() < 0 or image.max() > 1:
+        raise ImageError("image values must be finite and lie in [0, 1]")
+    return image

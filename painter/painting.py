@@ -21,7 +21,7 @@ import numpy as np
 from .errors import PainterError, PaintingCancelled
 from .fields import blur, edge_field
 from .hertzmann import plan_layer
-from .imageio import encode_png
+from .imageio import check_image, encode_png
 from .lighting import apply_lighting
 from .ordering import order_strokes, parse_ordering
 from .render import render_strokes
@@ -102,17 +102,6 @@ class _Progress:
             raise
         except Exception as exc:
             raise PaintingCancelled(f"painting cancelled at {stage!r}: {exc}") from exc
-
-
-def _check_image(image):
-    if not isinstance(image, np.ndarray):
-        raise PainterError(f"image must be a numpy array, got {type(image).__name__}")
-    if image.ndim != 3 or image.shape[2] != 3 or min(image.shape[:2]) < 1:
-        raise PainterError(f"image must have shape (H, W, 3), got {image.shape}")
-    image = image.astype(np.float32, copy=False)
-    if not np.isfinite(image).all() or image.min() < 0 or image.max() > 1:
-        raise PainterError("image values must be finite and lie in [0, 1]")
-    return image
 
 
 def _reference(image, sigma):
@@ -196,7 +185,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         If ``progress`` raised.
     """
     start = time.perf_counter()
-    image = _check_image(image)
+    image = check_image(image)
     h, w = image.shape[:2]
     if isinstance(style, Style):
         style_map = StyleMap.uniform(style, (h, w))

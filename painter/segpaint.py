@@ -92,7 +92,7 @@ import numba
 import numpy as np
 
 from .errors import ImageError, StyleError
-from .imageio import resize_to_max
+from .imageio import check_image, resize_to_max
 from .lighting import apply_lighting
 from .ordering import parse_ordering
 from .painting import Painting, _Progress
@@ -379,17 +379,6 @@ class SegmentedImage:
                 f"boundary control points)")
 
 
-def _check_image(image):
-    if not isinstance(image, np.ndarray):
-        raise ImageError(f"image must be a numpy array, got {type(image).__name__}")
-    if image.ndim != 3 or image.shape[2] != 3 or min(image.shape[:2]) < 1:
-        raise ImageError(f"image must have shape (H, W, 3), got {image.shape}")
-    image = image.astype(np.float32, copy=False)
-    if not np.isfinite(image).all() or image.min() < 0 or image.max() > 1:
-        raise ImageError("image values must be finite and lie in [0, 1]")
-    return image
-
-
 def _region_stats(labels, image, count):
     """Area, mean colour, centroid and central second moments of every region."""
     h, w = labels.shape
@@ -574,7 +563,7 @@ def prepare(image, *, max_size=384, granularity=0.5):
         ``max_size``.
     """
     t_start = time.perf_counter()
-    image = _check_image(image)
+    image = check_image(image)
     if isinstance(max_size, bool) or not isinstance(max_size, numbers.Integral) or max_size < 8:
         raise StyleError(f"max_size must be an integer >= 8, got {max_size!r}", field="max_size")
     work = np.ascontiguousarray(resize_to_max(image, int(max_size)), dtype=np.float32)
