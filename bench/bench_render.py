@@ -3,7 +3,8 @@
 About 40k strokes in three layers (radius 8, 4 and 2 px; 1-16 control points
 spaced one radius apart, gently curving), drawn with bristle texture and both
 heights on.  Prints the median wall time of 5 runs after a warm-up run (which
-also compiles or loads the numba cache), plus the time of the lighting pass.
+also compiles or loads the numba cache), the CPU time they used (a steadier
+figure on a busy machine) and the time of the lighting pass.
 
 Run: ``.venv/bin/python bench/bench_render.py [--strokes N] [--size S]``
 """
@@ -16,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -69,10 +71,12 @@ def main(argv=None):
     out, out_h = render_strokes(strokes, canvas=canvas, height=height, **kw)
     apply_lighting(out, out_h, azimuth=135.0)
     warm = time.perf_counter() - t0
-    times, light = [], []
+    times, cpu, light = [], [], []
     for _ in range(args.runs):
         t0 = time.perf_counter()
+        c0 = time.process_time()
         out, out_h = render_strokes(strokes, canvas=canvas, height=height, **kw)
+        cpu.append(time.process_time() - c0)
         t1 = time.perf_counter()
         apply_lighting(out, out_h, azimuth=135.0)
         t2 = time.perf_counter()
@@ -82,7 +86,8 @@ def main(argv=None):
     print(f"{len(strokes)} strokes ({pts} control points) on {args.size}x{args.size}; "
           f"first run {warm:.2f} s (incl. compile/cache load)")
     print(f"render_strokes median of {args.runs}: {statistics.median(times) * 1000:.1f} ms "
-          f"(min {min(times) * 1000:.1f} ms)")
+          f"(min {min(times) * 1000:.1f} ms; CPU time of all threads, median "
+          f"{statistics.median(cpu) * 1000:.1f} ms, on {numba.get_num_threads()} threads)")
     print(f"apply_lighting median of {args.runs}: {statistics.median(light) * 1000:.1f} ms")
 
 

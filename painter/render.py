@@ -7,16 +7,19 @@ width, textured with an opacity map and drawn in order with "over"
 compositing; the same strokes with a height texture give the height field that
 :mod:`painter.lighting` shades (§5.5).  The strip is scan-converted directly:
 it is cut into one quad per chord of the sampled spline, bounded by the
-joints' bisectors, and every pixel takes its strip coordinates from the
-chord, which gives exact signed-distance anti-aliasing and round joins; round
-caps close both ends.
+joints' bisectors (in a bend much tighter than the brush, where the quad
+would fold over, by the rectangle around the chord's capsule), and every pixel
+takes its strip coordinates from the nearest chord whose quad holds it, which
+gives exact signed-distance anti-aliasing and round joins; round caps close
+both ends.
 
 Conventions
 -----------
 * Pixel ``[row, col]`` has its centre at ``x = col, y = row``.
 * Stroke ``i`` is drawn before stroke ``i + 1`` (the :class:`StrokeSet`'s
   order).  A pixel is composited at most once per stroke, so a stroke that
-  crosses itself does not double its paint there.
+  crosses itself does not double its paint there.  Pixels are painted when
+  their centre lies within ``radius + 0.5`` of the centre line.
 * Strip coordinates: ``u`` is the arc length along the centre line in pixels
   (continued past the end points into the round caps), ``s`` the signed
   offset across it, ``d = |s|`` the distance to it and ``v = s / radius``.
@@ -167,6 +170,32 @@ def _any_live(x_lo, x_hi, first, last, n_items, width, tiles, n_tcols):
     return False
 
 
+@numba.njit(cache=True, inline="always")
+def _claim(p, d, s, u, stroke, stamp, t_pix, t_d, t_s, t_u, nt):
+    """Record (distance, offset, arc length) of pixel ``p`` for the current
+    stroke; a pixel seen again keeps its nearest piece of the stroke.
+
+    ``stamp[2p]`` is the last stroke that claimed ``p`` and ``stamp[2p + 1]``
+    its slot in the claim buffers.
+    """
+    if stamp[2 * p] == stroke:
+        # Branch-free update: a data-dependent branch here costs far more.
+        k = stamp[2 * p + 1]
+        old = t_d[k]
+        w = np.float32(d < old)
+        t_d[k] = min(d, old)
+        t_s[k] = w * s + (np.float32(1.0) - w) * t_s[k]
+        t_u[k] = w * u + (np.float32(1.0) - w) * t_u[k]
+        return nt
+    stamp[2 * p] = stroke
+    stamp[2 * p + 1] = nt
+    t_pix[nt] = p
+    t_d[nt] = d
+    t_s[nt] = s
+    t_u[nt] = u
+    return nt + 1
+
+
 @numba.njit(cache=True)
 def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n_items,
                  stroke, width, height, stamp, trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, nt):
@@ -185,6 +214,21 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n
     y2 = by - nby
     x3 = ax - nax
     y3 = ay - nay
+    if (x1 - x0) * dx + (y1 - y0) * dy <= -ln or (x2 - x3) * dx + (y2 - y3) * dy <= -ln:
+        # In a bend much tighter than the brush the joint lines cross well
+        # inside the strip and the quad folds over: take the rectangle around
+        # the chord's capsule instead (shallow folds are covered by the
+        # neighbouring quads; each pixel keeps its nearest chord).
+        ex = dx * wh
+        ey = dy * wh
+        x0 = ax - ex - ey
+        y0 = ay - ey + ex
+        x1 = bx + ex - ey
+        y1 = by + ey + ex
+        x2 = bx + ex + ey
+        y2 = by + ey - ex
+        x3 = ax - ex + ey
+        y3 = ay - ey - ex
     y_lo = max(0, int(np.ceil(min(min(y0, y1), min(y2, y3)))))
     y_hi = min(height - 1, int(np.floor(max(max(y0, y1), max(y2, y3)))))
     if y_lo > y_hi:
@@ -220,7 +264,7 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n
             row = y * width
             for x in range(xs, xe + 1):
                 p = row + x
-                if trans[p] < _COVERED or stamp[p] == stroke:
+                if trans[p] < _COVERED:
                     continue
                 px = x - ax
                 t = px * dx + py * dy
@@ -243,12 +287,8 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n
                     if d > wh:
                         continue
                     s = cr
-                stamp[p] = stroke
-                t_pix[nt] = p
-                t_d[nt] = d
-                t_s[nt] = s
-                t_u[nt] = ua + t
-                nt += 1
+                nt = _claim(p, np.float32(d), np.float32(s), np.float32(ua + t), stroke, stamp,
+                            t_pix, t_d, t_s, t_u, nt)
     return nt
 
 
@@ -282,18 +322,15 @@ def _raster_disc(cx, cy, dx, dy, u0, wh, item, n_items, stroke, width, height, s
             row = y * width
             for x in range(xs, xe + 1):
                 p = row + x
-                if trans[p] < _COVERED or stamp[p] == stroke:
+                if trans[p] < _COVERED:
                     continue
                 px = x - cx
                 d2 = px * px + py * py
                 if d2 > wh2:
                     continue
-                stamp[p] = stroke
-                t_pix[nt] = p
-                t_d[nt] = np.sqrt(d2)
-                t_s[nt] = dx * py - dy * px
-                t_u[nt] = u0 + px * dx + py * dy
-                nt += 1
+                nt = _claim(p, np.float32(np.sqrt(d2)), np.float32(dx * py - dy * px),
+                            np.float32(u0 + px * dx + py * dy), stroke, stamp,
+                            t_pix, t_d, t_s, t_u, nt)
     return nt
 
 
@@ -584,7 +621,7 @@ def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radi
     height, width = hfield.shape
     rows, max_touched = _stroke_rows(samples, sample_off, radius, height, width)
     npix = height * width
-    stamp = np.full(npix, -1, np.int32)
+    stamp = np.full(2 * npix, -1, np.int32)
     trans = np.ones(npix, np.float32)
     acc = out.reshape(-1)
     acc_h = out_h.reshape(-1)

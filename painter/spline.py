@@ -212,8 +212,10 @@ def _sample_fill(bez, seg_off, counts, sample_off, samples, arclen):
                     w1 = 3.0 * mt * mt * t
                     w2 = 3.0 * mt * t * t
                     w3 = t * t * t
-                    x = w0 * bez[m, 0, 0] + w1 * bez[m, 1, 0] + w2 * bez[m, 2, 0] + w3 * bez[m, 3, 0]
-                    y = w0 * bez[m, 0, 1] + w1 * bez[m, 1, 1] + w2 * bez[m, 2, 1] + w3 * bez[m, 3, 1]
+                    x = (w0 * bez[m, 0, 0] + w1 * bez[m, 1, 0]
+                         + w2 * bez[m, 2, 0] + w3 * bez[m, 3, 0])
+                    y = (w0 * bez[m, 0, 1] + w1 * bez[m, 1, 1]
+                         + w2 * bez[m, 2, 1] + w3 * bez[m, 3, 1])
                 if s == sample_off[i + 1] - 1:
                     # The last sample is the curve's end point exactly.
                     x = bez[seg_off[i + 1] - 1, 3, 0]
@@ -244,10 +246,10 @@ def sample_strokes(strokes_points, offsets, *, spacing=1.0, tolerance=0.1):
         of equal parameter step, so its chords average at most ``spacing``
         (single chords may be somewhat longer where the curve speeds up).
     tolerance : float, optional
-        Largest distance, in pixels, between a chord and the curve; curved
-        parts get more samples than ``spacing`` alone would give.  The
-        straight first and last pieces of a clamped spline are merged into
-        their neighbours' chords.
+        Largest distance, in pixels, between a chord and the curve, so curved
+        parts get more samples than ``spacing`` alone would give.  (The
+        straight first and last pieces of a clamped spline merge into their
+        neighbours' chords, which can stray a little more.)
 
     Returns
     -------
@@ -276,7 +278,7 @@ def sample_strokes(strokes_points, offsets, *, spacing=1.0, tolerance=0.1):
     tolerance = float(tolerance)
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f"tolerance must be positive and finite, got {tolerance!r}")
-    spacing = np.ascontiguousarray(np.broadcast_to(spacing, (n,)))
+    spacing = np.array(np.broadcast_to(spacing, (n,)), dtype=np.float64)
     bez, seg_off = strokes_to_bezier(points, offsets)
     counts = _segment_counts(bez, seg_off, spacing, tolerance)
     per_stroke = np.add.reduceat(counts, seg_off[:-1]) if n else np.zeros(0, np.int64)

@@ -165,6 +165,34 @@ def test_dab_is_a_round_disc():
     np.testing.assert_allclose(coverage(out), np.clip(r + 0.5 - d, 0, 1), atol=1e-5)
 
 
+def polyline_distance(shape, pts):
+    d = np.full(shape, np.inf)
+    for a, b in zip(pts[:-1], pts[1:]):
+        d = np.minimum(d, seg_distance(shape, a, b))
+    return d
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sharp_bends_are_covered_exactly(seed):
+    # Strokes that turn by up to ~90 degrees per control point, with brushes
+    # wider than their bends: coverage must still follow the distance to the
+    # spline (to within the polyline tolerance, about 0.2 px; a hole would
+    # show as an error near 1).
+    rng = np.random.default_rng(seed)
+    h = w = 64
+    for _ in range(8):
+        r = float(rng.choice([1.5, 4.0, 9.0]))
+        ang = np.cumsum(rng.normal(0, 1.0, int(rng.integers(3, 9))))
+        pts = 32 + np.cumsum(np.stack([np.cos(ang), np.sin(ang)], 1) * r, axis=0)
+        pts -= pts.mean(axis=0) - 32
+        s = make_set(Stroke(points=tuple(map(tuple, pts)), radius=r, color=(0, 0, 0, 1)),
+                     width=w, height=h)
+        out, _ = render(s, bristle=0.0)
+        dense, _, _ = sample_strokes(s.points, s.offsets, spacing=0.05, tolerance=0.005)
+        want = np.clip(r + 0.5 - polyline_distance((h, w), dense.astype(float)), 0, 1)
+        np.testing.assert_allclose(coverage(out), want, atol=0.3)
+
+
 def test_later_strokes_paint_over_earlier_ones():
     red = Stroke(points=((10.0, 24.0), (70.0, 24.0)), radius=6, color=(1, 0, 0, 1))
     blue = Stroke(points=((40.0, 5.0), (40.0, 43.0)), radius=6, color=(0, 0, 1, 1))
