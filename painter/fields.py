@@ -222,6 +222,23 @@ def _jacobi_channels(solution, src, known, sweeps):
                                             sweeps) for i in range(0, c, 4)], axis=2)
 
 
+def _group_quantile(values, labels, where, q):
+    """Per-pixel map of the ``q`` quantile of ``values[where]`` within each label."""
+    labels = np.asarray(labels)
+    _, inverse = np.unique(labels, return_inverse=True)
+    inverse = inverse.reshape(labels.shape)
+    groups = inverse[where]
+    vals = values[where]
+    order = np.lexsort((vals, groups))
+    counts = np.bincount(groups, minlength=inverse.max() + 1)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    pick = starts + np.floor(q * np.maximum(counts - 1, 0)).astype(np.int64)
+    level = np.full(len(counts), np.inf, np.float32)
+    has = counts > 0
+    level[has] = vals[order][pick[has]]
+    return level[inverse]
+
+
 @dataclass(frozen=True)
 class EdgeField:
     """A tensor edge field over an image.
@@ -271,7 +288,7 @@ class EdgeField:
 
 
 def edge_field(image, *, sigma=2.0, strong_quantile=0.75, min_strength=1e-3,
-               iterations=25, propagate=True, scale=1.0):
+               iterations=25, propagate=True, scale=1.0, labels=None):
     """Tensor edge field of an image, with strong edges propagated.
 
     Parameters
@@ -297,6 +314,10 @@ def edge_field(image, *, sigma=2.0, strong_quantile=0.75, min_strength=1e-3,
         interpolate the tensor back to full size.  Fields of heavily blurred
         references lose nothing at a lower resolution; ``sigma`` is given in
         full-resolution pixels.
+    labels : (H, W) int ndarray, optional
+        Region map: the strong-edge quantile is taken within each region, so
+        that a region's strong edges do not depend on its neighbours'
+        contrast.
 
     Returns
     -------
@@ -311,9 +332,11 @@ def edge_field(image, *, sigma=2.0, strong_quantile=0.75, min_strength=1e-3,
     small = (max(1, round(w * scale)), max(1, round(h * scale)))
     if scale < 1.0 and small != (w, h):
         reduced = cv2.resize(image, small, interpolation=cv2.INTER_AREA)
+        small_labels = None if labels is None else cv2.resize(
+            np.asarray(labels, np.int32), small, interpolation=cv2.INTER_NEAREST)
         field = edge_field(reduced, sigma=sigma * small[0] / w, strong_quantile=strong_quantile,
                            min_strength=min_strength * w / small[0], iterations=iterations,
-                           propagate=propagate)
+                           propagate=propagate, labels=small_labels)
         tensor = cv2.resize(field.tensor, (w, h), interpolation=cv2.INTER_LINEAR)
         strong = cv2.resize(field.strong.astype(np.uint8), (w, h),
                             interpolation=cv2.INTER_NEAREST).astype(bool)
@@ -326,10 +349,11 @@ def edge_field(image, *, sigma=2.0, strong_quantile=0.75, min_strength=1e-3,
     if not propagate:
         return EdgeField(tensor=np.where(candidates[..., None], tensor, 0).astype(np.float32),
                          strong=candidates)
-    if candidates.any():
-        level = np.quantile(mag[candidates], strong_quantile)
-        strong = candidates & (mag >= level)
-    else:
+    if not candidates.any():
         strong = candidates
+    elif labels is None:
+        strong = candidates & (mag >= np.quantile(mag[candidates], strong_quantile))
+    else:
+        strong = candidates & (mag >= _group_quantile(mag, labels, candidates, strong_quantile))
     filled = diffuse(tensor, strong, iterations=iterations)
     return EdgeField(tensor=filled.astype(np.float32), strong=strong)

@@ -185,14 +185,20 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None)
     n = len(seeds)
     if n == 0:
         return StrokeSet.empty(width=w, height=h), {}
-    # Seed positions and parameters at the seed.
-    first = style_map.sample(*np.rint(seeds[:, ::-1]).astype(np.int64).T)
+    # Parameters come from the cell's seed; position jitter may not carry a
+    # seed into another region (it would paint there in this style).
+    cell_pix = np.rint(seeds).astype(np.int64)
+    params = style_map.sample(cell_pix[:, 1], cell_pix[:, 0])
     jitter = rng.uniform(-0.5, 0.5, size=(n, 2)).astype(np.float32)
-    seeds += jitter * (first["jitter_position"] * spacing)[:, None]
-    seeds[:, 0] = np.clip(seeds[:, 0], 0, w - 1)
-    seeds[:, 1] = np.clip(seeds[:, 1], 0, h - 1)
-    pix = np.rint(seeds).astype(np.int64)
-    params = style_map.sample(pix[:, 1], pix[:, 0])
+    moved = seeds + jitter * (params["jitter_position"] * spacing)[:, None]
+    moved[:, 0] = np.clip(moved[:, 0], 0, w - 1)
+    moved[:, 1] = np.clip(moved[:, 1], 0, h - 1)
+    pix = np.rint(moved).astype(np.int64)
+    if labels is not None:
+        stay = labels[pix[:, 1], pix[:, 0]] == labels[cell_pix[:, 1], cell_pix[:, 0]]
+        moved[~stay] = seeds[~stay]
+        pix[~stay] = cell_pix[~stay]
+    seeds = moved
     radius = np.maximum(0.5, params["stroke_size"] * scale).astype(np.float32)
     base = reference[pix[:, 1], pix[:, 0]]
     colors = stroke_colors(

@@ -227,10 +227,13 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         scale = 0.5 ** (i + 1)
         reference = timed("reference", f"{tag}: reference", _reference, image,
                           blur_factor * size * scale)
-        radius = max(0.5, style_map.min("stroke_size") * scale)
+        # The field's resolution follows the layer's largest brush, and its
+        # strong edges are chosen per region, so that one region's style does
+        # not change another's stroke directions.
+        radius = max(0.5, style_map.max("stroke_size") * scale)
         if field is None:
             tensor = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
-                           scale=min(1.0, 1.0 / radius)).tensor
+                           scale=min(1.0, 1.0 / radius), labels=labels).tensor
         else:
             tensor = field.tensor
             report(f"{tag}: edge field")
@@ -246,7 +249,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
                 height=height, bristle=params["bristle"][order],
                 texture_scale=params["texture_scale"][order],
                 brush_height=params["brush_height"][order],
-                stroke_height=params["stroke_height"][order])
+                stroke_height=params["stroke_height"][order], clip=labels)
         else:
             report(f"{tag}: rendering")
         layers.append(strokes)

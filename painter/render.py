@@ -404,7 +404,7 @@ def _raster_stroke(samples, arclen, s0, s1, wh, item, n_items, stroke, width, he
 # --------------------------------------------------------------- shading
 @numba.njit(cache=True)
 def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
-           n_tcols, width):
+           n_tcols, width, clip, region):
     """Composite the current stroke under the later ones at its claimed pixels.
 
     Two passes: the opacity and height target of every pixel first (written
@@ -479,6 +479,8 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
         if a <= zero:
             continue
         p = t_pix[k]
+        if region >= 0 and clip[p] != region:
+            continue            # clipped at the boundary of the stroke's region
         t0 = trans[p]
         wgt = t0 * a
         c = 3 * p
@@ -497,7 +499,7 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
 @numba.njit(cache=True)
 def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
                  samples, sample_off, arclen, y_range, radius, color, seeds, bristle, tscale,
-                 brush_h, stroke_h, max_samples, max_touched):
+                 brush_h, stroke_h, max_samples, max_touched, clip, regions):
     """Draw every stroke into the rows of the bands of ``item``, front to back.
 
     The strokes are visited last first and composited *under* what is
@@ -580,7 +582,7 @@ def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc
                 tabj = np.zeros(2 * nqf, np.float32)
             _build_texture(tab, tabf, tabj, seed, nqf, nw, b > 0.0)
         _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
-               n_tcols, width)
+               n_tcols, width, clip, regions[i])
 
 
 @numba.njit(cache=True)
@@ -616,7 +618,7 @@ def _stroke_rows(samples, sample_off, radius, height, width):
 
 @numba.njit(cache=True, parallel=True)
 def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radius, color, seeds,
-                   bristle, tscale, brush_h, stroke_h, n_items, max_samples):
+                   bristle, tscale, brush_h, stroke_h, n_items, max_samples, clip, regions):
     """Paint into ``out`` / ``out_h`` (zeros on entry) over ``canvas`` / ``hfield``."""
     height, width = hfield.shape
     rows, max_touched = _stroke_rows(samples, sample_off, radius, height, width)
@@ -638,7 +640,7 @@ def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radi
     for item in prange(n_items):
         _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
                      samples, sample_off, arclen, rows, radius, color, seeds, bristle, tscale,
-                     brush_h, stroke_h, max_samples, max_touched)
+                     brush_h, stroke_h, max_samples, max_touched, clip, regions)
     # What shows through the strokes: the canvas and height painted over.
     flat_canvas = canvas.reshape(-1)
     flat_height = hfield.reshape(-1)
@@ -673,7 +675,7 @@ def _as_input(arr):
 
 
 def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
-                   brush_height=0.5, stroke_height=0.5):
+                   brush_height=0.5, stroke_height=0.5, clip=None):
     """Draw strokes over a canvas and its height field.
 
     Parameters
@@ -695,6 +697,10 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     stroke_height : float or (N,) array_like, optional
         Relief of each stroke's rounded body (pp4), which makes height steps
         at stroke edges.  >= 0.
+    clip : (H, W) int ndarray, optional
+        Region labels: each stroke paints only pixels of the region that
+        holds its first control point (its seed), so it is clipped at the
+        region's boundary (Kagaya §5.4.1).
 
     Returns
     -------
@@ -748,10 +754,25 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     samples, sample_off, arclen = sample_strokes(strokes.points, strokes.offsets,
                                                  spacing=spacing, tolerance=0.2)
     h, w = height.shape
+    if clip is None:
+        clip_flat = np.zeros(1, np.int32)
+        regions = np.full(n, -1, np.int32)
+    else:
+        clip = np.asarray(clip)
+        if clip.shape != (h, w):
+            raise ValueError(f"clip must have shape {(h, w)}, got {clip.shape}")
+        clip_flat = np.ascontiguousarray(clip, np.int32).reshape(-1)
+        seed_xy = strokes.points[strokes.offsets[:-1]]
+        cols = np.clip(np.rint(seed_xy[:, 0]), 0, w - 1).astype(np.int64)
+        rows = np.clip(np.rint(seed_xy[:, 1]), 0, h - 1).astype(np.int64)
+        regions = np.ascontiguousarray(clip_flat[rows * w + cols], np.int32)
+        if regions.min(initial=0) < 0:
+            raise ValueError("clip labels must be non-negative")
     n_items = max(1, min(numba.get_num_threads(), (h + _BAND_ROWS - 1) // _BAND_ROWS))
     out = np.zeros((h, w, 3), np.float32)
     out_h = np.zeros((h, w), np.float32)
     _render_kernel(_as_input(canvas), _as_input(height), out, out_h, samples,
                    sample_off, arclen, radius, color, strokes.texture, bristle, texture_scale,
-                   brush_height, stroke_height, n_items, int(np.diff(sample_off).max()))
+                   brush_height, stroke_height, n_items, int(np.diff(sample_off).max()),
+                   clip_flat, regions)
     return out, out_h

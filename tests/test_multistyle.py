@@ -1,0 +1,78 @@
+import cv2
+import numpy as np
+from skimage import data, transform
+
+from painter import get_preset, paint
+from painter.color import rgb_to_hsv
+from painter.propagation import propagate_styles
+
+
+def _photo():
+    return transform.resize(data.coffee(), (120, 160), anti_aliasing=True).astype(np.float32)
+
+
+def _disc_labels(h, w):
+    yy, xx = np.mgrid[0:h, 0:w]
+    return (np.hypot(xx - w / 2, yy - h / 2) < 40).astype(np.int32)   # 1 = foreground
+
+
+def _saturation(img, mask):
+    return rgb_to_hsv(img[mask])[:, 1].mean()
+
+
+def test_background_preset_desaturates_background_only():
+    img = _photo()
+    labels = _disc_labels(*img.shape[:2])
+    fg_style = get_preset("impressionist").style
+    bg_style = get_preset("kagaya-pointillism").style.replace(shift_saturation=-0.8)
+    smap = propagate_styles(labels, {1: fg_style, 0: bg_style})
+    singles = [paint(img, fg_style, seed=k, lighting=False, regions=labels) for k in range(3)]
+    multis = [paint(img, smap, seed=k, lighting=False, regions=labels) for k in range(3)]
+    single, multi = singles[0], multis[0]
+    bg = labels == 0
+    fg = cv2.erode(labels.astype(np.uint8), np.ones((17, 17), np.uint8)).astype(bool)
+    assert _saturation(multi.unlit, bg) < 0.5 * _saturation(single.unlit, bg)
+    # The foreground keeps its look: over a few seeds, the same mean colour and
+    # saturation within the seed-to-seed noise (about 0.015 here).
+    mean_single = np.mean([p.unlit[fg].mean(0) for p in singles], axis=0)
+    mean_multi = np.mean([p.unlit[fg].mean(0) for p in multis], axis=0)
+    assert np.abs(mean_multi - mean_single).max() < 0.03
+    sat_single = np.mean([_saturation(p.unlit, fg) for p in singles])
+    sat_multi = np.mean([_saturation(p.unlit, fg) for p in multis])
+    assert abs(sat_multi - sat_single) < 0.03
+    # Background strokes are dabs, foreground strokes are long.
+    seeds = multi.strokes.points[multi.strokes.offsets[:-1]].astype(int)
+    in_fg = labels[seeds[:, 1], seeds[:, 0]] == 1
+    assert (multi.strokes.lengths[~in_fg] == 1).all()
+    assert multi.strokes.lengths[in_fg].max() > 4
+
+
+def test_strokes_stay_in_their_seed_region():
+    img = _photo()
+    labels = _disc_labels(*img.shape[:2])
+    result = paint(img, get_preset("impressionist").style, seed=2, regions=labels)
+    s = result.strokes
+    region_of_point = labels[np.rint(s.points[:, 1]).astype(int), np.rint(s.points[:, 0]).astype(int)]
+    seed_region = np.repeat(region_of_point[s.offsets[:-1]], s.lengths)
+    assert (region_of_point == seed_region).all()
+
+
+def test_clipping_keeps_region_paint_inside_region():
+    img = _photo()
+    labels = _disc_labels(*img.shape[:2])
+    style = get_preset("impressionist").style
+    result = paint(img, style, seed=1, lighting=False, regions=labels)
+    s = result.strokes
+    seed_xy = np.rint(s.points[s.offsets[:-1]]).astype(int)
+    in_fg = labels[seed_xy[:, 1], seed_xy[:, 0]] == 1
+    from painter.render import render_strokes
+    blank = np.zeros_like(img)
+    only_fg, _ = render_strokes(s.take(np.flatnonzero(in_fg)), canvas=blank,
+                                height=np.zeros(img.shape[:2], np.float32), bristle=0,
+                                clip=labels)
+    painted = only_fg.max(axis=2) > 0
+    assert painted[labels == 1].mean() > 0.5
+    assert not painted[labels == 0].any()
+    unclipped, _ = render_strokes(s.take(np.flatnonzero(in_fg)), canvas=blank,
+                                  height=np.zeros(img.shape[:2], np.float32), bristle=0)
+    assert (unclipped.max(axis=2) > 0)[labels == 0].any()   # clipping really did work
