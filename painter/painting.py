@@ -210,6 +210,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     timings = dict.fromkeys(("reference", "field", "strokes", "order", "render"), 0.0)
 
     def timed(stage, label, fn, *args, **kwargs):
+        report(label, 0)                  # announce the stage, then count it done
         t0 = time.perf_counter()
         out = fn(*args, **kwargs)
         timings[stage] += time.perf_counter() - t0
