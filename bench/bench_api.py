@@ -73,7 +73,7 @@ class Client:
                                  {"Content-Type": f"multipart/form-data; boundary={boundary}"})
         return status, json.loads(data)
 
-    def paint_and_wait(self, payload, poll=0.01):
+    def paint_and_wait(self, payload, poll=0.025):
         """POST a painting and poll it; returns (seconds POST->done, final body)."""
         start = time.perf_counter()
         status, body = self.json("POST", "/api/v1/paintings", payload)
@@ -117,6 +117,17 @@ def rss_kib(pid):
             if key in ("VmRSS", "VmHWM"):
                 values[key] = int(rest.split()[0])
     return values.get("VmRSS", 0), values.get("VmHWM", 0)
+
+
+def wait_for_thumbnails(client, timeout=120):
+    """Let ``serve``'s warm-up (engine load + preset thumbnails) finish first."""
+    status, body = client.json("GET", "/api/v1/presets")
+    deadline = time.monotonic() + timeout
+    for preset in body["presets"]:
+        while client.call("GET", preset["thumbnail_url"])[0] != 200:
+            if time.monotonic() > deadline:
+                raise RuntimeError("thumbnails not ready")
+            time.sleep(0.1)
 
 
 def start_server(instance, port, log):
@@ -209,6 +220,7 @@ def main(argv=None):
             proc = start_server(Path(tmp) / "instance", port, log)
             try:
                 owner = Client(base)
+                wait_for_thumbnails(owner)
                 status, image = owner.upload(photo_png(args.size))
                 if status != 201:
                     raise RuntimeError(f"upload answered {status}: {image}")

@@ -12,6 +12,7 @@ Modules
 ``server.identity``    session owners and API tokens
 ``server.errors``      JSON error responses
 ``server.api``         the HTTP API v1 blueprint
+``server.regions_api`` segmentations, style-map and field previews (issues 4, 5)
 ``server.validation``  request body checks
 ``server.openapi``     the OpenAPI 3.1 document
 ``server.pages``       the editor page blueprint
@@ -80,7 +81,11 @@ def create_app(test_config=None, *, instance_path=None):
     _celery_init_app(app)
     app.register_blueprint(pages.bp)
     app.register_blueprint(api.bp)
+    from . import regions_api
+    app.register_blueprint(regions_api.bp)
     app.register_blueprint(health.bp)
+    from . import evolution_api
+    evolution_api.init_app(app)
 
     @app.after_request
     def _security_headers(response):

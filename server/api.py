@@ -19,6 +19,7 @@ from .db import get_db, new_id, read_blob, store_blob
 from .errors import ApiError
 from .identity import create_token, current_owner_id, ensure_owner
 from .models import Image, Job
+from .regions_api import painting_design, public_design
 from .validation import painting_parameters, read_json_object
 
 __all__ = ["bp", "painting_resource", "image_resource"]
@@ -185,7 +186,7 @@ def painting_resource(job):
         "timings": job.timings,
         "parameters": {"image_id": job.image_id, "preset": job.preset, "style": job.style,
                        "seed": job.seed, "max_size": job.max_size, "ordering": job.ordering,
-                       "lighting": job.lighting},
+                       "lighting": job.lighting, **public_design(job.design)},
         "stroke_count": job.stroke_count,
         "width": job.width,
         "height": job.height,
@@ -204,9 +205,10 @@ def post_painting():
     params = painting_parameters(read_json_object())
     image = _owned(Image, params["image_id"], "image", field="image_id")
     seed = params["seed"] if params["seed"] is not None else secrets.randbits(32)
+    design = painting_design(params, image)
     job = jobs.create_job(owner_id, image.id, preset=params["preset"], style=params["style"],
                           seed=seed, max_size=params["max_size"], ordering=params["ordering"],
-                          lighting=params["lighting"])
+                          lighting=params["lighting"], design=design)
     try:
         jobs.enqueue(job.id)
     except Exception as exc:

@@ -77,15 +77,18 @@ def serve_command(argv):
     from waitress import create_server
 
     from . import create_app
-    from .embedded import EmbeddedWorker, recover_jobs
+    from .embedded import EmbeddedWorker, recover_jobs, warm_up
     from .tasks import broker_url, is_filesystem_broker
     from .watchdog import Watchdog
 
     app = create_app(instance_path=_instance_path(args.instance))
     worker = watchdog = None
+    # waitress answers bodies over its own limit with a plain-text page before
+    # Flask sees them; keep its limit well above MAX_CONTENT_LENGTH so that
+    # ordinary oversized uploads get the JSON 413 from Flask.
+    body_limit = max(8 * app.config["MAX_CONTENT_LENGTH"], 256 * 1024 * 1024)
     server = create_server(app, host=args.host, port=args.port, threads=args.threads,
-                           ident="painterly", max_request_body_size=app.config[
-                               "MAX_CONTENT_LENGTH"] + 1024 * 1024)
+                           ident="painterly", max_request_body_size=body_limit)
     try:
         if not args.no_worker:
             if is_filesystem_broker(app):
@@ -94,14 +97,16 @@ def serve_command(argv):
         watchdog = Watchdog(app)
         watchdog.check_once()
         watchdog.start()
+        warm_up(app)
         signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
-        log.info("Painterly studio on http://%s:%d/ (instance %s, broker %s)",
+        log.info("Painterly studio on http://%s:%s/ (instance %s, broker %s)",
                  args.host, server.effective_port, app.instance_path,
                  broker_url(app).split("@")[-1])
-        server.run()
+        server.run()            # returns on SIGINT/SIGTERM
     except KeyboardInterrupt:
-        log.info("shutting down")
+        pass
     finally:
+        log.info("shutting down")
         server.close()
         if watchdog is not None:
             watchdog.stop()

@@ -82,6 +82,12 @@ def _strip_html(text):
     return re.sub(r"<[^>]+>", "", text or "").strip()
 
 
+def _body_limit():
+    from flask import has_request_context, request
+
+    return request.max_content_length if has_request_context() else None
+
+
 def _api_error(exc):
     return error_response(exc.status, exc.code, exc.message, field=exc.field,
                           headers=exc.headers)
@@ -91,7 +97,9 @@ def _http_error(exc):
     status = exc.code or 500
     code = _HTTP_CODES.get(status, "http_error")
     if status == 413:
-        message = "The request body is larger than the server accepts."
+        message = "The request body is larger than the server accepts"
+        limit = _body_limit()
+        message += f" ({limit:,} bytes at most)." if limit else "."
     else:
         message = _strip_html(exc.description) or exc.name
     headers = {}

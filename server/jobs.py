@@ -9,8 +9,9 @@ failure) is conditional on that claim and on ``status = 'running'``.  So:
   queued (and a duplicate result write would find the claim gone);
 * cancelling is one update of the row; the running attempt notices at its next
   progress write (at most ~10 per second) and stops the engine;
-* a job whose worker died (no heartbeat for ``JOB_STALE_AFTER`` seconds) is
-  taken over by a redelivered message or by the watchdog, at most
+* an attempt beats (``heartbeat_at``) at every progress write and from a
+  heartbeat thread; a job whose worker died (no beat for ``JOB_STALE_AFTER``
+  seconds) is taken over by a redelivered message or by the watchdog, at most
   ``JOB_MAX_ATTEMPTS`` times, then failed; a job running past
   ``JOB_TIME_LIMIT`` is failed.
 
@@ -30,7 +31,7 @@ from sqlalchemy import delete, select, update
 from sqlalchemy.exc import IntegrityError
 
 from .db import get_db, new_id, read_blob
-from .models import ACTIVE_STATUSES, Image, Job, Result, utcnow
+from .models import ACTIVE_STATUSES, Blob, Image, Job, Result, utcnow
 from .results import encode_painting, store_results
 
 __all__ = ["PAINT_TASK", "create_job", "enqueue", "cancel_job", "delete_job",
@@ -63,13 +64,19 @@ def _config(name):
 
 
 # --------------------------------------------------------------- web side
-def create_job(owner_id, image_id, *, preset, style, seed, max_size, ordering, lighting):
-    """Insert a queued job (committed) and return it; call :func:`enqueue` next."""
+def create_job(owner_id, image_id, *, preset, style, seed, max_size, ordering, lighting,
+               design=None):
+    """Insert a queued job (committed) and return it; call :func:`enqueue` next.
+
+    ``design``: the checked region styles and field design
+    (:func:`server.regions_api.painting_design`), or None.
+    """
     db = get_db()
     now = utcnow()
     job = Job(id=new_id(), owner_id=owner_id, image_id=image_id, status="queued",
               progress=0.0, created_at=now, queued_at=now, preset=preset, style=style,
-              seed=seed, max_size=max_size, ordering=ordering, lighting=lighting)
+              seed=seed, max_size=max_size, ordering=ordering, lighting=lighting,
+              design=design)
     db.add(job)
     db.commit()
     return job
@@ -110,8 +117,6 @@ def cancel_job(job_id):
 
 def delete_job(job_id):
     """Delete a finished job and its result blobs (committed)."""
-    from .models import Blob
-
     db = get_db()
     blob_ids = db.scalars(select(Result.blob_id).where(Result.job_id == job_id)).all()
     db.execute(delete(Result).where(Result.job_id == job_id))
@@ -258,9 +263,66 @@ def _paint(job, reporter):
     reporter(0.0, "loading")
     pixels = resize_to_max(load_image(data, max_pixels=_config("MAX_IMAGE_PIXELS")),
                            job.max_size)
+    if job.segmentation is not None:      # finished from an evolution (issue 6)
+        from painter.segpaint import SegmentationParams, paint_segmented, prepare
+
+        reporter(0.05, "segmentation")
+        return paint_segmented(prepare(pixels, max_size=job.max_size),
+                               SegmentationParams.from_dict(job.segmentation), seed=job.seed,
+                               lighting=job.lighting, progress=reporter)
     style = Style.from_dict(job.style)
+    if job.design:
+        return _paint_designed(job, image, pixels, style, reporter)
     return paint(pixels, style, seed=job.seed, ordering=job.ordering,
                  lighting=job.lighting, progress=reporter)
+
+
+def _paint_designed(job, image, pixels, style, reporter):
+    """Paint with region styles and/or a designed field (issues 4 and 5).
+
+    The segmentation's labels (full image size) are resized nearest to the
+    painting; regions with a style are the heat sources of
+    :func:`painter.propagation.propagate_styles` (a region too small to
+    survive the resize is left out); elements are scaled to the painting
+    size and composed into the field by :func:`painter.design.design_field`.
+    """
+    import numpy as np
+    from painter.design import DesignElement, design_field
+    from painter.painting import paint
+    from painter.propagation import StyleMap, propagate_styles
+    from painter.regions import RegionMap
+    from painter.style import Style
+
+    from .regions_api import resize_labels
+
+    design = job.design
+    shape = pixels.shape[:2]
+    labels = None
+    style_map = style
+    regions = design.get("regions")
+    if design.get("labels_blob_id"):
+        data, _, _ = read_blob(get_db(), design["labels_blob_id"])
+        full = RegionMap.from_label_png(data, shape=(image.height, image.width)).labels
+        labels = resize_labels(full, shape)
+    if regions and labels is not None:
+        styles = {int(k): Style.from_dict(v["style"]) for k, v in regions["styles"].items()}
+        present = set(np.unique(labels).tolist())
+        kept = {rid: s for rid, s in styles.items() if rid in present}
+        style_map = (propagate_styles(labels, kept) if kept
+                     else StyleMap.uniform(next(iter(styles.values())), shape))
+    field = None
+    elements = design.get("elements") or []
+    zero = design.get("zero_field_regions") or []
+    if elements or zero:
+        reporter(0.02, "field design")
+        factor = shape[1] / image.width
+        scaled = [DesignElement.from_dict(e).scaled(factor) for e in elements]
+        if labels is not None:
+            top = int(labels.max())
+            zero = [rid for rid in zero if rid <= top]
+        field = design_field(pixels, elements=scaled, regions=labels, zero_field_regions=zero)
+    return paint(pixels, style_map, seed=job.seed, ordering=job.ordering,
+                 lighting=job.lighting, progress=reporter, regions=labels, field=field)
 
 
 def _store_result(job_id, claim, painting, outputs, timings):
@@ -321,20 +383,19 @@ def run_job(job_id, *, hostname=None):
         timings["server_encode"] = round(time.perf_counter() - painted, 6)
         stored = _store_result(job_id, claim, painting, outputs, timings)
         return Outcome.DONE if stored else Outcome.STOPPED
-    except (PaintingCancelled, _Stop) as exc:
-        reason = getattr(exc, "reason", None) or _stop_reason(exc)
+    except (PaintingCancelled, _Stop, SoftTimeLimitExceeded) as exc:
         get_db().rollback()
+        reason = _stop_reason(exc)
+        if reason == "stopped":         # cancelled, or another attempt took over
+            return Outcome.STOPPED
         if reason == "timeout":
             _finish_failed(job_id, claim, "timeout",
                            f"The painting took longer than the limit of "
                            f"{_config('JOB_SOFT_TIME_LIMIT')} s.")
-            return Outcome.FAILED
-        return Outcome.STOPPED
-    except SoftTimeLimitExceeded:
-        get_db().rollback()
-        _finish_failed(job_id, claim, "timeout",
-                       f"The painting took longer than the limit of "
-                       f"{_config('JOB_SOFT_TIME_LIMIT')} s.")
+        else:
+            log.error("job %s: the progress callback failed: %s", job_id, exc.__cause__)
+            _finish_failed(job_id, claim, "internal_error",
+                           "The painting failed because of an unexpected error on the server.")
         return Outcome.FAILED
     except (PainterError, ValueError) as exc:
         get_db().rollback()
@@ -349,14 +410,22 @@ def run_job(job_id, *, hostname=None):
 
 
 def _stop_reason(exc):
-    """The reason of the :class:`_Stop` the engine wrapped into ``exc``."""
+    """Why the engine stopped: ``"stopped"``, ``"timeout"`` or ``"error"``.
+
+    The engine wraps whatever the progress callback raised into
+    :class:`~painter.errors.PaintingCancelled`; the cause tells.
+    """
+    from celery.exceptions import SoftTimeLimitExceeded
+
     seen = set()
     while exc is not None and id(exc) not in seen:
         seen.add(id(exc))
         if isinstance(exc, _Stop):
             return exc.reason
+        if isinstance(exc, SoftTimeLimitExceeded):
+            return "timeout"
         exc = exc.__cause__ or exc.__context__
-    return "stopped"
+    return "error"
 
 
 # -------------------------------------------------------------- watchdog

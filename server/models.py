@@ -31,7 +31,8 @@ from sqlalchemy import (JSON, BigInteger, Boolean, CheckConstraint, DateTime, Fl
 from sqlalchemy.orm import DeclarativeBase, Mapped, deferred, mapped_column
 from sqlalchemy.types import TypeDecorator
 
-__all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result",
+__all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result", "Segmentation",
+           "Evolution", "EvolutionCandidate",
            "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "utcnow"]
 
 JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
@@ -158,6 +159,12 @@ class Job(Base):
     max_size: Mapped[int] = mapped_column(Integer, nullable=False)
     ordering: Mapped[str] = mapped_column(String(100), nullable=False)
     lighting: Mapped[bool] = mapped_column(Boolean, nullable=False)
+    # Region styles and field design: {"regions", "elements", "zero_field_regions"}
+    # (validated, styles complete), or null for a single-style painting.
+    design: Mapped[dict | None] = mapped_column(JSON)
+    # The eight parameters of the segmentation-based painter (painter.segpaint)
+    # for a painting finished from an evolution, or null (``style`` is unused then).
+    segmentation: Mapped[dict | None] = mapped_column(JSON)
     # Filled in when the job is done.
     timings: Mapped[dict | None] = mapped_column(JSON)
     stroke_count: Mapped[int | None] = mapped_column(Integer)
@@ -174,3 +181,94 @@ class Result(Base):
     kind: Mapped[str] = mapped_column(String(32), primary_key=True)
     blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), ForeignKey("blobs.id"),
                                          nullable=False)
+
+
+class Segmentation(Base):
+    """A region map of an image: the label PNG (16-bit, value = region id) in a blob
+    and the regions' metadata (id, name, colour, area) as JSON."""
+
+    __tablename__ = "segmentations"
+    __table_args__ = (Index("ix_segmentations_image", "image_id", "created_at"),)
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    image_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                          ForeignKey("images.id", ondelete="CASCADE"),
+                                          nullable=False)
+    method: Mapped[str] = mapped_column(String(32), nullable=False)
+    granularity: Mapped[float | None] = mapped_column(Float)
+    blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), ForeignKey("blobs.id"),
+                                         nullable=False)
+    width: Mapped[int] = mapped_column(Integer, nullable=False)
+    height: Mapped[int] = mapped_column(Integer, nullable=False)
+    regions: Mapped[list] = mapped_column(JSON, nullable=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+# ------------------------------------------------------------- evolutions
+class Evolution(Base):
+    """An interactive genetic search session (issue 6, :mod:`server.evolution_api`).
+
+    ``state`` is :meth:`painter.evolution.InteractiveGA.to_dict` (seed,
+    options, every rating with the genome it rated, the current candidates'
+    genomes); ``ratings`` repeats the ratings with the API's candidate ids and
+    times; ``history`` holds the fitness statistics per generation; ``sets``
+    is the stack of candidate set numbers, one per generation (undo pops it).
+    ``revision`` grows by one at every rating and undo: those are conditional
+    updates on it, so of two racing requests one wins.
+    """
+
+    __tablename__ = "evolutions"
+    __table_args__ = (Index("ix_evolutions_owner", "owner_id", "created_at"),)
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    image_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                          ForeignKey("images.id", ondelete="CASCADE"),
+                                          nullable=False)
+    space: Mapped[str] = mapped_column(String(64), nullable=False)
+    seed: Mapped[int] = mapped_column(BigInteger, nullable=False)
+    generation: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    revision: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    preview_size: Mapped[int] = mapped_column(Integer, nullable=False)
+    state: Mapped[dict] = mapped_column(JSON, nullable=False)
+    ratings: Mapped[list] = mapped_column(JSON, nullable=False)
+    history: Mapped[list] = mapped_column(JSON, nullable=False)
+    sets: Mapped[list] = mapped_column(JSON, nullable=False)
+    painting_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class EvolutionCandidate(Base):
+    """One candidate shown to the user, and its preview rendering.
+
+    ``set_no`` is the evolution revision that created it; the evolution's
+    current candidates are the rows whose ``set_no`` is the last of its
+    ``sets``.  ``engine_id`` is the candidate's id inside the GA state
+    (``g<generation>c<position>``).
+    """
+
+    __tablename__ = "evolution_candidates"
+    __table_args__ = (
+        CheckConstraint("status IN ('queued', 'running', 'done', 'failed')",
+                        name="ck_evolution_candidates_status"),
+        Index("ix_evolution_candidates_set", "evolution_id", "set_no", "position"),
+    )
+
+    id: Mapped[str] = _id_column()
+    evolution_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                              ForeignKey("evolutions.id", ondelete="CASCADE"),
+                                              nullable=False)
+    set_no: Mapped[int] = mapped_column(Integer, nullable=False)
+    generation: Mapped[int] = mapped_column(Integer, nullable=False)
+    position: Mapped[int] = mapped_column(Integer, nullable=False)
+    engine_id: Mapped[str] = mapped_column(String(32), nullable=False)
+    genome: Mapped[list] = mapped_column(JSON, nullable=False)
+    fitness: Mapped[float] = mapped_column(Float, nullable=False)
+    status: Mapped[str] = mapped_column(String(16), nullable=False, default="queued")
+    blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH), ForeignKey("blobs.id"))
+    error_message: Mapped[str | None] = mapped_column(Text)
+    render_seconds: Mapped[float | None] = mapped_column(Float)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)

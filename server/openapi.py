@@ -142,6 +142,7 @@ def _schemas():
                                             "hsv:H(min|max|warm|cool)S(min|max)V(min|max) "
                                             "in any letter order, optional @<hue cut deg>."},
                 "lighting": {"type": "boolean", "default": True},
+                **_regions_openapi().design_request_properties(),
             }},
         "Painting": {
             "type": "object",
@@ -171,7 +172,8 @@ def _schemas():
                                    "seed": {"type": "integer", "minimum": 0},
                                    "max_size": {"type": "integer"},
                                    "ordering": {"type": "string"},
-                                   "lighting": {"type": "boolean"}}},
+                                   "lighting": {"type": "boolean"},
+                                   **_regions_openapi().design_parameter_properties()}},
                 "stroke_count": {"type": ["integer", "null"], "minimum": 0},
                 "width": {"type": ["integer", "null"], "minimum": 1},
                 "height": {"type": ["integer", "null"], "minimum": 1},
@@ -294,9 +296,10 @@ def openapi_document():
                            "{\"error\": {\"code\", \"message\"}}.",
         },
         "security": [{}, {"bearerAuth": []}, {"sessionCookie": []}],
-        "paths": _paths(),
+        "paths": {**_paths(), **_regions_openapi().openapi_paths(), **_evolution_paths()},
         "components": {
-            "schemas": _schemas(),
+            "schemas": {**_schemas(), **_regions_openapi().openapi_schemas(),
+                        **_evolution_schemas()},
             "securitySchemes": {
                 "bearerAuth": {"type": "http", "scheme": "bearer",
                                "description": "A token from POST /api/v1/tokens."},
@@ -307,3 +310,21 @@ def openapi_document():
             },
         },
     }
+
+
+def _evolution_paths():
+    from .evolution_api import openapi_paths
+
+    return openapi_paths()
+
+
+def _evolution_schemas():
+    from .evolution_api import openapi_schemas
+
+    return openapi_schemas()
+
+
+def _regions_openapi():
+    from . import regions_openapi
+
+    return regions_openapi

@@ -17,11 +17,16 @@ from flask import current_app, request
 from .errors import ApiError
 
 __all__ = ["read_json_object", "painting_parameters", "SEED_MAX", "MAX_SIZE_RANGE",
-           "ORDERING_PATTERN"]
+           "ORDERING_PATTERN", "check_design_shape", "check_elements_shape",
+           "check_region_ids", "design_parameters", "region_styles"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
 MAX_SIZE_RANGE = (16, 4096)
-PAINTING_FIELDS = ("image_id", "preset", "style", "seed", "max_size", "ordering", "lighting")
+PAINTING_FIELDS = ("image_id", "preset", "style", "seed", "max_size", "ordering", "lighting",
+                   "regions", "elements", "zero_field_regions")
+REGIONS_FIELDS = ("segmentation_id", "styles")
+REGION_STYLE_FIELDS = ("preset", "style")
+ELEMENT_FIELDS = ("kind", "x", "y", "rotation", "radius", "decay", "strength", "region")
 
 
 def _ordering_pattern():
@@ -98,16 +103,16 @@ def _is_number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def _check_style_shape(style):
-    """400 for unknown style fields and non-number values."""
+def _check_style_shape(style, name="style"):
+    """400 for unknown style fields and non-number values (``name``: the field's path)."""
     from painter.style import Style
 
     info = {p["name"]: p for p in Style.parameter_info()}
     if not isinstance(style, dict):
-        raise _bad_request(f"'style' must be an object of style fields, not "
-                           f"{_type_name(style)}.", "style")
+        raise _bad_request(f"'{name}' must be an object of style fields, not "
+                           f"{_type_name(style)}.", name)
     for key, value in style.items():
-        field = f"style.{key}"
+        field = f"{name}.{key}"
         if key not in info:
             raise _bad_request(f"Unknown style field {key!r}; known fields: "
                                f"{', '.join(info)}.", field)
@@ -195,5 +200,221 @@ def painting_parameters(body):
     if not isinstance(lighting, bool):
         raise _bad_request(f"'lighting' must be a boolean, not {_type_name(lighting)}.",
                            "lighting")
+    design = check_design_shape(body)
     return {"image_id": image_id, "preset": preset.name, "style": style.to_dict(),
-            "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting}
+            "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting,
+            "design": design}
+
+
+# ------------------------------------------------ regions and field design
+def check_region_styles_shape(styles, name):
+    """400 unless ``styles`` is ``{"<region id>": {"preset"?: str, "style"?: {...}}}``."""
+    if not isinstance(styles, dict):
+        raise _bad_request(f"'{name}' must be an object mapping region ids to "
+                           f"{{preset, style}}, not {_type_name(styles)}.", name)
+    for key, entry in styles.items():
+        field = f"{name}.{key}"
+        if not isinstance(entry, dict):
+            raise _bad_request(f"'{field}' must be an object with 'preset' and/or 'style', "
+                               f"not {_type_name(entry)}.", field)
+        for sub in entry:
+            if sub not in REGION_STYLE_FIELDS:
+                raise _bad_request(f"Unknown field {sub!r} in '{field}'; known fields: "
+                                   f"{', '.join(REGION_STYLE_FIELDS)}.", f"{field}.{sub}")
+        if "preset" in entry and not isinstance(entry["preset"], str):
+            raise _bad_request(f"'{field}.preset' must be a string, not "
+                               f"{_type_name(entry['preset'])}.", f"{field}.preset")
+        if "style" in entry:
+            _check_style_shape(entry["style"], f"{field}.style")
+
+
+def check_elements_shape(elements, name="elements"):
+    """400 unless ``elements`` is a list of design element objects of the right types."""
+    if not isinstance(elements, list):
+        raise _bad_request(f"'{name}' must be an array of design elements, not "
+                           f"{_type_name(elements)}.", name)
+    for i, item in enumerate(elements):
+        where = f"{name}[{i}]"
+        if not isinstance(item, dict):
+            raise _bad_request(f"'{where}' must be an object, not {_type_name(item)}.", where)
+        for key, value in item.items():
+            field = f"{where}.{key}"
+            if key not in ELEMENT_FIELDS:
+                raise _bad_request(f"Unknown field {key!r} in '{where}'; known fields: "
+                                   f"{', '.join(ELEMENT_FIELDS)}.", field)
+            if key == "kind":
+                if not isinstance(value, str):
+                    raise _bad_request(f"'{field}' must be a string, not "
+                                       f"{_type_name(value)}.", field)
+            elif key == "region":
+                if value is not None and _as_int(value) is None:
+                    raise _bad_request(f"'{field}' must be an integer region id or null, "
+                                       f"got {value!r}.", field)
+            elif not _is_number(value):
+                raise _bad_request(f"'{field}' must be a number, not {_type_name(value)}.",
+                                   field)
+        for key in ("kind", "x", "y"):
+            if key not in item:
+                raise _bad_request(f"'{where}.{key}' is required.", f"{where}.{key}")
+
+
+def check_id_list_shape(ids, name):
+    """400 unless ``ids`` is a list of integers."""
+    if not isinstance(ids, list):
+        raise _bad_request(f"'{name}' must be an array of region ids, not "
+                           f"{_type_name(ids)}.", name)
+    for i, value in enumerate(ids):
+        if _as_int(value) is None:
+            raise _bad_request(f"'{name}[{i}]' must be an integer region id, got "
+                               f"{value!r}.", f"{name}[{i}]")
+
+
+def check_design_shape(body):
+    """The shape checks (400) of ``regions``, ``elements`` and ``zero_field_regions``.
+
+    Returns
+    -------
+    dict or None
+        The three fields as given (``regions`` None when absent), or None when
+        the body has none of them.
+    """
+    if not any(key in body for key in ("regions", "elements", "zero_field_regions")):
+        return None
+    regions = body.get("regions")
+    if regions is not None:
+        if not isinstance(regions, dict):
+            raise _bad_request(f"'regions' must be an object with 'segmentation_id' and "
+                               f"'styles', not {_type_name(regions)}.", "regions")
+        for key in regions:
+            if key not in REGIONS_FIELDS:
+                raise _bad_request(f"Unknown field {key!r} in 'regions'; known fields: "
+                                   f"{', '.join(REGIONS_FIELDS)}.", f"regions.{key}")
+        for key in REGIONS_FIELDS:
+            if key not in regions:
+                raise _bad_request(f"'regions.{key}' is required.", f"regions.{key}")
+        if not isinstance(regions["segmentation_id"], str):
+            raise _bad_request("'regions.segmentation_id' must be a string, not "
+                               f"{_type_name(regions['segmentation_id'])}.",
+                               "regions.segmentation_id")
+        check_region_styles_shape(regions["styles"], "regions.styles")
+    elements = body.get("elements", [])
+    check_elements_shape(elements)
+    zero = body.get("zero_field_regions", [])
+    check_id_list_shape(zero, "zero_field_regions")
+    return {"regions": regions, "elements": elements, "zero_field_regions": zero}
+
+
+def region_styles(styles, count, *, name, preset, base_style):
+    """Validate region style entries against a region map of ``count`` regions (422).
+
+    An entry's style is its ``preset`` (default ``preset``, the painting's)
+    with its ``style`` overrides; an entry without ``preset`` starts from
+    ``base_style`` (the painting's full style, top-level overrides included).
+
+    Returns
+    -------
+    dict of int to (str, Style)
+        Region id -> (preset name, full style).
+    """
+    from painter.errors import StyleError
+    from painter.style import Style, get_preset
+
+    if not styles:
+        raise _bad_value(f"'{name}' needs at least one region with a style; the others "
+                         "get theirs by diffusion.", name)
+    out = {}
+    for key, entry in styles.items():
+        field = f"{name}.{key}"
+        rid = int(key) if re.fullmatch(r"0|[1-9][0-9]{0,5}", key) else None
+        if rid is None or rid >= count:
+            raise _bad_value(f"Unknown region id {key!r} in '{name}' (field {key}): the "
+                             f"segmentation has regions 0 .. {count - 1}.", field)
+        try:
+            if "preset" in entry:
+                entry_preset = get_preset(entry["preset"])
+                preset_name, base = entry_preset.name, entry_preset.style
+            else:
+                preset_name, base = preset, base_style
+        except StyleError as exc:
+            raise _bad_value(f"'{field}.preset': {exc}", f"{field}.preset") from None
+        try:
+            style = Style.from_dict(entry.get("style", {}), base=base)
+        except StyleError as exc:
+            sub = f"{field}.style.{exc.field}" if exc.field else f"{field}.style"
+            raise _bad_value(f"'{sub}': {exc}", sub) from None
+        out[rid] = (preset_name, style)
+    return out
+
+
+def check_region_ids(ids, count, name):
+    """422 naming the id unless every id lies in ``0 .. count - 1``; returns sorted ints."""
+    out = set()
+    for i, value in enumerate(ids):
+        rid = _as_int(value)
+        if not 0 <= rid < count:
+            raise _bad_value(f"Unknown region id {rid} in '{name}' (field {name}[{i}]): the "
+                             f"region ids are 0 .. {count - 1}.", f"{name}[{i}]")
+        out.add(rid)
+    return sorted(out)
+
+
+def check_elements(elements, shape, labels, name="elements"):
+    """Parse design elements against the image (422 naming e.g. ``elements[2].x``).
+
+    Returns
+    -------
+    list of dict
+        The elements' canonical JSON (:meth:`DesignElement.to_dict`).
+    """
+    from painter.design import DesignError, DesignElement
+
+    out = []
+    for i, item in enumerate(elements):
+        prefix = f"{name}[{i}]."
+        try:
+            element = DesignElement.from_dict(item, shape=shape, regions=labels, prefix=prefix)
+        except DesignError as exc:
+            field = exc.field or f"{name}[{i}]"
+            message = str(exc)
+            last = field.split(".")[-1]
+            if last not in message:
+                message = f"{field}: {message}"
+            raise _bad_value(message, field) from None
+        out.append(element.to_dict())
+    return out
+
+
+def design_parameters(design, *, shape, region_map, preset, base_style):
+    """The value checks (422) of the design inputs, given the segmentation.
+
+    Parameters
+    ----------
+    design : dict
+        From :func:`check_design_shape`.
+    shape : (int, int)
+        ``(H, W)`` of the image (element positions are in image pixels).
+    region_map : RegionMap or None
+        The segmentation named by ``design["regions"]``.
+    preset : str
+    base_style : Style
+        The painting's preset and full style (the default of region entries).
+
+    Returns
+    -------
+    dict
+        ``{"regions": {"segmentation_id", "styles": {"<id>": {"preset", "style"}}}
+        | None, "elements": [...], "zero_field_regions": [...]}`` with full
+        styles and canonical elements.
+    """
+    labels = None if region_map is None else region_map.labels
+    count = 1 if region_map is None else region_map.count
+    regions = None
+    if design["regions"] is not None:
+        styles = region_styles(design["regions"]["styles"], count, name="regions.styles",
+                               preset=preset, base_style=base_style)
+        regions = {"segmentation_id": design["regions"]["segmentation_id"],
+                   "styles": {str(rid): {"preset": name, "style": style.to_dict()}
+                              for rid, (name, style) in sorted(styles.items())}}
+    elements = check_elements(design["elements"], shape, labels)
+    zero = check_region_ids(design["zero_field_regions"], count, "zero_field_regions")
+    return {"regions": regions, "elements": elements, "zero_field_regions": zero}

@@ -14,8 +14,12 @@ import { createOptions } from './options.js';
 import { createParams } from './params.js';
 import { createPresetGallery } from './presets.js';
 import { createCompare, createResultView } from './result.js';
+import { createField } from './field.js';
+import { createOverlay } from './overlay.js';
+import { createRegions } from './regions.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
+import { createEvolve } from './evolve.js';
 
 const DEFAULT_PRESET = 'impressionist';
 const STAGE_HINT = 'Wheel to zoom, drag to pan.';
@@ -34,18 +38,35 @@ const ui = byIds([
   'history-list', 'history-empty', 'history-refresh',
 ]);
 
+const studio = byIds(['stage-overlay', 'regions', 'field']);
+
 const state = {
   image: null, // {id, width, height, content_url, name}
   presets: [],
   presetName: DEFAULT_PRESET,
+  // The preset and changed values of the whole picture; while a region is selected, the gallery and the
+  // parameters show (and edit) that region's style instead, and these stay as they were.
+  globalStyle: {},
+  shownPreset: DEFAULT_PRESET,
   uploading: false,
   job: null, // the running startPainting() handle
   shown: null, // the painting resource shown in the result card
 };
 
 const notice = createNotice({ box: ui.notice, text: ui.noticeText, close: ui.noticeClose });
+let overlay = null;
 const viewer = createViewer(ui.stage, {
-  onViewChange: (view) => { ui.zoomLevel.textContent = `${Math.round(view.scale * 100)} %`; },
+  onViewChange: (view) => {
+    ui.zoomLevel.textContent = `${Math.round(view.scale * 100)} %`;
+    overlay?.redraw();
+  },
+});
+overlay = createOverlay({ canvas: studio.stageOverlay, stage: ui.stage, wrap: ui.stageWrap, viewer });
+let regions = null; // the Regions panel, made once the parameters are known
+let loadingStyle = false; // true while the controls are being filled, not edited
+const field = createField(studio.field, {
+  api, overlay, stage: ui.stage, notice,
+  onArm: (kind) => { if (kind) regions?.setTool('select'); },
 });
 const compare = createCompare({ container: ui.compare, slider: ui.compareSlider }, viewer);
 const result = createResultView({
@@ -84,8 +105,10 @@ function updatePaintButton() {
   else if (!state.image) reason = 'Choose a photo first.';
   else if (state.job) reason = 'Painting…';
   ui.paintButton.disabled = Boolean(reason);
+  const styled = regions?.requestPart();
+  const regionNote = styled ? `, ${Object.keys(styled.styles).length} region style(s)` : '';
   ui.paintHint.textContent = reason
-    || `${presetLabel(state.presetName)} on ${state.image.name}, ${state.image.width} × ${state.image.height} px.`;
+    || `${presetLabel(state.presetName)}${regionNote} on ${state.image.name}, ${state.image.width} × ${state.image.height} px.`;
 }
 
 function clearResult() {
@@ -97,7 +120,10 @@ function clearResult() {
 
 function showPhoto(image, img) {
   state.image = image;
+  evolve?.photoChanged();
   viewer.setPhoto(img);
+  regions?.setImage(image);
+  field.setImage(image);
   clearResult();
   ui.dropHint.hidden = true;
   ui.photoInfo.textContent = `${image.name} · ${image.width} × ${image.height} px`;
@@ -135,20 +161,50 @@ async function handleFile(file) {
 
 // --- presets and parameters -----------------------------------------------------------------------------
 
-function describeChanges(count) {
-  const label = presetLabel(state.presetName);
+function summariseParams(count) {
+  const label = presetLabel(state.shownPreset);
+  const region = regions?.selectedName();
+  const prefix = region ? `${region}: ` : '';
   ui.paramsReset.disabled = count === 0;
-  ui.paramsSummary.textContent = count === 0
+  ui.paramsSummary.textContent = prefix + (count === 0
     ? `The values of ${label}. Change any to make it your own.`
-    : `${count} ${count === 1 ? 'value differs' : 'values differ'} from ${label}; only ${count === 1 ? 'it is' : 'these are'} sent.`;
+    : `${count} ${count === 1 ? 'value differs' : 'values differ'} from ${label}; only ${count === 1 ? 'it is' : 'these are'} sent.`);
+}
+
+/** The parameters changed: they belong to the selected regions, or else to the whole picture. */
+function describeChanges(count) {
+  summariseParams(count);
+  if (loadingStyle || !params) return;
+  if (regions?.hasSelection()) regions.assign({ preset: state.shownPreset, style: params.overrides() });
+  else state.globalStyle = params.overrides();
+  updatePaintButton();
 }
 
 function choosePreset(name) {
   const preset = state.presets.find((p) => p.name === name);
   if (!preset) return;
-  state.presetName = name;
-  params?.setBase(preset.style);
+  if (!regions?.hasSelection()) state.presetName = name;
+  state.shownPreset = name;
+  params?.setBase(preset.style); // tells describeChanges, which keeps the choice
   updatePaintButton();
+}
+
+/** Show a region's style in the gallery and the parameters (null: the whole picture's). */
+function showStyle(entry) {
+  const name = entry?.preset ?? state.presetName;
+  const preset = state.presets.find((p) => p.name === name);
+  if (!preset || !params) return;
+  const style = entry ? entry.style : state.globalStyle;
+  loadingStyle = true;
+  try {
+    state.shownPreset = name;
+    gallery?.select(name);
+    params.setBase(preset.style);
+    params.setValues(style);
+  } finally {
+    loadingStyle = false;
+  }
+  summariseParams(Object.keys(params.overrides()).length);
 }
 
 async function loadPresets() {
@@ -163,6 +219,21 @@ async function loadPresets() {
       selected: state.presetName, onSelect: choosePreset,
     });
     choosePreset(state.presetName);
+    regions = createRegions(studio.regions, {
+      api, apiRoot: root.dataset.apiRoot || '/api/v1', overlay, stage: ui.stage, notice,
+      parameters: data.parameters ?? [],
+      onSelect: showStyle,
+      onChange: () => {
+        field.setRegions(regions.current());
+        updatePaintButton();
+      },
+      onToolChange: (tool) => field.setEditable(tool === 'select'),
+      baseStyle: () => {
+        const style = regions?.hasSelection() || !params ? state.globalStyle : params.overrides();
+        return Object.keys(style).length ? { preset: state.presetName, style } : { preset: state.presetName };
+      },
+    });
+    if (state.image) regions.setImage(state.image);
   } catch (err) {
     ui.presetGallery.textContent = '';
     notice.error(`The styles could not be loaded: ${err.message}`);
@@ -191,9 +262,18 @@ async function paint(event) {
     read.input.focus();
     return;
   }
-  const style = params ? params.overrides() : {};
+  const style = params && !regions?.hasSelection() ? params.overrides() : state.globalStyle;
   const request = { image_id: state.image.id, preset: state.presetName, ...read.values };
   if (Object.keys(style).length) request.style = style;
+  const design = field.requestPart();
+  const regionPart = regions?.requestPart();
+  if (regionPart) {
+    request.regions = regionPart;
+  } else if (design.zero_field_regions && regions?.current()) {
+    // Region ids need the segmentation; an empty entry gives region 0, and so every region, the picture's style.
+    request.regions = { segmentation_id: regions.current().segmentationId, styles: { 0: {} } };
+  }
+  Object.assign(request, design);
 
   let listed = false;
   const job = startPainting(api, request, {
@@ -241,7 +321,9 @@ async function paint(event) {
 /** Show the control a refused request blames ("style.opacity", "seed", ...), when there is one. */
 function pointAtField(field, message) {
   if (!field) return;
-  if (field.startsWith('style.')) params?.flag(field.slice('style.'.length), message);
+  const regionStyle = /^regions\.styles\.(\d+)\.style\.(\w+)$/.exec(field);
+  if (regionStyle && regions?.selectRegion(Number(regionStyle[1]))) params?.flag(regionStyle[2], message);
+  else if (field.startsWith('style.')) params?.flag(field.slice('style.'.length), message);
   else options.flag(field);
 }
 
@@ -298,6 +380,13 @@ setupUpload({ input: ui.fileInput, dropTarget: ui.stageWrap, onFile: handleFile 
 listen(ui.paintForm, 'submit', paint);
 listen(ui.jobCancel, 'click', cancelPainting);
 listen(ui.paramsReset, 'click', () => params?.reset());
+// Clicking the preset already shown fires no change; for a selected region it still means "this style".
+listen(ui.presetGallery, 'click', (event) => {
+  const card = event.target.closest('.preset');
+  if (card && params && regions?.hasSelection() && card.dataset.preset === state.shownPreset) {
+    regions.assign({ preset: state.shownPreset, style: params.overrides() });
+  }
+});
 listen(ui.resultReuse, 'click', reuseSettings);
 listen(ui.zoomIn, 'click', () => viewer.zoomIn());
 listen(ui.zoomOut, 'click', () => viewer.zoomOut());
@@ -307,6 +396,64 @@ listen(ui.stage, 'pointermove', (event) => {
   ui.stageHint.textContent = pixel ? `x ${pixel.x}, y ${pixel.y}` : STAGE_HINT;
 });
 listen(ui.stage, 'pointerleave', () => { ui.stageHint.textContent = STAGE_HINT; });
+
+// --- evolve (static/js/evolve.js) --------------------------------------------------------------------------
+
+const evolveUi = byIds(['evolve-toggle', 'evolve', 'evolve-space', 'evolve-seed', 'evolve-start', 'evolve-undo',
+  'evolve-best', 'evolve-generation', 'evolve-ratings', 'evolve-status', 'evolve-grid', 'evolve-plot', 'main']);
+const evolve = createEvolve({
+  root: evolveUi.evolve, space: evolveUi.evolveSpace, seed: evolveUi.evolveSeed, start: evolveUi.evolveStart,
+  undo: evolveUi.evolveUndo, best: evolveUi.evolveBest, generation: evolveUi.evolveGeneration,
+  ratings: evolveUi.evolveRatings, status: evolveUi.evolveStatus, grid: evolveUi.evolveGrid,
+  plot: evolveUi.evolvePlot, maxSize: ui.maxSizeInput,
+}, api, { getImage: () => state.image, notice, onFinish: paintEvolved });
+
+function setEvolving(on) {
+  evolveUi.evolve.hidden = !on;
+  evolveUi.main.classList.toggle('is-evolving', on);
+  evolveUi.evolveToggle.setAttribute('aria-pressed', on ? 'true' : 'false');
+  evolveUi.evolveToggle.textContent = on ? 'Back to the canvas' : 'Evolve';
+  if (on) evolve.redraw();
+}
+
+/** "Use this one": paint the chosen candidate at full size and show it with the job and result views. */
+async function paintEvolved(begin) {
+  if (state.job) {
+    notice.info('A painting is already running; wait for it to finish.');
+    return;
+  }
+  setEvolving(false);
+  const job = startPainting({ ...api, createPainting: begin }, null, {
+    onUpdate: (painting) => renderJob(jobView, painting),
+  });
+  state.job = job;
+  updatePaintButton();
+  renderJob(jobView, { status: 'queued', progress: 0, stage: null });
+  ui.jobCancel.disabled = false;
+  try {
+    const painting = await job.done;
+    if (painting.status === 'done') {
+      await showResult(painting);
+      notice.success('The evolved painting is ready at full size.');
+    } else if (painting.status === 'failed') {
+      notice.error(`The painting failed: ${painting.error?.message ?? 'no reason was given.'}`);
+    } else {
+      notice.info('The painting was cancelled.');
+    }
+  } catch (err) {
+    if (err.name !== 'AbortError') {
+      renderJob(jobView, null);
+      notice.error(`The painting could not be started: ${err.message}`);
+    }
+  } finally {
+    state.job = null;
+    updatePaintButton();
+    history.refresh();
+  }
+}
+
+listen(evolveUi.evolveToggle, 'click', () => setEvolving(evolveUi.evolve.hidden));
+api.listPresets().then((data) => evolve.setPresets(data.presets ?? []), () => {});
 
 updatePaintButton();
 loadPresets();

@@ -46,7 +46,7 @@ def postgres_reachable():
         with psycopg.connect(PG_DSN) as conn:
             conn.execute("SELECT 1")
     except Exception as exc:
-        return f"PostgreSQL on 127.0.0.1:5432 (database test) is unreachable ({exc})"
+        return f"PostgreSQL ({PG_DSN.rsplit(' connect_timeout', 1)[0]}) is unreachable ({exc})"
     return None
 
 
@@ -138,27 +138,30 @@ def base_config(**overrides):
     return config
 
 
+_running_workers = []
+
+
 @contextlib.contextmanager
 def worker_for(app, concurrency=2):
     """A real Celery worker (threads pool) for ``app``, in a thread of this process.
 
-    A worker runs tasks from Celery's current app, which ``start_worker``
-    sets to this one; the previous default comes back afterwards, so a
-    longer-lived worker of another app keeps running its own tasks.
+    Only one at a time: Celery keeps worker state in globals (its shutdown
+    flag stops every worker of the process, and tasks are looked up in the
+    current app), so a second in-process worker would stop the first.
     """
-    from celery import _state
     from celery.contrib.testing.worker import start_worker
 
-    previous = _state.default_app
+    if _running_workers:
+        raise RuntimeError("another in-process test worker is running; use one per test "
+                           "module (the module's `worker`) or a `make_app` app without it")
+    _running_workers.append(app)
     try:
         with start_worker(app.extensions["celery"], pool="threads", concurrency=concurrency,
                           perform_ping_check=False, queues=[app.config["QUEUE_NAME"]],
                           loglevel="WARNING", shutdown_timeout=60) as worker:
             yield worker
     finally:
-        if previous is not None:
-            previous.set_default()
-            previous.set_current()
+        _running_workers.remove(app)
 
 
 def png_bytes(array):
@@ -251,6 +254,15 @@ def spawn(command, app, log_path, *args, **extra_env):
                              app.instance_path, *args],
                             env=server_env(app, **extra_env), cwd=REPO_ROOT,
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def log_tail(path, lines=40):
+    """The end of a subprocess log, for assertion messages."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            return "".join(fh.readlines()[-lines:])
+    except FileNotFoundError:
+        return f"(no log at {path})"
 
 
 def kill_tree(process, sig=None):

@@ -15,8 +15,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from serverkit import (assert_json_error, png_bytes, start_painting, upload, upload_ok,
-                       wait_for, worker_for)
+from serverkit import assert_json_error, png_bytes, start_painting, upload, upload_ok, wait_for
 
 pytestmark = pytest.mark.parametrize("backend", ["embedded", "redis", "postgres", "scaleout"],
                                      indirect=True, scope="module")
@@ -100,7 +99,17 @@ def test_preset_thumbnail_is_painted_once_and_cached(client, app):
                       "not_found")
 
 
-def test_paint_end_to_end(client, astronaut_png):
+def _result_kinds(app, job_id):
+    from sqlalchemy import select
+
+    from server.db import database
+    from server.models import Result
+
+    with database(app).session() as session:
+        return sorted(session.scalars(select(Result.kind).where(Result.job_id == job_id)))
+
+
+def test_paint_end_to_end(app, client, astronaut_png):
     from painter.strokes import StrokeSet
 
     image = upload_ok(client, astronaut_png)
@@ -123,6 +132,9 @@ def test_paint_end_to_end(client, astronaut_png):
     assert params["seed"] == 7 and params["max_size"] == 64 and params["ordering"] == "random"
     assert params["style"]["opacity"] == 0.9 and params["style"]["stroke_size"] == 16
     assert (done["width"], done["height"]) == (64, 64)
+    # Done means the PNG and the stroke set are stored; SVG and JSON follow
+    # on their first download and are kept.
+    assert _result_kinds(app, done["id"]) == ["png", "strokeset"]
     png = client.get(done["links"]["png"])
     assert png.status_code == 200 and png.mimetype == "image/png"
     assert _png_size(png.data) == (64, 64)
@@ -134,6 +146,11 @@ def test_paint_end_to_end(client, astronaut_png):
     stroke_set = StrokeSet.from_json(strokes.data)
     assert len(stroke_set) == done["stroke_count"] > 0
     assert (stroke_set.width, stroke_set.height) == (64, 64)
+    assert _result_kinds(app, done["id"]) == ["png", "strokes", "strokeset", "svg"]
+    again = client.get(done["links"]["svg"])
+    assert again.data == svg.data and again.headers["ETag"] == svg.headers["ETag"]
+    assert client.get(done["links"]["strokes"],
+                      headers={"If-None-Match": strokes.headers["ETag"]}).status_code == 304
 
 
 def test_same_seed_same_painting(client, astronaut_png):
@@ -197,14 +214,14 @@ def test_delete_of_queued_painting_cancels_it(bare_client, astronaut_png):
 
 
 def test_cancelled_queued_job_is_never_painted(bare_app, bare_client, astronaut_png):
+    from server import jobs
+
     image = upload_ok(bare_client, astronaut_png)
     painting = start_painting(bare_client, image["id"])
     bare_client.delete(painting["links"]["self"])
-    follow = start_painting(bare_client, image["id"], max_size=32)
-    # One pool thread: messages are taken in order, so the cancelled job's
-    # delivery has been handled when the next job is done.
-    with worker_for(bare_app, concurrency=1):
-        assert wait_for(bare_client, follow["id"])["status"] == "done"
+    # The job's message is still on the broker: its delivery does nothing.
+    with bare_app.app_context():
+        assert jobs.run_job(painting["id"]) == jobs.Outcome.SKIPPED
     body = bare_client.get(painting["links"]["self"]).get_json()
     assert body["status"] == "cancelled" and body["started_at"] is None
     assert body["attempts"] == 0
@@ -259,3 +276,25 @@ def test_upload_error_is_reported(client):
     error = assert_json_error(upload(client, b"<html><body>hi</body></html>",
                                      filename="photo.jpg"), 415, "unsupported_media_type")
     assert error["field"] == "file"
+
+
+def test_server_paints_exactly_what_the_engine_paints(client, astronaut_png):
+    from painter.imageio import load_image, resize_to_max
+    from painter.painting import paint
+    from painter.style import Style
+
+    image = upload_ok(client, astronaut_png)
+    painting = start_painting(client, image["id"], preset="expressionist", seed=21,
+                              max_size=48, ordering="hsv:S(max)H(warm)V(min)@30",
+                              style={"jitter_value": 0.2})
+    done = wait_for(client, painting["id"])
+    assert done["status"] == "done", done
+    params = done["parameters"]
+    assert params["ordering"] == "hsv:S(max)H(warm)V(min)@30"
+    photo = resize_to_max(load_image(client.get(image["content_url"]).data), 48)
+    expected = paint(photo, Style.from_dict(params["style"]), seed=21,
+                     ordering=params["ordering"], lighting=True)
+    assert client.get(done["links"]["strokes"]).data.decode() == expected.strokes_json()
+    assert client.get(done["links"]["svg"]).data.decode() == expected.to_svg()
+    served = load_image(client.get(done["links"]["png"]).data)
+    assert np.array_equal(served, load_image(expected.to_png()))

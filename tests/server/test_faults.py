@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from serverkit import (HttpClient, children, free_port, kill_tree, png_bytes, spawn,
-                       start_painting, stop, upload_ok, wait_for, worker_for)
+from serverkit import (TERMINAL, HttpClient, children, free_port, kill_tree, log_tail,
+                       png_bytes, spawn, start_painting, stop, upload_ok, wait_for, worker_for)
 
 #: The result kinds stored when a job is done (SVG and JSON follow on demand).
 STORED = ["png", "strokeset"]
@@ -266,9 +266,23 @@ def test_restart_republishes_queued_jobs_whose_messages_were_lost(make_app, astr
 
 
 # ---------------------------------------------- real processes, SIGKILL
-#: A fresh process loads its compiled engine first; a little more slack
-#: before its silence counts as death.
-SUBPROCESS_LIMITS = {"JOB_STALE_AFTER": 4}
+#: Real processes on a busy machine (a fresh one loads or compiles the
+#: engine first): more slack before silence counts as death.
+SUBPROCESS_LIMITS = {"JOB_STALE_AFTER": 10}
+
+
+def _wait_logged(client, painting_id, statuses, log, **kwargs):
+    """``wait_for`` whose failure shows the end of a subprocess log."""
+    try:
+        return wait_for(client, painting_id, statuses, **kwargs)
+    except AssertionError as exc:
+        raise AssertionError(f"{exc}\n--- {log}:\n{log_tail(log)}") from None
+
+
+def _warm(client, image_id):
+    """Paint a tiny job and wait: the worker process has loaded the engine."""
+    small = start_painting(client, image_id, max_size=16)
+    assert wait_for(client, small["id"], timeout=300)["status"] == "done"
 
 KILL_BACKENDS = pytest.mark.parametrize("backend", ["embedded", "scaleout"], indirect=True,
                                         scope="module")
@@ -279,19 +293,21 @@ def test_killed_worker_job_is_redone_by_another_worker(make_app, large_png, tmp_
     app = make_app()
     client = app.test_client()
     image = upload_ok(client, large_png)
-    painting = start_painting(client, image["id"], **SLOW)
     first = spawn("worker", app, tmp_path / "worker1.log", "--concurrency", "1",
                   "--loglevel", "WARNING", **SUBPROCESS_LIMITS)
     try:
-        wait_for(client, painting["id"], ("running",), timeout=180,
-                 predicate=lambda b: b["progress"] > 0)
+        _warm(client, image["id"])
+        painting = start_painting(client, image["id"], **SLOW)
+        _wait_logged(client, painting["id"], ("running",), tmp_path / "worker1.log",
+                     timeout=180, predicate=lambda b: b["progress"] > 0)
     finally:
         kill_tree(first)            # SIGKILL: parent and pool child, no goodbye
     assert client.get(painting["links"]["self"]).get_json()["status"] == "running"
     second = spawn("worker", app, tmp_path / "worker2.log", "--concurrency", "1",
                    "--loglevel", "WARNING", **SUBPROCESS_LIMITS)
     try:
-        body = wait_for(client, painting["id"], timeout=300)
+        body = _wait_logged(client, painting["id"], TERMINAL, tmp_path / "worker2.log",
+                            timeout=300)
     finally:
         stop(second)
     assert body["status"] in ("done", "failed")
@@ -307,20 +323,22 @@ def test_killed_pool_process_job_is_redelivered_and_redone(make_app, large_png, 
     app = make_app()
     client = app.test_client()
     image = upload_ok(client, large_png)
-    painting = start_painting(client, image["id"], **SLOW)
     worker = spawn("worker", app, tmp_path / "worker.log", "--concurrency", "1",
                    "--loglevel", "WARNING", **SUBPROCESS_LIMITS)
     try:
-        wait_for(client, painting["id"], ("running",), timeout=180,
-                 predicate=lambda b: b["progress"] > 0)
+        _warm(client, image["id"])
+        painting = start_painting(client, image["id"], **SLOW)
+        _wait_logged(client, painting["id"], ("running",), tmp_path / "worker.log",
+                     timeout=180, predicate=lambda b: b["progress"] > 0)
         pool = children(worker.pid)
         assert pool, "the prefork worker has no pool process"
         for pid in pool:
             os.kill(pid, signal.SIGKILL)
-        body = wait_for(client, painting["id"], timeout=300)
+        body = _wait_logged(client, painting["id"], TERMINAL, tmp_path / "worker.log",
+                            timeout=300)
     finally:
         stop(worker)
-    assert body["status"] == "done", body
+    assert body["status"] == "done", (body, log_tail(tmp_path / "worker.log"))
     assert body["attempts"] == 2
     assert _result_kinds(app, painting["id"]) == STORED
 
@@ -331,20 +349,21 @@ def test_restarted_embedded_server_runs_the_jobs_it_left(make_app, large_png, as
     port = free_port()
     http = HttpClient(f"http://127.0.0.1:{port}")
     args = ("--port", str(port), "--concurrency", "1", "--loglevel", "WARNING")
-    server = spawn("serve", app, tmp_path / "serve1.log", *args, **SUBPROCESS_LIMITS)
+    first_log, second_log = tmp_path / "serve1.log", tmp_path / "serve2.log"
+    server = spawn("serve", app, first_log, *args, **SUBPROCESS_LIMITS)
     try:
         http.wait_until_up(server)
         status, big = http.upload(large_png)
-        assert status == 201, big
+        assert status == 201, (big, log_tail(first_log))
         status, small = http.upload(astronaut_png)
-        assert status == 201, small
+        assert status == 201, (small, log_tail(first_log))
         status, slow = http.json("POST", "/api/v1/paintings", {"image_id": big["id"], **SLOW})
-        assert status == 202, slow
+        assert status == 202, (slow, log_tail(first_log))
         queued = []
         for seed in range(3):
             status, body = http.json("POST", "/api/v1/paintings",
                                      {"image_id": small["id"], "max_size": 32, "seed": seed})
-            assert status == 202, body
+            assert status == 202, (body, log_tail(first_log))
             queued.append(body["id"])
         http.wait_for(slow["id"], ("running",), predicate=lambda b: b["progress"] > 0)
     finally:
@@ -352,12 +371,12 @@ def test_restarted_embedded_server_runs_the_jobs_it_left(make_app, large_png, as
     states = {pid: _job_row(app, pid).status for pid in [slow["id"], *queued]}
     assert states[slow["id"]] == "running"
     assert all(states[pid] == "queued" for pid in queued), states
-    server = spawn("serve", app, tmp_path / "serve2.log", *args, **SUBPROCESS_LIMITS)
+    server = spawn("serve", app, second_log, *args, **SUBPROCESS_LIMITS)
     try:
         http.wait_until_up(server)
         finals = [http.wait_for(pid, timeout=300) for pid in [slow["id"], *queued]]
     finally:
         stop(server)
-    assert [body["status"] for body in finals] == ["done"] * 4, finals
+    assert [body["status"] for body in finals] == ["done"] * 4, (finals, log_tail(second_log))
     assert finals[0]["attempts"] == 2
     assert all(body["attempts"] == 1 for body in finals[1:])

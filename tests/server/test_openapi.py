@@ -65,6 +65,13 @@ def _realistic(case, owner, method, path):
         case.body = {"file": owner["png"]}
     if (method, path) == ("POST", "/api/v1/paintings") and isinstance(case.body, dict):
         case.body = {**case.body, "image_id": owner["image_id"]}
+        if "regions" not in case.body:
+            # Element positions must lie inside the image and region ids exist in the
+            # segmentation, which no schema can state (422 otherwise, by design).
+            case.body.pop("elements", None)
+            case.body.pop("zero_field_regions", None)
+    if (method, path) == ("POST", "/api/v1/evolutions") and isinstance(case.body, dict):
+        case.body = {**case.body, "image_id": owner["image_id"]}
     return case
 
 

@@ -1,0 +1,784 @@
+"""Interactive genetic search sessions ("evolutions", issue 6): API, storage, rendering.
+
+A session is a row of ``evolutions`` holding the state of a
+:class:`painter.evolution.InteractiveGA` (seed, options, every rating with the
+genome it rated) and rows of ``evolution_candidates``: the candidates shown,
+each rendered at preview size (``EVOLVE_PREVIEW_SIZE``, 384 px) by a Celery
+task of its own; the nine tasks of a generation are published as one Celery
+``group``, so several workers share a generation.
+
+* ``POST /api/v1/evolutions`` ``{image_id, space, seed?}`` -> 201, the first
+  candidates (queued; poll ``GET`` until they are ``done``);
+* ``POST .../ratings`` ``{candidate_id, score}`` -> 200, the next generation;
+  a candidate not of the current generation -> 409 ``stale_candidate``; a
+  score outside [-1, 1] or NaN -> 422; of two racing ratings (or undos) one
+  wins and the other gets 409: both are conditional updates on the session's
+  ``revision``;
+* ``POST .../undo`` -> 200, the previous generation (its candidates are shown
+  again, renderings included); 409 ``nothing_to_undo``;
+* ``POST .../finish`` ``{candidate_id?, max_size?}`` -> 202, a painting job of
+  the existing paintings machinery at full size: the chosen candidate (or the
+  GA's best genome) painted by the preset's painter, or by
+  :func:`painter.segpaint.paint_segmented` for the ``segmentation`` space
+  (the job's ``segmentation`` column; :mod:`server.jobs` reads it);
+* ``GET .../candidates/{candidate_id}.png`` -> the preview (409 until done).
+
+The render task is thin and idempotent: it loads the candidate by id, skips it
+when done, renders, and stores the PNG blob with an update conditional on the
+candidate not being done yet.  The work every candidate of an image shares
+(the decoded preview-size photo and, for the segmentation space, its
+:func:`painter.segpaint.prepare` result) is kept in a small per-process LRU
+cache on the app (``app.extensions["painterly.evolve_cache"]``).
+"""
+
+from __future__ import annotations
+
+import collections
+import logging
+import math
+import secrets
+import threading
+import time
+
+from flask import Blueprint, current_app, jsonify, request, url_for
+from sqlalchemy import select, update
+
+from .db import get_db, new_id, read_blob, store_blob
+from .errors import ApiError
+from .identity import current_owner_id
+from .models import Evolution, EvolutionCandidate, Image, Job, utcnow
+from .validation import MAX_SIZE_RANGE, SEED_MAX, read_json_object
+
+__all__ = ["bp", "init_app", "EVOLVE_TASK", "render_candidate", "PreviewCache",
+           "openapi_paths", "openapi_schemas", "evolution_resource"]
+
+log = logging.getLogger(__name__)
+
+bp = Blueprint("evolutions", __name__, url_prefix="/api/v1")
+
+EVOLVE_TASK = "painterly.evolve_candidate"
+SEGMENTATION_SPACE = "segmentation"
+CONFIG_DEFAULTS = {
+    "EVOLVE_PREVIEW_SIZE": 384,     # longest side of the candidate previews
+    "EVOLVE_POPULATION": 1000,      # GA population size (seed 000)
+    "EVOLVE_CACHE_SIZE": 8,         # prepared images kept per process
+}
+_CANDIDATE_STATUSES = ("queued", "running", "done", "failed")
+
+
+def init_app(app):
+    """Register the blueprint, the config defaults and the per-process cache."""
+    for key, value in CONFIG_DEFAULTS.items():
+        app.config.setdefault(key, value)
+    app.extensions["painterly.evolve_cache"] = PreviewCache(app.config["EVOLVE_CACHE_SIZE"])
+    app.register_blueprint(bp)
+
+
+# ---------------------------------------------------------------- cache
+class PreviewCache:
+    """A thread-safe LRU of values computed once per key (one computation at a time per key).
+
+    Parameters
+    ----------
+    capacity : int
+        Entries kept; the least recently used is dropped beyond it.
+    """
+
+    def __init__(self, capacity):
+        self.capacity = max(1, int(capacity))
+        self._items = collections.OrderedDict()
+        self._lock = threading.Lock()
+        self._key_locks = {}
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, key, compute):
+        """The value of ``key``, calling ``compute()`` if it is not cached."""
+        with self._lock:
+            if key in self._items:
+                self._items.move_to_end(key)
+                self.hits += 1
+                return self._items[key]
+            key_lock = self._key_locks.setdefault(key, threading.Lock())
+        with key_lock:
+            with self._lock:
+                if key in self._items:
+                    self._items.move_to_end(key)
+                    self.hits += 1
+                    return self._items[key]
+            value = compute()
+            with self._lock:
+                self.misses += 1
+                self._items[key] = value
+                self._items.move_to_end(key)
+                while len(self._items) > self.capacity:
+                    self._items.popitem(last=False)
+                self._key_locks.pop(key, None)
+            return value
+
+
+def _cache(app=None):
+    return (app or current_app).extensions["painterly.evolve_cache"]
+
+
+# ---------------------------------------------------------- engine glue
+def _space_for(name):
+    """``(ParameterSpace, around)`` of a space name: "segmentation" or a preset."""
+    from painter.evolution import ParameterSpace
+    from painter.style import get_preset
+
+    if name == SEGMENTATION_SPACE:
+        return ParameterSpace.segmentation(), None
+    preset = get_preset(name)
+    return ParameterSpace.for_style(preset.style), preset.style
+
+
+def _new_ga(space_name, seed):
+    from painter.evolution import InteractiveGA
+
+    space, around = _space_for(space_name)
+    return InteractiveGA(space, seed=seed, around=around,
+                         population_size=current_app.config["EVOLVE_POPULATION"])
+
+
+def _load_ga(evo):
+    from painter.evolution import InteractiveGA
+
+    return InteractiveGA.from_dict(evo.state)
+
+
+def _params(ga_space, genome):
+    """JSON parameters of a genome: the 8 values, or the full style."""
+    value = ga_space.decode(genome)
+    return value if isinstance(value, dict) else value.to_dict()
+
+
+def _preview_pixels(image, size):
+    from painter.imageio import load_image, resize_to_max
+
+    def compute():
+        data, _, _ = read_blob(get_db(), image.blob_id)
+        pixels = resize_to_max(load_image(data, max_pixels=current_app.config["MAX_IMAGE_PIXELS"]),
+                               size)
+        pixels.setflags(write=False)
+        return pixels
+
+    return _cache().get(("pixels", image.id, size), compute)
+
+
+def _prepared(image, size):
+    from painter.segpaint import prepare
+
+    return _cache().get(("segmented", image.id, size),
+                        lambda: prepare(_preview_pixels(image, size), max_size=size))
+
+
+def _render(evo, image, genome):
+    """PNG bytes of one candidate at preview size."""
+    from painter.imageio import encode_png
+    from painter.painting import paint
+    from painter.segpaint import SegmentationParams, paint_segmented
+
+    space = _load_space(evo)
+    if space.kind == "segmentation":
+        params = SegmentationParams.from_dict(space.decode(genome))
+        painting = paint_segmented(_prepared(image, evo.preview_size), params, seed=evo.seed)
+    else:
+        painting = paint(_preview_pixels(image, evo.preview_size), space.decode(genome),
+                         seed=evo.seed)
+    return encode_png(painting.canvas)
+
+
+def _load_space(evo):
+    from painter.evolution import ParameterSpace
+
+    return ParameterSpace.from_dict(evo.state["space"])
+
+
+def render_candidate(candidate_id):
+    """Render one candidate's preview and store it (idempotent).
+
+    Returns
+    -------
+    str
+        ``"done"``, ``"failed"``, or ``"skipped"`` (missing or done already,
+        or stored meanwhile by a duplicate delivery).
+    """
+    from painter.errors import PainterError
+
+    db = get_db()
+    cand = db.get(EvolutionCandidate, candidate_id)
+    if cand is None or cand.status == "done":
+        return "skipped"
+    db.execute(update(EvolutionCandidate)
+               .where(EvolutionCandidate.id == candidate_id,
+                      EvolutionCandidate.status != "done")
+               .values(status="running"))
+    db.commit()
+    evo = db.get(Evolution, cand.evolution_id)
+    image = db.get(Image, evo.image_id) if evo is not None else None
+    if image is None:
+        return "skipped"
+    started = time.perf_counter()
+    try:
+        png = _render(evo, image, cand.genome)
+    except (PainterError, ValueError) as exc:
+        db.rollback()
+        db.execute(update(EvolutionCandidate)
+                   .where(EvolutionCandidate.id == candidate_id,
+                          EvolutionCandidate.status != "done")
+                   .values(status="failed", error_message=str(exc)[:2000]))
+        db.commit()
+        return "failed"
+    seconds = time.perf_counter() - started
+    blob = store_blob(db, png, kind="evolve.candidate", media_type="image/png")
+    db.flush()
+    result = db.execute(update(EvolutionCandidate)
+                        .where(EvolutionCandidate.id == candidate_id,
+                               EvolutionCandidate.status != "done")
+                        .values(status="done", blob_id=blob.id,
+                                render_seconds=round(seconds, 6), error_message=None))
+    if result.rowcount != 1:
+        db.rollback()
+        return "skipped"
+    db.commit()
+    return "done"
+
+
+def _publish(candidate_ids):
+    """Publish one render task per candidate as a Celery group."""
+    from celery import group
+
+    celery = current_app.extensions["celery"]
+    queue = current_app.config["QUEUE_NAME"]
+    group(celery.signature(EVOLVE_TASK, args=[cid], queue=queue, immutable=True)
+          for cid in candidate_ids).apply_async(
+        retry=True, retry_policy={"max_retries": 2, "interval_start": 0.1,
+                                  "interval_step": 0.2, "interval_max": 0.5})
+
+
+def _publish_or_503(candidate_ids):
+    try:
+        _publish(candidate_ids)
+    except Exception as exc:
+        log.error("could not publish candidate renders: %s", exc)
+        db = get_db()
+        db.execute(update(EvolutionCandidate).where(EvolutionCandidate.id.in_(candidate_ids))
+                   .values(status="failed", error_message="The broker is unavailable."))
+        db.commit()
+        raise ApiError(503, "unavailable", "The job queue is unavailable; try again.",
+                       headers={"Retry-After": "5"}) from None
+
+
+def _candidate_rows(evo_id, set_no, ga):
+    rows = []
+    for position, cand in enumerate(ga.candidates):
+        rows.append(EvolutionCandidate(
+            id=new_id(), evolution_id=evo_id, set_no=set_no, generation=ga.generation,
+            position=position, engine_id=cand.id, genome=cand.genome.tolist(),
+            fitness=float(cand.fitness), status="queued"))
+    return rows
+
+
+def _history(ga):
+    return [{"generation": s.generation, "mean": s.mean, "best": s.best}
+            for s in ga.fitness_history]
+
+
+# ----------------------------------------------------------- resources
+def _iso(value):
+    return None if value is None else value.isoformat().replace("+00:00", "Z")
+
+
+def _current(evo):
+    return get_db().scalars(select(EvolutionCandidate)
+                            .where(EvolutionCandidate.evolution_id == evo.id,
+                                   EvolutionCandidate.set_no == evo.sets[-1])
+                            .order_by(EvolutionCandidate.position)).all()
+
+
+def _candidate_resource(evo, cand, space):
+    return {"id": cand.id, "generation": cand.generation, "position": cand.position,
+            "genome": cand.genome, "params": _params(space, cand.genome),
+            "fitness": cand.fitness, "status": cand.status,
+            "error": cand.error_message if cand.status == "failed" else None,
+            "render_seconds": cand.render_seconds,
+            "image_url": url_for("evolutions.get_candidate_png", evolution_id=evo.id,
+                                 candidate_id=cand.id)}
+
+
+def evolution_resource(evo):
+    """The JSON form of a session and its current candidates."""
+    space = _load_space(evo)
+    candidates = _current(evo)
+    statuses = {c.status for c in candidates}
+    status = ("failed" if "failed" in statuses else
+              "ready" if statuses <= {"done"} else "rendering")
+    converged = False
+    if len(evo.history) >= 6:
+        recent = evo.history[-6:]
+        means = [h["mean"] for h in recent]
+        bests = [h["best"] for h in recent]
+        converged = max(means) - min(means) < 0.02 and max(bests) - min(bests) < 0.02
+
+    def link(endpoint):
+        return url_for(endpoint, evolution_id=evo.id)
+
+    return {
+        "id": evo.id, "image_id": evo.image_id, "space": evo.space, "seed": evo.seed,
+        "generation": evo.generation, "status": status, "converged": converged,
+        "preview_size": evo.preview_size, "parameter_names": list(space.names),
+        "candidates": [_candidate_resource(evo, c, space) for c in candidates],
+        "ratings": evo.ratings, "fitness_history": evo.history,
+        "painting_id": evo.painting_id,
+        "created_at": _iso(evo.created_at), "updated_at": _iso(evo.updated_at),
+        "links": {"self": link("evolutions.get_evolution"),
+                  "image": url_for("api.get_image", image_id=evo.image_id),
+                  "ratings": link("evolutions.post_rating"),
+                  "undo": link("evolutions.post_undo"),
+                  "finish": link("evolutions.post_finish"),
+                  "painting": (url_for("api.get_painting", painting_id=evo.painting_id)
+                               if evo.painting_id else None)},
+    }
+
+
+# ----------------------------------------------------------- validation
+def _bad_request(message, field=None):
+    return ApiError(400, "invalid_request", message, field=field)
+
+
+def _bad_value(message, field):
+    return ApiError(422, "invalid_value", message, field=field)
+
+
+def _check_fields(body, allowed):
+    for key in body:
+        if key not in allowed:
+            raise _bad_request(f"Unknown field {key!r}; known fields: {', '.join(allowed)}.",
+                               key)
+
+
+def _as_int(value):
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        return int(value)
+    return None
+
+
+def _string(body, name, *, required=True):
+    if name not in body:
+        if required:
+            raise _bad_request(f"{name!r} is required.", name)
+        return None
+    value = body[name]
+    if not isinstance(value, str):
+        raise _bad_request(f"{name!r} must be a string.", name)
+    return value
+
+
+def _not_found(kind, field=None):
+    where = f" (field '{field}')" if field else ""
+    return ApiError(404, "not_found", f"No such {kind} for this owner{where}.", field=field)
+
+
+def _owned(model, resource_id, kind, field=None):
+    if not isinstance(resource_id, str) or len(resource_id) != 32 or not all(
+            c in "0123456789abcdef" for c in resource_id):
+        raise _not_found(kind, field)
+    row = get_db().get(model, resource_id)
+    if row is None or row.owner_id != current_owner_id():
+        raise _not_found(kind, field)
+    return row
+
+
+def _conflict(code, message):
+    return ApiError(409, code, message)
+
+
+def _advance(evo, revision, ga, ratings, sets):
+    """Write the session's new state if nobody changed it since ``revision``.
+
+    Raises
+    ------
+    ApiError
+        409 ``conflict`` when another rating or undo won the race.
+    """
+    db = get_db()
+    result = db.execute(update(Evolution)
+                        .where(Evolution.id == evo.id, Evolution.revision == revision)
+                        .values(revision=revision + 1, generation=ga.generation,
+                                state=ga.to_dict(), ratings=ratings, history=_history(ga),
+                                sets=sets, updated_at=utcnow()))
+    if result.rowcount != 1:
+        db.rollback()
+        raise _conflict("conflict", "The session changed meanwhile (another rating or undo "
+                                    "won); reload it and rate again.")
+
+
+# ---------------------------------------------------------------- views
+@bp.post("/evolutions")
+def post_evolution():
+    from .identity import ensure_owner
+
+    owner_id = current_owner_id()
+    body = read_json_object()
+    _check_fields(body, ("image_id", "space", "seed"))
+    image_id = _string(body, "image_id")
+    space = _string(body, "space", required=False) or SEGMENTATION_SPACE
+    if space != SEGMENTATION_SPACE:
+        from painter.style import PRESETS
+
+        if space not in PRESETS:
+            raise _bad_value(f"Unknown space {space[:80]!r}: use 'segmentation' or a preset "
+                             f"name ({', '.join(PRESETS)}).", "space")
+    seed = body.get("seed")
+    if seed is not None:
+        if _as_int(seed) is None:
+            raise _bad_request(f"'seed' must be an integer, got {seed!r}.", "seed")
+        seed = _as_int(seed)
+        if not 0 <= seed <= SEED_MAX:
+            raise _bad_value(f"'seed' must lie in [0, {SEED_MAX}], got {seed}.", "seed")
+    else:
+        seed = secrets.randbits(32)
+    image = _owned(Image, image_id, "image", field="image_id")
+    ensure_owner(owner_id)
+    ga = _new_ga(space, seed)
+    db = get_db()
+    now = utcnow()
+    evo = Evolution(id=new_id(), owner_id=owner_id, image_id=image.id, space=space, seed=seed,
+                    generation=0, revision=0,
+                    preview_size=int(current_app.config["EVOLVE_PREVIEW_SIZE"]),
+                    state=ga.to_dict(), ratings=[], history=_history(ga), sets=[0],
+                    created_at=now, updated_at=now)
+    db.add(evo)
+    db.flush()
+    rows = _candidate_rows(evo.id, 0, ga)
+    db.add_all(rows)
+    db.commit()
+    _publish_or_503([r.id for r in rows])
+    response = jsonify(evolution_resource(evo))
+    response.status_code = 201
+    response.headers["Location"] = url_for("evolutions.get_evolution", evolution_id=evo.id)
+    return response
+
+
+@bp.get("/evolutions/<evolution_id>")
+def get_evolution(evolution_id):
+    return jsonify(evolution_resource(_owned(Evolution, evolution_id, "evolution")))
+
+
+@bp.post("/evolutions/<evolution_id>/ratings")
+def post_rating(evolution_id):
+    evo = _owned(Evolution, evolution_id, "evolution")
+    body = read_json_object()
+    _check_fields(body, ("candidate_id", "score"))
+    candidate_id = _string(body, "candidate_id")
+    if "score" not in body:
+        raise _bad_request("'score' is required.", "score")
+    score = body["score"]
+    if isinstance(score, bool) or not isinstance(score, (int, float)):
+        raise _bad_request(f"'score' must be a number in [-1, 1], not {score!r:.40}.", "score")
+    if not math.isfinite(score) or not -1.0 <= score <= 1.0:
+        raise _bad_value(f"'score' must be a finite number in [-1, 1], got {score!r}.",
+                         "score")
+    revision, sets = evo.revision, list(evo.sets)
+    db = get_db()
+    cand = db.get(EvolutionCandidate, candidate_id) if len(candidate_id) == 32 else None
+    if cand is None or cand.evolution_id != evo.id or cand.set_no != sets[-1]:
+        raise _conflict("stale_candidate",
+                        f"Candidate {candidate_id[:40]!r} is not in the current generation "
+                        f"{evo.generation} of this session.")
+    ga = _load_ga(evo)
+    ga.rate(cand.engine_id, float(score))
+    rating = {"candidate_id": cand.id, "engine_id": cand.engine_id, "genome": cand.genome,
+              "score": float(score), "generation": cand.generation,
+              "created_at": _iso(utcnow())}
+    new_set = revision + 1
+    _advance(evo, revision, ga, [*evo.ratings, rating], [*sets, new_set])
+    rows = _candidate_rows(evo.id, new_set, ga)
+    db.add_all(rows)
+    db.commit()
+    _publish_or_503([r.id for r in rows])
+    db.refresh(evo)
+    return jsonify(evolution_resource(evo))
+
+
+@bp.post("/evolutions/<evolution_id>/undo")
+def post_undo(evolution_id):
+    evo = _owned(Evolution, evolution_id, "evolution")
+    body = read_json_object(allow_empty=True)
+    _check_fields(body, ())
+    if not evo.ratings:
+        raise _conflict("nothing_to_undo", "There is no rating to undo in this session.")
+    revision, sets = evo.revision, list(evo.sets)
+    ga = _load_ga(evo)
+    ga.undo()
+    _advance(evo, revision, ga, evo.ratings[:-1], sets[:-1])
+    db = get_db()
+    db.commit()
+    db.refresh(evo)
+    # The restored candidates were rendered before; a failed one is tried again.
+    retry = [c.id for c in _current(evo) if c.status == "failed"]
+    if retry:
+        db.execute(update(EvolutionCandidate).where(EvolutionCandidate.id.in_(retry))
+                   .values(status="queued", error_message=None))
+        db.commit()
+        _publish_or_503(retry)
+    return jsonify(evolution_resource(evo))
+
+
+@bp.post("/evolutions/<evolution_id>/finish")
+def post_finish(evolution_id):
+    from painter.style import Style
+
+    from . import jobs
+    from .api import painting_resource
+
+    evo = _owned(Evolution, evolution_id, "evolution")
+    body = read_json_object(allow_empty=True)
+    _check_fields(body, ("candidate_id", "max_size"))
+    candidate_id = _string(body, "candidate_id", required=False)
+    max_size = _as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
+    if max_size is None:
+        raise _bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
+                           "max_size")
+    lo, hi = MAX_SIZE_RANGE
+    if not lo <= max_size <= hi:
+        raise _bad_value(f"'max_size' must lie in [{lo}, {hi}], got {max_size}.", "max_size")
+    space = _load_space(evo)
+    if candidate_id is not None:
+        db = get_db()
+        cand = db.get(EvolutionCandidate, candidate_id) if len(candidate_id) == 32 else None
+        if cand is None or cand.evolution_id != evo.id:
+            raise _not_found("candidate of this evolution", "candidate_id")
+        genome = cand.genome
+    else:
+        genome = _load_ga(evo).best().tolist()
+    decoded = space.decode(genome)
+    if space.kind == "segmentation":
+        preset, style, segmentation = SEGMENTATION_SPACE, Style().to_dict(), decoded
+    else:
+        preset, style, segmentation = evo.space, decoded.to_dict(), None
+    job = jobs.create_job(evo.owner_id, evo.image_id, preset=preset, style=style,
+                          seed=evo.seed, max_size=max_size, ordering="random", lighting=True)
+    db = get_db()
+    if segmentation is not None:
+        db.execute(update(Job).where(Job.id == job.id).values(segmentation=segmentation))
+        job.segmentation = segmentation
+    db.execute(update(Evolution).where(Evolution.id == evo.id)
+               .values(painting_id=job.id, updated_at=utcnow()))
+    db.commit()
+    try:
+        jobs.enqueue(job.id)
+    except Exception as exc:
+        log.error("could not publish job %s: %s", job.id, exc)
+        jobs.fail_unqueued(job.id, "The job could not be handed to a worker: the broker is "
+                                   "unavailable.")
+        raise ApiError(503, "unavailable", "The job queue is unavailable; try again.",
+                       headers={"Retry-After": "5"}) from None
+    response = jsonify(painting_resource(job))
+    response.status_code = 202
+    response.headers["Location"] = url_for("api.get_painting", painting_id=job.id)
+    return response
+
+
+@bp.get("/evolutions/<evolution_id>/candidates/<candidate_id>.png")
+def get_candidate_png(evolution_id, candidate_id):
+    from flask import make_response
+
+    evo = _owned(Evolution, evolution_id, "evolution")
+    db = get_db()
+    cand = db.get(EvolutionCandidate, candidate_id) if len(candidate_id) == 32 else None
+    if cand is None or cand.evolution_id != evo.id:
+        raise _not_found("candidate")
+    if cand.status != "done" or cand.blob_id is None:
+        raise _conflict("not_ready", f"The candidate is {cand.status}, not done; its image "
+                                     "exists once its status is 'done'.")
+    data, media_type, sha = read_blob(db, cand.blob_id)
+    response = make_response(data)
+    response.mimetype = media_type
+    response.headers["Cache-Control"] = "private, max-age=31536000, immutable"
+    response.headers["Content-Disposition"] = f'inline; filename="candidate-{cand.id}.png"'
+    response.set_etag(sha)
+    return response.make_conditional(request)
+
+
+# ---------------------------------------------------------------- task
+def _register_task():
+    from celery import shared_task
+
+    @shared_task(name=EVOLVE_TASK, acks_late=True, reject_on_worker_lost=True,
+                 ignore_result=True)
+    def evolve_candidate_task(candidate_id):
+        """Render one candidate (thin: :func:`render_candidate`)."""
+        return render_candidate(candidate_id)
+
+    return evolve_candidate_task
+
+
+evolve_candidate_task = _register_task()
+
+
+# ------------------------------------------------------------- openapi
+def openapi_schemas():
+    """Components of the OpenAPI document for the evolution operations."""
+    from painter.style import PRESETS
+
+    id_ = {"type": "string", "pattern": "^[0-9a-f]{32}$"}
+    number = {"type": "number"}
+    return {
+        "EvolutionRequest": {
+            "type": "object", "required": ["image_id"], "additionalProperties": False,
+            "properties": {
+                "image_id": id_,
+                "space": {"type": "string", "enum": [SEGMENTATION_SPACE, *PRESETS],
+                          "default": SEGMENTATION_SPACE,
+                          "description": "'segmentation': the 8 parameters of the "
+                                         "segmentation-based painter; a preset name: that "
+                                         "preset's style fields, seeded around it."},
+                "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
+                         "description": "Random when omitted; the same seed and ratings give "
+                                        "the same candidates."}}},
+        "RatingRequest": {
+            "type": "object", "required": ["candidate_id", "score"],
+            "additionalProperties": False,
+            "properties": {"candidate_id": id_,
+                           "score": {"type": "number", "minimum": -1, "maximum": 1,
+                                     "description": "-1 (red, bad) .. 0 (amber) .. "
+                                                    "+1 (green, excellent)."}}},
+        "UndoRequest": {"type": "object", "additionalProperties": False, "properties": {}},
+        "FinishRequest": {
+            "type": "object", "additionalProperties": False,
+            "properties": {"candidate_id": {**id_, "description": "A candidate of this "
+                                            "session; default: the GA's best genome."},
+                           "max_size": {"type": "integer", "minimum": MAX_SIZE_RANGE[0],
+                                        "maximum": MAX_SIZE_RANGE[1]}}},
+        "EvolutionCandidate": {
+            "type": "object",
+            "required": ["id", "generation", "position", "genome", "params", "fitness",
+                         "status", "error", "render_seconds", "image_url"],
+            "properties": {
+                "id": id_, "generation": {"type": "integer", "minimum": 0},
+                "position": {"type": "integer", "minimum": 0},
+                "genome": {"type": "array", "items": {**number, "minimum": 0, "maximum": 1}},
+                "params": {"type": "object", "description": "The decoded parameters: the 8 "
+                           "segmentation values, or the full style."},
+                "fitness": number,
+                "status": {"type": "string", "enum": list(_CANDIDATE_STATUSES)},
+                "error": {"type": ["string", "null"]},
+                "render_seconds": {"type": ["number", "null"]},
+                "image_url": {"type": "string"}}},
+        "Evolution": {
+            "type": "object",
+            "required": ["id", "image_id", "space", "seed", "generation", "status",
+                         "converged", "preview_size", "parameter_names", "candidates",
+                         "ratings", "fitness_history", "painting_id", "created_at",
+                         "updated_at", "links"],
+            "properties": {
+                "id": id_, "image_id": id_, "space": {"type": "string"},
+                "seed": {"type": "integer", "minimum": 0},
+                "generation": {"type": "integer", "minimum": 0},
+                "status": {"type": "string", "enum": ["rendering", "ready", "failed"]},
+                "converged": {"type": "boolean"},
+                "preview_size": {"type": "integer"},
+                "parameter_names": {"type": "array", "items": {"type": "string"}},
+                "candidates": {"type": "array",
+                               "items": {"$ref": "#/components/schemas/EvolutionCandidate"}},
+                "ratings": {"type": "array", "items": {
+                    "type": "object",
+                    "required": ["candidate_id", "genome", "score", "generation"],
+                    "properties": {"candidate_id": id_, "engine_id": {"type": "string"},
+                                   "genome": {"type": "array", "items": number},
+                                   "score": number,
+                                   "generation": {"type": "integer"},
+                                   "created_at": {"type": "string"}}}},
+                "fitness_history": {"type": "array", "items": {
+                    "type": "object", "required": ["generation", "mean", "best"],
+                    "properties": {"generation": {"type": "integer"}, "mean": number,
+                                   "best": number}}},
+                "painting_id": {"type": ["string", "null"]},
+                "created_at": {"type": "string", "format": "date-time"},
+                "updated_at": {"type": "string", "format": "date-time"},
+                "links": {"type": "object"}}},
+    }
+
+
+def openapi_paths():
+    """Paths of the OpenAPI document for the evolution operations."""
+    def ref(name):
+        return {"$ref": f"#/components/schemas/{name}"}
+
+    def js(schema):
+        return {"application/json": {"schema": schema}}
+
+    texts = {
+        400: "Malformed request: unknown field, wrong type or invalid JSON (names the field).",
+        401: "The bearer token is malformed or unknown.",
+        404: "No such evolution, image or candidate for this owner.",
+        409: "stale_candidate (not in the current generation), conflict (a racing rating "
+             "or undo won), nothing_to_undo, or not_ready (preview not rendered yet).",
+        413: "The request body is too large.",
+        415: "The request body is not JSON.",
+        422: "A bad value: score outside [-1, 1] or NaN, unknown space, seed or max_size "
+             "out of range.",
+        503: "The database or the broker is unavailable.",
+    }
+
+    def errors(*codes):
+        return {str(c): {"description": texts[c], "content": js(ref("Error"))}
+                for c in sorted({*codes, 401, 503})}
+
+    evo_id = {"name": "evolution_id", "in": "path", "required": True,
+              "schema": {"type": "string", "pattern": "^[0-9a-f]{32}$"},
+              "description": "Id of the evolution."}
+    cand_id = {"name": "candidate_id", "in": "path", "required": True,
+               "schema": {"type": "string", "pattern": "^[0-9a-f]{32}$"},
+               "description": "Id of a candidate of the evolution."}
+    location = {"Location": {"description": "URL of the created resource.",
+                             "schema": {"type": "string"}}}
+    body_errors = (400, 404, 409, 413, 415, 422)
+    return {
+        "/api/v1/evolutions": {"post": {
+            "operationId": "createEvolution", "tags": ["evolutions"],
+            "summary": "Start an interactive genetic search on an image; the first 9 "
+                       "candidates render in the background (poll the evolution).",
+            "requestBody": {"required": True, "content": js(ref("EvolutionRequest"))},
+            "responses": {"201": {"description": "The new evolution.",
+                                  "content": js(ref("Evolution")), "headers": location},
+                          **errors(400, 404, 413, 415, 422)}}},
+        "/api/v1/evolutions/{evolution_id}": {"get": {
+            "operationId": "getEvolution", "tags": ["evolutions"], "parameters": [evo_id],
+            "responses": {"200": {"description": "The evolution.",
+                                  "content": js(ref("Evolution"))}, **errors(404)}}},
+        "/api/v1/evolutions/{evolution_id}/ratings": {"post": {
+            "operationId": "rateCandidate", "tags": ["evolutions"], "parameters": [evo_id],
+            "summary": "Rate one current candidate; answers the next generation.",
+            "requestBody": {"required": True, "content": js(ref("RatingRequest"))},
+            "responses": {"200": {"description": "The evolution at its next generation.",
+                                  "content": js(ref("Evolution"))}, **errors(*body_errors)}}},
+        "/api/v1/evolutions/{evolution_id}/undo": {"post": {
+            "operationId": "undoRating", "tags": ["evolutions"], "parameters": [evo_id],
+            "summary": "Revert the last rating (the previous generation is shown again).",
+            "requestBody": {"required": False, "content": js(ref("UndoRequest"))},
+            "responses": {"200": {"description": "The evolution at its previous generation.",
+                                  "content": js(ref("Evolution"))},
+                          **errors(400, 404, 409, 413, 415)}}},
+        "/api/v1/evolutions/{evolution_id}/finish": {"post": {
+            "operationId": "finishEvolution", "tags": ["evolutions"], "parameters": [evo_id],
+            "summary": "Paint a candidate (or the best genome) at full size as a painting job.",
+            "requestBody": {"required": False, "content": js(ref("FinishRequest"))},
+            "responses": {"202": {"description": "The queued painting.",
+                                  "content": js(ref("Painting")), "headers": location},
+                          **errors(400, 404, 413, 415, 422)}}},
+        "/api/v1/evolutions/{evolution_id}/candidates/{candidate_id}.png": {"get": {
+            "operationId": "getCandidatePng", "tags": ["evolutions"],
+            "parameters": [evo_id, cand_id],
+            "responses": {"200": {"description": "The candidate's preview as PNG.",
+                                  "content": {"image/png": {"schema": {
+                                      "type": "string", "format": "binary"}}}},
+                          "304": {"description": "Not modified (ETag matched)."},
+                          **errors(404, 409)}}},
+    }

@@ -1,0 +1,457 @@
+"""The Regions and Field panels in a real browser against the real app.
+
+* A polygon region drawn by clicking its corners on the canvas gets its own style (a pointillist preset with
+  the saturation turned down) while the rest of the photo keeps another; the painting request carries
+  "regions" and the painted polygon is measurably less saturated than the same area of a single-style
+  painting with the same seed, while the outside stays comparable.
+* A center element placed by clicking and then dragged: the field preview follows (its image changes) and
+  the painting request carries the moved element's coordinates.
+
+The fixtures are copied from test_editor.py rather than imported (see that module's docstring about
+conftest modules). Screenshots for people to look at: /tmp/regions.png (a selected region) and
+/tmp/field.png (a placed element with the field preview).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import threading
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+from skimage import color, data
+
+SCREENSHOT = "/tmp/regions.png"
+FIELD_SCREENSHOT = "/tmp/field.png"
+PAINT_TIMEOUT_MS = 180_000
+SERVER_TIMEOUT_MS = 60_000
+MAX_SIZE = 128
+SEED = 11
+PHOTO = 512  # the astronaut is 512 x 512
+INSIDE_PRESET = "kagaya-pointillism"
+OUTSIDE_PRESET = "impressionist"
+SATURATION_SHIFT = -0.9
+# The polygon covers the orange suit at the bottom left: the most saturated part of the photo.
+POLYGON = [(40, 270), (300, 270), (300, 490), (40, 490)]
+DATA_URL = re.compile("^data:image/png;base64,")
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+    "--disable-sync", "--no-first-run",
+]
+
+
+def _missing_browser():
+    if not os.access(CHROMIUM, os.X_OK):
+        return (f"browser tests need Debian's Chromium at {CHROMIUM} "
+                "(`make browser` or `apt-get install chromium` installs it)")
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "browser tests need the Python package 'playwright' (pip install -e '.[test]')"
+    return None
+
+
+@pytest.fixture(scope="module")
+def live_server(tmp_path_factory):
+    """The real Painterly app on a free 127.0.0.1 port, with the embedded Celery worker."""
+    from werkzeug.serving import make_server
+
+    from server import create_app
+    from server.db import database
+    from server.embedded import EmbeddedWorker
+
+    instance = tmp_path_factory.mktemp("instance")
+    with pytest.MonkeyPatch.context() as env:
+        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
+            env.delenv(key)
+        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
+                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
+    warm = app.test_client().get(f"/api/v1/presets/{OUTSIDE_PRESET}/thumbnail.png")
+    assert warm.status_code == 200, warm.get_data(as_text=True)[:500]
+    worker = EmbeddedWorker(app, concurrency=2).start()
+    httpd = make_server("127.0.0.1", 0, app, threaded=True)
+    thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{httpd.server_port}"
+    finally:
+        httpd.shutdown()
+        thread.join(10)
+        worker.stop(timeout=10)
+        database(app).dispose()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    reason = _missing_browser()
+    if reason:
+        pytest.skip(reason)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+@pytest.fixture()
+def page(browser, live_server):
+    context = browser.new_context(base_url=live_server, viewport={"width": 1440, "height": 900},
+                                  accept_downloads=True)
+    context.set_default_timeout(30_000)
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    try:
+        yield page
+    finally:
+        context.close()
+    assert not errors, f"JavaScript errors on the page: {errors}"
+
+
+@pytest.fixture(scope="module")
+def astronaut_png(tmp_path_factory):
+    path = tmp_path_factory.mktemp("photos") / "astronaut.png"
+    Image.fromarray(data.astronaut()).save(path)
+    return path
+
+
+def _expect():
+    from playwright.sync_api import expect
+
+    return expect
+
+
+def _open_photo(page, astronaut_png):
+    expect = _expect()
+    page.goto("/")
+    expect(page.locator(".preset").first).to_be_visible()
+    page.set_input_files("#file-input", astronaut_png)
+    expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
+    expect(page.locator("#regions-segment")).to_be_enabled()
+
+
+def _screen(page, x, y):
+    """Page coordinates of image pixel (x, y) in the fitted view (geometry.fitView, margin 16)."""
+    box = page.locator("#stage").bounding_box()
+    scale = min(1.0, (box["width"] - 32) / PHOTO, (box["height"] - 32) / PHOTO)
+    offset_x = (box["width"] - PHOTO * scale) / 2
+    offset_y = (box["height"] - PHOTO * scale) / 2
+    return box["x"] + offset_x + x * scale, box["y"] + offset_y + y * scale
+
+
+def _pixel_shown(page, x, y):
+    """Move the pointer over image pixel (x, y) and read the pixel the page says is under it."""
+    page.mouse.move(*_screen(page, x, y))
+    text = page.locator("#stage-hint").inner_text()
+    return tuple(int(v) for v in text.replace("x", "").replace("y", "").split(","))
+
+
+def _paint_and_wait(page):
+    expect = _expect()
+    with page.expect_response(lambda r: r.request.method == "POST"
+                              and r.url.endswith("/api/v1/paintings")) as info:
+        page.get_by_role("button", name="Paint", exact=True).click()
+    response = info.value
+    assert response.status == 202, response.text()
+    expect(page.locator("#job")).to_have_attribute("data-status", "done", timeout=PAINT_TIMEOUT_MS)
+    return response.request.post_data_json, response.json()
+
+
+def _painting_pixels(page, url):
+    response = page.request.get(url)
+    assert response.status == 200
+    from io import BytesIO
+
+    with Image.open(BytesIO(response.body())) as png:
+        return np.asarray(png.convert("RGB"), dtype=np.float32) / 255.0
+
+
+def _single_style_painting(page, image_id):
+    """The same photo, seed and size painted in the outside preset only, through the API."""
+    response = page.request.post("/api/v1/paintings", data={
+        "image_id": image_id, "preset": OUTSIDE_PRESET, "seed": SEED, "max_size": MAX_SIZE})
+    assert response.status == 202, response.text()
+    painting = response.json()
+    deadline = time.monotonic() + PAINT_TIMEOUT_MS / 1000
+    while painting["status"] not in ("done", "failed", "cancelled"):
+        assert time.monotonic() < deadline, "the single-style painting did not finish"
+        time.sleep(0.3)
+        painting = page.request.get(f"/api/v1/paintings/{painting['id']}").json()
+    assert painting["status"] == "done", painting
+    return _painting_pixels(page, painting["links"]["png"])
+
+
+def _polygon_masks(size):
+    """Inside and outside masks of POLYGON at painting size, each shrunk by a margin off the boundary."""
+    scale = size / PHOTO
+    x0, y0 = POLYGON[0]
+    x1, y1 = POLYGON[2]
+    rows, cols = np.mgrid[0:size, 0:size]
+    margin = 4
+    inside = ((cols >= x0 * scale + margin) & (cols <= x1 * scale - margin)
+              & (rows >= y0 * scale + margin) & (rows <= y1 * scale - margin))
+    grown = ((cols >= x0 * scale - margin) & (cols <= x1 * scale + margin)
+             & (rows >= y0 * scale - margin) & (rows <= y1 * scale + margin))
+    return inside, ~grown
+
+
+def _saturation(pixels, mask):
+    return float(color.rgb2hsv(pixels)[..., 1][mask].mean())
+
+
+def test_polygon_region_gets_its_own_style(page, astronaut_png):
+    expect = _expect()
+    _open_photo(page, astronaut_png)
+    shown = _pixel_shown(page, *POLYGON[0])
+    assert abs(shown[0] - POLYGON[0][0]) <= 1 and abs(shown[1] - POLYGON[0][1]) <= 1, shown
+
+    # Draw the polygon by clicking its corners and the first one again to close it.
+    page.get_by_role("button", name="Polygon", exact=True).click()
+    for x, y in [*POLYGON, POLYGON[0]]:
+        page.mouse.click(*_screen(page, x, y))
+    stage = page.locator("#stage")
+    expect(stage).to_have_attribute("data-regions", "2", timeout=SERVER_TIMEOUT_MS)
+    items = page.locator(".region-item")
+    expect(items).to_have_count(2)
+
+    # Select the polygon by clicking inside it, give it the pointillist preset and less saturation.
+    page.get_by_role("button", name="Select", exact=True).click()
+    page.mouse.click(*_screen(page, 170, 380))
+    selected = page.locator(".region-button[aria-pressed=true]")
+    expect(selected).to_have_count(1)
+    expect(selected).to_contain_text("Region 1")
+    page.locator(f".preset[data-preset={INSIDE_PRESET}]").click()
+    colour = page.locator(".param-group[data-group=colour] > summary")
+    colour.click()
+    page.get_by_label("Saturation shift, exact value").fill(str(SATURATION_SHIFT))
+    page.keyboard.press("Tab")
+    expect(selected).to_contain_text(f"{INSIDE_PRESET} + 1 edit")
+    expect(page.locator("#params-summary")).to_contain_text("Region 1:")
+
+    # The rest of the photo (the background region) gets the other preset.
+    page.mouse.click(*_screen(page, 420, 60))
+    expect(page.locator(".region-button[aria-pressed=true]")).to_contain_text("background")
+    page.locator(f".preset[data-preset={OUTSIDE_PRESET}]").click()
+    expect(page.locator(".region-button[aria-pressed=true]")).to_contain_text(OUTSIDE_PRESET)
+    # Back in the polygon, the controls show its own style again.
+    page.mouse.click(*_screen(page, 170, 380))
+    expect(page.locator(f".preset[data-preset={INSIDE_PRESET}] input")).to_be_checked()
+    expect(page.get_by_label("Saturation shift, exact value")).to_have_value(str(SATURATION_SHIFT))
+    page.screenshot(path=SCREENSHOT)
+
+    page.fill("#max-size-input", str(MAX_SIZE))
+    page.fill("#seed-input", str(SEED))
+    sent, created = _paint_and_wait(page)
+    regions = sent["regions"]
+    assert set(regions) == {"segmentation_id", "styles"}
+    styles = regions["styles"]
+    assert len(styles) == 2, styles
+    inside_entry = next(s for s in styles.values() if s["preset"] == INSIDE_PRESET)
+    outside_entry = next(s for s in styles.values() if s["preset"] == OUTSIDE_PRESET)
+    assert inside_entry["style"] == {"shift_saturation": SATURATION_SHIFT}
+    assert "style" not in outside_entry
+
+    expect(page.locator("#result-image")).to_be_visible()
+    painting = page.request.get(f"/api/v1/paintings/{created['id']}").json()
+    regional = _painting_pixels(page, painting["links"]["png"])
+    single = _single_style_painting(page, sent["image_id"])
+    assert regional.shape == single.shape == (MAX_SIZE, MAX_SIZE, 3)
+    inside, outside = _polygon_masks(MAX_SIZE)
+    regional_in, single_in = _saturation(regional, inside), _saturation(single, inside)
+    regional_out, single_out = _saturation(regional, outside), _saturation(single, outside)
+    # Inside: desaturated by the region's style; outside: the same preset in both, so comparable.
+    assert regional_in < 0.5 * single_in, (regional_in, single_in)
+    assert abs(regional_out - single_out) < 0.3 * single_out, (regional_out, single_out)
+
+
+def _preview_digest(page):
+    src = page.locator("#field-preview-image").get_attribute("src") or ""
+    return hashlib.sha256(src.encode()).hexdigest() if src else ""
+
+
+def _element_position(page):
+    """The selected element's position as the inspector shows it."""
+    return (float(page.locator("#element-x").input_value()), float(page.locator("#element-y").input_value()))
+
+
+def test_center_element_is_placed_dragged_and_painted(page, astronaut_png):
+    expect = _expect()
+    _open_photo(page, astronaut_png)
+    preview = page.locator("#field-preview-image")
+
+    palette = page.locator(".palette-button[data-kind=center]")
+    expect(palette).to_have_attribute("aria-label", "Center: Lines circle around the point. Place on the photo")
+    palette.click()
+    expect(palette).to_have_attribute("aria-pressed", "true")
+    page.mouse.click(*_screen(page, 256, 300))
+    expect(page.locator("#stage")).to_have_attribute("data-field-elements", "1")
+    expect(palette).to_have_attribute("aria-pressed", "false")
+    expect(page.locator(".element-button")).to_have_text(re.compile(r"^Center at \d+, \d+$"))
+    assert _element_position(page) == pytest.approx((256, 300), abs=1.5)
+    expect(preview).to_have_attribute("src", DATA_URL, timeout=SERVER_TIMEOUT_MS)
+    expect(page.locator("#field-preview-info")).to_contain_text("degenerate", timeout=SERVER_TIMEOUT_MS)
+    first = _preview_digest(page)
+    assert first
+
+    # Drag it by its centre to a new place: the preview follows.
+    page.mouse.move(*_screen(page, 256, 300))
+    page.mouse.down()
+    page.mouse.move(*_screen(page, 180, 200), steps=8)
+    page.mouse.up()
+    expect(page.locator(".element-button")).not_to_have_text(re.compile(r"^Center at 25\d, 30\d$"))
+    assert _element_position(page) == pytest.approx((180, 200), abs=1.5)
+    expect(preview).to_have_attribute("src", DATA_URL, timeout=SERVER_TIMEOUT_MS)
+    deadline = time.monotonic() + SERVER_TIMEOUT_MS / 1000
+    while _preview_digest(page) == first:
+        assert time.monotonic() < deadline, "the field preview did not change after the drag"
+        time.sleep(0.1)
+
+    page.locator("#field-card").scroll_into_view_if_needed()
+    page.screenshot(path=FIELD_SCREENSHOT)
+
+    # Only the element orients the strokes: the zero field over the whole photo (region 0 without regions).
+    moved = _preview_digest(page)
+    page.get_by_label("Zero field in the whole photo").check()
+    deadline = time.monotonic() + SERVER_TIMEOUT_MS / 1000
+    while _preview_digest(page) == moved:
+        assert time.monotonic() < deadline, "the field preview did not follow the zero-field toggle"
+        time.sleep(0.1)
+
+    page.fill("#max-size-input", str(MAX_SIZE))
+    page.fill("#seed-input", str(SEED))
+    sent, _ = _paint_and_wait(page)
+    (element,) = sent["elements"]
+    assert element["kind"] == "center"
+    assert (element["x"], element["y"]) == pytest.approx(_element_position(page), abs=0.01)
+    assert (element["x"], element["y"]) == pytest.approx((180, 200), abs=1.5)
+    assert element["radius"] > 0 and "regions" not in sent
+    assert sent["zero_field_regions"] == [0]
+    expect(page.locator("#result-image")).to_be_visible()
+
+    # Delete from the keyboard removes the selected element.
+    page.locator("#stage").focus()
+    page.keyboard.press("Delete")
+    expect(page.locator("#stage")).to_have_attribute("data-field-elements", "0")
+
+
+def test_auto_segment_merge_map_and_a_refused_region_style(page, astronaut_png):
+    expect = _expect()
+    _open_photo(page, astronaut_png)
+    stage = page.locator("#stage")
+
+    page.get_by_label("Method").select_option("slic")
+    granularity = page.get_by_role("slider", name="Granularity")
+    granularity.focus()
+    for _ in range(4):
+        page.keyboard.press("ArrowLeft")
+    expect(granularity).to_have_attribute("aria-valuetext", "0.30")
+    page.get_by_role("button", name="Segment", exact=True).click()
+    expect(stage).to_have_attribute("data-regions", re.compile(r"^\d+$"), timeout=SERVER_TIMEOUT_MS)
+    count = int(stage.get_attribute("data-regions"))
+    assert count >= 3
+    buttons = page.locator(".region-button")
+    expect(buttons).to_have_count(count)
+
+    # Two regions chosen in the list (the second with Shift) merge into one.
+    buttons.nth(0).click()
+    buttons.nth(1).click(modifiers=["Shift"])
+    expect(page.locator(".region-button[aria-pressed=true]")).to_have_count(2)
+    page.get_by_role("button", name="Merge selected").click()
+    expect(stage).to_have_attribute("data-regions", str(count - 1), timeout=SERVER_TIMEOUT_MS)
+    expect(page.locator(".region-button[aria-pressed=true]")).to_have_count(1)
+
+    # From the keyboard: choose the second region and give it a preset.
+    buttons.nth(1).focus()
+    page.keyboard.press("Enter")
+    expect(buttons.nth(1)).to_have_attribute("aria-pressed", "true")
+    page.locator(".preset[data-preset=expressionist]").click()  # min_length 10
+    expect(buttons.nth(1)).to_contain_text("expressionist")
+
+    # The propagated map of a parameter shows over the photo.
+    page.get_by_label("Parameter shown on the map").select_option("max_length")
+    page.get_by_label("Show propagated map of").check()
+    expect(stage).to_have_attribute("data-style-map", "max_length", timeout=SERVER_TIMEOUT_MS)
+    expect(page.locator("#regions-map-legend")).to_contain_text("Maximum length")
+
+    # A region value the server refuses (each in range, but min_length > max_length together).
+    page.get_by_label("Maximum length, exact value").fill("2")
+    page.keyboard.press("Tab")
+    expect(buttons.nth(1)).to_contain_text("+ 1 edit")
+    notice = page.locator("#notice")
+
+    buttons.nth(0).click()  # the refusal selects the region it is about again
+    page.fill("#max-size-input", str(MAX_SIZE))
+    page.get_by_role("button", name="Paint", exact=True).click()
+    expect(notice).to_have_attribute("data-kind", "error", timeout=SERVER_TIMEOUT_MS)
+    expect(page.locator("#notice-text")).to_contain_text("could not be started")
+    expect(page.locator("#notice-text")).to_contain_text("length")
+    expect(buttons.nth(1)).to_have_attribute("aria-pressed", "true")
+    expect(page.locator("[data-name=min_length] .param-message")).to_contain_text("length")
+
+
+def _drag(page, points):
+    page.mouse.move(*_screen(page, *points[0]))
+    page.mouse.down()
+    for point in points[1:]:
+        page.mouse.move(*_screen(page, *point), steps=3)
+    page.mouse.up()
+
+
+def _areas_after(page, action):
+    """Run `action` and return {region name: area} of the segmentation the server answers with."""
+    with page.expect_response(lambda r: "/segmentations" in r.url
+                              and r.request.method in ("POST", "PUT")) as info:
+        action()
+    response = info.value
+    assert response.status in (200, 201), response.text()
+    return {r["name"]: r["area"] for r in response.json()["regions"]}
+
+
+def test_lasso_brush_eraser_undo_and_keyboard_polygon(page, astronaut_png):
+    expect = _expect()
+    _open_photo(page, astronaut_png)
+    stage = page.locator("#stage")
+    circle = [(150 + 50 * np.cos(t), 150 + 50 * np.sin(t)) for t in np.linspace(0, 2 * np.pi, 24)]
+
+    page.get_by_role("button", name="Lasso", exact=True).click()
+    lasso = _areas_after(page, lambda: _drag(page, circle))
+    assert set(lasso) == {"background", "Region 1"}
+    assert abs(lasso["Region 1"] - np.pi * 50 ** 2) < 0.1 * np.pi * 50 ** 2
+    expect(stage).to_have_attribute("data-regions", "2")
+
+    # The brush paints onto the selected region; the eraser gives pixels back to the background.
+    page.get_by_role("button", name="Select", exact=True).click()
+    page.mouse.click(*_screen(page, 150, 150))
+    expect(page.locator(".region-button[aria-pressed=true]")).to_contain_text("Region 1")
+    page.get_by_role("button", name="Brush", exact=True).click()
+    brushed = _areas_after(page, lambda: _drag(page, [(300, 300), (350, 300), (400, 300)]))
+    assert set(brushed) == {"background", "Region 1"}
+    assert brushed["Region 1"] > lasso["Region 1"] + 1000
+    page.get_by_role("button", name="Eraser", exact=True).click()
+    erased = _areas_after(page, lambda: _drag(page, [(100, 150), (150, 150), (200, 150)]))
+    assert erased["Region 1"] < brushed["Region 1"] - 1000
+
+    undone = _areas_after(page, lambda: page.get_by_role("button", name="Undo shape").click())
+    assert undone == brushed
+
+    # A polygon from clicks, closed with Enter; Escape drops a polygon being drawn.
+    page.get_by_role("button", name="Polygon", exact=True).click()
+    for point in [(350, 60), (470, 60), (470, 200)]:
+        page.mouse.click(*_screen(page, *point))
+    closed = _areas_after(page, lambda: page.keyboard.press("Enter"))
+    assert set(closed) == {"background", "Region 1", "Region 2"}
+    expect(stage).to_have_attribute("data-regions", "3")
+    for point in [(20, 20), (60, 20)]:
+        page.mouse.click(*_screen(page, *point))
+    page.keyboard.press("Escape")
+    page.get_by_role("button", name="Select", exact=True).click()
+    expect(page.locator(".region-item")).to_have_count(3)
