@@ -461,7 +461,7 @@ def _element_tables(elements, regions, shape):
     return order, params, boxes, wx, wy, np.asarray(regions, np.int64)
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _accumulate(tensor, labels, use_labels, order, params, boxes, wx, wy, regions):
     # Adds every element's weighted unit pattern to ``tensor`` (in place),
     # masked to its region when ``use_labels``; rows in parallel, one fused

@@ -24,7 +24,7 @@ from .tracing import trace_strokes
 __all__ = ["cell_errors", "plan_layer"]
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _block_errors(canvas, reference, origins, sizes, mean, worst):
     h, w = canvas.shape[:2]
     for k in numba.prange(len(sizes)):

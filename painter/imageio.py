@@ -270,13 +270,16 @@ def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS):
     return encode_png(rgb), rgb.shape[1], rgb.shape[0]
 
 
-def encode_png(image):
+def encode_png(image, *, compress_level=6):
     """Encode an image as PNG bytes, deterministically.
 
     Parameters
     ----------
     image : ndarray, shape (H, W), (H, W, 3) or (H, W, 4)
         Float values in [0, 1] (clipped) or uint8; grayscale, RGB or RGBA.
+    compress_level : int, optional
+        zlib level 0-9: 1 is about four times faster than 6 for ~10 % more
+        bytes (what a server wants for fresh results).
 
     Returns
     -------
@@ -289,9 +292,11 @@ def encode_png(image):
         raise ValueError(
             f"image must have shape (H, W), (H, W, 3) or (H, W, 4), got {image.shape}."
         )
+    if isinstance(compress_level, bool) or compress_level not in range(10):
+        raise ValueError(f"compress_level must be an integer in 0..9, got {compress_level!r}")
     buffer = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(to_uint8(image))).save(
-        buffer, format="PNG", compress_level=6
+        buffer, format="PNG", compress_level=compress_level
     )
     return buffer.getvalue()
 

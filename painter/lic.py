@@ -28,7 +28,7 @@ from .fields import EdgeField
 __all__ = ["field_preview", "line_integral_convolution"]
 
 
-@numba.njit(cache=True, parallel=True, fastmath=True)
+@numba.njit(cache=True, nogil=True, parallel=True, fastmath=True)
 def _lic(dir_x, dir_y, noise, half, out):
     # Rows in parallel; within a row all 2W streamlines (forward and
     # backward from every pixel) advance in lockstep, one step per sweep, so
@@ -107,7 +107,7 @@ def _lic(dir_x, dir_y, noise, half, out):
             out[r, c] = total[c] / wsum[c]
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _unit_directions(tensor, dir_x, dir_y):
     # Major eigenvector of [[a, b], [b, -a]] by the half-angle formulas, as
     # EdgeField.directions (0 where the tensor vanishes).

@@ -640,7 +640,7 @@ def _parse_shape(index, item, width, height, n_regions):
     return kind, points, radius, target, name
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _paint_capsules(canvas, points, radius, value):
     """Set every pixel whose centre is within ``radius`` of the polyline."""
     height, width = canvas.shape

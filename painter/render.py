@@ -79,7 +79,7 @@ _N_PAR = 17
 
 
 # ----------------------------------------------------------------- noise
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _mix64(h):
     h ^= h >> np.uint64(33)
     h *= np.uint64(0xFF51AFD7ED558CCD)
@@ -89,7 +89,7 @@ def _mix64(h):
     return h
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _lattice(seed, i, j):
     """Hash of lattice point (i, j) under ``seed``: a float in [0, 1)."""
     h = (seed * np.uint64(0x9E3779B97F4A7C15)
@@ -98,7 +98,7 @@ def _lattice(seed, i, j):
     return np.float32(_mix64(h) >> np.uint64(40)) * np.float32(1.0 / 16777216.0)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _build_texture(tab, tabf, tabj, seed, nqf, nw, want_jit):
     """Fill a stroke's texture image and its bristles' end jitter.
 
@@ -128,7 +128,7 @@ def _build_texture(tab, tabf, tabj, seed, nqf, nw, want_jit):
 
 
 # ------------------------------------------------------------ geometry
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _edge(xa, ya, xb, yb):
     """An edge as (y_min, y_max, xa, ya, dx/dy); horizontal edges are empty.
 
@@ -139,7 +139,7 @@ def _edge(xa, ya, xb, yb):
     return min(ya, yb), max(ya, yb), xa, ya, (xb - xa) / (yb - ya)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _edge_span(e, y, lo, hi):
     """Widen [lo, hi] by where edge ``e`` crosses row y."""
     if e[0] <= y <= e[1]:
@@ -149,14 +149,14 @@ def _edge_span(e, y, lo, hi):
     return lo, hi
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _rows(y_lo, y_hi, item, n_items):
     """First band of ``item`` that can meet rows [y_lo, y_hi], and the last band."""
     b0 = y_lo // _BAND_ROWS
     return b0 + (item - b0) % n_items, y_hi // _BAND_ROWS
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _any_live(x_lo, x_hi, first, last, n_items, width, tiles, n_tcols):
     """Whether some tile of this item's bands between columns x_lo..x_hi
     still has an uncovered pixel (its counter is below zero)."""
@@ -170,7 +170,7 @@ def _any_live(x_lo, x_hi, first, last, n_items, width, tiles, n_tcols):
     return False
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _claim(p, d, s, u, stroke, stamp, t_pix, t_d, t_s, t_u, nt):
     """Record (distance, offset, arc length) of pixel ``p`` for the current
     stroke; a pixel seen again keeps its nearest piece of the stroke.
@@ -196,7 +196,7 @@ def _claim(p, d, s, u, stroke, stamp, t_pix, t_d, t_s, t_u, nt):
     return nt + 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n_items,
                  stroke, width, height, stamp, trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, nt):
     """Claim the pixels of one strip quad: the chord a-b between its joint lines.
@@ -292,7 +292,7 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n
     return nt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _raster_disc(cx, cy, dx, dy, u0, wh, item, n_items, stroke, width, height, stamp,
                  trans, tiles, n_tcols, t_pix, t_d, t_s, t_u, nt):
     """Claim the disc of radius ``wh`` at (cx, cy): a dab or a round cap.
@@ -334,7 +334,7 @@ def _raster_disc(cx, cy, dx, dy, u0, wh, item, n_items, stroke, width, height, s
     return nt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _raster_stroke(samples, arclen, s0, s1, wh, item, n_items, stroke, width, height, stamp,
                    trans, tiles, n_tcols, dirs, t_pix, t_d, t_s, t_u):
     """Claim the pixels of a stroke of two or more samples: strip, then caps."""
@@ -402,7 +402,7 @@ def _raster_stroke(samples, arclen, s0, s1, wh, item, n_items, stroke, width, he
 
 
 # --------------------------------------------------------------- shading
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
            n_tcols, width, clip, region):
     """Composite the current stroke under the later ones at its claimed pixels.
@@ -496,7 +496,7 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
 
 
 # --------------------------------------------------------------- kernel
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
                  samples, sample_off, arclen, y_range, radius, color, seeds, bristle, tscale,
                  brush_h, stroke_h, max_samples, max_touched, clip, regions):
@@ -585,7 +585,7 @@ def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc
                n_tcols, width, clip, regions[i])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _stroke_rows(samples, sample_off, radius, height, width):
     """Clipped row range of every stroke and the largest clipped bbox area."""
     n = len(radius)
@@ -616,7 +616,7 @@ def _stroke_rows(samples, sample_off, radius, height, width):
     return rows, biggest
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radius, color, seeds,
                    bristle, tscale, brush_h, stroke_h, n_items, max_samples, clip, regions):
     """Paint into ``out`` / ``out_h`` (zeros on entry) over ``canvas`` / ``hfield``."""

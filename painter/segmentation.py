@@ -166,7 +166,7 @@ def felzenszwalb_parameters(granularity, pixels):
 
 # -- label helpers (numba) ---------------------------------------------------
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _find(parent, i):
     root = i
     while parent[root] != root:
@@ -178,7 +178,7 @@ def _find(parent, i):
     return root
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _union(parent, a, b):
     ra = _find(parent, a)
     rb = _find(parent, b)
@@ -188,7 +188,7 @@ def _union(parent, a, b):
         parent[ra] = rb
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _link_similar(colors, threshold2):
     """Connected components of 4-neighbours closer than sqrt(threshold2).
 
@@ -227,7 +227,7 @@ def _link_similar(colors, threshold2):
     return labels, count
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _relabel_first_appearance(labels, count):
     """Renumber labels ``0 .. count-1`` in order of first appearance."""
     height, width = labels.shape
@@ -244,7 +244,7 @@ def _relabel_first_appearance(labels, count):
     return out, n
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _pixel_edges(labels, count):
     """Sorted unique keys ``a * count + b`` (``a < b``) of 4-adjacent labels."""
     height, width = labels.shape
@@ -266,7 +266,7 @@ def _pixel_edges(labels, count):
     return np.unique(keys[:n])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _absorb_small_rounds(labels, colors, count, min_area, forced):
     """Merge every region under ``min_area`` pixels into its most similar neighbour.
 
@@ -333,7 +333,7 @@ def _absorb_small_rounds(labels, colors, count, min_area, forced):
     return _relabel_roots(labels, parent)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _slivers(labels, count):
     """Regions without an interior pixel (one whose 4-neighbours share its label).
 
@@ -358,7 +358,7 @@ def _slivers(labels, count):
     return interior == 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _region_sums(labels, colors, count):
     """Pixel count and colour sums of every label."""
     height, width, channels = colors.shape
@@ -373,7 +373,7 @@ def _region_sums(labels, colors, count):
     return area, sums
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _relabel_roots(labels, parent):
     """Label every pixel by its union-find root, numbered in raster order."""
     height, width = labels.shape
@@ -390,7 +390,7 @@ def _relabel_roots(labels, parent):
     return out, n
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _fuse_similar(labels, colors, count, threshold):
     """Join adjacent regions whose mean colours differ by less than ``threshold``.
 

@@ -630,7 +630,7 @@ def prepare(image, *, max_size=384, granularity=0.5):
 
 
 # ============================================================== kernels
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _fragment(pts, cols, run_off, caps, max_turn, col_break2, out_idx, out_off):
     """Cut runs of control points into strokes.
 
@@ -706,7 +706,7 @@ def _fragment(pts, cols, run_off, caps, max_turn, col_break2, out_idx, out_off):
     return n_str, n_out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _densify(knots, koff, jag, sub, dense_off, out):
     """Dense control points of the blended Catmull-Rom / linear curve.
 

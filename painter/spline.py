@@ -45,7 +45,7 @@ def _check_points(points, offsets):
     return points, offsets
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _bezier_all(points, offsets, seg_off):
     """Bezier segments of every stroke (see the module docstring)."""
     n = len(offsets) - 1
@@ -138,7 +138,7 @@ def bspline_to_bezier(points):
     return bez
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _segment_counts(bez, seg_off, spacing, tolerance):
     """Number of chords per Bezier segment (0: the segment needs none)."""
     counts = np.zeros(bez.shape[0], np.int64)
@@ -186,7 +186,7 @@ def _segment_counts(bez, seg_off, spacing, tolerance):
     return counts
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _sample_fill(bez, seg_off, counts, sample_off, samples, arclen):
     n_strokes = len(seg_off) - 1
     for i in range(n_strokes):

@@ -23,7 +23,7 @@ import numpy as np
 __all__ = ["trace_strokes"]
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always")
 def _dist2(img, row, col, c0, c1, c2):
     d0 = img[row, col, 0] - c0
     d1 = img[row, col, 1] - c1
@@ -31,7 +31,7 @@ def _dist2(img, row, col, c0, c1, c2):
     return d0 * d0 + d1 * d1 + d2 * d2
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas,
            tensor, labels, use_labels, out, counts):
     n = seeds.shape[0]

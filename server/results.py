@@ -55,16 +55,11 @@ def _load_strokeset(data):
 
 def _fast_png(canvas):
     """PNG of the canvas at zlib level 1: four times faster than the engine's
-    ``to_png`` (level 6) for 11 % more bytes, which keeps encoding a 1024²
-    painting under 0.1 s.  Deterministic like ``to_png``; the pixels are
-    converted by the engine's own :func:`painter.imageio.to_uint8`."""
-    from painter.imageio import to_uint8
-    from PIL import Image
+    default (level 6) for 11 % more bytes, which keeps encoding a 1024²
+    painting under 0.1 s.  Deterministic like ``Painting.to_png``."""
+    from painter.imageio import encode_png
 
-    buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(to_uint8(canvas))).save(buffer, format="PNG",
-                                                                 compress_level=1)
-    return buffer.getvalue()
+    return encode_png(canvas, compress_level=1)
 
 
 def encode_painting(painting):
