@@ -8,19 +8,15 @@ Playwright's own browser downloads are never used. Without that binary or the Py
 here is skipped with a message saying why. A screenshot of the editor with a result is kept at
 /tmp/editor.png for people to look at.
 
-The fixtures live in this module rather than in a conftest.py: a second module named ``conftest`` on
-sys.path would shadow ``tests/conftest.py`` for the tests that import helpers from it.
+The fixtures (``live_server``, ``browser``, ``page``, ``astronaut_png``) are in this folder's conftest.py.
 """
 
 from __future__ import annotations
 
-import os
 import re
-import threading
 
 import pytest
 from PIL import Image
-from skimage import data
 
 from painter.style import PRESETS
 
@@ -29,101 +25,6 @@ PAINT_TIMEOUT_MS = 180_000  # the first painting may include the engine's one-of
 SERVER_TIMEOUT_MS = 60_000  # an answer that needs the server (upload, refusal), on a busy 2-core machine
 PRESET = "van-gogh"
 MAX_SIZE = 128
-
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-    "--disable-sync", "--no-first-run",
-]
-
-
-def _missing_browser():
-    """Why the browser tests cannot run here, or None when they can."""
-    if not os.access(CHROMIUM, os.X_OK):
-        return (f"browser tests need Debian's Chromium at {CHROMIUM} "
-                "(`make browser` or `apt-get install chromium` installs it)")
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return "browser tests need the Python package 'playwright' (pip install -e '.[test]')"
-    return None
-
-
-@pytest.fixture(scope="module")
-def live_server(tmp_path_factory):
-    """The real Painterly app on a free 127.0.0.1 port, with the embedded Celery worker.
-
-    Yields the base URL (no trailing slash). The instance folder (SQLite database, filesystem broker,
-    secret key) is a fresh temporary folder.
-    """
-    from werkzeug.serving import make_server
-
-    from server import create_app
-    from server.db import database
-    from server.embedded import EmbeddedWorker
-
-    instance = tmp_path_factory.mktemp("instance")
-    with pytest.MonkeyPatch.context() as env:
-        # A developer's PAINTERLY_DATABASE_URL or PAINTERLY_BROKER_URL must not reach the test app.
-        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
-            env.delenv(key)
-        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
-                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
-    # Paint one preset thumbnail first: the engine's JIT compilation (seconds on a fresh checkout) then
-    # happens here, not while the page waits on an upload behind the gallery's thumbnail requests.
-    warm = app.test_client().get(f"/api/v1/presets/{PRESET}/thumbnail.png")
-    assert warm.status_code == 200, warm.get_data(as_text=True)[:500]
-    worker = EmbeddedWorker(app, concurrency=2).start()
-    httpd = make_server("127.0.0.1", 0, app, threaded=True)
-    thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{httpd.server_port}"
-    finally:
-        httpd.shutdown()
-        thread.join(10)
-        worker.stop(timeout=10)
-        database(app).dispose()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    """Debian's Chromium, headless; skips the test with the reason when it cannot run."""
-    reason = _missing_browser()
-    if reason:
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as pw:
-        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        try:
-            yield chromium
-        finally:
-            chromium.close()
-
-
-@pytest.fixture()
-def page(browser, live_server):
-    """A fresh browser context (a fresh anonymous session) on the live server; page errors fail the test."""
-    context = browser.new_context(base_url=live_server, viewport={"width": 1440, "height": 900},
-                                  accept_downloads=True)
-    context.set_default_timeout(30_000)
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    try:
-        yield page
-    finally:
-        context.close()
-    assert not errors, f"JavaScript errors on the page: {errors}"
-
-
-@pytest.fixture(scope="module")
-def astronaut_png(tmp_path_factory):
-    path = tmp_path_factory.mktemp("photos") / "astronaut.png"
-    Image.fromarray(data.astronaut()).save(path)
-    return path
-
 
 def _expect():
     from playwright.sync_api import expect

@@ -9,46 +9,16 @@ server. A screenshot of the view is kept at /tmp/evolve.png.
 
 from __future__ import annotations
 
-import os
-import threading
 
 import pytest
 from PIL import Image
 from skimage import data
 
-from test_editor import SERVER_TIMEOUT_MS, _expect, browser, page  # noqa: F401  (fixtures)
+from test_editor import SERVER_TIMEOUT_MS, _expect
 
 SCREENSHOT = "/tmp/evolve.png"
 PHOTO_SIZE = 160
 RENDER_TIMEOUT_MS = 120_000
-
-
-@pytest.fixture(scope="module")
-def live_server(tmp_path_factory):
-    """The real app with its embedded worker on a free 127.0.0.1 port (see test_editor.live_server)."""
-    from werkzeug.serving import make_server
-
-    from server import create_app
-    from server.db import database
-    from server.embedded import EmbeddedWorker
-
-    instance = tmp_path_factory.mktemp("instance")
-    with pytest.MonkeyPatch.context() as env:
-        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
-            env.delenv(key)
-        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
-                                      "THUMBNAIL_SIZE": 48}, instance_path=instance)
-    worker = EmbeddedWorker(app, concurrency=2).start()
-    httpd = make_server("127.0.0.1", 0, app, threaded=True)
-    thread = threading.Thread(target=httpd.serve_forever, name="painterly-evolve-http", daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{httpd.server_port}"
-    finally:
-        httpd.shutdown()
-        thread.join(10)
-        worker.stop(timeout=10)
-        database(app).dispose()
 
 
 @pytest.fixture(scope="module")

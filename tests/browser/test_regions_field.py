@@ -7,23 +7,20 @@
 * A center element placed by clicking and then dragged: the field preview follows (its image changes) and
   the painting request carries the moved element's coordinates.
 
-The fixtures are copied from test_editor.py rather than imported (see that module's docstring about
-conftest modules). Screenshots for people to look at: /tmp/regions.png (a selected region) and
+The fixtures are in this folder's conftest.py. Screenshots for people to look at: /tmp/regions.png (a selected region) and
 /tmp/field.png (a placed element with the field preview).
 """
 
 from __future__ import annotations
 
 import hashlib
-import os
 import re
-import threading
 import time
 
 import numpy as np
 import pytest
 from PIL import Image
-from skimage import color, data
+from skimage import color
 
 SCREENSHOT = "/tmp/regions.png"
 FIELD_SCREENSHOT = "/tmp/field.png"
@@ -38,91 +35,6 @@ SATURATION_SHIFT = -0.9
 # The polygon covers the orange suit at the bottom left: the most saturated part of the photo.
 POLYGON = [(40, 270), (300, 270), (300, 490), (40, 490)]
 DATA_URL = re.compile("^data:image/png;base64,")
-
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-    "--disable-sync", "--no-first-run",
-]
-
-
-def _missing_browser():
-    if not os.access(CHROMIUM, os.X_OK):
-        return (f"browser tests need Debian's Chromium at {CHROMIUM} "
-                "(`make browser` or `apt-get install chromium` installs it)")
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return "browser tests need the Python package 'playwright' (pip install -e '.[test]')"
-    return None
-
-
-@pytest.fixture(scope="module")
-def live_server(tmp_path_factory):
-    """The real Painterly app on a free 127.0.0.1 port, with the embedded Celery worker."""
-    from werkzeug.serving import make_server
-
-    from server import create_app
-    from server.db import database
-    from server.embedded import EmbeddedWorker
-
-    instance = tmp_path_factory.mktemp("instance")
-    with pytest.MonkeyPatch.context() as env:
-        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
-            env.delenv(key)
-        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
-                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
-    warm = app.test_client().get(f"/api/v1/presets/{OUTSIDE_PRESET}/thumbnail.png")
-    assert warm.status_code == 200, warm.get_data(as_text=True)[:500]
-    worker = EmbeddedWorker(app, concurrency=2).start()
-    httpd = make_server("127.0.0.1", 0, app, threaded=True)
-    thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{httpd.server_port}"
-    finally:
-        httpd.shutdown()
-        thread.join(10)
-        worker.stop(timeout=10)
-        database(app).dispose()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    reason = _missing_browser()
-    if reason:
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as pw:
-        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        try:
-            yield chromium
-        finally:
-            chromium.close()
-
-
-@pytest.fixture()
-def page(browser, live_server):
-    context = browser.new_context(base_url=live_server, viewport={"width": 1440, "height": 900},
-                                  accept_downloads=True)
-    context.set_default_timeout(30_000)
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    try:
-        yield page
-    finally:
-        context.close()
-    assert not errors, f"JavaScript errors on the page: {errors}"
-
-
-@pytest.fixture(scope="module")
-def astronaut_png(tmp_path_factory):
-    path = tmp_path_factory.mktemp("photos") / "astronaut.png"
-    Image.fromarray(data.astronaut()).save(path)
-    return path
-
 
 def _expect():
     from playwright.sync_api import expect
