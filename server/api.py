@@ -209,6 +209,15 @@ def post_painting():
     job = jobs.create_job(owner_id, image.id, preset=params["preset"], style=params["style"],
                           seed=seed, max_size=params["max_size"], ordering=params["ordering"],
                           lighting=params["lighting"], design=design)
+    return painting_accepted(job)
+
+
+def painting_accepted(job):
+    """Hand a new job to the workers and answer 202 with its resource.
+
+    A broker that cannot take the job fails it at once and answers 503, so
+    no job waits forever in ``queued``.
+    """
     try:
         jobs.enqueue(job.id)
     except Exception as exc:

@@ -47,7 +47,7 @@ from .db import get_db, new_id, read_blob, store_blob
 from .errors import ApiError
 from .identity import current_owner_id
 from .models import Evolution, EvolutionCandidate, Image, Job, utcnow
-from .validation import MAX_SIZE_RANGE, SEED_MAX, read_json_object
+from .validation import MAX_SIZE_RANGE, SEED_MAX, _as_int, read_json_object
 
 __all__ = ["bp", "init_app", "EVOLVE_TASK", "render_candidate", "PreviewCache",
            "openapi_paths", "openapi_schemas", "evolution_resource"]
@@ -358,16 +358,6 @@ def _check_fields(body, allowed):
                                key)
 
 
-def _as_int(value):
-    if isinstance(value, bool):
-        return None
-    if isinstance(value, int):
-        return value
-    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
-        return int(value)
-    return None
-
-
 def _string(body, name, *, required=True):
     if name not in body:
         if required:
@@ -535,7 +525,7 @@ def post_finish(evolution_id):
     from painter.style import Style
 
     from . import jobs
-    from .api import painting_resource
+    from .api import painting_accepted
 
     evo = _owned(Evolution, evolution_id, "evolution")
     body = read_json_object(allow_empty=True)
@@ -571,18 +561,7 @@ def post_finish(evolution_id):
     db.execute(update(Evolution).where(Evolution.id == evo.id)
                .values(painting_id=job.id, updated_at=utcnow()))
     db.commit()
-    try:
-        jobs.enqueue(job.id)
-    except Exception as exc:
-        log.error("could not publish job %s: %s", job.id, exc)
-        jobs.fail_unqueued(job.id, "The job could not be handed to a worker: the broker is "
-                                   "unavailable.")
-        raise ApiError(503, "unavailable", "The job queue is unavailable; try again.",
-                       headers={"Retry-After": "5"}) from None
-    response = jsonify(painting_resource(job))
-    response.status_code = 202
-    response.headers["Location"] = url_for("api.get_painting", painting_id=job.id)
-    return response
+    return painting_accepted(job)
 
 
 @bp.get("/evolutions/<evolution_id>/candidates/<candidate_id>.png")
