@@ -33,6 +33,7 @@ test: $(STAMP) browser
 
 bench: $(STAMP)
 	$(PY) bench/bench_paint.py
+	$(PY) bench/bench_propagation.py
 
 clean:
 	rm -rf $(VENV) instance .pytest_cache
