@@ -65,8 +65,9 @@ def apply_lighting(canvas, height, *, azimuth, elevation=45.0, ambient=0.3, diff
         Paint height in pixel units (from :func:`painter.render.render_strokes`).
         A constant field (e.g. brush_height = stroke_height = 0) means no
         shading: the output then equals ``canvas``.
-    azimuth : float
-        Light direction in degrees: 0 = from the right, 90 = from the top.
+    azimuth : float or (H, W) float ndarray
+        Light direction in degrees: 0 = from the right, 90 = from the top; an
+        array gives every pixel its own light (multi-style paintings).
     elevation : float, optional
         Light angle above the canvas in degrees (pp1 stands at 45°).
     ambient, diffuse, specular : float, optional
@@ -91,8 +92,14 @@ def apply_lighting(canvas, height, *, azimuth, elevation=45.0, ambient=0.3, diff
         raise ValueError(f"canvas must have shape (H, W, 3), got {canvas.shape}")
     if height.shape != canvas.shape[:2]:
         raise ValueError(f"height must have shape {canvas.shape[:2]}, got {height.shape}")
-    for name, value in (("azimuth", azimuth), ("elevation", elevation), ("ambient", ambient),
-                        ("diffuse", diffuse), ("specular", specular), ("shininess", shininess)):
+    per_pixel = isinstance(azimuth, np.ndarray) and azimuth.ndim > 0
+    if per_pixel:
+        if azimuth.shape != canvas.shape[:2] or not np.all(np.isfinite(azimuth)):
+            raise ValueError(f"a per-pixel azimuth must be a finite array of shape "
+                             f"{canvas.shape[:2]}, got shape {azimuth.shape}")
+    scalars = (("elevation", elevation), ("ambient", ambient), ("diffuse", diffuse),
+               ("specular", specular), ("shininess", shininess))
+    for name, value in scalars if per_pixel else (("azimuth", azimuth),) + scalars:
         if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
                 or not math.isfinite(value):
             raise ValueError(f"{name} must be a finite number, got {value!r}")
@@ -112,7 +119,14 @@ def apply_lighting(canvas, height, *, azimuth, elevation=45.0, ambient=0.3, diff
     sloped = (gx != 0) | (gy != 0)
     if not sloped.any():
         return src
-    lx, ly, lz = (np.float32(c) for c in light_direction(azimuth, elevation=elevation))
+    if per_pixel:
+        az = np.radians(azimuth.astype(np.float32))
+        el = math.radians(float(elevation))
+        lx = (np.cos(az) * math.cos(el)).astype(np.float32)
+        ly = (-np.sin(az) * math.cos(el)).astype(np.float32)
+        lz = np.float32(math.sin(el))
+    else:
+        lx, ly, lz = (np.float32(c) for c in light_direction(azimuth, elevation=elevation))
     inv = np.float32(1.0) / np.sqrt(gx * gx + gy * gy + np.float32(1.0))
     nz = inv
     ndl = (-gx * lx - gy * ly + lz) * inv

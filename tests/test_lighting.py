@@ -97,3 +97,20 @@ def test_inputs_untouched_and_errors():
         apply_lighting(canvas[..., 0], height, azimuth=0.0)
     with pytest.raises(ValueError, match="azimuth"):
         apply_lighting(canvas, height, azimuth=float("nan"))
+
+
+def test_per_pixel_azimuth_matches_scalar_lighting_per_half():
+    from painter.lighting import apply_lighting
+
+    rng = np.random.default_rng(3)
+    canvas = rng.uniform(0.2, 0.8, (24, 32, 3)).astype(np.float32)
+    height = rng.uniform(0, 2, (24, 32)).astype(np.float32)
+    azimuth = np.full((24, 32), 45.0, np.float32)
+    azimuth[:, 16:] = 225.0
+    mixed = apply_lighting(canvas, height, azimuth=azimuth)
+    left = apply_lighting(canvas, height, azimuth=45.0)
+    right = apply_lighting(canvas, height, azimuth=225.0)
+    assert np.allclose(mixed[:, :16], left[:, :16], atol=1e-5)
+    assert np.allclose(mixed[:, 16:], right[:, 16:], atol=1e-5)
+    with pytest.raises(ValueError, match="azimuth"):
+        apply_lighting(canvas, height, azimuth=np.zeros((3, 3)))

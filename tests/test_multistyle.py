@@ -76,3 +76,14 @@ def test_clipping_keeps_region_paint_inside_region():
     unclipped, _ = render_strokes(s.take(np.flatnonzero(in_fg)), canvas=blank,
                                   height=np.zeros(img.shape[:2], np.float32), bristle=0)
     assert (unclipped.max(axis=2) > 0)[labels == 0].any()   # clipping really did work
+
+
+def test_regions_with_their_own_light_direction():
+    img = _photo()
+    labels = _disc_labels(*img.shape[:2])
+    base = get_preset("kagaya-impressionism").style
+    smap = propagate_styles(labels, {0: base.replace(light_azimuth=45.0),
+                                     1: base.replace(light_azimuth=225.0)})
+    result = paint(img, smap, seed=0, regions=labels)
+    assert not np.array_equal(result.canvas, result.unlit)
+    assert isinstance(smap.values["light_azimuth"], np.ndarray)
