@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-import cv2
+import numba
 import numpy as np
 
 __all__ = ["apply_lighting", "light_direction"]
@@ -109,33 +109,53 @@ def apply_lighting(canvas, height, *, azimuth, elevation=45.0, ambient=0.3, diff
         raise ValueError(f"Phong coefficients must be >= 0 with ambient + diffuse > 0 and "
                          f"shininess > 0, got ka={ambient}, kd={diffuse}, ks={specular}, "
                          f"n={shininess}")
-    src = np.array(canvas, dtype=np.float32, order="C", copy=True)
+    src = np.ascontiguousarray(canvas, dtype=np.float32)
+    out = np.empty_like(src)
     if src.size == 0:
-        return src
+        return out
     hgt = np.ascontiguousarray(height, dtype=np.float32)
-    # Central differences (no smoothing: the bristle relief is 1-3 px fine).
-    gx = cv2.Sobel(hgt, cv2.CV_32F, 1, 0, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
-    gy = cv2.Sobel(hgt, cv2.CV_32F, 0, 1, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
-    sloped = (gx != 0) | (gy != 0)
-    if not sloped.any():
-        return src
+    el = math.radians(float(elevation))
     if per_pixel:
-        az = np.radians(azimuth.astype(np.float32))
-        el = math.radians(float(elevation))
-        lx = (np.cos(az) * math.cos(el)).astype(np.float32)
-        ly = (-np.sin(az) * math.cos(el)).astype(np.float32)
-        lz = np.float32(math.sin(el))
+        az = np.radians(azimuth.astype(np.float64))
+        lx = np.ascontiguousarray(np.cos(az) * math.cos(el), dtype=np.float32)
+        ly = np.ascontiguousarray(-np.sin(az) * math.cos(el), dtype=np.float32)
     else:
-        lx, ly, lz = (np.float32(c) for c in light_direction(azimuth, elevation=elevation))
-    inv = np.float32(1.0) / np.sqrt(gx * gx + gy * gy + np.float32(1.0))
-    nz = inv
-    ndl = (-gx * lx - gy * ly + lz) * inv
-    rdv = np.float32(2.0) * ndl * nz - lz
-    ka, kd, ks = np.float32(ambient), np.float32(diffuse), np.float32(specular)
+        x, y, _ = light_direction(azimuth, elevation=elevation)
+        lx = np.full((1, 1), x, np.float32)
+        ly = np.full((1, 1), y, np.float32)
+    _shade(src, hgt, lx, ly, np.float32(math.sin(el)), np.float32(ambient),
+           np.float32(diffuse), np.float32(specular), np.float32(shininess), out)
+    return out
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _shade(src, hgt, lx_map, ly_map, lz, ka, kd, ks, shininess, out):
+    """Relative Phong shading per pixel; central differences with replicated borders."""
+    h, w = hgt.shape
+    per_pixel = lx_map.shape[0] > 1 or lx_map.shape[1] > 1
     flat = ka + kd * lz
-    factor = np.float32(1.0) + kd * (np.maximum(ndl, np.float32(0.0)) - lz) / flat
-    spec = ks * (np.maximum(rdv, np.float32(0.0)) ** np.float32(shininess)
-                 - lz ** np.float32(shininess))
-    lit = src * factor[..., None] + spec[..., None]
-    np.clip(lit, 0.0, 1.0, out=lit)
-    return np.where(sloped[..., None], lit, src).astype(np.float32, copy=False)
+    spec_flat = lz ** shininess
+    for r in numba.prange(h):
+        r0 = max(r - 1, 0)
+        r1 = min(r + 1, h - 1)
+        for c in range(w):
+            gx = np.float32(0.5) * (hgt[r, min(c + 1, w - 1)] - hgt[r, max(c - 1, 0)])
+            gy = np.float32(0.5) * (hgt[r1, c] - hgt[r0, c])
+            if gx == 0.0 and gy == 0.0:
+                for k in range(3):
+                    out[r, c, k] = src[r, c, k]
+                continue
+            if per_pixel:
+                lx = lx_map[r, c]
+                ly = ly_map[r, c]
+            else:
+                lx = lx_map[0, 0]
+                ly = ly_map[0, 0]
+            inv = np.float32(1.0) / np.sqrt(gx * gx + gy * gy + np.float32(1.0))
+            ndl = (-gx * lx - gy * ly + lz) * inv
+            rdv = np.float32(2.0) * ndl * inv - lz
+            factor = np.float32(1.0) + kd * (max(ndl, np.float32(0.0)) - lz) / flat
+            spec = ks * (max(rdv, np.float32(0.0)) ** shininess - spec_flat)
+            for k in range(3):
+                v = src[r, c, k] * factor + spec
+                out[r, c, k] = min(max(v, np.float32(0.0)), np.float32(1.0))
