@@ -68,16 +68,15 @@ def encode_painting(painting):
             _STROKESET: (_strokeset_bytes(painting.strokes), _NPZ)}
 
 
-def _derive(kind, strokeset, job):
-    """SVG or stroke JSON of a stored stroke set, by the engine's own Painting methods."""
-    from painter.painting import Painting
+def _derive(kind, strokeset):
+    """SVG or stroke JSON of a stored stroke set, written by the engine."""
+    from painter.painting import CANVAS_COLOR
+    from painter.svg import strokes_to_svg
 
-    painting = Painting(canvas=None, unlit=None, height=None,
-                        strokes=_load_strokeset(strokeset), timings=job.timings or {},
-                        style=job.style, seed=job.seed, ordering=job.ordering)
+    strokes = _load_strokeset(strokeset)
     if kind == "svg":
-        return painting.to_svg().encode("utf-8")
-    return painting.strokes_json().encode("utf-8")
+        return strokes_to_svg(strokes, background=CANVAS_COLOR).encode("utf-8")
+    return strokes.to_json().encode("utf-8")
 
 
 def _blob_id(db, job_id, kind):
@@ -95,7 +94,7 @@ def result_blob(job, kind):
         source_id = _blob_id(db, job.id, _STROKESET)
         if source_id is None or kind not in RESULT_KINDS:
             return None
-        data = _derive(kind, read_blob(db, source_id)[0], job)
+        data = _derive(kind, read_blob(db, source_id)[0])
         blob = store_blob(db, data, kind=f"result.{kind}", media_type=RESULT_KINDS[kind][0])
         try:
             db.flush()
