@@ -97,6 +97,7 @@ from scipy.spatial import cKDTree
 
 from .errors import PainterError
 from .fields import EdgeField, diffuse, edge_field
+from .imageio import check_image
 from .lic import field_preview
 from .regions import MAX_REGIONS, RegionMap
 
@@ -693,18 +694,11 @@ def design_field(image, *, elements=(), regions=None, zero_field_regions=(), bas
         ...), unknown region ids (``zero_field_regions``), shapes that do not
         match (``regions``, ``base``), bad options.
     """
-    image = _check_image(image)
+    image = check_image(image)
     labels, count = _labels(regions, image.shape[:2])
     return _design_field(image, elements, labels, count, zero_field_regions, base,
                          image_weight, keep_image_field, diffusion_iterations,
                          edge_field_kwargs)
-
-
-def _check_image(image):
-    image = np.asarray(image, np.float32)
-    if image.ndim != 3 or image.shape[2] != 3 or image.size == 0:
-        raise DesignError(f"image must have shape (H, W, 3), got {image.shape}", field="image")
-    return image
 
 
 def _resolve_elements(elements, shape, labels, count):
@@ -939,7 +933,7 @@ def preview_base(image, *, max_size=512, **edge_field_kwargs):
     EdgeField
         Of shape ``(h, w)``, the preview size.
     """
-    image = _check_image(image)
+    image = check_image(image)
     small_h, small_w = _preview_size(image.shape[:2], max_size)
     if (small_h, small_w) == image.shape[:2]:
         return edge_field(image, **edge_field_kwargs)
@@ -987,7 +981,7 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
         :func:`degenerate_points` of the preview field, positions converted
         back to full-image pixels.
     """
-    image = _check_image(image)
+    image = check_image(image)
     shape = image.shape[:2]
     labels, count = _labels(regions, shape)
     resolved = _resolve_elements(elements, shape, labels, count)

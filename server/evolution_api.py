@@ -47,7 +47,7 @@ from .db import get_db, new_id, read_blob, store_blob
 from .errors import ApiError
 from .identity import current_owner_id
 from .models import Evolution, EvolutionCandidate, Image, Job, utcnow
-from .validation import MAX_SIZE_RANGE, SEED_MAX, _as_int, read_json_object
+from .validation import MAX_SIZE_RANGE, SEED_MAX, max_size_field, read_json_object, seed_field
 
 __all__ = ["bp", "init_app", "EVOLVE_TASK", "render_candidate", "PreviewCache",
            "openapi_paths", "openapi_schemas", "evolution_resource"]
@@ -424,14 +424,8 @@ def post_evolution():
         if space not in PRESETS:
             raise _bad_value(f"Unknown space {space[:80]!r}: use 'segmentation' or a preset "
                              f"name ({', '.join(PRESETS)}).", "space")
-    seed = body.get("seed")
-    if seed is not None:
-        if _as_int(seed) is None:
-            raise _bad_request(f"'seed' must be an integer, got {seed!r}.", "seed")
-        seed = _as_int(seed)
-        if not 0 <= seed <= SEED_MAX:
-            raise _bad_value(f"'seed' must lie in [0, {SEED_MAX}], got {seed}.", "seed")
-    else:
+    seed = seed_field(body)
+    if seed is None:
         seed = secrets.randbits(32)
     image = _owned(Image, image_id, "image", field="image_id")
     ensure_owner(owner_id)
@@ -531,13 +525,7 @@ def post_finish(evolution_id):
     body = read_json_object(allow_empty=True)
     _check_fields(body, ("candidate_id", "max_size"))
     candidate_id = _string(body, "candidate_id", required=False)
-    max_size = _as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
-    if max_size is None:
-        raise _bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
-                           "max_size")
-    lo, hi = MAX_SIZE_RANGE
-    if not lo <= max_size <= hi:
-        raise _bad_value(f"'max_size' must lie in [{lo}, {hi}], got {max_size}.", "max_size")
+    max_size = max_size_field(body)
     space = _load_space(evo)
     if candidate_id is not None:
         db = get_db()

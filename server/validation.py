@@ -124,6 +124,30 @@ def _check_style_shape(style, name="style"):
             raise _bad_request(f"'{field}' must be an integer, got {value!r}.", field)
 
 
+def seed_field(body):
+    """The optional ``seed`` of a request body: an int in [0, SEED_MAX] or None."""
+    seed = body.get("seed")
+    if seed is not None:
+        if _as_int(seed) is None:
+            raise _bad_request(f"'seed' must be an integer, got {seed!r}.", "seed")
+        seed = _as_int(seed)
+        if not 0 <= seed <= SEED_MAX:
+            raise _bad_value(f"'seed' must lie in [0, {SEED_MAX}], got {seed}.", "seed")
+    return seed
+
+
+def max_size_field(body):
+    """The ``max_size`` of a request body (the configured default when absent)."""
+    max_size = _as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
+    if max_size is None:
+        raise _bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
+                           "max_size")
+    lo, hi = MAX_SIZE_RANGE
+    if not lo <= max_size <= hi:
+        raise _bad_value(f"'max_size' must lie in [{lo}, {hi}], got {max_size}.", "max_size")
+    return max_size
+
+
 def painting_parameters(body):
     """Validate a ``POST /api/v1/paintings`` body.
 
@@ -166,21 +190,9 @@ def painting_parameters(body):
         field = f"style.{exc.field}" if exc.field else "style"
         raise _bad_value(str(exc), field) from None
 
-    seed = body.get("seed")
-    if seed is not None:
-        if _as_int(seed) is None:
-            raise _bad_request(f"'seed' must be an integer, got {seed!r}.", "seed")
-        seed = _as_int(seed)
-        if not 0 <= seed <= SEED_MAX:
-            raise _bad_value(f"'seed' must lie in [0, {SEED_MAX}], got {seed}.", "seed")
+    seed = seed_field(body)
 
-    max_size = _as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
-    if max_size is None:
-        raise _bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
-                           "max_size")
-    lo, hi = MAX_SIZE_RANGE
-    if not lo <= max_size <= hi:
-        raise _bad_value(f"'max_size' must lie in [{lo}, {hi}], got {max_size}.", "max_size")
+    max_size = max_size_field(body)
 
     ordering = body.get("ordering", "random")
     if not isinstance(ordering, str):
