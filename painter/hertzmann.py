@@ -1,12 +1,16 @@
 """Stroke planning for one layer of Hertzmann's multi-layer painter.
 
 PAINT (seed 001; Hertzmann 1998) for brush radius R: lay a grid of spacing
-``f_g · R`` over the canvas; in every cell whose mean colour error between the
-painting so far and the layer's blurred reference exceeds T (every cell on the
-first layer), start a stroke at the cell's worst pixel and trace it along the
-edge field (:mod:`painter.tracing`).  Following Kagaya (seed 002, §5.2) the
-bottom layer seeds at cell centres, seeds are jittered by ``j_pos`` times the
-grid spacing, and colours are shifted and jittered (:mod:`painter.color`).
+``g = f_g · R`` over the canvas; the colour error of a cell is measured as in
+Hertzmann's code (``Painter.doLayer``): the Euclidean RGB distances (0-255)
+between the painting so far and the layer's blurred reference, summed over
+the ``(2⌊g/2⌋ + 1)²`` pixels around the cell's grid point, compared with
+``T · g²``.  Where it exceeds T (every cell on the first layer) a stroke
+starts at the cell's largest-error pixel and is traced along the image
+gradient or the edge field (:mod:`painter.tracing`).  Following Kagaya (seed
+002, §5.2) the bottom layer seeds at cell centres, seeds are jittered by
+``j_pos`` times the grid spacing, and colours are shifted and jittered
+(:mod:`painter.color`).
 
 All cells of a layer are evaluated at once with array reshapes; there is no
 Python loop over cells or strokes.
@@ -120,7 +124,30 @@ def _on_lattice(start, grid, spacing):
     return np.floor((start + grid - 1e-6) / spacing) > np.floor((start - 1e-6) / spacing)
 
 
-def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None):
+def cell_error(mean, size, spacing):
+    """Hertzmann's cell error from the mean pixel error of a cell.
+
+    The code sums the pixel errors over a ``size²`` block and compares the
+    sum with ``T · spacing²``; a block cut by the image border is counted as
+    if its missing pixels had the block's mean error, so border cells are
+    not starved of strokes.
+
+    Parameters
+    ----------
+    mean : (K,) float32 ndarray
+        Mean pixel error over the block's pixels inside the image.
+    size, spacing : (K,) int ndarray
+        Block side (``2⌊g/2⌋ + 1``) and grid spacing ``g``.
+
+    Returns
+    -------
+    (K,) float32 ndarray, comparable with T.
+    """
+    return (mean * (size.astype(np.float32) / spacing) ** 2).astype(np.float32)
+
+
+def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
+               gradient=None):
     """Plan the strokes of one layer (not yet ordered or rendered).
 
     Parameters
@@ -131,6 +158,10 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None)
         The painting so far.
     tensor : (H, W, 2) float32 ndarray
         Edge tensor field (:attr:`painter.fields.EdgeField.tensor`).
+    gradient : (H, W, 2) float32 ndarray, optional
+        Edge tensor of the reference's own Sobel gradient, followed by the
+        strokes whose ``direction_source`` is 1; without it every stroke
+        follows ``tensor``.
     layer : int
         Layer index (0 = bottom, largest brush): the brush radius at a pixel
         is ``stroke_size / 2^(layer + 1)`` and only pixels whose ``layers``
@@ -172,13 +203,16 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None)
         layers = cell["layers"].reshape(ny, nx)
     keep &= layers > layer
     origin, local = origin[keep], local[keep]
+    centre = np.minimum(origin + local[:, None] // 2, (h - 1, w - 1))
     if layer == 0:
-        seeds = np.minimum(origin + local[:, None] // 2, (h - 1, w - 1))
+        seeds = centre
     else:
-        mean, worst = block_errors(canvas, reference, origin, local)
-        centre = np.minimum(origin + local[:, None] // 2, (h - 1, w - 1))
+        # Hertzmann's cell: the (2⌊g/2⌋+1)² pixels around the grid point.
+        size = 2 * (local // 2) + 1
+        mean, worst = block_errors(canvas, reference, centre - local[:, None] // 2, size)
+        error = cell_error(mean, size, local)
         threshold = style_map.sample(centre[:, 0], centre[:, 1])["threshold"]
-        chosen = mean > threshold
+        chosen = error > threshold
         seeds, local = worst[chosen], local[chosen]
     seeds = seeds[:, ::-1].astype(np.float32)
     spacing = local.astype(np.float32)
@@ -212,7 +246,8 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None)
     points, offsets = trace_strokes(
         seeds, colors, radius, reference=reference, canvas=canvas, tensor=tensor,
         min_length=min_len, max_length=max_len,
-        curvature_filter=params["curvature_filter"], labels=labels)
+        curvature_filter=params["curvature_filter"], labels=labels, gradient=gradient,
+        use_gradient=(params["direction_source"] == 1) & (gradient is not None), blank=layer == 0)
     rgba = np.concatenate([colors, params["opacity"][:, None].astype(np.float32)], axis=1)
     strokes = StrokeSet(points, offsets, radius, rgba, np.full(n, layer, np.int16), texture,
                         width=w, height=h)

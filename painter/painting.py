@@ -5,6 +5,7 @@ seed 002, ch. 5)::
 
     reference  blur the photo with σ = f_σ · R
     field      tensor edge field of the reference, strong edges propagated
+               (or its Sobel gradient, for Hertzmann's directions)
     strokes    grid seeds where the error exceeds T, traced along the field
     order      sort within the layer (random, RGB or HSV rules)
     render     textured B-spline strokes onto the canvas and the height map
@@ -19,7 +20,7 @@ import time
 import numpy as np
 
 from .errors import PainterError, PaintingCancelled
-from .fields import blur, edge_field
+from .fields import blur, edge_field, edge_tensor, luminance, sobel_gradients
 from .hertzmann import plan_layer
 from .imageio import check_image, encode_png
 from .lighting import apply_lighting
@@ -133,6 +134,12 @@ def _reference(image, sigma):
     return out.astype(np.float32)
 
 
+def _gradient_tensor(reference):
+    """Hertzmann's stroke directions: the Sobel gradient of the reference's
+    luminance, as an edge tensor whose µ is the gradient magnitude."""
+    return edge_tensor(*sobel_gradients(luminance(reference)))
+
+
 def _labels_of(regions, shape):
     if regions is None:
         return None
@@ -170,8 +177,10 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         region, so one region's style does not bleed into another.
     field : EdgeField, optional
         Stroke orientation field for every layer (e.g. a designed field from
-        :func:`painter.design.design_field`).  By default each layer uses the
-        edge field of its own blurred reference.
+        :func:`painter.design.design_field`); it overrides the style's
+        ``direction_source``.  By default each layer's strokes follow the edge
+        field or the Sobel gradient of its own blurred reference, as the
+        style's ``direction_source`` says.
 
     Returns
     -------
@@ -203,7 +212,12 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     if field is not None and tuple(field.shape) != (h, w):
         raise PainterError(f"edge field has shape {tuple(field.shape)}, the image {(h, w)}")
     n_layers = int(round(style_map.max("layers")))
-    report = _Progress(progress, 5 * n_layers + 1)
+    # Strokes follow the gradient where direction_source is 1 and the tensor
+    # field elsewhere; a layer computes only what some stroke may follow.
+    # A designed field is the user's explicit choice: every stroke follows it.
+    needs_gradient = field is None and style_map.max("direction_source") >= 0.5
+    needs_field = field is not None or style_map.min("direction_source") < 0.5
+    report = _Progress(progress, (4 + needs_gradient + needs_field) * n_layers + 1)
     report("start", 0)
     layer_rngs = [np.random.default_rng(s)
                   for s in np.random.SeedSequence(int(seed)).spawn(n_layers)]
@@ -232,15 +246,20 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         # strong edges are chosen per region, so that one region's style does
         # not change another's stroke directions.
         radius = max(0.5, style_map.max("stroke_size") * scale)
-        if field is None:
+        if not needs_field:
+            tensor = np.zeros((h, w, 2), np.float32)
+        elif field is None:
             tensor = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
                            scale=min(1.0, 1.0 / radius), labels=labels).tensor
         else:
             tensor = field.tensor
             report(f"{tag}: edge field")
+        gradient = None
+        if needs_gradient:
+            gradient = timed("field", f"{tag}: gradient", _gradient_tensor, reference)
         strokes, params = timed("strokes", f"{tag}: strokes", plan_layer, reference, canvas,
                                 tensor, layer=i, style_map=style_map, rng=rng,
-                                labels=labels)
+                                labels=labels, gradient=gradient)
         order = timed("order", f"{tag}: ordering", order_strokes, strokes.color, ordering,
                       rng=rng)
         strokes = strokes.take(order)

@@ -29,9 +29,10 @@ field                  Hertzmann 1998              Kagaya
 ``stroke_height``                                  pp4
 =====================  ==========================  ===========================
 
-Units: colours are in [0, 1]; ``threshold`` keeps Hertzmann's scale (mean
-Euclidean RGB distance over a grid cell, on 0-255 channels) so that preset
-values read as in the paper; lengths are counted in control points (the step
+Units: colours are in [0, 1]; ``threshold`` keeps Hertzmann's scale and
+meaning (the Euclidean RGB distances on 0-255 channels summed over a cell of
+(g+1)² pixels centred on a grid point, compared with T·g²) so that preset
+values mean what they mean in his paper and code; lengths are counted in control points (the step
 between control points is the brush radius); sizes are in pixels of the image
 being painted.
 
@@ -53,11 +54,17 @@ __all__ = ["Style", "Preset", "PRESETS", "get_preset", "style_schema"]
 _FORMAT_VERSION = 1
 
 
-def _p(default, lo, hi, group, label, help, *, ga=None, integer=False, unit=""):
-    """Declare a style field with its validation and search metadata."""
+def _p(default, lo, hi, group, label, help, *, ga=None, integer=False, unit="",
+       choices=None):
+    """Declare a style field with its validation and search metadata.
+
+    ``choices`` names the values ``lo..hi`` of an integer field that picks
+    one of several behaviours; such a field also accepts those names.
+    """
     return field(
         default=default,
         metadata={
+            "choices": choices,
             "range": (lo, hi),
             "ga_range": ga if ga is not None else (lo, hi),
             "group": group,
@@ -107,6 +114,13 @@ class Style:
     jitter_position: float = _p(0.0, 0.0, 2.0, "strokes", "Position jitter",
                                 "j_pos: random offset of each seed as a fraction "
                                 "of the grid spacing.", ga=(0.0, 1.0))
+    direction_source: int = _p(0, 0, 1, "strokes", "Stroke directions",
+                               "Where strokes take their direction: 0 = the "
+                               "tensor edge field with strong edges propagated "
+                               "into flat areas and design elements (Kagaya), "
+                               "1 = the Sobel gradient of the layer's reference, "
+                               "strokes ending where it is flat (Hertzmann).",
+                               integer=True, choices=("field", "gradient"))
     bristle: float = _p(0.6, 0.0, 1.0, "strokes", "Bristle texture",
                         "Strength of bristle streaks in the brush opacity map.")
     # --- colour ------------------------------------------------------------
@@ -134,8 +148,10 @@ class Style:
                      "Number of brush sizes, each half the previous one.",
                      ga=(1, 4), integer=True)
     threshold: float = _p(100.0, 0.0, 441.7, "layers", "Error threshold",
-                          "T: a grid cell is repainted when its mean RGB error "
-                          "(0-255 scale) exceeds this; lower adds detail.",
+                          "T: a grid cell of spacing g is repainted when the "
+                          "RGB distances (0-255 scale) summed over its "
+                          "(g+1)² pixels exceed T·g², as in Hertzmann's code; "
+                          "lower adds detail.",
                           ga=(20.0, 200.0))
     blur_factor: float = _p(0.5, 0.0, 4.0, "layers", "Blur factor",
                             "f_σ: the reference for a layer is blurred with "
@@ -159,6 +175,14 @@ class Style:
         for f in fields(self):
             value = getattr(self, f.name)
             lo, hi = f.metadata["range"]
+            choices = f.metadata["choices"]
+            if choices and isinstance(value, str):
+                if value not in choices:
+                    raise StyleError(
+                        f"style field {f.name!r} must be one of "
+                        f"{', '.join(choices)}, got {value!r}", field=f.name)
+                value = lo + choices.index(value)
+                object.__setattr__(self, f.name, value)
             if f.metadata["integer"]:
                 if isinstance(value, bool) or not isinstance(value, int):
                     if isinstance(value, float) and value.is_integer():
@@ -258,6 +282,7 @@ class Style:
                 "help": m["help"], "min": m["range"][0], "max": m["range"][1],
                 "ga_min": m["ga_range"][0], "ga_max": m["ga_range"][1],
                 "integer": m["integer"], "unit": m["unit"], "default": f.default,
+                "choices": list(m["choices"]) if m["choices"] else None,
             })
         return out
 
@@ -293,34 +318,40 @@ _HERTZMANN = "Hertzmann 1998"
 _KAGAYA = "Kagaya thesis §6.1"
 
 PRESETS = {p.name: p for p in [
-    # Hertzmann 1998, Table of styles: T, R, f_c, f_σ, α, f_g, minL, maxL, jitter.
+    # Hertzmann 1998, the paper's table of styles (T, R, f_c, f_σ, α, f_g,
+    # minL, maxL, jitters), as his code (painterJava, Batch.java) runs them:
+    # directions from the reference's Sobel gradient; f_σ = 0.15 because the
+    # code's gaussianBlur divides σ by 6 and weights exp(-x²/(2π s²)), an
+    # effective σ = (√π / 6) · 0.5 · R ≈ 0.15 R; RGB jitter 0.15 because its
+    # RGBjitter draws ±j/2 with j = 0.3 where ours draws ±j (Kagaya's rule).
     Preset("impressionist", "Impressionist",
            "Opaque long curved strokes in three sizes (R = 8, 4, 2) that follow "
            "the image's contours; no colour jitter.", _HERTZMANN,
            Style(stroke_size=16, layers=3, threshold=100, curvature_filter=1.0,
-                 blur_factor=0.5, opacity=1.0, grid_factor=1.0, min_length=4,
-                 max_length=16, brush_height=0.4, stroke_height=0.5)),
+                 blur_factor=0.15, opacity=1.0, grid_factor=1.0, min_length=4,
+                 max_length=16, direction_source=1, brush_height=0.4,
+                 stroke_height=0.5)),
     Preset("expressionist", "Expressionist",
            "Long, straighter, semi-opaque strokes (f_c = 0.25, α = 0.7) with a "
            "strong brightness jitter; a low threshold keeps many strokes.", _HERTZMANN,
            Style(stroke_size=16, layers=3, threshold=50, curvature_filter=0.25,
-                 blur_factor=0.5, opacity=0.7, grid_factor=1.0, min_length=10,
-                 max_length=16, jitter_value=0.5, brush_height=0.6,
-                 stroke_height=0.6)),
+                 blur_factor=0.15, opacity=0.7, grid_factor=1.0, min_length=10,
+                 max_length=16, jitter_value=0.5, direction_source=1,
+                 brush_height=0.6, stroke_height=0.6)),
     Preset("colorist-wash", "Colorist Wash",
-           "Translucent washes (α = 0.5) with RGB jitter 0.3 and a high "
+           "Translucent washes (α = 0.5) with RGB jitter (±0.15) and a high "
            "threshold: loose, layered colour.", _HERTZMANN,
            Style(stroke_size=16, layers=3, threshold=200, curvature_filter=1.0,
-                 blur_factor=0.5, opacity=0.5, grid_factor=1.0, min_length=4,
-                 max_length=16, jitter_rgb=0.3, bristle=0.3, brush_height=0.0,
-                 stroke_height=0.3)),
+                 blur_factor=0.15, opacity=0.5, grid_factor=1.0, min_length=4,
+                 max_length=16, jitter_rgb=0.15, direction_source=1, bristle=0.3,
+                 brush_height=0.0, stroke_height=0.3)),
     Preset("pointillist", "Pointillist",
            "Dense round dabs (R = 4, 2, f_g = 0.5, no strokes) with strong "
            "value and hue jitter.", _HERTZMANN,
            Style(stroke_size=8, layers=2, threshold=100, curvature_filter=1.0,
-                 blur_factor=0.5, opacity=1.0, grid_factor=0.5, min_length=0,
-                 max_length=0, jitter_value=1.0, jitter_hue=0.3, bristle=0.2,
-                 brush_height=0.0, stroke_height=0.3)),
+                 blur_factor=0.15, opacity=1.0, grid_factor=0.5, min_length=0,
+                 max_length=0, jitter_value=1.0, jitter_hue=0.3, direction_source=1,
+                 bristle=0.2, brush_height=0.0, stroke_height=0.3)),
     # Kagaya's five presets; the thesis names their traits, values are ours.
     Preset("van-gogh", "Van Gogh",
            "Short opaque strokes in a single layer with moderate position and "

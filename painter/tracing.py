@@ -6,10 +6,13 @@ along the major eigenvector of the edge field, flip the direction when it
 turns by more than 90°, filter it with the curvature factor f_c, and stop
 
 * at the maximum length,
-* when the field vanishes at the first step (a degenerate point),
+* when the field vanishes at the first step (a degenerate point), or, for
+  strokes that follow the image gradient as in Hertzmann's code, wherever
+  the gradient is too weak to give a direction,
 * outside the canvas or outside the seed's region (if a label map is given),
 * after the minimum length, when the reference colour at the new point is
-  closer to the painting so far than to the stroke colour.
+  closer to the painting so far than to the stroke colour (never on the
+  bare canvas of the first layer).
 
 The loop over strokes is compiled with numba and runs in parallel; each stroke
 writes only its own output row, so the result does not depend on threads.
@@ -33,7 +36,8 @@ def _dist2(img, row, col, c0, c1, c2):
 
 @numba.njit(cache=True, nogil=True, parallel=True)
 def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas,
-           tensor, labels, use_labels, out, counts):
+           tensor, gradient, use_gradient, min_strength, blank, labels, use_labels,
+           out, counts):
     n = seeds.shape[0]
     h = reference.shape[0]
     w = reference.shape[1]
@@ -50,6 +54,8 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
         lmin = min_len[i]
         lmax = max_len[i]
         fc = curvature[i]
+        grad = use_gradient[i]
+        weak = min_strength[i]
         col = min(max(int(x + 0.5), 0), w - 1)
         row = min(max(int(y + 0.5), 0), h - 1)
         region = labels[row, col] if use_labels else 0
@@ -59,9 +65,16 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
             col = min(max(int(x + 0.5), 0), w - 1)
             row = min(max(int(y + 0.5), 0), h - 1)
             # Major eigenvector of [[a, b], [b, -a]] by the half-angle formulas.
-            a = tensor[row, col, 0]
-            b = tensor[row, col, 1]
+            if grad:
+                a = gradient[row, col, 0]
+                b = gradient[row, col, 1]
+            else:
+                a = tensor[row, col, 0]
+                b = tensor[row, col, 1]
             mag = np.sqrt(a * a + b * b)
+            if grad and mag < weak:
+                # Hertzmann: the stroke ends where the image is flat.
+                break
             if mag > 1e-9:
                 c = a / mag
                 dx = np.sqrt(max(0.0, 0.5 * (1.0 + c)))
@@ -100,7 +113,7 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
                 row = h - 1
             if use_labels and labels[row, col] != region:
                 break
-            if k > lmin:
+            if k > lmin and not blank:
                 if _dist2(reference, row, col, canvas[row, col, 0], canvas[row, col, 1],
                           canvas[row, col, 2]) < _dist2(reference, row, col, c0, c1, c2):
                     break
@@ -115,7 +128,8 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
 
 
 def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_length,
-                  max_length, curvature_filter, labels=None):
+                  max_length, curvature_filter, labels=None, gradient=None,
+                  use_gradient=False, blank=False):
     """Trace every stroke of a layer along a direction field.
 
     Parameters
@@ -140,6 +154,20 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
         f_c in [0, 1].
     labels : (H, W) int32 ndarray, optional
         Region map; a stroke stops before leaving its seed's region.
+    gradient : (H, W, 2) float32 ndarray, optional
+        Edge tensor of the reference's own Sobel gradient
+        (:func:`painter.fields.edge_tensor`, µ = |∇I| in intensity per
+        pixel), followed by the strokes with ``use_gradient``.  Such a
+        stroke ends where ``radius · 2040 · |∇I| < 1``: Hertzmann's
+        ``length · |Sobel| < 1`` on 0-255 intensities (the unnormalised
+        Sobel kernel is eight times the derivative).
+    use_gradient : (N,) bool ndarray or bool
+        Which strokes follow ``gradient`` (Hertzmann) rather than ``tensor``
+        (Kagaya, where a vanishing field keeps the last direction).
+    blank : bool
+        The canvas is still bare (the first layer): it counts as infinitely
+        far from every colour, so the colour test never ends a stroke, as in
+        Hertzmann's code, where unpainted pixels have an infinite error.
 
     Returns
     -------
@@ -159,6 +187,17 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
     min_len = per(min_length, np.int64)
     max_len = per(max_length, np.int64)
     curv = per(curvature_filter, np.float32)
+    use_grad = per(use_gradient, np.bool_)
+    if use_grad.any():
+        if gradient is None or gradient.shape != (h, w, 2):
+            raise ValueError("strokes that follow the gradient need a gradient tensor of "
+                             f"shape {(h, w, 2)}, got "
+                             f"{None if gradient is None else gradient.shape}")
+        gradient = np.ascontiguousarray(gradient, np.float32)
+    else:
+        gradient = np.zeros((1, 1, 2), np.float32)
+    # Hertzmann's stop: length * |Sobel_255| < 1 with Sobel_255 = 2040 |∇I|.
+    min_strength = (1.0 / (2040.0 * np.maximum(radius, 1e-6))).astype(np.float32)
     use_labels = labels is not None
     if use_labels:
         labels = np.ascontiguousarray(labels, np.int32)
@@ -173,7 +212,8 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
         _trace(seeds, np.ascontiguousarray(colors, np.float32), radius, min_len, max_len,
                curv, np.ascontiguousarray(reference, np.float32),
                np.ascontiguousarray(canvas, np.float32),
-               np.ascontiguousarray(tensor, np.float32), labels, use_labels, out, counts)
+               np.ascontiguousarray(tensor, np.float32), gradient, use_grad, min_strength,
+               bool(blank), labels, use_labels, out, counts)
     offsets = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
     # Gather the used rows: point j of stroke i sits at out[i, j].

@@ -1,6 +1,7 @@
 import json
 import math
 
+import numpy as np
 import pytest
 
 from painter.errors import StyleError
@@ -21,14 +22,17 @@ def test_all_nine_presets_present():
 
 def test_hertzmann_values_from_the_paper():
     imp = PRESETS["impressionist"].style
-    assert (imp.threshold, imp.brush_radii, imp.curvature_filter, imp.blur_factor,
+    assert (imp.threshold, imp.brush_radii, imp.curvature_filter,
             imp.opacity, imp.grid_factor, imp.min_length, imp.max_length) == (
-        100, (8, 4, 2), 1.0, 0.5, 1.0, 1.0, 4, 16)
+        100, (8, 4, 2), 1.0, 1.0, 1.0, 4, 16)
+    # f_σ = 0.5 as the code blurs it: σ/6 in a kernel exp(-x²/(2π s²)).
+    assert imp.blur_factor == pytest.approx(0.5 * np.sqrt(np.pi) / 6, abs=0.01)
     exp = PRESETS["expressionist"].style
     assert (exp.threshold, exp.curvature_filter, exp.opacity, exp.min_length,
             exp.jitter_value) == (50, 0.25, 0.7, 10, 0.5)
     wash = PRESETS["colorist-wash"].style
-    assert (wash.threshold, wash.opacity, wash.jitter_rgb) == (200, 0.5, 0.3)
+    # The code's RGBjit 0.3 draws ±0.15; our jitter_rgb draws ±j.
+    assert (wash.threshold, wash.opacity, wash.jitter_rgb) == (200, 0.5, 0.3 / 2)
     pt = PRESETS["pointillist"].style
     assert (pt.brush_radii, pt.grid_factor, pt.max_length, pt.jitter_value,
             pt.jitter_hue) == ((4, 2), 0.5, 0, 1.0, 0.3)
