@@ -4,14 +4,14 @@ Stages, each the median of ``--runs`` warm runs (after one warm-up run that
 also compiles or loads the numba cache), on skimage's astronaut resized to
 ``--size`` px with six elements (one of each kind) and two regions:
 
-* ``lic``            :func:`painter.lic.line_integral_convolution` at 512 px
-* ``field_preview``  :func:`painter.lic.field_preview` of a ready 512-px field
-* ``design_field``   :func:`painter.design.design_field` at 512 px
-* ``degenerate``     :func:`painter.design.degenerate_points` at 512 px
-* ``design_preview`` :func:`painter.design.design_preview` from the full-size
+* ``lic``            :func:`painter.fields.lic.line_integral_convolution` at 512 px
+* ``field_preview``  :func:`painter.fields.lic.field_preview` of a ready 512-px field
+* ``design_field``   :func:`painter.fields.design.design_field` at 512 px
+* ``degenerate``     :func:`painter.fields.design.degenerate_points` at 512 px
+* ``design_preview`` :func:`painter.fields.design.design_preview` from the full-size
   image: everything a live edit costs (reduce, field, LIC, singularities)
 * ``design_preview+base`` the same with the image field cached
-  (:func:`painter.design.preview_base`), as a server can do while editing
+  (:func:`painter.fields.design.preview_base`), as a server can do while editing
 
 Prints the median wall time and the CPU time of the process (all threads;
 a steadier figure when other work shares the machine).
@@ -34,9 +34,15 @@ from skimage import data
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from painter.design import (KINDS, DesignElement, degenerate_points, design_field,
-                            design_preview, preview_base)
-from painter.lic import field_preview, line_integral_convolution
+from painter.fields import field_preview, line_integral_convolution
+from painter.fields.design import (
+    KINDS,
+    DesignElement,
+    degenerate_points,
+    design_field,
+    design_preview,
+    preview_base,
+)
 
 
 def _elements(size):

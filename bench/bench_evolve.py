@@ -2,9 +2,9 @@
 
 For each of ``--targets`` random target genomes of the segmentation space, the photo
 (scikit-image's coffee by default) is prepared once at ``--size`` px
-(:func:`painter.segpaint.prepare`, as the server's per-image cache does) and the target's
+(:func:`painter.painters.segmentation.painter.prepare`, as the server's per-image cache does) and the target's
 painting is rendered.  Each generation the 9 candidates are rendered
-(:func:`painter.segpaint.paint_candidates` with the session seed, as the server's render tasks
+(:func:`painter.painters.segmentation.painter.paint_candidates` with the session seed, as the server's render tasks
 do); the simulated user measures each candidate's mean CIE Lab distance (ΔE76 per pixel,
 averaged) to the target's painting and rates the one it feels most strongly about (largest
 ``|score|``) with
@@ -43,9 +43,14 @@ from skimage import color, data
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from painter.evolution import InteractiveGA, ParameterSpace
 from painter.imageio import to_float
-from painter.segpaint import SegmentationParams, paint_candidates, paint_segmented, prepare
+from painter.painters.segmentation import (
+    SegmentationParams,
+    paint_candidates,
+    paint_segmented,
+    prepare,
+)
+from painter.search import InteractiveGA, ParameterSpace
 
 
 def _lab(painting):

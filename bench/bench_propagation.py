@@ -9,8 +9,7 @@ import time
 
 import numpy as np
 
-from painter.propagation import propagate_styles
-from painter.style import PRESETS
+from painter.style import PRESETS, propagate_styles
 
 
 def main(runs=7):

@@ -1,4 +1,4 @@
-"""Time :func:`painter.render.render_strokes` on a synthetic 1024x1024 painting.
+"""Time :func:`painter.render.raster.render_strokes` on a synthetic 1024x1024 painting.
 
 About 40k strokes in three layers (radius 8, 4 and 2 px; 1-16 control points
 spaced one radius apart, gently curving), drawn with bristle texture and both
@@ -22,9 +22,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from painter.lighting import apply_lighting  # noqa: E402
-from painter.render import render_strokes  # noqa: E402
-from painter.strokes import StrokeSet  # noqa: E402
+from painter.render import apply_lighting, render_strokes
+from painter.strokes import StrokeSet
 
 
 def synthetic_strokes(n, size, rng):

@@ -1,7 +1,7 @@
 """Time the segmentation-based painter: one generation of 9 candidates.
 
 For each photo (scikit-image's astronaut, coffee and chelsea by default),
-shrunk to ``--size`` px on its longest side: :func:`painter.segpaint.prepare`
+shrunk to ``--size`` px on its longest side: :func:`painter.painters.segmentation.painter.prepare`
 (mean-shift segmentation and region analysis, done once per image and not
 part of the per-generation budget), then :func:`paint_candidates` for 9
 random genomes (fixed seed), with lighting.  Prints the median wall time of
@@ -28,7 +28,7 @@ from skimage import data
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from painter.imageio import to_float
-from painter.segpaint import SegmentationParams, paint_candidates, prepare
+from painter.painters.segmentation import SegmentationParams, paint_candidates, prepare
 
 BUDGET = 1.0   # seconds for the 9 candidates of one generation
 

@@ -1,21 +1,21 @@
 """Painterly's painting engine: photographs into stroke-based paintings.
 
-The pipeline, one module per stage:
+The pipeline, one package per stage (see ARCHITECTURE.md):
 
-=====================  ====================================================
-``painter.imageio``    decode (guarded) and encode images
-``painter.fields``     gradients, tensor edge field, diffusion
-``painter.style``      the :class:`Style` parameters and presets
-``painter.hertzmann``  multi-layer stroke planning (Hertzmann 1998)
-``painter.tracing``    tracing strokes along the field, all at once
-``painter.color``      stroke colour shifts and jitter
-``painter.ordering``   stroke ordering (random, RGB, HSV; Kagaya §5.3)
-``painter.spline``     the B-spline curve of a stroke
-``painter.render``     textured stroke rasteriser with a height map
-``painter.lighting``   Phong lighting of the height map
-``painter.svg``        SVG output
-``painter.painting``   :func:`paint`, which runs them all
-=====================  ====================================================
+==========================  =================================================
+``painter.imageio``         decode (guarded) and encode images
+``painter.fields``          gradients, tensor edge field, diffusion, design
+                            elements, line integral convolution
+``painter.style``           :class:`Style` parameters, presets, per-pixel
+                            style maps propagated by heat diffusion
+``painter.regions``         region maps and segmentation
+``painter.strokes``         stroke sets, planning, tracing, colour, splines
+``painter.order``           stroke ordering (random, RGB, HSV; Kagaya §5.3)
+``painter.render``          textured stroke rasteriser, lighting, SVG
+``painter.painters``        the painting algorithms, one subpackage each,
+                            behind one registry; :class:`Painting` results
+``painter.search``          parameter spaces and the interactive GA
+==========================  =================================================
 
 Example
 -------
@@ -42,11 +42,11 @@ __all__ = [
 # Public names are loaded on first use, so that `import painter` stays cheap
 # (the CLI prints its help without compiling anything).
 _LOCATIONS = {
-    "paint": "painting", "Painting": "painting",
+    "paint": "painters.layered", "Painting": "painters",
     "Style": "style", "Preset": "style", "PRESETS": "style", "get_preset": "style",
     "Stroke": "strokes", "StrokeSet": "strokes",
     "EdgeField": "fields", "edge_field": "fields",
-    "Ordering": "ordering", "parse_ordering": "ordering", "order_strokes": "ordering",
+    "Ordering": "order", "parse_ordering": "order", "order_strokes": "order",
     "load_image": "imageio", "inspect_image": "imageio", "normalize_upload": "imageio",
     "encode_png": "imageio", "resize_to_max": "imageio", "to_float": "imageio",
     "to_uint8": "imageio",

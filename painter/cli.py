@@ -54,7 +54,8 @@ def _parse_value(text):
 
 
 def _style_from_args(args):
-    from .style import PRESETS, Style, get_preset
+    from .style.parameters import Style
+    from .style.presets import PRESETS, get_preset
 
     if args.style:
         try:
@@ -102,8 +103,9 @@ class _Bar:
 
 def _paint(args):
     from . import imageio
+
     from .errors import PainterError
-    from .painting import paint
+    from .painters.layered.painter import paint
 
     style = _style_from_args(args)
     t0 = time.perf_counter()
@@ -143,7 +145,7 @@ def _paint(args):
 
 
 def _presets():
-    from .style import PRESETS
+    from .style.presets import PRESETS
 
     width = max(len(n) for n in PRESETS)
     for p in PRESETS.values():

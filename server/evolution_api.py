@@ -1,7 +1,7 @@
 """Interactive genetic search sessions ("evolutions", issue 6): API, storage, rendering.
 
 A session is a row of ``evolutions`` holding the state of a
-:class:`painter.evolution.InteractiveGA` (seed, options, every rating with the
+:class:`painter.search.evolution.InteractiveGA` (seed, options, every rating with the
 genome it rated) and rows of ``evolution_candidates``: the candidates shown,
 each rendered at preview size (``EVOLVE_PREVIEW_SIZE``, 384 px) by a Celery
 task of its own; the nine tasks of a generation are published as one Celery
@@ -19,7 +19,7 @@ task of its own; the nine tasks of a generation are published as one Celery
 * ``POST .../finish`` ``{candidate_id?, max_size?}`` -> 202, a painting job of
   the existing paintings machinery at full size: the chosen candidate (or the
   GA's best genome) painted by the preset's painter, or by
-  :func:`painter.segpaint.paint_segmented` for the ``segmentation`` space
+  :func:`painter.painters.segmentation.painter.paint_segmented` for the ``segmentation`` space
   (the job's ``segmentation`` column; :mod:`server.jobs` reads it);
 * ``GET .../candidates/{candidate_id}.png`` -> the preview (409 until done).
 
@@ -27,7 +27,7 @@ The render task is thin and idempotent: it loads the candidate by id, skips it
 when done, renders, and stores the PNG blob with an update conditional on the
 candidate not being done yet.  The work every candidate of an image shares
 (the decoded preview-size photo and, for the segmentation space, its
-:func:`painter.segpaint.prepare` result) is kept in a small per-process LRU
+:func:`painter.painters.segmentation.painter.prepare` result) is kept in a small per-process LRU
 cache on the app (``app.extensions["painterly.evolve_cache"]``).
 """
 
@@ -47,7 +47,13 @@ from .db import get_db, new_id, read_blob, store_blob
 from .errors import ApiError
 from .identity import current_owner_id
 from .models import Evolution, EvolutionCandidate, Image, Job, utcnow
-from .validation import MAX_SIZE_RANGE, SEED_MAX, max_size_field, read_json_object, seed_field
+from .validation import (
+    MAX_SIZE_RANGE,
+    SEED_MAX,
+    max_size_field,
+    read_json_object,
+    seed_field,
+)
 
 __all__ = ["bp", "init_app", "EVOLVE_TASK", "render_candidate", "PreviewCache",
            "openapi_paths", "openapi_schemas", "evolution_resource"]
@@ -124,7 +130,7 @@ def _cache(app=None):
 # ---------------------------------------------------------- engine glue
 def _space_for(name):
     """``(ParameterSpace, around)`` of a space name: "segmentation" or a preset."""
-    from painter.evolution import ParameterSpace
+    from painter.search import ParameterSpace
     from painter.style import get_preset
 
     if name == SEGMENTATION_SPACE:
@@ -134,7 +140,7 @@ def _space_for(name):
 
 
 def _new_ga(space_name, seed):
-    from painter.evolution import InteractiveGA
+    from painter.search import InteractiveGA
 
     space, around = _space_for(space_name)
     return InteractiveGA(space, seed=seed, around=around,
@@ -142,7 +148,7 @@ def _new_ga(space_name, seed):
 
 
 def _load_ga(evo):
-    from painter.evolution import InteractiveGA
+    from painter.search import InteractiveGA
 
     return InteractiveGA.from_dict(evo.state)
 
@@ -167,7 +173,7 @@ def _preview_pixels(image, size):
 
 
 def _prepared(image, size):
-    from painter.segpaint import prepare
+    from painter.painters.segmentation import prepare
 
     return _cache().get(("segmented", image.id, size),
                         lambda: prepare(_preview_pixels(image, size), max_size=size))
@@ -176,8 +182,8 @@ def _prepared(image, size):
 def _render(evo, image, genome):
     """PNG bytes of one candidate at preview size."""
     from painter.imageio import encode_png
-    from painter.painting import paint
-    from painter.segpaint import SegmentationParams, paint_segmented
+    from painter.painters.layered import paint
+    from painter.painters.segmentation import SegmentationParams, paint_segmented
 
     space = _load_space(evo)
     if space.kind == "segmentation":
@@ -190,7 +196,7 @@ def _render(evo, image, genome):
 
 
 def _load_space(evo):
-    from painter.evolution import ParameterSpace
+    from painter.search import ParameterSpace
 
     return ParameterSpace.from_dict(evo.state["space"])
 

@@ -254,7 +254,7 @@ class Heartbeat:
 def _paint(job, reporter):
     """Decode the job's image and run the engine; returns the Painting."""
     from painter.imageio import load_image, resize_to_max
-    from painter.painting import paint
+    from painter.painters.layered import paint
     from painter.style import Style
 
     db = get_db()
@@ -264,7 +264,11 @@ def _paint(job, reporter):
     pixels = resize_to_max(load_image(data, max_pixels=_config("MAX_IMAGE_PIXELS")),
                            job.max_size)
     if job.segmentation is not None:      # finished from an evolution (issue 6)
-        from painter.segpaint import SegmentationParams, paint_segmented, prepare
+        from painter.painters.segmentation import (
+            SegmentationParams,
+            paint_segmented,
+            prepare,
+        )
 
         reporter(0.05, "segmentation")
         return paint_segmented(prepare(pixels, max_size=job.max_size),
@@ -282,16 +286,16 @@ def _paint_designed(job, image, pixels, style, reporter):
 
     The segmentation's labels (full image size) are resized nearest to the
     painting; regions with a style are the heat sources of
-    :func:`painter.propagation.propagate_styles` (a region too small to
+    :func:`painter.style.propagation.propagate_styles` (a region too small to
     survive the resize is left out); elements are scaled to the painting
-    size and composed into the field by :func:`painter.design.design_field`.
+    size and composed into the field by :func:`painter.fields.design.design_field`.
     """
     import numpy as np
-    from painter.design import DesignElement, design_field
-    from painter.painting import paint
-    from painter.propagation import StyleMap, propagate_styles
+
+    from painter.fields.design import DesignElement, design_field
+    from painter.painters.layered import paint
     from painter.regions import RegionMap
-    from painter.style import Style
+    from painter.style import Style, StyleMap, propagate_styles
 
     from .regions_api import resize_labels
 
@@ -361,6 +365,7 @@ def run_job(job_id, *, hostname=None):
         One of the :class:`Outcome` values.
     """
     from celery.exceptions import SoftTimeLimitExceeded
+
     from painter.errors import PainterError, PaintingCancelled
 
     claim, job = _claim(job_id, hostname)

@@ -26,8 +26,20 @@ from __future__ import annotations
 
 import datetime as dt
 
-from sqlalchemy import (JSON, BigInteger, Boolean, CheckConstraint, DateTime, Float,
-                        ForeignKey, Index, Integer, LargeBinary, String, Text)
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    Boolean,
+    CheckConstraint,
+    DateTime,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    LargeBinary,
+    String,
+    Text,
+)
 from sqlalchemy.orm import DeclarativeBase, Mapped, deferred, mapped_column
 from sqlalchemy.types import TypeDecorator
 
@@ -210,7 +222,7 @@ class Segmentation(Base):
 class Evolution(Base):
     """An interactive genetic search session (issue 6, :mod:`server.evolution_api`).
 
-    ``state`` is :meth:`painter.evolution.InteractiveGA.to_dict` (seed,
+    ``state`` is :meth:`painter.search.evolution.InteractiveGA.to_dict` (seed,
     options, every rating with the genome it rated, the current candidates'
     genomes); ``ratings`` repeats the ratings with the API's candidate ids and
     times; ``history`` holds the fitness statistics per generation; ``sets``

@@ -3,10 +3,10 @@
 
 Segmentations belong to an image (and so to its owner).  The labels are kept
 at the image's full size as a 16-bit label PNG blob (value = region id,
-:meth:`painter.regions.RegionMap.to_label_png`), the regions' metadata as
+:meth:`painter.regions.maps.RegionMap.to_label_png`), the regions' metadata as
 JSON.  A segmentation is made by the engine (``method`` + ``granularity``,
-:func:`painter.segmentation.segment`), from drawn shapes
-(:meth:`~painter.regions.RegionMap.from_shapes`) or from an uploaded label
+:func:`painter.regions.segmentation.segment`), from drawn shapes
+(:meth:`~painter.regions.maps.RegionMap.from_shapes`) or from an uploaded label
 PNG, and edited by merging regions.
 
 Also here: the preview of a propagated style parameter (``style-map``) and
@@ -30,10 +30,21 @@ from .db import get_db, new_id, read_blob, store_blob
 from .errors import ApiError
 from .identity import current_owner_id
 from .models import Blob, Image, Job, Segmentation, utcnow
-from .validation import (_as_int, _bad_request, _bad_value, _is_number, _type_name,
-                         check_elements, check_elements_shape, check_id_list_shape,
-                         check_region_ids, check_region_styles_shape, design_parameters,
-                         read_json_object, region_styles)
+from .validation import (
+    _as_int,
+    _bad_request,
+    _bad_value,
+    _is_number,
+    _type_name,
+    check_elements,
+    check_elements_shape,
+    check_id_list_shape,
+    check_region_ids,
+    check_region_styles_shape,
+    design_parameters,
+    read_json_object,
+    region_styles,
+)
 
 __all__ = ["bp", "segmentation_resource", "painting_design", "load_region_map",
            "resize_labels", "SEGMENT_MAX_SIZE", "PREVIEW_MAX_SIZE"]
@@ -106,8 +117,9 @@ def _image_pixels(image, max_size=None):
 
 
 def _encode_png(image):
-    from painter.imageio import to_uint8
     from PIL import Image as PILImage
+
+    from painter.imageio import to_uint8
 
     buffer = io.BytesIO()
     PILImage.fromarray(np.ascontiguousarray(to_uint8(image))).save(buffer, format="PNG",
@@ -117,7 +129,7 @@ def _encode_png(image):
 
 # ---------------------------------------------------------- label storage
 def load_region_map(session, seg):
-    """The :class:`~painter.regions.RegionMap` of a segmentation row (full image size)."""
+    """The :class:`~painter.regions.maps.RegionMap` of a segmentation row (full image size)."""
     from painter.regions import Region, RegionMap
 
     data, _, _ = read_blob(session, seg.blob_id)
@@ -130,7 +142,7 @@ def resize_labels(labels, shape):
     """Nearest-neighbour resize of a label array keeping its ids (no renumbering).
 
     Pixel centres map onto the source grid as in
-    :meth:`painter.regions.RegionMap.resized`; small regions may vanish.
+    :meth:`painter.regions.maps.RegionMap.resized`; small regions may vanish.
     """
     height, width = shape
     src_h, src_w = labels.shape
@@ -214,8 +226,7 @@ def _shapes_map(shapes, image):
 
 def _segment_map(body, image):
     """(region map, method, granularity) of a create request."""
-    from painter.regions import RegionError
-    from painter.segmentation import METHODS, segment
+    from painter.regions import METHODS, RegionError, segment
 
     for key in body:
         if key not in _SEGMENT_FIELDS:
@@ -412,7 +423,7 @@ def _max_size(body):
 
 
 def _style_param(name, field="param"):
-    from painter.propagation import NUMERIC_FIELDS
+    from painter.style import NUMERIC_FIELDS
 
     if not isinstance(name, str):
         raise _bad_request(f"'{field}' must be a string, not {_type_name(name)}.", field)
@@ -424,7 +435,7 @@ def _style_param(name, field="param"):
 
 def _style_map_png(labels, styles, param, shape):
     """PNG + headers of the propagated ``param`` over ``labels`` resized to ``shape``."""
-    from painter.propagation import StyleMap, propagate_styles
+    from painter.style import StyleMap, propagate_styles
 
     small = resize_labels(labels, shape)
     present = set(np.unique(small).tolist())
@@ -521,7 +532,7 @@ def get_painting_style_map(painting_id):
     else:
         shape = _preview_shape(image.height, image.width, job.max_size)
     if not regions or not design.get("labels_blob_id"):
-        from painter.propagation import StyleMap
+        from painter.style import StyleMap
 
         style_map = StyleMap.uniform(Style.from_dict(job.style), shape)
         preview, lo, hi = style_map.preview(param)
@@ -540,7 +551,7 @@ def _job_labels(session, design, shape):
 
 @bp.post("/images/<image_id>/field-preview")
 def post_field_preview(image_id):
-    from painter.design import DesignError, design_preview
+    from painter.fields.design import DesignError, design_preview
 
     image = _owned_image(image_id)
     body = read_json_object()
@@ -571,7 +582,7 @@ def post_field_preview(image_id):
     height, width = pixels.shape[:2]
     fx = width / image.width
     fy = height / image.height
-    from painter.design import DesignElement
+    from painter.fields.design import DesignElement
 
     scaled = []
     for item in parsed:

@@ -27,11 +27,9 @@ def _region_styles_schema():
 
 def openapi_schemas():
     """Component schemas added by the regions API."""
-    from painter.design import KINDS
-    from painter.propagation import NUMERIC_FIELDS
-    from painter.regions import SHAPE_TYPES
-    from painter.segmentation import METHODS
-    from painter.style import PRESETS
+    from painter.fields.design import KINDS
+    from painter.regions import METHODS, SHAPE_TYPES
+    from painter.style import NUMERIC_FIELDS, PRESETS
 
     o = _common()
     number = {"type": "number"}
@@ -69,7 +67,7 @@ def openapi_schemas():
                            "updated_at": {"type": "string", "format": "date-time"}}},
         "Shape": {
             "type": "object", "required": ["type", "points"], "additionalProperties": False,
-            "description": "Replayed in order by painter.regions.RegionMap.from_shapes; a "
+            "description": "Replayed in order by painter.regions.maps.RegionMap.from_shapes; a "
                            "point outside the image -> 422 naming the shape and point.",
             "properties": {"type": {"type": "string", "enum": list(SHAPE_TYPES)},
                            "points": {"type": "array", "items": point},
@@ -105,7 +103,7 @@ def openapi_schemas():
                                        "styles": _region_styles_schema()}},
         "DesignElement": {
             "type": "object", "required": ["kind", "x", "y"], "additionalProperties": False,
-            "description": "painter.design.DesignElement: position in IMAGE pixels (inside "
+            "description": "painter.fields.design.DesignElement: position in IMAGE pixels (inside "
                            "the image, else 422 naming e.g. elements[2].x); give radius or "
                            "decay, not both.",
             "properties": {"kind": {"type": "string", "enum": list(KINDS)},
@@ -283,6 +281,6 @@ def openapi_paths():
 
 
 def _numeric_fields():
-    from painter.propagation import NUMERIC_FIELDS
+    from painter.style import NUMERIC_FIELDS
 
     return NUMERIC_FIELDS

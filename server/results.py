@@ -1,7 +1,7 @@
 """The files of a finished painting, stored as blobs.
 
 When a job is done the worker stores two blobs: the PNG and the stroke set in
-a compact binary form (``.npz`` of the :class:`~painter.strokes.StrokeSet`
+a compact binary form (``.npz`` of the :class:`~painter.strokes.strokeset.StrokeSet`
 arrays, milliseconds to write).  The SVG and the stroke JSON, which take far
 longer to encode than the PNG (seconds for large paintings), are derived from
 the stroke set on their first download and kept; so a job is ``done`` as soon
@@ -70,8 +70,8 @@ def encode_painting(painting):
 
 def _derive(kind, strokeset):
     """SVG or stroke JSON of a stored stroke set, written by the engine."""
-    from painter.painting import CANVAS_COLOR
-    from painter.svg import strokes_to_svg
+    from painter.painters import CANVAS_COLOR
+    from painter.render import strokes_to_svg
 
     strokes = _load_strokeset(strokeset)
     if kind == "svg":

@@ -36,14 +36,15 @@ def cache_key(preset):
 
 
 def _sample(size):
-    from painter.imageio import resize_to_max, to_float
     from skimage import data
+
+    from painter.imageio import resize_to_max, to_float
 
     return resize_to_max(to_float(data.astronaut()), size)
 
 
 def _render(preset):
-    from painter.painting import paint
+    from painter.painters.layered import paint
 
     cfg = current_app.config
     painting = paint(_sample(cfg["THUMBNAIL_SIZE"]), preset.style, seed=cfg["THUMBNAIL_SEED"])

@@ -159,7 +159,7 @@ def painting_parameters(body):
         ``lighting``.
     """
     from painter.errors import StyleError
-    from painter.ordering import parse_ordering
+    from painter.order import parse_ordering
     from painter.style import Style, get_preset
 
     for key in body:
@@ -378,7 +378,7 @@ def check_elements(elements, shape, labels, name="elements"):
     list of dict
         The elements' canonical JSON (:meth:`DesignElement.to_dict`).
     """
-    from painter.design import DesignError, DesignElement
+    from painter.fields.design import DesignElement, DesignError
 
     out = []
     for i, item in enumerate(elements):

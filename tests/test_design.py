@@ -4,11 +4,24 @@ import math
 import numpy as np
 import pytest
 
-from painter.design import (KINDS, DesignElement, DesignError, degenerate_points, design_field,
-                            design_preview, element_tensor, elements_from_json,
-                            elements_to_json, preview_base)
-from painter.fields import EdgeField, edge_field
-from painter.lic import field_preview, line_integral_convolution
+from painter.fields import (
+    EdgeField,
+    edge_field,
+    field_preview,
+    line_integral_convolution,
+)
+from painter.fields.design import (
+    KINDS,
+    DesignElement,
+    DesignError,
+    degenerate_points,
+    design_field,
+    design_preview,
+    element_tensor,
+    elements_from_json,
+    elements_to_json,
+    preview_base,
+)
 from painter.regions import RegionMap
 
 R = 20.0          # element radius used throughout

@@ -6,8 +6,15 @@ import numpy as np
 import pytest
 
 from painter.errors import StyleError
-from painter.evolution import (SEGMENTATION_PARAMETERS, InteractiveGA, ParameterSpace,
-                               StaleCandidate, fitness, next_generation, select_display)
+from painter.search import (
+    SEGMENTATION_PARAMETERS,
+    InteractiveGA,
+    ParameterSpace,
+    StaleCandidate,
+    fitness,
+    next_generation,
+    select_display,
+)
 from painter.style import PRESETS, Style
 
 SIGMA = 0.1

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
+from painter_synth import concentric_circles, direct_laplace
 
 from painter.fields import diffuse, edge_field, edge_tensor, sobel_gradients
-from painter_synth import concentric_circles, direct_laplace
 
 
 def _tangent_cos(directions, center, min_radius=8):

@@ -13,10 +13,8 @@ import pytest
 
 import painter
 from painter.fields import edge_tensor, luminance, sobel_gradients
-from painter.hertzmann import plan_layer
-from painter.propagation import StyleMap
-from painter.style import PRESETS, Style
-from painter.tracing import trace_strokes
+from painter.strokes import plan_layer
+from painter.style import PRESETS, Style, StyleMap
 
 DATA = Path(__file__).parent / "data"
 HERTZMANN = ["impressionist", "expressionist", "colorist-wash", "pointillist"]
@@ -125,7 +123,7 @@ def test_threshold_compares_the_cell_sum_with_t_times_g_squared():
 
 def test_rgb_jitter_is_drawn_in_plus_minus_j():
     rng = np.random.default_rng(0)
-    from painter.color import stroke_colors
+    from painter.strokes import stroke_colors
     base = np.full((4000, 3), 0.5, np.float32)
     out = stroke_colors(base, rng=rng, jitter_rgb=0.15)
     dev = out - base
@@ -144,7 +142,7 @@ def test_colorist_wash_noise_matches_the_reference_code():
 def test_direction_source_per_region_follows_each_source():
     # Left half: Hertzmann's gradient (along the stripes); right half: the
     # given tensor field everywhere pointing vertically.
-    from painter.propagation import propagate_styles
+    from painter.style import propagate_styles
     h, w = 97, 160
     img = _stripes(h, w, 0.0, period=16)         # horizontal edges
     labels = np.zeros((h, w), np.int32)

@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from painter.lighting import apply_lighting, light_direction
-from painter.render import render_strokes
+from painter.render import apply_lighting, light_direction, render_strokes
 from painter.strokes import Stroke, StrokeSet
 
 
@@ -100,7 +99,7 @@ def test_inputs_untouched_and_errors():
 
 
 def test_per_pixel_azimuth_matches_scalar_lighting_per_half():
-    from painter.lighting import apply_lighting
+    from painter.render import apply_lighting
 
     rng = np.random.default_rng(3)
     canvas = rng.uniform(0.2, 0.8, (24, 32, 3)).astype(np.float32)

@@ -3,8 +3,8 @@ import numpy as np
 from skimage import data, transform
 
 from painter import get_preset, paint
-from painter.color import rgb_to_hsv
-from painter.propagation import propagate_styles
+from painter.strokes import rgb_to_hsv
+from painter.style import propagate_styles
 
 
 def _photo():

@@ -7,15 +7,15 @@ import numpy as np
 import pytest
 
 from painter.errors import PainterError
-from painter.ordering import (
+from painter.order import (
     Ordering,
     OrderingError,
-    _rgb_to_hsv,
     all_orderings,
     order_strokes,
     order_within_layers,
     parse_ordering,
 )
+from painter.order.rules import _rgb_to_hsv
 
 
 def rng(seed=0):

@@ -4,11 +4,11 @@ import xml.etree.ElementTree as ET
 import jsonschema
 import numpy as np
 import pytest
+from painter_synth import concentric_circles
 
 import painter
 from painter import PRESETS, PaintingCancelled, Style, get_preset, paint
 from painter.strokes import strokes_schema
-from painter_synth import concentric_circles
 
 IMP = get_preset("impressionist").style
 

@@ -1,12 +1,16 @@
 import numpy as np
 import pytest
 
-from painter.color import hsv_to_rgb, rgb_to_hsv, stroke_colors
 from painter.fields import edge_field
-from painter.hertzmann import cell_errors, plan_layer
-from painter.propagation import StyleMap, propagate_styles
-from painter.style import Style
-from painter.tracing import trace_strokes
+from painter.strokes import (
+    cell_errors,
+    hsv_to_rgb,
+    plan_layer,
+    rgb_to_hsv,
+    stroke_colors,
+    trace_strokes,
+)
+from painter.style import Style, StyleMap, propagate_styles
 
 
 def test_cell_errors_by_hand():

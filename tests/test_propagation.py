@@ -1,10 +1,9 @@
 import numpy as np
 import pytest
+from painter_synth import direct_laplace
 
 from painter.errors import StyleError
-from painter.propagation import StyleMap, propagate_styles
-from painter.style import Style
-from painter_synth import direct_laplace
+from painter.style import Style, StyleMap, propagate_styles
 
 
 def _labels():

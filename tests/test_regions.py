@@ -5,7 +5,7 @@ import pytest
 from PIL import Image
 
 from painter.errors import ImageError, PainterError, UnsupportedImageFormat
-from painter.regions import (MAX_REGIONS, Region, RegionError, RegionMap, region_palette)
+from painter.regions import MAX_REGIONS, Region, RegionError, RegionMap, region_palette
 
 
 def _png(array, mode=None):

@@ -5,8 +5,13 @@ import numpy as np
 import pytest
 
 from painter.render import render_strokes
-from painter.spline import bspline_to_bezier, sample_strokes, strokes_to_bezier
-from painter.strokes import Stroke, StrokeSet
+from painter.strokes import (
+    Stroke,
+    StrokeSet,
+    bspline_to_bezier,
+    sample_strokes,
+    strokes_to_bezier,
+)
 
 H, W = 48, 80
 WHITE = (1.0, 1.0, 1.0)

@@ -3,9 +3,18 @@ import pytest
 from skimage import data
 
 from painter.imageio import resize_to_max, to_float
-from painter.regions import RegionError, RegionMap
-from painter.segmentation import (METHODS, felzenszwalb, felzenszwalb_parameters, mean_shift,
-                                  mean_shift_parameters, segment, slic, slic_parameters)
+from painter.regions import (
+    METHODS,
+    RegionError,
+    RegionMap,
+    felzenszwalb,
+    felzenszwalb_parameters,
+    mean_shift,
+    mean_shift_parameters,
+    segment,
+    slic,
+    slic_parameters,
+)
 
 GRANULARITIES = (0.0, 0.25, 0.5, 0.75, 1.0)
 

@@ -7,15 +7,24 @@ import numpy as np
 import pytest
 from skimage import data
 
-from painter.color import rgb_to_hsv
 from painter.errors import ImageError, PaintingCancelled, StyleError
-from painter.evolution import SEGMENTATION_PARAMETERS
 from painter.imageio import resize_to_max, to_float
-from painter.painting import Painting
-from painter.segpaint import (MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS, SegmentationParams,
-                              _cut, mood_offsets, mood_transform, paint_candidates,
-                              paint_segmented, plan_segmented, prepare)
-from painter.spline import sample_strokes
+from painter.painters import Painting
+from painter.painters.segmentation import (
+    MAX_RINGS,
+    PARAMETER_NAMES,
+    SUBDIVISIONS,
+    SegmentationParams,
+    mood_offsets,
+    mood_transform,
+    paint_candidates,
+    paint_segmented,
+    plan_segmented,
+    prepare,
+)
+from painter.painters.segmentation.painter import _cut
+from painter.search import SEGMENTATION_PARAMETERS
+from painter.strokes import rgb_to_hsv, sample_strokes
 
 P = SegmentationParams
 

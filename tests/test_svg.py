@@ -6,9 +6,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from painter.spline import bspline_to_bezier
-from painter.strokes import Stroke, StrokeSet
-from painter.svg import strokes_to_svg
+from painter.render import strokes_to_svg
+from painter.strokes import Stroke, StrokeSet, bspline_to_bezier
 
 NS = {"svg": "http://www.w3.org/2000/svg"}
 

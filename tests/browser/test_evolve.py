@@ -9,11 +9,9 @@ server. A screenshot of the view is kept at /tmp/evolve.png.
 
 from __future__ import annotations
 
-
 import pytest
 from PIL import Image
 from skimage import data
-
 from test_editor import SERVER_TIMEOUT_MS, _expect
 
 SCREENSHOT = "/tmp/evolve.png"

@@ -18,7 +18,6 @@ import os
 import numpy as np
 import pytest
 from PIL import Image
-
 from serverkit import Backend, base_config, png_bytes, worker_for
 
 

@@ -14,8 +14,14 @@ import json
 import numpy as np
 import pytest
 from PIL import Image
-
-from serverkit import assert_json_error, png_bytes, start_painting, upload, upload_ok, wait_for
+from serverkit import (
+    assert_json_error,
+    png_bytes,
+    start_painting,
+    upload,
+    upload_ok,
+    wait_for,
+)
 
 pytestmark = pytest.mark.parametrize("backend", ["embedded", "redis", "postgres", "scaleout"],
                                      indirect=True, scope="module")
@@ -280,7 +286,7 @@ def test_upload_error_is_reported(client):
 
 def test_server_paints_exactly_what_the_engine_paints(client, astronaut_png):
     from painter.imageio import load_image, resize_to_max
-    from painter.painting import paint
+    from painter.painters.layered import paint
     from painter.style import Style
 
     image = upload_ok(client, astronaut_png)

@@ -6,7 +6,6 @@ import os
 import stat
 
 import pytest
-
 from serverkit import assert_json_error
 
 

@@ -9,7 +9,6 @@ import threading
 import numpy as np
 import pytest
 from PIL import Image
-
 from serverkit import assert_json_error, base_config, upload_ok, wait_for
 
 PREVIEW = 96

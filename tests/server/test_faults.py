@@ -14,9 +14,21 @@ import time
 import numpy as np
 import pytest
 from PIL import Image
-
-from serverkit import (TERMINAL, HttpClient, children, free_port, kill_tree, log_tail,
-                       png_bytes, spawn, start_painting, stop, upload_ok, wait_for, worker_for)
+from serverkit import (
+    TERMINAL,
+    HttpClient,
+    children,
+    free_port,
+    kill_tree,
+    log_tail,
+    png_bytes,
+    spawn,
+    start_painting,
+    stop,
+    upload_ok,
+    wait_for,
+    worker_for,
+)
 
 #: The result kinds stored when a job is done (SVG and JSON follow on demand).
 STORED = ["png", "strokeset"]
@@ -95,9 +107,8 @@ def test_job_delivered_three_times_is_painted_and_stored_once(bare_app, bare_cli
 
 
 def test_storing_a_result_twice_keeps_one(bare_app, bare_client, astronaut_png):
-    from painter.painting import paint
+    from painter.painters.layered import paint
     from painter.style import get_preset
-
     from server import jobs
     from server.results import encode_painting
 

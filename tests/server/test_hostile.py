@@ -8,7 +8,6 @@ import zlib
 
 import pytest
 from PIL import Image
-
 from serverkit import assert_json_error, start_painting, upload, upload_ok
 
 

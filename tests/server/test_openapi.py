@@ -17,9 +17,9 @@ import schemathesis
 from hypothesis import HealthCheck, given, settings
 from schemathesis import GenerationMode
 from schemathesis.specs.openapi.checks import negative_data_rejection
+from serverkit import upload_ok
 
 from server.openapi import openapi_document
-from serverkit import upload_ok
 
 DOCUMENT = openapi_document()
 OPERATIONS = [(method.upper(), path) for path, methods in DOCUMENT["paths"].items()

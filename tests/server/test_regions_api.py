@@ -10,7 +10,6 @@ import math
 import numpy as np
 import pytest
 from PIL import Image
-
 from serverkit import assert_json_error, png_bytes, start_painting, upload_ok, wait_for
 
 METHODS = ("mean_shift", "slic", "felzenszwalb")

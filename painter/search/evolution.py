@@ -13,7 +13,7 @@ which maps genomes to parameters and back.  Two spaces exist:
 
 * :meth:`ParameterSpace.segmentation` -- the eight parameters p1..p8 of the
   segmentation-based painter (seed 000 §3.1), identity mapping;
-* :meth:`ParameterSpace.for_style` -- fields of :class:`painter.style.Style`,
+* :meth:`ParameterSpace.for_style` -- fields of :class:`painter.style.parameters.Style`,
   mapped linearly over each field's declared ``ga_range``, so the same search
   evolves the Hertzmann and Kagaya presets.
 
@@ -78,12 +78,13 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, fields as dataclass_fields
+from dataclasses import dataclass
+from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
-from .errors import PainterError, StyleError
-from .style import Style
+from ..errors import PainterError, StyleError
+from ..style.parameters import Style
 
 __all__ = [
     "ParameterSpace", "fitness", "select_display", "next_generation",
@@ -177,7 +178,7 @@ class ParameterSpace:
 
     @classmethod
     def for_style(cls, base, *, names=None):
-        """Fields of a :class:`~painter.style.Style`, over their ``ga_range``.
+        """Fields of a :class:`~painter.style.parameters.Style`, over their ``ga_range``.
 
         Parameters
         ----------

@@ -56,7 +56,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .errors import PainterError
+from ..errors import PainterError
 
 __all__ = [
     "Ordering",

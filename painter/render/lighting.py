@@ -2,7 +2,7 @@
 
 Kagaya's thesis §5.5 ("Post Processing", after Hertzmann's "Fast paint
 texture", NPAR 2002): the strokes are rendered twice, once with their colours
-and once as a height field (:func:`painter.render.render_strokes` does both at
+and once as a height field (:func:`painter.render.raster.render_strokes` does both at
 once); each pixel of the colour image is then lit by a directional light with
 the Phong model, using the normals of the height field.  The style parameters
 are pp1 = light azimuth (the light stands 45° above the canvas), pp2 = texture
@@ -62,7 +62,7 @@ def apply_lighting(canvas, height, *, azimuth, elevation=45.0, ambient=0.3, diff
     canvas : (H, W, 3) float32 ndarray
         Unlit colours in [0, 1].  Not modified.
     height : (H, W) float32 ndarray
-        Paint height in pixel units (from :func:`painter.render.render_strokes`).
+        Paint height in pixel units (from :func:`painter.render.raster.render_strokes`).
         A constant field (e.g. brush_height = stroke_height = 0) means no
         shading: the output then equals ``canvas``.
     azimuth : float or (H, W) float ndarray

@@ -1,4 +1,4 @@
-"""The painting pipeline: :func:`paint` and its result :class:`Painting`.
+"""The layered painter (Hertzmann 1998, Kagaya ch. 5): :func:`paint`.
 
 Per layer, from the largest brush to the smallest (Hertzmann 1998; Kagaya
 seed 002, ch. 5)::
@@ -19,90 +19,20 @@ import time
 
 import numpy as np
 
-from .errors import PainterError, PaintingCancelled
-from .fields import blur, edge_field, edge_tensor, luminance, sobel_gradients
-from .hertzmann import plan_layer
-from .imageio import check_image, encode_png
-from .lighting import apply_lighting
-from .ordering import order_strokes, parse_ordering
-from .render import render_strokes
-from .propagation import StyleMap
-from .strokes import StrokeSet
-from .style import Style
-from .svg import strokes_to_svg
+from ...errors import PainterError
+from ...fields.gradients import blur, edge_tensor, luminance, sobel_gradients
+from ...fields.tensor import edge_field
+from ...imageio import check_image
+from ...order.rules import order_strokes, parse_ordering
+from ...render.lighting import apply_lighting
+from ...render.raster import render_strokes
+from ...strokes.planning import plan_layer
+from ...strokes.strokeset import StrokeSet
+from ...style.parameters import Style
+from ...style.propagation import StyleMap
+from ..result import CANVAS_COLOR, Painting, Progress
 
-__all__ = ["Painting", "paint", "CANVAS_COLOR"]
-
-#: Colour of the bare canvas before the first stroke (white, as in Kagaya).
-CANVAS_COLOR = (1.0, 1.0, 1.0)
-
-
-class Painting:
-    """The result of :func:`paint`.
-
-    Attributes
-    ----------
-    canvas : (H, W, 3) float32 ndarray
-        The final painting (lit, if lighting was applied).
-    unlit : (H, W, 3) float32 ndarray
-        The painting before lighting.
-    height : (H, W) float32 ndarray
-        Paint height map written by the renderer.
-    strokes : StrokeSet
-        All strokes in drawing order.
-    timings : dict of str to float
-        Seconds spent per stage (``reference``, ``field``, ``strokes``,
-        ``order``, ``render``, ``lighting``, ``total``).
-    style : Style
-    seed : int
-    ordering : Ordering
-    """
-
-    def __init__(self, *, canvas, unlit, height, strokes, timings, style, seed, ordering):
-        self.canvas = canvas
-        self.unlit = unlit
-        self.height = height
-        self.strokes = strokes
-        self.timings = timings
-        self.style = style
-        self.seed = seed
-        self.ordering = ordering
-
-    def to_png(self):
-        """PNG bytes of :attr:`canvas` (deterministic)."""
-        return encode_png(self.canvas)
-
-    def to_svg(self):
-        """SVG text with one path per stroke (unlit colours)."""
-        return strokes_to_svg(self.strokes, background=CANVAS_COLOR)
-
-    def strokes_json(self):
-        """Stroke list as versioned JSON text (see :mod:`painter.strokes`)."""
-        return self.strokes.to_json()
-
-    def __repr__(self):
-        h, w = self.canvas.shape[:2]
-        return f"Painting({w}x{h}, {len(self.strokes)} strokes, seed={self.seed})"
-
-
-class _Progress:
-    """Calls the user's progress callback and turns an exception into a cancel."""
-
-    def __init__(self, callback, total_steps):
-        self.callback = callback
-        self.total = max(1, total_steps)
-        self.done = 0
-
-    def __call__(self, stage, advance=1):
-        self.done += advance
-        if self.callback is None:
-            return
-        try:
-            self.callback(min(1.0, self.done / self.total), stage)
-        except PaintingCancelled:
-            raise
-        except Exception as exc:
-            raise PaintingCancelled(f"painting cancelled at {stage!r}: {exc}") from exc
+__all__ = ['paint']
 
 
 def _reference(image, sigma):
@@ -159,13 +89,13 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         RGB photo in [0, 1], indexed ``[row, col]``.  Not modified.
     style : Style or StyleMap
         All painting parameters (see :mod:`painter.style`), the same
-        everywhere or per pixel (:func:`painter.propagation.propagate_styles`).
+        everywhere or per pixel (:func:`painter.style.propagation.propagate_styles`).
         Each stroke takes its parameters at its seed pixel.
     seed : int
         Seed of every random choice; the same seed and inputs give the same
         painting, byte for byte.
     ordering : str or Ordering, optional
-        Stroke order within each layer (see :func:`painter.ordering.parse_ordering`).
+        Stroke order within each layer (see :func:`painter.order.rules.parse_ordering`).
     lighting : bool, optional
         Apply the lighting post-process (it also needs a non-zero brush or
         stroke height in the style).
@@ -177,7 +107,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         region, so one region's style does not bleed into another.
     field : EdgeField, optional
         Stroke orientation field for every layer (e.g. a designed field from
-        :func:`painter.design.design_field`); it overrides the style's
+        :func:`painter.fields.design.design_field`); it overrides the style's
         ``direction_source``.  By default each layer's strokes follow the edge
         field or the Sobel gradient of its own blurred reference, as the
         style's ``direction_source`` says.
@@ -217,7 +147,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     # A designed field is the user's explicit choice: every stroke follows it.
     needs_gradient = field is None and style_map.max("direction_source") >= 0.5
     needs_field = field is not None or style_map.min("direction_source") < 0.5
-    report = _Progress(progress, (4 + needs_gradient + needs_field) * n_layers + 1)
+    report = Progress(progress, (4 + needs_gradient + needs_field) * n_layers + 1)
     report("start", 0)
     layer_rngs = [np.random.default_rng(s)
                   for s in np.random.SeedSequence(int(seed)).spawn(n_layers)]

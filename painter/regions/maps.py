@@ -46,8 +46,8 @@ import numba
 import numpy as np
 from PIL import Image
 
-from .errors import PainterError, UnsupportedImageFormat
-from .imageio import DEFAULT_MAX_PIXELS, _decode, _open
+from ..errors import PainterError, UnsupportedImageFormat
+from ..imageio import DEFAULT_MAX_PIXELS, _decode, _open
 
 __all__ = ["Region", "RegionMap", "RegionError", "region_palette", "MAX_REGIONS", "SHAPE_TYPES"]
 

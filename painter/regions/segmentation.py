@@ -2,7 +2,7 @@
 
 Three methods, each with one ``granularity`` control in [0, 1] (0 = coarse,
 few regions; 1 = fine, many regions), all returning a
-:class:`~painter.regions.RegionMap`:
+:class:`~painter.regions.maps.RegionMap`:
 
 ``mean_shift``
     EDISON-like (Comaniciu & Meer 2002): ``cv2.pyrMeanShiftFiltering`` of the
@@ -59,8 +59,8 @@ import numba
 import numpy as np
 from skimage.segmentation import slic as _sk_slic
 
-from .imageio import resize_to_max, to_float, to_uint8
-from .regions import MAX_REGIONS, RegionError, RegionMap, _default_regions
+from ..imageio import resize_to_max, to_float, to_uint8
+from .maps import MAX_REGIONS, RegionError, RegionMap, _default_regions
 
 __all__ = ["segment", "mean_shift", "slic", "felzenszwalb", "METHODS",
            "mean_shift_parameters", "slic_parameters", "felzenszwalb_parameters"]

@@ -62,7 +62,7 @@ import numba
 import numpy as np
 from numba import prange
 
-from .spline import sample_strokes
+from ..strokes.spline import sample_strokes
 
 __all__ = ["render_strokes"]
 
@@ -708,7 +708,7 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
         New painted image.
     height : (H, W) float32 ndarray
         New height field in pixel units, for
-        :func:`painter.lighting.apply_lighting`.  With ``brush_height`` and
+        :func:`painter.render.lighting.apply_lighting`.  With ``brush_height`` and
         ``stroke_height`` both 0 the strokes add no relief (a zero field
         stays zero, and a flat field means no shading).
 

@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from .color import stroke_colors
-from .strokes import StrokeSet
+from .strokeset import StrokeSet
 from .tracing import trace_strokes
 
 __all__ = ["cell_errors", "plan_layer"]
@@ -157,7 +157,7 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
     canvas : (H, W, 3) float32 ndarray
         The painting so far.
     tensor : (H, W, 2) float32 ndarray
-        Edge tensor field (:attr:`painter.fields.EdgeField.tensor`).
+        Edge tensor field (:attr:`painter.fields.tensor.EdgeField.tensor`).
     gradient : (H, W, 2) float32 ndarray, optional
         Edge tensor of the reference's own Sobel gradient, followed by the
         strokes whose ``direction_source`` is 1; without it every stroke

@@ -4,10 +4,10 @@ Kagaya (seed 002, §4.1): a canvas is a set of disjoint regions; regions that
 carry a style are fixed heat sources, and every numeric style parameter of
 the other regions is filled in by diffusion, the steady state of the heat
 equation (eq 4.4), started from a push-pull guess.  The solve is the bulk
-cascadic multigrid of :func:`painter.fields.diffuse`, for all parameters at
+cascadic multigrid of :func:`painter.fields.diffusion.diffuse`, for all parameters at
 once.
 
-A :class:`StyleMap` holds every :class:`~painter.style.Style` field either as
+A :class:`StyleMap` holds every :class:`~painter.style.parameters.Style` field either as
 a constant (a style shared by the whole canvas) or as an ``(H, W)`` float32
 map; painters read parameters at the seed pixels of their strokes with
 :meth:`StyleMap.sample`.
@@ -20,9 +20,9 @@ from dataclasses import dataclass, fields
 import cv2
 import numpy as np
 
-from .errors import StyleError
-from .fields import diffuse
-from .style import Style
+from ..errors import StyleError
+from ..fields.diffusion import diffuse
+from .parameters import Style
 
 __all__ = ["StyleMap", "propagate_styles", "NUMERIC_FIELDS"]
 
@@ -146,7 +146,7 @@ def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
         Styles of the assigned regions (the heat sources).  Regions not in
         the dict receive values by diffusion from their neighbours.
     iterations : int, optional
-        Jacobi sweeps per multigrid level (see :func:`painter.fields.diffuse`).
+        Jacobi sweeps per multigrid level (see :func:`painter.fields.diffusion.diffuse`).
     smooth_size : int or None, optional
         Finer pyramid levels than this are interpolated, not iterated: the
         filled values are smooth between sources, so this costs little

@@ -23,7 +23,7 @@ import cv2
 import numba
 import numpy as np
 
-from .fields import EdgeField
+from .tensor import EdgeField
 
 __all__ = ["field_preview", "line_integral_convolution"]
 

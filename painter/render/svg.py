@@ -2,7 +2,7 @@
 
 Each stroke becomes one ``<path>`` whose curve is exactly the stroke's
 clamped B-spline, written as cubic Bezier segments
-(:func:`painter.spline.strokes_to_bezier`), stroked with the brush width,
+(:func:`painter.strokes.spline.strokes_to_bezier`), stroked with the brush width,
 colour and opacity, round caps and round joins.  A dab (one control point, or
 several that all coincide) is a zero-length path ``M x y L x y`` whose round
 caps draw a disc.  The SVG shows the strokes' shapes and colours, not the
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .spline import strokes_to_bezier
+from ..strokes.spline import strokes_to_bezier
 
 __all__ = ["strokes_to_svg"]
 

@@ -19,7 +19,7 @@ rather than interpolates, the inner control points).  Segment ``j`` (``0 <= j
 
 A 1-point stroke is a dab (a single point); a 2-point stroke is a straight
 segment.  Coordinates are ``x, y`` in pixels (x right, y down).  The
-``offsets`` layout is :class:`painter.strokes.StrokeSet`'s: stroke ``i`` owns
+``offsets`` layout is :class:`painter.strokes.strokeset.StrokeSet`'s: stroke ``i`` owns
 ``points[offsets[i]:offsets[i + 1]]``.
 """
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import PainterError
+from ..errors import PainterError
 
 __all__ = ["Stroke", "StrokeSet", "strokes_schema", "STROKES_FORMAT", "STROKES_VERSION"]
 

@@ -14,7 +14,7 @@ Coordinates and angles
 ----------------------
 ``x`` is the column and ``y`` the row, pixel centres at integers (the
 convention of :mod:`painter.regions`).  Angles are measured from ``+x``
-towards ``+y``, the convention of :meth:`painter.fields.EdgeField.angle`;
+towards ``+y``, the convention of :meth:`painter.fields.tensor.EdgeField.angle`;
 since rows grow downwards, a positive rotation turns a pattern *clockwise on
 screen*.
 
@@ -65,7 +65,7 @@ region starts from the image-derived field or the zero field (the user's
 choice per region), the elements assigned to a region are added inside it
 (diffusion flag false: the region is kept fixed), and regions without
 elements (flag true) receive their field from their neighbours by the bulk
-Laplace solver :func:`painter.fields.diffuse` on the two tensor components.
+Laplace solver :func:`painter.fields.diffusion.diffuse` on the two tensor components.
 
 JSON form
 ---------
@@ -95,11 +95,12 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .errors import PainterError
-from .fields import EdgeField, diffuse, edge_field
-from .imageio import check_image
+from ..errors import PainterError
+from ..imageio import check_image
+from ..regions.maps import MAX_REGIONS, RegionMap
+from .diffusion import diffuse
 from .lic import field_preview
-from .regions import MAX_REGIONS, RegionMap
+from .tensor import EdgeField, edge_field
 
 __all__ = ["DEFAULT_RADIUS", "KINDS", "SINGULAR_KINDS", "DesignElement", "DesignError",
            "degenerate_points", "design_field", "design_preview", "element_tensor",
@@ -620,12 +621,12 @@ def design_field(image, *, elements=(), regions=None, zero_field_regions=(), bas
     """The edge field of an image edited by design elements, region by region.
 
     Kagaya's ``computeedgefield`` (seed 002, §4.2): each region starts from
-    the image-derived field (:func:`painter.fields.edge_field`, or ``base``)
+    the image-derived field (:func:`painter.fields.tensor.edge_field`, or ``base``)
     or from the zero field (regions in ``zero_field_regions``) and adds the
     weighted tensors of the elements assigned to it, masked to the region.
     Regions with elements are kept fixed; regions without elements receive
     the field of their neighbours by the bulk Laplace solver
-    :func:`painter.fields.diffuse` on the two tensor components (which,
+    :func:`painter.fields.diffusion.diffuse` on the two tensor components (which,
     unlike diffusing vectors, creates no spurious singularities, Fig 4.2).
 
     Normalisation: the image field is scaled so that the 95th percentile of
@@ -678,7 +679,7 @@ def design_field(image, *, elements=(), regions=None, zero_field_regions=(), bas
     diffusion_iterations : int, optional
         Jacobi sweeps per multigrid level of the propagation.
     **edge_field_kwargs
-        Passed to :func:`painter.fields.edge_field` (not allowed with
+        Passed to :func:`painter.fields.tensor.edge_field` (not allowed with
         ``base``).
 
     Returns
@@ -917,7 +918,7 @@ def preview_base(image, *, max_size=512, **edge_field_kwargs):
     """The image-derived field at preview size, to cache across preview edits.
 
     Equivalent to what :func:`design_preview` computes when no ``base`` is
-    given: :func:`painter.fields.edge_field` of the image reduced (area
+    given: :func:`painter.fields.tensor.edge_field` of the image reduced (area
     averaging) to the preview size, with ``sigma`` and ``min_strength``
     given in full-size pixels.
 
@@ -926,7 +927,7 @@ def preview_base(image, *, max_size=512, **edge_field_kwargs):
     image : (H, W, 3) float32 ndarray
     max_size : int, optional
     **edge_field_kwargs
-        Passed to :func:`painter.fields.edge_field`.
+        Passed to :func:`painter.fields.tensor.edge_field`.
 
     Returns
     -------
@@ -953,7 +954,7 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
     elements (position and radius, as :meth:`DesignElement.scaled`) are
     reduced so the longest side is at most ``max_size``;
     :func:`design_field` runs at that size and the result is drawn with
-    :func:`painter.lic.field_preview`.  For repeated previews of one image,
+    :func:`painter.fields.lic.field_preview`.  For repeated previews of one image,
     pass ``base=preview_base(image, max_size=...)`` to skip recomputing the
     image field (about a quarter of the time).
 
@@ -969,7 +970,7 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
     max_size : int, optional
         Longest side of the preview.
     alpha, length, seed
-        As for :func:`painter.lic.field_preview`.
+        As for :func:`painter.fields.lic.field_preview`.
     min_separation : float, optional
         For :func:`degenerate_points`, in preview pixels.
 

@@ -146,7 +146,7 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
         The painting so far.
     tensor : (H, W, 2) float32 ndarray
         Edge tensor components ``(µ cos θ, µ sin θ)`` (see
-        :class:`painter.fields.EdgeField`); strokes follow its major
+        :class:`painter.fields.tensor.EdgeField`); strokes follow its major
         eigenvector, and µ = 0 marks a degenerate point.
     min_length, max_length : (N,) int ndarray or int
         Control-point counts (beyond the seed) as in PAINTSTROKE.
@@ -156,7 +156,7 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
         Region map; a stroke stops before leaving its seed's region.
     gradient : (H, W, 2) float32 ndarray, optional
         Edge tensor of the reference's own Sobel gradient
-        (:func:`painter.fields.edge_tensor`, µ = |∇I| in intensity per
+        (:func:`painter.fields.gradients.edge_tensor`, µ = |∇I| in intensity per
         pixel), followed by the strokes with ``use_gradient``.  Such a
         stroke ends where ``radius · 2040 · |∇I| < 1``: Hertzmann's
         ``length · |Sobel| < 1`` on 0-255 intensities (the unnormalised

@@ -1,6 +1,6 @@
 """The fast segmentation-based painter of seed 000 §3.1, with its 8 parameters.
 
-A photo is segmented once by mean shift (:func:`painter.segmentation.mean_shift`,
+A photo is segmented once by mean shift (:func:`painter.regions.segmentation.mean_shift`,
 EDISON-like) into regions of homogeneous colour; :func:`prepare` then computes
 everything that the candidates of an interactive search share.  Each region is
 painted with
@@ -26,9 +26,9 @@ is coloured with the mean of its samples, then the colour mood and the jitter
 are applied.  Interior strokes are drawn first, then the boundary levels from
 the innermost to level 0, in random order within each group, onto a ground of
 the mood-transformed region mean colours; strokes are textured and bump-mapped
-by :func:`painter.render.render_strokes` and lit by
-:func:`painter.lighting.apply_lighting` (bristle 0.6, texture scale 1, brush
-and stroke height 0.5, light from 135°: the :class:`painter.style.Style`
+by :func:`painter.render.raster.render_strokes` and lit by
+:func:`painter.render.lighting.apply_lighting` (bristle 0.6, texture scale 1, brush
+and stroke height 0.5, light from 135°: the :class:`painter.style.parameters.Style`
 defaults).
 
 Brush radii, at 384 px on the longest side (``s`` = longest side / 384):
@@ -91,15 +91,15 @@ import cv2
 import numba
 import numpy as np
 
-from .errors import ImageError, StyleError
-from .imageio import check_image, resize_to_max
-from .lighting import apply_lighting
-from .ordering import parse_ordering
-from .painting import Painting, _Progress
-from .regions import RegionMap
-from .render import render_strokes
-from .segmentation import mean_shift
-from .strokes import StrokeSet
+from ...errors import ImageError, StyleError
+from ...imageio import check_image, resize_to_max
+from ...order.rules import parse_ordering
+from ...regions.maps import RegionMap
+from ...regions.segmentation import mean_shift
+from ...render.lighting import apply_lighting
+from ...render.raster import render_strokes
+from ...strokes.strokeset import StrokeSet
+from ..result import Painting, Progress
 
 __all__ = ["COLOR_BREAK", "LARGE_REGION_FRACTION", "MAX_RINGS", "PARAMETER_NAMES",
            "SUBDIVISIONS", "SegmentationParams", "SegmentedImage", "SegmentedPlan",
@@ -142,7 +142,7 @@ class SegmentationParams:
 
     Every field is a number in [0, 1]; see the module docstring for what each
     one does.  Field order is the genome order of
-    :meth:`painter.evolution.ParameterSpace.segmentation`.
+    :meth:`painter.search.evolution.ParameterSpace.segmentation`.
 
     Raises
     ------
@@ -988,7 +988,7 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     """
     t0 = time.perf_counter()
     seed = _check_seed(seed)
-    report = _Progress(progress, 3)
+    report = Progress(progress, 3)
     report("start", 0)
     plan = plan_segmented(prepared, params, rng=np.random.default_rng(seed))
     t1 = time.perf_counter()

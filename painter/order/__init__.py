@@ -1,0 +1,16 @@
+"""Stroke ordering within a layer: random, RGB and HSV rules (Kagaya §5.3)."""
+
+from .rules import (
+    EVALUATION_ORDERS,
+    HUE_MODES,
+    METHODS,
+    SV_MODES,
+    Ordering,
+    OrderingError,
+    all_orderings,
+    order_strokes,
+    order_within_layers,
+    parse_ordering,
+)
+
+__all__ = ['Ordering', 'OrderingError', 'parse_ordering', 'all_orderings', 'order_strokes', 'order_within_layers', 'METHODS', 'EVALUATION_ORDERS', 'HUE_MODES', 'SV_MODES']
