@@ -92,20 +92,60 @@ def browser():
             chromium.close()
 
 
+class ConsoleErrors:
+    """The errors a page logs to the browser console.
+
+    A request the server refuses logs "Failed to load resource: ... status of 4xx" for its URL. A test that
+    makes the server refuse something on purpose says so with ``allow_refused(path)``; every other console
+    error fails the test.
+    """
+
+    def __init__(self):
+        self.seen = []  # (text, url)
+        self._refused = []
+
+    def record(self, message):
+        if message.type == "error":
+            self.seen.append((message.text, message.location.get("url", "")))
+
+    def allow_refused(self, path):
+        """A request to a URL whose path ends in `path` is refused on purpose."""
+        self._refused.append(path)
+
+    def unexpected(self):
+        def expected(text, url):
+            return (text.startswith("Failed to load resource")
+                    and any(url.split("?")[0].endswith(path) for path in self._refused))
+
+        return [f"{text} ({url})" for text, url in self.seen if not expected(text, url)]
+
+
 @pytest.fixture()
-def page(browser, live_server):
-    """A fresh browser context (a fresh anonymous session) on the live server; page errors fail the test."""
+def console():
+    """The page's console errors; see ConsoleErrors."""
+    return ConsoleErrors()
+
+
+@pytest.fixture()
+def page(browser, live_server, console):
+    """A fresh browser context (a fresh anonymous session) on the live server.
+
+    Uncaught JavaScript errors and console errors fail the test (see ConsoleErrors for refusals a test
+    causes on purpose).
+    """
     context = browser.new_context(base_url=live_server, viewport={"width": 1440, "height": 900},
                                   accept_downloads=True)
     context.set_default_timeout(30_000)
     page = context.new_page()
     errors = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.on("console", console.record)
     try:
         yield page
     finally:
         context.close()
     assert not errors, f"JavaScript errors on the page: {errors}"
+    assert not console.unexpected(), f"Errors in the browser console: {console.unexpected()}"
 
 
 @pytest.fixture(scope="module")

@@ -125,8 +125,9 @@ def test_paint_astronaut_and_download_png(page, astronaut_png, tmp_path):
     ("page.jpg", b"<!doctype html><html><body><p>not a photo</p></body></html>\n", "image/jpeg"),
     ("cut.png", None, "image/png"),
 ], ids=["html-named-jpg", "truncated-png"])
-def test_refused_upload_shows_the_servers_message(page, astronaut_png, tmp_path, name, payload, mime):
+def test_refused_upload_shows_the_servers_message(page, console, astronaut_png, tmp_path, name, payload, mime):
     expect = _expect()
+    console.allow_refused("/api/v1/images")
     if payload is None:
         payload = astronaut_png.read_bytes()[:4000]  # a PNG cut off in the middle of its pixels
     path = tmp_path / name
@@ -231,8 +232,9 @@ def test_zoom_keeps_the_pixel_under_the_pointer_and_drag_pans(page, astronaut_pn
     expect(page.locator("#zoom-level")).to_have_text(zoom_before)
 
 
-def test_a_style_the_server_refuses_points_at_its_parameter(page, astronaut_png):
+def test_a_style_the_server_refuses_points_at_its_parameter(page, console, astronaut_png):
     expect = _expect()
+    console.allow_refused("/api/v1/paintings")
     page.goto("/")
     page.set_input_files("#file-input", astronaut_png)
     expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)

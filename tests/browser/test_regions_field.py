@@ -255,8 +255,10 @@ def test_center_element_is_placed_dragged_and_painted(page, astronaut_png):
     expect(page.locator("#stage")).to_have_attribute("data-field-elements", "0")
 
 
-def test_auto_segment_merge_map_and_a_refused_region_style(page, astronaut_png):
+def test_auto_segment_merge_map_and_a_refused_region_style(page, console, astronaut_png):
     expect = _expect()
+    console.allow_refused("/style-map")  # the map of the refused region style
+    console.allow_refused("/api/v1/paintings")
     _open_photo(page, astronaut_png)
     stage = page.locator("#stage")
 
@@ -294,17 +296,21 @@ def test_auto_segment_merge_map_and_a_refused_region_style(page, astronaut_png):
     expect(stage).to_have_attribute("data-style-map", "max_length", timeout=SERVER_TIMEOUT_MS)
     expect(page.locator("#regions-map-legend")).to_contain_text("Maximum length")
 
-    # A region value the server refuses (each in range, but min_length > max_length together).
+    # A region value the server refuses (each in range, but min_length > max_length together): the map
+    # says so first, then the painting request.
     page.get_by_label("Maximum length, exact value").fill("2")
     page.keyboard.press("Tab")
     expect(buttons.nth(1)).to_contain_text("+ 1 edit")
     notice = page.locator("#notice")
+    expect(page.locator("#notice-text")).to_contain_text("The map of max_length could not be shown",
+                                                         timeout=SERVER_TIMEOUT_MS)
+    expect(notice).to_have_attribute("data-kind", "error")
 
     buttons.nth(0).click()  # the refusal selects the region it is about again
     page.fill("#max-size-input", str(MAX_SIZE))
     page.get_by_role("button", name="Paint", exact=True).click()
-    expect(notice).to_have_attribute("data-kind", "error", timeout=SERVER_TIMEOUT_MS)
-    expect(page.locator("#notice-text")).to_contain_text("could not be started")
+    expect(page.locator("#notice-text")).to_contain_text("could not be started", timeout=SERVER_TIMEOUT_MS)
+    expect(notice).to_have_attribute("data-kind", "error")
     expect(page.locator("#notice-text")).to_contain_text("length")
     expect(buttons.nth(1)).to_have_attribute("aria-pressed", "true")
     expect(page.locator("[data-name=min_length] .param-message")).to_contain_text("length")
