@@ -1,9 +1,9 @@
 /**
  * The Painterly HTTP API v1 as plain async functions.
  *
- * Every error the server sends is JSON `{"error": {"code", "message", "field"?}}`; `request` turns it (and network
- * failures, and any non-JSON answer a proxy may give) into an `ApiError` whose `message` can be shown to a
- * person as it is.
+ * Every error the server sends is JSON `{"error": {"code", "message", "field"?}}`; `request` (JSON answers) and
+ * `requestBlob` / `fetchBlob` (binary answers: images) turn it (and network failures, and any non-JSON error a
+ * proxy may give) into an `ApiError` whose `message` can be shown to a person as it is.
  */
 
 /** An API call that did not succeed. `status` is 0 when the server could not be reached. */
@@ -50,6 +50,49 @@ async function readBody(response) {
   }
 }
 
+/** The ApiError for an answer that is not ok, from its parsed body (`readBody`). */
+function refusal(response, data) {
+  const error = data && typeof data === 'object' ? data.error : undefined;
+  const message = error && typeof error.message === 'string' && error.message
+    ? error.message : fallbackMessage(response);
+  const code = error && typeof error.code === 'string' ? error.code : `http_${response.status}`;
+  const field = error && typeof error.field === 'string' ? error.field : null;
+  return new ApiError(response.status, code, message, field);
+}
+
+/**
+ * `fetch` with the session cookie; a network failure becomes an ApiError with status 0 (an abort stays an
+ * AbortError).
+ *
+ * @param {{json?: any, form?: FormData, signal?: AbortSignal, accept?: string, cache?: RequestCache}} options
+ */
+async function send(method, url, { json, form, signal, accept, cache } = {}) {
+  const headers = accept ? { Accept: accept } : {};
+  let body;
+  if (json !== undefined) {
+    headers['Content-Type'] = 'application/json';
+    body = JSON.stringify(json);
+  } else if (form !== undefined) {
+    body = form;
+  }
+  try {
+    return await fetch(url, {
+      method, headers, body, signal, cache, credentials: 'same-origin',
+    });
+  } catch (err) {
+    if (err.name === 'AbortError') throw err;
+    throw new ApiError(0, 'network_error',
+      'The Painterly server cannot be reached. Check that it is running and try again.');
+  }
+}
+
+/** A request whose answer is binary: its Blob, or the ApiError of a refusal. */
+async function binary(method, url, { json, signal } = {}) {
+  const response = await send(method, url, { json, signal, cache: 'no-store' });
+  if (!response.ok) throw refusal(response, await readBody(response));
+  return { blob: await response.blob(), response };
+}
+
 /**
  * Build the API client.
  *
@@ -67,43 +110,45 @@ export function createApi(root) {
    * @returns {Promise<{body: any, response: Response}>}
    */
   async function request(method, path, { json, form, signal } = {}) {
-    const headers = { Accept: 'application/json' };
-    let body;
-    if (json !== undefined) {
-      headers['Content-Type'] = 'application/json';
-      body = JSON.stringify(json);
-    } else if (form !== undefined) {
-      body = form;
-    }
-    let response;
-    try {
-      response = await fetch(base + path, {
-        method, headers, body, signal, credentials: 'same-origin',
-      });
-    } catch (err) {
-      if (err.name === 'AbortError') throw err;
-      throw new ApiError(0, 'network_error',
-        'The Painterly server cannot be reached. Check that it is running and try again.');
-    }
+    const response = await send(method, base + path, { json, form, signal, accept: 'application/json' });
     const data = await readBody(response);
-    if (!response.ok) {
-      const error = data && typeof data === 'object' ? data.error : undefined;
-      const message = error && typeof error.message === 'string' && error.message
-        ? error.message : fallbackMessage(response);
-      const code = error && typeof error.code === 'string' ? error.code : `http_${response.status}`;
-      const field = error && typeof error.field === 'string' ? error.field : null;
-      throw new ApiError(response.status, code, message, field);
-    }
+    if (!response.ok) throw refusal(response, data);
     if (data === undefined) {
       throw new ApiError(response.status, 'bad_response', 'The server sent an answer that is not JSON.');
     }
     return { body: data, response };
   }
 
+  /**
+   * Send one request whose answer is binary (an image) and return it as a Blob. The browser cache is not
+   * used: a segmentation's pictures keep their URL when its shapes change.
+   *
+   * @param {string} method
+   * @param {string} path path below the API root, starting with "/"
+   * @param {{json?: any, signal?: AbortSignal}} [options]
+   * @returns {Promise<{blob: Blob, response: Response}>} `response` for the answer's headers
+   */
+  function requestBlob(method, path, options = {}) {
+    return binary(method, base + path, options);
+  }
+
+  /**
+   * GET a link the server sent in a resource (e.g. a segmentation's "overlay_url") as a Blob.
+   *
+   * @param {string} url
+   * @param {{signal?: AbortSignal}} [options]
+   * @returns {Promise<{blob: Blob, response: Response}>}
+   */
+  function fetchBlob(url, { signal } = {}) {
+    return binary('GET', url, { signal });
+  }
+
   const id = (value) => encodeURIComponent(value);
 
   return {
     request,
+    requestBlob,
+    fetchBlob,
 
     /** @returns {Promise<{presets: object[], parameters: object[]}>} */
     async listPresets() {

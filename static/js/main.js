@@ -220,7 +220,7 @@ async function loadPresets() {
     });
     choosePreset(state.presetName);
     regions = createRegions(studio.regions, {
-      api, apiRoot: root.dataset.apiRoot || '/api/v1', overlay, stage: ui.stage, notice,
+      api, overlay, stage: ui.stage, notice,
       parameters: data.parameters ?? [],
       onSelect: showStyle,
       onChange: () => {

@@ -12,7 +12,6 @@
  * Decoding the 16-bit label PNG and building the dimming mask run in labels-worker.js.
  */
 
-import { ApiError } from './api.js';
 import { el } from './dom.js';
 import { listen, combine } from './events.js';
 
@@ -34,37 +33,6 @@ export function cssColor(color) {
   const scale = color.every((c) => c <= 1) ? 255 : 1;
   const [r, g, b] = color.map((c) => Math.round(Math.min(255, Math.max(0, c * scale))));
   return `rgb(${r}, ${g}, ${b})`;
-}
-
-/**
- * Fetch a binary answer (an image) from the API; errors become ApiError with the server's message.
- *
- * @returns {Promise<Response>}
- */
-async function fetchBinary(url, { method = 'GET', json } = {}) {
-  let response;
-  try {
-    response = await fetch(url, {
-      method,
-      credentials: 'same-origin',
-      cache: 'no-store',
-      headers: json === undefined ? {} : { 'Content-Type': 'application/json' },
-      body: json === undefined ? undefined : JSON.stringify(json),
-    });
-  } catch {
-    throw new ApiError(0, 'network_error', 'The Painterly server cannot be reached.');
-  }
-  if (!response.ok) {
-    let error = null;
-    try {
-      error = (await response.json()).error;
-    } catch {
-      error = null;
-    }
-    throw new ApiError(response.status, error?.code ?? `http_${response.status}`,
-      error?.message ?? `The server answered ${response.status}.`, error?.field ?? null);
-  }
-  return response;
 }
 
 /** The label worker behind a promise per request. */
@@ -89,7 +57,7 @@ function createLabelWorker() {
 
 /**
  * @param {HTMLElement} container the panel body; its contents are replaced
- * @param {{api: object, apiRoot: string, overlay: ReturnType<import('./overlay.js').createOverlay>,
+ * @param {{api: ReturnType<import('./api.js').createApi>, overlay: ReturnType<import('./overlay.js').createOverlay>,
  *          stage: HTMLCanvasElement, notice: ReturnType<import('./notice.js').createNotice>,
  *          parameters: object[], onSelect?: (entry: {preset: string, style: object}|null) => void,
  *          onChange?: () => void, onToolChange?: (tool: string) => void,
@@ -98,7 +66,7 @@ function createLabelWorker() {
  *   `onChange` is told whenever the segmentation, its regions or their styles change.
  */
 export function createRegions(container, {
-  api, apiRoot, overlay, stage, notice, parameters, onSelect = () => {}, onChange = () => {},
+  api, overlay, stage, notice, parameters, onSelect = () => {}, onChange = () => {},
   onToolChange = () => {}, baseStyle = () => ({}),
 }) {
   const state = {
@@ -412,10 +380,9 @@ export function createRegions(container, {
     const present = names();
     for (const name of [...state.styles.keys()]) if (!present.has(name)) state.styles.delete(name);
     state.selected = state.selected.filter((n) => present.has(n));
-    const overlayUrl = resource.overlay_url ?? resource.labels_url.replace(/labels\.png(\?.*)?$/, 'overlay.png');
     const [labels, picture] = await Promise.all([
       worker.ask({ type: 'load', url: new URL(resource.labels_url, window.location.href).href }),
-      fetchBinary(overlayUrl).then((r) => r.blob()).then((blob) => createImageBitmap(blob)),
+      api.fetchBlob(resource.overlay_url).then(({ blob }) => createImageBitmap(blob)),
     ]);
     if (wanted !== ticket) return;
     state.labels = labels;
@@ -565,10 +532,10 @@ export function createRegions(container, {
     const wanted = ++mapTicket;
     const param = mapParam.value;
     try {
-      const response = await fetchBinary(`${apiRoot}/images/${encodeURIComponent(state.image.id)}/style-map`, {
-        method: 'POST', json: { ...baseStyle(), segmentation_id: state.segmentation.id, styles, param, max_size: 512 },
+      const { blob, response } = await api.requestBlob('POST', `/images/${encodeURIComponent(state.image.id)}/style-map`, {
+        json: { ...baseStyle(), segmentation_id: state.segmentation.id, styles, param, max_size: 512 },
       });
-      const bitmap = await createImageBitmap(await response.blob());
+      const bitmap = await createImageBitmap(blob);
       if (wanted !== mapTicket || !state.showMap) return;
       pictures.map = bitmap;
       const low = Number(response.headers.get('X-Range-Min'));
