@@ -5,10 +5,11 @@
  * decode it to 8 bits and lose the ids, so it is decoded here: chunks parsed, IDAT inflated with the
  * browser's DecompressionStream, scanline filters undone.
  *
- * Messages in:  {type: 'load', ticket, url}                -> {type: 'loaded', ticket, width, height, labels}
+ * Messages in:  {type: 'load', ticket, buffer}             -> {type: 'loaded', ticket, width, height, labels}
  *               {type: 'mask', ticket, selected: [ids]}     -> {type: 'mask', ticket, width, height, pixels}
  * Errors:       {type: 'error', ticket, message}
- * Buffers are transferred, never copied twice.
+ * `buffer` is the label PNG's bytes (fetched by the page through api.js). Buffers are transferred, never
+ * copied twice.
  */
 
 let current = null; // {width, height, labels: Uint16Array}
@@ -117,9 +118,7 @@ self.addEventListener('message', async (event) => {
   const { type, ticket } = event.data;
   try {
     if (type === 'load') {
-      const response = await fetch(event.data.url, { credentials: 'same-origin', cache: 'no-store' });
-      if (!response.ok) throw new Error(`the label image could not be fetched (HTTP ${response.status})`);
-      current = await decodeLabels(await response.arrayBuffer());
+      current = await decodeLabels(event.data.buffer);
       const copy = current.labels.slice();
       self.postMessage({ type: 'loaded', ticket, width: current.width, height: current.height, labels: copy },
         [copy.buffer]);

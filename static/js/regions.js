@@ -47,10 +47,10 @@ function createLabelWorker() {
     if (event.data.type === 'error') entry.reject(new Error(event.data.message));
     else entry.resolve(event.data);
   });
-  const ask = (message) => new Promise((resolve, reject) => {
+  const ask = (message, transfer = []) => new Promise((resolve, reject) => {
     ticket += 1;
     waiting.set(ticket, { resolve, reject });
-    worker.postMessage({ ...message, ticket });
+    worker.postMessage({ ...message, ticket }, transfer);
   });
   return { ask, terminate: () => worker.terminate() };
 }
@@ -381,7 +381,8 @@ export function createRegions(container, {
     for (const name of [...state.styles.keys()]) if (!present.has(name)) state.styles.delete(name);
     state.selected = state.selected.filter((n) => present.has(n));
     const [labels, picture] = await Promise.all([
-      worker.ask({ type: 'load', url: new URL(resource.labels_url, window.location.href).href }),
+      api.fetchBlob(resource.labels_url).then(({ blob }) => blob.arrayBuffer())
+        .then((buffer) => worker.ask({ type: 'load', buffer }, [buffer])),
       api.fetchBlob(resource.overlay_url).then(({ blob }) => createImageBitmap(blob)),
     ]);
     if (wanted !== ticket) return;
