@@ -609,14 +609,6 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       return part;
     },
 
-    /** A plain copy of the design, for tests and saving. */
-    toData() {
-      return {
-        elements: state.elements.map(toJSON), selected: state.selected, armed: state.armed,
-        zero_field_regions: zeroIds(),
-      };
-    },
-
     destroy() {
       remove();
       listRemovers();

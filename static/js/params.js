@@ -225,11 +225,6 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       return Object.fromEntries(changedNames().map((name) => [name, values[name]]));
     },
 
-    /** A plain copy of every value shown. */
-    toData() {
-      return { ...values };
-    },
-
     /**
      * Point at a value the server refused: open its group, show the reason by it and focus it.
      *

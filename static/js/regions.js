@@ -28,7 +28,7 @@ const MIN_STEP = 2; // CSS pixels between recorded freehand points
 const STYLE_MAP_DEBOUNCE_MS = 250;
 
 /** A region colour from the server ([r, g, b] floats 0..1 or bytes) as CSS. */
-export function cssColor(color) {
+function cssColor(color) {
   if (!Array.isArray(color) || color.length < 3) return '#888';
   const scale = color.every((c) => c <= 1) ? 255 : 1;
   const [r, g, b] = color.map((c) => Math.round(Math.min(255, Math.max(0, c * scale))));
@@ -84,7 +84,6 @@ export function createRegions(container, {
     hover: null,
     showRegions: true,
     showMap: false,
-    mapParam: 'stroke_size',
     nextName: 1,
   };
   const pictures = { overlay: null, mask: null, map: null };
@@ -251,7 +250,7 @@ export function createRegions(container, {
 
   function drawLayer(ctx, { scale, image }) {
     const px = 1 / scale;
-    const { width, height } = { width: image.width, height: image.height };
+    const { width, height } = image;
     ctx.imageSmoothingEnabled = false;
     if (state.showMap && pictures.map) {
       ctx.globalAlpha = 0.85;
@@ -743,19 +742,6 @@ export function createRegions(container, {
     },
 
     setTool,
-
-    /** A plain copy of the panel's data, for tests and saving. */
-    toData() {
-      return {
-        segmentation_id: state.segmentation?.id ?? null,
-        mode: state.mode,
-        shapes: structuredClone(state.shapes),
-        merges: structuredClone(state.merges),
-        selected: [...state.selected],
-        styles: Object.fromEntries([...state.styles].map(([name, entry]) => [name, structuredClone(entry)])),
-        tool: state.tool,
-      };
-    },
 
     destroy() {
       remove();
