@@ -373,3 +373,58 @@ def test_lasso_brush_eraser_undo_and_keyboard_polygon(page, astronaut_png):
     page.keyboard.press("Escape")
     page.get_by_role("button", name="Select", exact=True).click()
     expect(page.locator(".region-item")).to_have_count(3)
+
+
+def test_style_cleared_map_parameter_backspace_and_remove_all(page, astronaut_png):
+    expect = _expect()
+    _open_photo(page, astronaut_png)
+    stage = page.locator("#stage")
+    show_map = page.get_by_label("Show propagated map of")
+
+    page.get_by_label("Method").select_option("slic")
+    page.get_by_role("button", name="Segment", exact=True).click()
+    expect(stage).to_have_attribute("data-regions", re.compile(r"^\d+$"), timeout=SERVER_TIMEOUT_MS)
+    first = page.locator(".region-button").first
+    name = first.locator(".region-name").inner_text()
+    expect(show_map).to_be_disabled()
+
+    # A style given and taken back with the region's ×; focus stays on the region.
+    first.click()
+    page.locator(".preset[data-preset=expressionist]").click()
+    expect(first).to_contain_text("expressionist")
+    expect(show_map).to_be_enabled()
+    page.get_by_role("button", name=f"Remove the style of {name}").click()
+    expect(first).to_contain_text("style from its neighbours")
+    expect(page.get_by_role("button", name=f"Remove the style of {name}")).to_have_count(0)
+    expect(page.locator(".region-button").first).to_be_focused()
+    expect(show_map).to_be_disabled()
+
+    # The map follows the parameter chosen; hiding the region colours leaves it alone.
+    page.locator(".region-button").first.click()
+    page.locator(".preset[data-preset=expressionist]").click()
+    expect(page.locator(".region-button").first).to_contain_text("expressionist")
+    show_map.check()
+    shown = page.get_by_label("Parameter shown on the map").input_value()
+    expect(stage).to_have_attribute("data-style-map", shown, timeout=SERVER_TIMEOUT_MS)
+    page.get_by_label("Parameter shown on the map").select_option("max_length")
+    expect(stage).to_have_attribute("data-style-map", "max_length", timeout=SERVER_TIMEOUT_MS)
+    page.get_by_label("Show regions").uncheck()
+    expect(page.locator("#regions-map-legend")).to_contain_text("Maximum length")
+
+    # Remove regions: back to one style for the whole photo.
+    page.get_by_role("button", name="Remove regions").click()
+    expect(stage).not_to_have_attribute("data-regions", re.compile(".*"))
+    expect(page.locator(".region-item")).to_have_count(0)
+    expect(page.locator("#regions-summary")).to_contain_text("No regions")
+    expect(show_map).to_be_disabled()
+    expect(show_map).not_to_be_checked()
+    expect(page.locator("#regions-map-legend")).to_have_text("")
+
+    # Backspace takes the last corner of a polygon back before Enter closes it: a triangle is left.
+    page.get_by_role("button", name="Polygon", exact=True).click()
+    for point in [(100, 100), (300, 100), (300, 300), (100, 300)]:
+        page.mouse.click(*_screen(page, *point))
+    page.keyboard.press("Backspace")
+    areas = _areas_after(page, lambda: page.keyboard.press("Enter"))
+    assert set(areas) == {"background", "Region 1"}
+    assert abs(areas["Region 1"] - 200 * 200 / 2) < 0.1 * 200 * 200 / 2, areas
