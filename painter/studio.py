@@ -1,0 +1,406 @@
+"""Designed paintings and their previews, at any working size.
+
+The studio lets a user give regions of a photo styles of their own
+(:func:`painter.propagation.propagate_styles`) and place design elements that
+edit the stroke field (:func:`painter.design.design_field`), all in the
+photo's own pixels.  It previews at one size and paints at another, so every
+input is taken to the working size here, by one set of rules that a preview
+and a painting of the same size share:
+
+* the working size is the one :func:`painter.imageio.resize_to_max` gives
+  (:func:`work_shape`);
+* region labels are resampled by :meth:`painter.regions.RegionMap.resized`;
+  a region too small to survive is dropped together with its style, its
+  elements and its zero-field flag, and the others are renumbered;
+* design elements are scaled by :func:`scale_elements`.
+
+=======================  ===============================================
+:func:`work_shape`       the size an image is painted or previewed at
+:func:`scale_elements`   design elements on a resized image
+:func:`resample_design`  regions, region styles, elements at a size
+:func:`painting_style`   the style (or propagated style map) to paint with
+:func:`style_map_preview`  one propagated parameter as a colour map
+:func:`field_preview`    the designed field over the photo, singularities
+:func:`paint_designed`   a painting with region styles and a designed field
+=======================  ===============================================
+
+Example
+-------
+>>> from painter.design import DesignElement
+>>> work_shape((300, 451), 200)
+(133, 200)
+>>> [(round(e.x, 3), round(e.y, 3)) for e in scale_elements(
+...     [DesignElement("wedge", 99.5, 10.0)], (300, 451), (133, 200))]
+[(43.846, 4.155)]
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .design import DesignElement, DesignError, degenerate_points, design_field
+from .imageio import check_image, resize_to_max
+from .lic import field_preview as lic_preview
+from .painting import paint
+from .propagation import StyleMap, propagate_styles
+from .regions import Region, RegionMap
+from .style import Style
+
+__all__ = ["work_shape", "scale_elements", "ResampledDesign", "resample_design",
+           "painting_style", "style_map_preview", "field_preview", "paint_designed"]
+
+
+def work_shape(shape, max_size):
+    """The ``(H, W)`` an image of ``shape`` has after ``resize_to_max(image, max_size)``.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of the image.
+    max_size : int
+        Longest side allowed; the image is never enlarged.
+
+    Returns
+    -------
+    (int, int)
+    """
+    height, width = _shape(shape, "shape")
+    if isinstance(max_size, bool) or not isinstance(max_size, numbers.Integral) \
+            or max_size < 1:
+        raise ValueError(f"max_size must be a positive integer, got {max_size!r}")
+    longest = max(height, width)
+    if longest <= max_size:
+        return height, width
+    scale = max_size / longest
+    return (max(1, min(max_size, round(height * scale))),
+            max(1, min(max_size, round(width * scale))))
+
+
+def scale_elements(elements, source_shape, shape):
+    """Design elements placed on an image of ``source_shape``, on it resized to ``shape``.
+
+    Positions map pixel centres along each axis, as the resize does
+    (``x' = (x + 0.5) W'/W - 0.5``, ``y' = (y + 0.5) H'/H - 0.5``, kept inside
+    the image); the radius scales by the geometric mean of the two factors
+    (``decay' = decay / (W'/W · H'/H)``).  Both factors are the same up to the
+    rounding of the short side, so an element keeps its place and size on
+    any non-square image.
+
+    Parameters
+    ----------
+    elements : sequence of DesignElement or dict
+    source_shape, shape : (int, int)
+        ``(H, W)`` before and after the resize.
+
+    Returns
+    -------
+    list of DesignElement
+    """
+    (h0, w0), (h1, w1) = _shape(source_shape, "source_shape"), _shape(shape, "shape")
+    elements = _elements(elements)
+    if (h0, w0) == (h1, w1):
+        return elements
+    fx, fy = w1 / w0, h1 / h0
+    return [replace(e, x=min(max((e.x + 0.5) * fx - 0.5, -0.5), w1 - 0.5),
+                    y=min(max((e.y + 0.5) * fy - 0.5, -0.5), h1 - 0.5),
+                    decay=e.decay / (fx * fy))
+            for e in elements]
+
+
+def _to_source(points, source_shape, shape):
+    """Positions of ``points`` (dicts with x, y at ``shape``) at ``source_shape``;
+    the inverse of :func:`scale_elements`' position mapping."""
+    (h0, w0), (h1, w1) = source_shape, shape
+    fx, fy = w1 / w0, h1 / h0
+    for p in points:
+        p["x"] = round((p["x"] + 0.5) / fx - 0.5, 3)
+        p["y"] = round((p["y"] + 0.5) / fy - 0.5, 3)
+    return points
+
+
+@dataclass(frozen=True)
+class ResampledDesign:
+    """Region styles and field design at a working size (see :func:`resample_design`).
+
+    Attributes
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of the working size.
+    labels : (H, W) int32 ndarray or None
+        Region labels, ids ``0 .. K-1`` (renumbered after the resize).
+    region_styles : dict of int to Style
+        Styles of the regions that have one, by their id in ``labels``.
+    elements : tuple of DesignElement
+        Scaled, each with the id of its region in ``labels`` when there are
+        regions.
+    zero_field_regions : tuple of int
+        Ids in ``labels`` (or ``(0,)`` for the whole image without regions).
+    """
+
+    shape: tuple
+    labels: np.ndarray | None
+    region_styles: dict
+    elements: tuple
+    zero_field_regions: tuple
+
+
+def resample_design(source_shape, shape, *, regions=None, region_styles=None, elements=(),
+                    zero_field_regions=()):
+    """Take a design made on an image of ``source_shape`` to ``shape``.
+
+    Every preview and painting of this module goes through here, so the same
+    working size sees the same regions, styles and element geometry.
+
+    Parameters
+    ----------
+    source_shape : (int, int)
+        ``(H, W)`` of the image the design was made on.
+    shape : (int, int)
+        ``(H, W)`` of the working size.
+    regions : RegionMap, optional
+        At ``source_shape``; without it the whole image is region 0.
+    region_styles : mapping of int to Style, optional
+        Region id -> style, ids of ``regions``.
+    elements : sequence of DesignElement or dict, optional
+        In the pixels of the source image.  An element without a region acts
+        in the region under its centre in the source image.
+    zero_field_regions : iterable of int, optional
+        Regions starting from the zero field instead of the image field.
+
+    Returns
+    -------
+    ResampledDesign
+
+    Raises
+    ------
+    DesignError
+        (a ValueError) naming the field: an element outside the image,
+        unknown region ids, a region map of another size.
+    """
+    source_shape = _shape(source_shape, "source_shape")
+    shape = _shape(shape, "shape")
+    elements = _elements(elements)
+    count = 1
+    if regions is not None:
+        if not isinstance(regions, RegionMap):
+            raise DesignError(f"regions must be a RegionMap, got {type(regions).__name__}",
+                              field="regions")
+        if tuple(regions.shape) != source_shape:
+            raise DesignError(f"regions have shape {tuple(regions.shape)}, the image "
+                              f"{source_shape}", field="regions")
+        count = regions.count
+    # Resolve each element's region in the image it was placed on.
+    elements = [replace(e, region=e.validate(source_shape, regions, prefix=f"elements[{i}]."))
+                if regions is not None else _checked(e, source_shape, i)
+                for i, e in enumerate(elements)]
+    styles = {_region_id(k, count, "region_styles"): s
+              for k, s in dict(region_styles or {}).items()}
+    for rid, style in styles.items():
+        if not isinstance(style, Style):
+            raise DesignError(f"region_styles[{rid}] must be a Style, got "
+                              f"{type(style).__name__}", field=f"region_styles.{rid}")
+    zero = sorted({_region_id(rid, count, "zero_field_regions") for rid in zero_field_regions})
+    scaled = scale_elements(elements, source_shape, shape)
+    if regions is None:
+        return ResampledDesign(shape, None, styles, tuple(scaled), tuple(zero))
+    labels, new_id = _resampled_labels(regions, shape)
+    return ResampledDesign(
+        shape, labels,
+        {int(new_id[rid]): s for rid, s in sorted(styles.items()) if new_id[rid] >= 0},
+        tuple(replace(e, region=int(new_id[e.region])) for e in scaled
+              if new_id[e.region] >= 0),
+        tuple(int(new_id[rid]) for rid in zero if new_id[rid] >= 0))
+
+
+def _resampled_labels(regions, shape):
+    """Labels of ``regions`` at ``shape`` by :meth:`RegionMap.resized`, and for every
+    old id its new one (-1 for a region that vanished)."""
+    if tuple(regions.shape) == tuple(shape):
+        return regions.labels, np.arange(regions.count)
+    # resized() renumbers the surviving regions keeping their names: name
+    # each region by its id first, to read which ids survived.
+    tagged = RegionMap(regions.labels, tuple(Region(r.id, str(r.id), r.color)
+                                             for r in regions.regions))
+    small = tagged.resized(shape)
+    new_id = np.full(regions.count, -1)
+    for region in small.regions:
+        new_id[int(region.name)] = region.id
+    return small.labels, new_id
+
+
+def painting_style(design, style):
+    """What to paint ``design`` with: ``style``, or the region styles propagated.
+
+    Parameters
+    ----------
+    design : ResampledDesign
+    style : Style
+        The painting's own style, used everywhere when no region with a
+        style survived the resize (or none was given).
+
+    Returns
+    -------
+    Style or StyleMap
+    """
+    if not isinstance(style, Style):
+        raise ValueError(f"style must be a painter.Style, got {type(style).__name__}")
+    if design.labels is None or not design.region_styles:
+        return style
+    return propagate_styles(design.labels, design.region_styles)
+
+
+def style_map_preview(style, param, shape, *, regions=None, region_styles=None):
+    """One parameter of the style a painting of ``shape`` would be painted with.
+
+    Parameters
+    ----------
+    style : Style
+        The painting's own style (see :func:`painting_style`).
+    param : str
+        A :class:`Style` field.
+    shape : (int, int)
+        ``(H, W)`` of the preview (the painting's working size).
+    regions : RegionMap, optional
+        At the source image's size.
+    region_styles : mapping of int to Style, optional
+
+    Returns
+    -------
+    image : (H, W, 3) float32 ndarray
+        The parameter colour-mapped (:meth:`StyleMap.preview`).
+    lo, hi : float
+        The range shown.
+    """
+    shape = _shape(shape, "shape")
+    source = shape if regions is None else tuple(regions.shape)
+    design = resample_design(source, shape, regions=regions, region_styles=region_styles)
+    chosen = painting_style(design, style)
+    if isinstance(chosen, Style):
+        chosen = StyleMap.uniform(chosen, shape)
+    return chosen.preview(param)
+
+
+def _field(pixels, design):
+    """The designed field of ``pixels`` (at ``design.shape``): what previews show
+    and paintings paint with."""
+    return design_field(pixels, elements=design.elements, regions=design.labels,
+                        zero_field_regions=design.zero_field_regions)
+
+
+def field_preview(image, *, max_size=512, regions=None, elements=(), zero_field_regions=()):
+    """The designed stroke field drawn over the photo (LIC), and its singularities.
+
+    The field is the one a painting of ``image`` at ``max_size`` paints with
+    (:func:`paint_designed`).
+
+    Parameters
+    ----------
+    image : (H, W, 3) float32 ndarray
+        The photo at its own size; elements and regions are in its pixels.
+    max_size : int, optional
+        Longest side of the preview.
+    regions, elements, zero_field_regions
+        As for :func:`resample_design`.
+
+    Returns
+    -------
+    preview : (h, w, 3) float32 ndarray
+        RGB in [0, 1].
+    singularities : list of dict
+        :func:`painter.design.degenerate_points` of the field, positions in
+        the pixels of ``image``.
+    """
+    image = check_image(image)
+    small = resize_to_max(image, max_size)
+    design = resample_design(image.shape[:2], small.shape[:2], regions=regions,
+                             elements=elements, zero_field_regions=zero_field_regions)
+    field = _field(small, design)
+    preview = lic_preview(small, field, max_size=max_size)
+    points = degenerate_points(field, min_separation=3)
+    return preview, _to_source(points, image.shape[:2], small.shape[:2])
+
+
+def paint_designed(image, style, *, seed, max_size=None, regions=None, region_styles=None,
+                   elements=(), zero_field_regions=(), ordering="random", lighting=True,
+                   progress=None):
+    """Paint with region styles and a designed field, both given at the photo's size.
+
+    The image is reduced to ``max_size`` and the design taken there by
+    :func:`resample_design`; region styles are propagated over the other
+    regions (:func:`painting_style`), and when elements or zero-field regions
+    are given the strokes follow the designed field of
+    :func:`painter.design.design_field`.  Without any design this is
+    :func:`painter.painting.paint` of the reduced image.
+
+    Parameters
+    ----------
+    image : (H, W, 3) float32 ndarray
+        The photo at its own size.
+    style : Style
+        The painting's style (everywhere without region styles).
+    seed : int
+    max_size : int, optional
+        Longest side of the painting; default the image's size.
+    regions, region_styles, elements, zero_field_regions
+        As for :func:`resample_design`.
+    ordering, lighting, progress
+        As for :func:`painter.painting.paint`.
+
+    Returns
+    -------
+    Painting
+    """
+    image = check_image(image)
+    pixels = image if max_size is None else resize_to_max(image, max_size)
+    elements = _elements(elements)
+    zero_field_regions = tuple(zero_field_regions)
+    design = resample_design(image.shape[:2], pixels.shape[:2], regions=regions,
+                             region_styles=region_styles, elements=elements,
+                             zero_field_regions=zero_field_regions)
+    field = None
+    if elements or zero_field_regions:
+        if progress is not None:
+            progress(0.02, "field design")
+        field = _field(pixels, design)
+    return paint(pixels, painting_style(design, style), seed=seed, ordering=ordering,
+                 lighting=lighting, progress=progress, regions=design.labels, field=field)
+
+
+# -- helpers --------------------------------------------------------------------
+
+
+def _shape(shape, name):
+    try:
+        height, width = shape
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (height, width), got {shape!r}") from None
+    for value in (height, width):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+            raise ValueError(f"{name} must be two positive integers, got {shape!r}")
+    return int(height), int(width)
+
+
+def _elements(elements):
+    if isinstance(elements, (str, bytes, dict)) or not hasattr(elements, "__iter__"):
+        raise DesignError(f"elements must be a sequence, got {type(elements).__name__}",
+                          field="elements")
+    return [e if isinstance(e, DesignElement)
+            else DesignElement.from_dict(e, prefix=f"elements[{i}].")
+            for i, e in enumerate(elements)]
+
+
+def _checked(element, shape, index):
+    element.validate(shape, prefix=f"elements[{index}].")
+    return element
+
+
+def _region_id(value, count, name):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
+            or not 0 <= value < count:
+        raise DesignError(f"{name}: unknown region id {value!r}; ids are 0 .. {count - 1}",
+                          field=name)
+    return int(value)
+
