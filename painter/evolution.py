@@ -78,6 +78,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass, fields as dataclass_fields
 
 import numpy as np
@@ -88,10 +89,16 @@ from .style import Style
 __all__ = [
     "ParameterSpace", "fitness", "select_display", "next_generation",
     "InteractiveGA", "Candidate", "Rating", "GenerationStats", "StaleCandidate",
-    "SEGMENTATION_PARAMETERS", "SIGMA",
+    "has_converged", "SEGMENTATION_PARAMETERS", "SIGMA", "CONVERGENCE_WINDOW",
+    "CONVERGENCE_THRESHOLD",
 ]
 
 _FORMAT_VERSION = 1
+
+#: Defaults of the stopping rule (:func:`has_converged`): generations in the
+#: window, and the largest change of mean and best fitness counted as none.
+CONVERGENCE_WINDOW = 5
+CONVERGENCE_THRESHOLD = 0.02
 
 #: Width of each rating's Gaussian in eq. 15 (seed 000: "sigma = 0.1 for
 #: typical results"), in Euclidean genome units.
@@ -902,7 +909,7 @@ class InteractiveGA:
             pool = np.concatenate([np.stack([r.genome for r in self._ratings]), pool])
         return pool[int(np.argmax(self.model(pool)))].copy()
 
-    def converged(self, window=5, threshold=0.02):
+    def converged(self, window=CONVERGENCE_WINDOW, threshold=CONVERGENCE_THRESHOLD):
         """Whether the search has stopped improving (seed 000 §2.2.3, §3.2).
 
         True when, over the last ``window`` generations, both the mean and
@@ -932,14 +939,7 @@ class InteractiveGA:
         them), when :meth:`best` lies a median 0.07 RMS from the target;
         seed 000 reports 20 to 25 iterations.
         """
-        window = _check_count(window, "window")
-        hist = self._generations
-        if len(hist) < window + 1:
-            return False
-        recent = hist[-window - 1:]
-        means = [g.stats.mean for g in recent]
-        bests = [g.stats.best for g in recent]
-        return (max(means) - min(means) < threshold) and (max(bests) - min(bests) < threshold)
+        return has_converged(self.fitness_history, window=window, threshold=threshold)
 
     # ---------------------------------------------------- serialisation
     def to_dict(self):
@@ -1052,6 +1052,37 @@ class InteractiveGA:
                 f"{self.generation} (candidates g{self.generation}c0..c{self._display - 1})")
         gen = self._generations[-1]
         return gen.population[gen.shown[ids.index(candidate_id)]]
+
+
+def has_converged(history, *, window=CONVERGENCE_WINDOW, threshold=CONVERGENCE_THRESHOLD):
+    """The stopping rule of :meth:`InteractiveGA.converged`, on fitness statistics.
+
+    Parameters
+    ----------
+    history : sequence of GenerationStats or of mappings
+        One entry per generation, oldest first, each with ``mean`` and
+        ``best`` (:attr:`InteractiveGA.fitness_history`, or their
+        ``to_dict()`` as a server stores them).
+    window : int
+        Generations in the sliding window, >= 1.
+    threshold : float
+        Largest change counted as no improvement.
+
+    Returns
+    -------
+    bool
+        True when both the mean and the best fitness ranged over less than
+        ``threshold`` in the ``window + 1`` most recent generations; False
+        while fewer exist.
+    """
+    window = _check_count(window, "window")
+    if len(history) < window + 1:
+        return False
+    recent = [(h["mean"], h["best"]) if isinstance(h, Mapping) else (h.mean, h.best)
+              for h in history[-window - 1:]]
+    means = [m for m, _ in recent]
+    bests = [b for _, b in recent]
+    return (max(means) - min(means) < threshold) and (max(bests) - min(bests) < threshold)
 
 
 def _frozen(genome):

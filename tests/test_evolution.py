@@ -341,6 +341,21 @@ def test_converged():
         ga.converged(window=0)
 
 
+
+def test_converged_is_has_converged_of_the_fitness_history():
+    """One stopping rule: the GA's and the one a server applies to stored statistics."""
+    from painter.evolution import has_converged
+
+    ga = InteractiveGA(ParameterSpace.segmentation(), seed=4, population_size=100)
+    judge = _simulated_user(np.full(8, 0.3))
+    for _ in range(8):
+        stored = [s.to_dict() for s in ga.fitness_history]
+        for window, threshold in ((5, 0.02), (3, 1.0), (1, 0.5)):
+            assert has_converged(stored, window=window, threshold=threshold) \
+                == ga.converged(window=window, threshold=threshold)
+        assert has_converged(ga.fitness_history) == ga.converged()
+        _session(ga, judge, 1)
+
 def test_mean_fitness_rises_like_fig10():
     target = np.random.default_rng(8).random(8)
     ga = _session(InteractiveGA(ParameterSpace.segmentation(), seed=8),
