@@ -8,15 +8,14 @@ the owner's rows (another owner's resource is simply not found), call
 from __future__ import annotations
 
 import logging
-import re
 import secrets
 
-from flask import Blueprint, current_app, jsonify, make_response, request, url_for
+from flask import Blueprint, current_app, jsonify, request, url_for
 from sqlalchemy import select
 
 from . import jobs
 from .db import get_db, new_id, read_blob, store_blob
-from .errors import ApiError
+from .http import ApiError, blob_response, iso, not_found, owned, queue_unavailable
 from .identity import create_token, current_owner_id, ensure_owner
 from .models import Image, Job
 from .regions_api import painting_design, public_design
@@ -28,44 +27,12 @@ log = logging.getLogger(__name__)
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
 
-_ID_RE = re.compile(r"[0-9a-f]{32}")
-_IMMUTABLE = "private, max-age=31536000, immutable"
-
 
 @bp.after_request
 def _no_store(response):
     if response.mimetype == "application/json" and "Cache-Control" not in response.headers:
         response.headers["Cache-Control"] = "no-store"
     return response
-
-
-def _iso(value):
-    return None if value is None else value.isoformat().replace("+00:00", "Z")
-
-
-def _not_found(kind, field=None):
-    where = f" (field '{field}')" if field else ""
-    return ApiError(404, "not_found", f"No such {kind} for this owner{where}.", field=field)
-
-
-def _owned(model, resource_id, kind, field=None):
-    """The owner's row of ``model`` with ``resource_id``, else 404."""
-    if not isinstance(resource_id, str) or not _ID_RE.fullmatch(resource_id):
-        raise _not_found(kind, field)
-    row = get_db().get(model, resource_id)
-    if row is None or row.owner_id != current_owner_id():
-        raise _not_found(kind, field)
-    return row
-
-
-def _blob_response(data, media_type, sha256, *, cache_control=_IMMUTABLE, filename=None):
-    response = make_response(data)
-    response.mimetype = media_type
-    response.headers["Cache-Control"] = cache_control
-    if filename:
-        response.headers["Content-Disposition"] = f'inline; filename="{filename}"'
-    response.set_etag(sha256)
-    return response.make_conditional(request)
 
 
 # ----------------------------------------------------------------- tokens
@@ -86,7 +53,7 @@ def image_resource(image):
     return {"id": image.id, "width": image.width, "height": image.height,
             "url": url_for("api.get_image", image_id=image.id),
             "content_url": url_for("api.get_image_content", image_id=image.id),
-            "created_at": _iso(image.created_at)}
+            "created_at": iso(image.created_at)}
 
 
 @bp.post("/images")
@@ -130,14 +97,14 @@ def post_image():
 
 @bp.get("/images/<image_id>")
 def get_image(image_id):
-    return jsonify(image_resource(_owned(Image, image_id, "image")))
+    return jsonify(image_resource(owned(Image, image_id, "image")))
 
 
 @bp.get("/images/<image_id>/content")
 def get_image_content(image_id):
-    image = _owned(Image, image_id, "image")
+    image = owned(Image, image_id, "image")
     data, media_type, sha = read_blob(get_db(), image.blob_id)
-    return _blob_response(data, media_type, sha, filename=f"image-{image.id}.png")
+    return blob_response(data, media_type, etag=sha, filename=f"image-{image.id}.png")
 
 
 # ---------------------------------------------------------------- presets
@@ -161,9 +128,9 @@ def get_preset_thumbnail(name):
 
     preset = PRESETS.get(name)
     if preset is None:
-        raise _not_found("preset")
+        raise not_found("preset")
     data, sha = thumbnail_png(preset)
-    return _blob_response(data, "image/png", sha, cache_control="public, max-age=86400")
+    return blob_response(data, "image/png", etag=sha, cache_control="public, max-age=86400")
 
 
 # -------------------------------------------------------------- paintings
@@ -180,9 +147,9 @@ def painting_resource(job):
         "progress": round(float(job.progress), 4),
         "stage": job.stage,
         "error": error,
-        "created_at": _iso(job.created_at),
-        "started_at": _iso(job.started_at),
-        "finished_at": _iso(job.finished_at),
+        "created_at": iso(job.created_at),
+        "started_at": iso(job.started_at),
+        "finished_at": iso(job.finished_at),
         "timings": job.timings,
         "parameters": {"image_id": job.image_id, "preset": job.preset, "style": job.style,
                        "seed": job.seed, "max_size": job.max_size, "ordering": job.ordering,
@@ -203,7 +170,7 @@ def painting_resource(job):
 def post_painting():
     owner_id = current_owner_id()
     params = painting_parameters(read_json_object())
-    image = _owned(Image, params["image_id"], "image", field="image_id")
+    image = owned(Image, params["image_id"], "image", field="image_id")
     seed = params["seed"] if params["seed"] is not None else secrets.randbits(32)
     design = painting_design(params, image)
     job = jobs.create_job(owner_id, image.id, preset=params["preset"], style=params["style"],
@@ -224,8 +191,7 @@ def painting_accepted(job):
         log.error("could not publish job %s: %s", job.id, exc)
         jobs.fail_unqueued(job.id, "The job could not be handed to a worker: the broker is "
                                    "unavailable.")
-        raise ApiError(503, "unavailable", "The job queue is unavailable; try again.",
-                       headers={"Retry-After": "5"}) from None
+        raise queue_unavailable() from None
     response = jsonify(painting_resource(job))
     response.status_code = 202
     response.headers["Location"] = url_for("api.get_painting", painting_id=job.id)
@@ -248,12 +214,12 @@ def list_paintings():
 
 @bp.get("/paintings/<painting_id>")
 def get_painting(painting_id):
-    return jsonify(painting_resource(_owned(Job, painting_id, "painting")))
+    return jsonify(painting_resource(owned(Job, painting_id, "painting")))
 
 
 @bp.delete("/paintings/<painting_id>")
 def delete_painting(painting_id):
-    job = _owned(Job, painting_id, "painting")
+    job = owned(Job, painting_id, "painting")
     if jobs.cancel_job(job.id):
         db = get_db()
         db.refresh(job)
@@ -265,16 +231,16 @@ def delete_painting(painting_id):
 def _result(painting_id, kind):
     from .results import RESULT_KINDS, result_blob
 
-    job = _owned(Job, painting_id, "painting")
+    job = owned(Job, painting_id, "painting")
     if job.status != "done":
         raise ApiError(409, "not_ready", f"The painting is {job.status}, not done; its files "
                        "exist once its status is 'done'.")
     found = result_blob(job, kind)
     if found is None:
-        raise _not_found("result")
+        raise not_found("result")
     data, media_type, sha = found
     name = RESULT_KINDS[kind][1]
-    return _blob_response(data, media_type, sha, filename=f"{job.id}-{name}")
+    return blob_response(data, media_type, etag=sha, filename=f"{job.id}-{name}")
 
 
 @bp.get("/paintings/<painting_id>/painting.png")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import secrets
 
 from flask import current_app, g
@@ -19,12 +20,21 @@ from sqlalchemy.orm import sessionmaker
 
 from .models import Base, Blob
 
-__all__ = ["Database", "init_app", "get_db", "database", "new_id", "store_blob", "read_blob"]
+__all__ = ["Database", "init_app", "get_db", "database", "new_id", "is_id", "ID_RE",
+           "store_blob", "read_blob"]
+
+#: Resource ids: 32 lowercase hex digits.
+ID_RE = re.compile(r"[0-9a-f]{32}")
 
 
 def new_id():
     """A random 128-bit identifier as 32 lowercase hex digits."""
     return secrets.token_hex(16)
+
+
+def is_id(value):
+    """Whether ``value`` is an id of :func:`new_id`'s form."""
+    return isinstance(value, str) and ID_RE.fullmatch(value) is not None
 
 
 def normalize_database_url(url):

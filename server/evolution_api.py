@@ -40,11 +40,12 @@ import secrets
 import threading
 import time
 
-from flask import Blueprint, current_app, jsonify, request, url_for
+from flask import Blueprint, current_app, jsonify, url_for
 from sqlalchemy import select, update
 
-from .db import get_db, new_id, read_blob, store_blob
-from .errors import ApiError
+from .db import get_db, is_id, new_id, read_blob, store_blob
+from .http import (IMMUTABLE, bad_request, bad_value, blob_response, conflict, iso, not_found,
+                   owned, queue_unavailable)
 from .identity import current_owner_id
 from .models import Evolution, EvolutionCandidate, Image, Job, utcnow
 from .validation import MAX_SIZE_RANGE, SEED_MAX, max_size_field, read_json_object, seed_field
@@ -266,8 +267,7 @@ def _publish_or_503(candidate_ids):
         db.execute(update(EvolutionCandidate).where(EvolutionCandidate.id.in_(candidate_ids))
                    .values(status="failed", error_message="The broker is unavailable."))
         db.commit()
-        raise ApiError(503, "unavailable", "The job queue is unavailable; try again.",
-                       headers={"Retry-After": "5"}) from None
+        raise queue_unavailable() from None
 
 
 def _candidate_rows(evo_id, set_no, ga):
@@ -286,9 +286,6 @@ def _history(ga):
 
 
 # ----------------------------------------------------------- resources
-def _iso(value):
-    return None if value is None else value.isoformat().replace("+00:00", "Z")
-
 
 def _current(evo):
     return get_db().scalars(select(EvolutionCandidate)
@@ -331,7 +328,7 @@ def evolution_resource(evo):
         "candidates": [_candidate_resource(evo, c, space) for c in candidates],
         "ratings": evo.ratings, "fitness_history": evo.history,
         "painting_id": evo.painting_id,
-        "created_at": _iso(evo.created_at), "updated_at": _iso(evo.updated_at),
+        "created_at": iso(evo.created_at), "updated_at": iso(evo.updated_at),
         "links": {"self": link("evolutions.get_evolution"),
                   "image": url_for("api.get_image", image_id=evo.image_id),
                   "ratings": link("evolutions.post_rating"),
@@ -343,49 +340,22 @@ def evolution_resource(evo):
 
 
 # ----------------------------------------------------------- validation
-def _bad_request(message, field=None):
-    return ApiError(400, "invalid_request", message, field=field)
-
-
-def _bad_value(message, field):
-    return ApiError(422, "invalid_value", message, field=field)
-
-
 def _check_fields(body, allowed):
     for key in body:
         if key not in allowed:
-            raise _bad_request(f"Unknown field {key!r}; known fields: {', '.join(allowed)}.",
+            raise bad_request(f"Unknown field {key!r}; known fields: {', '.join(allowed)}.",
                                key)
 
 
 def _string(body, name, *, required=True):
     if name not in body:
         if required:
-            raise _bad_request(f"{name!r} is required.", name)
+            raise bad_request(f"{name!r} is required.", name)
         return None
     value = body[name]
     if not isinstance(value, str):
-        raise _bad_request(f"{name!r} must be a string.", name)
+        raise bad_request(f"{name!r} must be a string.", name)
     return value
-
-
-def _not_found(kind, field=None):
-    where = f" (field '{field}')" if field else ""
-    return ApiError(404, "not_found", f"No such {kind} for this owner{where}.", field=field)
-
-
-def _owned(model, resource_id, kind, field=None):
-    if not isinstance(resource_id, str) or len(resource_id) != 32 or not all(
-            c in "0123456789abcdef" for c in resource_id):
-        raise _not_found(kind, field)
-    row = get_db().get(model, resource_id)
-    if row is None or row.owner_id != current_owner_id():
-        raise _not_found(kind, field)
-    return row
-
-
-def _conflict(code, message):
-    return ApiError(409, code, message)
 
 
 def _advance(evo, revision, ga, ratings, sets):
@@ -404,7 +374,7 @@ def _advance(evo, revision, ga, ratings, sets):
                                 sets=sets, updated_at=utcnow()))
     if result.rowcount != 1:
         db.rollback()
-        raise _conflict("conflict", "The session changed meanwhile (another rating or undo "
+        raise conflict("conflict", "The session changed meanwhile (another rating or undo "
                                     "won); reload it and rate again.")
 
 
@@ -422,12 +392,12 @@ def post_evolution():
         from painter.style import PRESETS
 
         if space not in PRESETS:
-            raise _bad_value(f"Unknown space {space[:80]!r}: use 'segmentation' or a preset "
+            raise bad_value(f"Unknown space {space[:80]!r}: use 'segmentation' or a preset "
                              f"name ({', '.join(PRESETS)}).", "space")
     seed = seed_field(body)
     if seed is None:
         seed = secrets.randbits(32)
-    image = _owned(Image, image_id, "image", field="image_id")
+    image = owned(Image, image_id, "image", field="image_id")
     ensure_owner(owner_id)
     ga = _new_ga(space, seed)
     db = get_db()
@@ -451,35 +421,35 @@ def post_evolution():
 
 @bp.get("/evolutions/<evolution_id>")
 def get_evolution(evolution_id):
-    return jsonify(evolution_resource(_owned(Evolution, evolution_id, "evolution")))
+    return jsonify(evolution_resource(owned(Evolution, evolution_id, "evolution")))
 
 
 @bp.post("/evolutions/<evolution_id>/ratings")
 def post_rating(evolution_id):
-    evo = _owned(Evolution, evolution_id, "evolution")
+    evo = owned(Evolution, evolution_id, "evolution")
     body = read_json_object()
     _check_fields(body, ("candidate_id", "score"))
     candidate_id = _string(body, "candidate_id")
     if "score" not in body:
-        raise _bad_request("'score' is required.", "score")
+        raise bad_request("'score' is required.", "score")
     score = body["score"]
     if isinstance(score, bool) or not isinstance(score, (int, float)):
-        raise _bad_request(f"'score' must be a number in [-1, 1], not {score!r:.40}.", "score")
+        raise bad_request(f"'score' must be a number in [-1, 1], not {score!r:.40}.", "score")
     if not math.isfinite(score) or not -1.0 <= score <= 1.0:
-        raise _bad_value(f"'score' must be a finite number in [-1, 1], got {score!r}.",
+        raise bad_value(f"'score' must be a finite number in [-1, 1], got {score!r}.",
                          "score")
     revision, sets = evo.revision, list(evo.sets)
     db = get_db()
-    cand = db.get(EvolutionCandidate, candidate_id) if len(candidate_id) == 32 else None
+    cand = db.get(EvolutionCandidate, candidate_id) if is_id(candidate_id) else None
     if cand is None or cand.evolution_id != evo.id or cand.set_no != sets[-1]:
-        raise _conflict("stale_candidate",
+        raise conflict("stale_candidate",
                         f"Candidate {candidate_id[:40]!r} is not in the current generation "
                         f"{evo.generation} of this session.")
     ga = _load_ga(evo)
     ga.rate(cand.engine_id, float(score))
     rating = {"candidate_id": cand.id, "engine_id": cand.engine_id, "genome": cand.genome,
               "score": float(score), "generation": cand.generation,
-              "created_at": _iso(utcnow())}
+              "created_at": iso(utcnow())}
     new_set = revision + 1
     _advance(evo, revision, ga, [*evo.ratings, rating], [*sets, new_set])
     rows = _candidate_rows(evo.id, new_set, ga)
@@ -492,11 +462,11 @@ def post_rating(evolution_id):
 
 @bp.post("/evolutions/<evolution_id>/undo")
 def post_undo(evolution_id):
-    evo = _owned(Evolution, evolution_id, "evolution")
+    evo = owned(Evolution, evolution_id, "evolution")
     body = read_json_object(allow_empty=True)
     _check_fields(body, ())
     if not evo.ratings:
-        raise _conflict("nothing_to_undo", "There is no rating to undo in this session.")
+        raise conflict("nothing_to_undo", "There is no rating to undo in this session.")
     revision, sets = evo.revision, list(evo.sets)
     ga = _load_ga(evo)
     ga.undo()
@@ -521,7 +491,7 @@ def post_finish(evolution_id):
     from . import jobs
     from .api import painting_accepted
 
-    evo = _owned(Evolution, evolution_id, "evolution")
+    evo = owned(Evolution, evolution_id, "evolution")
     body = read_json_object(allow_empty=True)
     _check_fields(body, ("candidate_id", "max_size"))
     candidate_id = _string(body, "candidate_id", required=False)
@@ -529,9 +499,9 @@ def post_finish(evolution_id):
     space = _load_space(evo)
     if candidate_id is not None:
         db = get_db()
-        cand = db.get(EvolutionCandidate, candidate_id) if len(candidate_id) == 32 else None
+        cand = db.get(EvolutionCandidate, candidate_id) if is_id(candidate_id) else None
         if cand is None or cand.evolution_id != evo.id:
-            raise _not_found("candidate of this evolution", "candidate_id")
+            raise not_found("candidate of this evolution", "candidate_id")
         genome = cand.genome
     else:
         genome = _load_ga(evo).best().tolist()
@@ -554,23 +524,17 @@ def post_finish(evolution_id):
 
 @bp.get("/evolutions/<evolution_id>/candidates/<candidate_id>.png")
 def get_candidate_png(evolution_id, candidate_id):
-    from flask import make_response
-
-    evo = _owned(Evolution, evolution_id, "evolution")
+    evo = owned(Evolution, evolution_id, "evolution")
     db = get_db()
-    cand = db.get(EvolutionCandidate, candidate_id) if len(candidate_id) == 32 else None
+    cand = db.get(EvolutionCandidate, candidate_id) if is_id(candidate_id) else None
     if cand is None or cand.evolution_id != evo.id:
-        raise _not_found("candidate")
+        raise not_found("candidate")
     if cand.status != "done" or cand.blob_id is None:
-        raise _conflict("not_ready", f"The candidate is {cand.status}, not done; its image "
+        raise conflict("not_ready", f"The candidate is {cand.status}, not done; its image "
                                      "exists once its status is 'done'.")
     data, media_type, sha = read_blob(db, cand.blob_id)
-    response = make_response(data)
-    response.mimetype = media_type
-    response.headers["Cache-Control"] = "private, max-age=31536000, immutable"
-    response.headers["Content-Disposition"] = f'inline; filename="candidate-{cand.id}.png"'
-    response.set_etag(sha)
-    return response.make_conditional(request)
+    return blob_response(data, media_type, etag=sha, cache_control=IMMUTABLE,
+                         filename=f"candidate-{cand.id}.png")
 
 
 # ---------------------------------------------------------------- task

@@ -10,21 +10,19 @@ create nothing leave nothing behind.
 from __future__ import annotations
 
 import hashlib
-import re
 import secrets
 
 from flask import g, request, session
 from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 
-from .db import get_db, new_id
+from .db import get_db, is_id, new_id
 from .errors import ApiError
 from .models import Owner, Token
 
 __all__ = ["assign_session_owner", "current_owner_id", "ensure_owner", "create_token"]
 
 _SESSION_KEY = "owner"
-_ID_RE = re.compile(r"[0-9a-f]{32}")
 
 
 def _hash_token(token):
@@ -48,7 +46,7 @@ def assign_session_owner():
     if "Authorization" in request.headers:
         return
     value = session.get(_SESSION_KEY)
-    if not (isinstance(value, str) and _ID_RE.fullmatch(value)):
+    if not is_id(value):
         session[_SESSION_KEY] = new_id()
         session.permanent = True
 

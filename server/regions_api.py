@@ -23,17 +23,16 @@ import io
 import re
 
 import numpy as np
-from flask import Blueprint, current_app, jsonify, make_response, request, url_for
+from flask import Blueprint, current_app, jsonify, request, url_for
 from sqlalchemy import delete, select
 
 from .db import get_db, new_id, read_blob, store_blob
-from .errors import ApiError
-from .identity import current_owner_id
+from .http import ApiError, bad_request, bad_value, blob_response, iso, not_found, owned
 from .models import Blob, Image, Job, Segmentation, utcnow
-from .validation import (_as_int, _bad_request, _bad_value, _is_number, _type_name,
-                         check_elements, check_elements_shape, check_id_list_shape,
-                         check_region_ids, check_region_styles_shape, design_parameters,
-                         read_json_object, region_styles)
+from .validation import (as_int, check_elements, check_elements_shape, check_id_list_shape,
+                         check_region_ids, check_region_styles_shape, check_style_shape,
+                         design_parameters, is_number, read_json_object, region_styles,
+                         type_name)
 
 __all__ = ["bp", "segmentation_resource", "painting_design", "load_region_map",
            "resize_labels", "SEGMENT_MAX_SIZE", "PREVIEW_MAX_SIZE"]
@@ -46,55 +45,27 @@ SEGMENT_MAX_SIZE = 512
 PREVIEW_MAX_SIZE = 512
 PREVIEW_MAX_LIMIT = 2048
 
-_ID_RE = re.compile(r"[0-9a-f]{32}")
 _SEGMENT_FIELDS = ("method", "granularity", "shapes")
 _OVERLAY_ALPHA = 115          # ~0.45 of 255
 
 
-def _iso(value):
-    return None if value is None else value.isoformat().replace("+00:00", "Z")
-
-
-def _not_found(kind, field=None):
-    where = f" (field '{field}')" if field else ""
-    return ApiError(404, "not_found", f"No such {kind} for this owner{where}.", field=field)
-
-
 def _owned_image(image_id):
-    if not isinstance(image_id, str) or not _ID_RE.fullmatch(image_id):
-        raise _not_found("image")
-    image = get_db().get(Image, image_id)
-    if image is None or image.owner_id != current_owner_id():
-        raise _not_found("image")
-    return image
+    return owned(Image, image_id, "image")
 
 
 def _owned_segmentation(image, seg_id, field=None):
-    if not isinstance(seg_id, str) or not _ID_RE.fullmatch(seg_id):
-        raise _not_found("segmentation", field)
-    seg = get_db().get(Segmentation, seg_id)
-    if seg is None or seg.owner_id != current_owner_id():
-        raise _not_found("segmentation", field)
+    seg = owned(Segmentation, seg_id, "segmentation", field)
     if seg.image_id != image.id:
         if field is None:
-            raise _not_found("segmentation")
+            raise not_found("segmentation")
         raise ApiError(422, "invalid_value", f"The segmentation in '{field}' belongs to "
                        "another image.", field=field)
     return seg
 
 
 def _png_response(data, *, headers=None, etag=None, filename=None):
-    response = make_response(data)
-    response.mimetype = "image/png"
-    response.headers["Cache-Control"] = "private, no-cache"
-    for key, value in (headers or {}).items():
-        response.headers[key] = value
-    if filename:
-        response.headers["Content-Disposition"] = f'inline; filename="{filename}"'
-    if etag:
-        response.set_etag(etag)
-        return response.make_conditional(request)
-    return response
+    return blob_response(data, "image/png", etag=etag, cache_control="private, no-cache",
+                         filename=filename, headers=headers)
 
 
 def _image_pixels(image, max_size=None):
@@ -181,7 +152,7 @@ def segmentation_resource(seg):
             "regions": seg.regions, "url": link("regions_api.get_segmentation"),
             "labels_url": link("regions_api.get_segmentation_labels"),
             "overlay_url": link("regions_api.get_segmentation_overlay"),
-            "created_at": _iso(seg.created_at), "updated_at": _iso(seg.updated_at)}
+            "created_at": iso(seg.created_at), "updated_at": iso(seg.updated_at)}
 
 
 def _region_error(exc, field):
@@ -200,11 +171,11 @@ def _shapes_map(shapes, image):
     from painter.regions import RegionError, RegionMap
 
     if not isinstance(shapes, list):
-        raise _bad_request(f"'shapes' must be an array of shape objects, not "
-                           f"{_type_name(shapes)}.", "shapes")
+        raise bad_request(f"'shapes' must be an array of shape objects, not "
+                           f"{type_name(shapes)}.", "shapes")
     for i, item in enumerate(shapes):
         if not isinstance(item, dict):
-            raise _bad_request(f"'shapes[{i}]' must be an object, not {_type_name(item)}.",
+            raise bad_request(f"'shapes[{i}]' must be an object, not {type_name(item)}.",
                                f"shapes[{i}]")
     try:
         return RegionMap.from_shapes(shapes, shape=(image.height, image.width))
@@ -219,27 +190,27 @@ def _segment_map(body, image):
 
     for key in body:
         if key not in _SEGMENT_FIELDS:
-            raise _bad_request(f"Unknown field {key!r}; known fields: "
+            raise bad_request(f"Unknown field {key!r}; known fields: "
                                f"{', '.join(_SEGMENT_FIELDS)}.", key)
     if "shapes" in body:
         for key in ("method", "granularity"):
             if key in body:
-                raise _bad_request(f"Give either 'shapes' or 'method' and 'granularity', "
+                raise bad_request(f"Give either 'shapes' or 'method' and 'granularity', "
                                    f"not both (field {key}).", key)
         return _shapes_map(body["shapes"], image), "shapes", None
     method = body.get("method", "mean_shift")
     if not isinstance(method, str):
-        raise _bad_request(f"'method' must be a string, not {_type_name(method)}.", "method")
+        raise bad_request(f"'method' must be a string, not {type_name(method)}.", "method")
     if method not in METHODS:
-        raise _bad_value(f"Unknown segmentation 'method' {method[:60]!r}; expected one of "
+        raise bad_value(f"Unknown segmentation 'method' {method[:60]!r}; expected one of "
                          f"{', '.join(METHODS)}.", "method")
     granularity = body.get("granularity", 0.5)
-    if not _is_number(granularity):
-        raise _bad_request(f"'granularity' must be a number, not {_type_name(granularity)}.",
+    if not is_number(granularity):
+        raise bad_request(f"'granularity' must be a number, not {type_name(granularity)}.",
                            "granularity")
     granularity = float(granularity)
     if not 0.0 <= granularity <= 1.0:
-        raise _bad_value(f"'granularity' must lie in [0, 1], got {granularity!r}.",
+        raise bad_value(f"'granularity' must lie in [0, 1], got {granularity!r}.",
                          "granularity")
     try:
         region_map = segment(_image_pixels(image), method=method, granularity=granularity,
@@ -299,10 +270,10 @@ def put_segmentation(image_id, seg_id):
         body = read_json_object()
         for key in body:
             if key != "shapes":
-                raise _bad_request(f"Unknown field {key!r}; a JSON replacement takes only "
+                raise bad_request(f"Unknown field {key!r}; a JSON replacement takes only "
                                    "'shapes' (or send a label PNG as image/png).", key)
         if "shapes" not in body:
-            raise _bad_request("'shapes' is required (or send a label PNG as image/png).",
+            raise bad_request("'shapes' is required (or send a label PNG as image/png).",
                                "shapes")
         region_map = _shapes_map(body["shapes"], image)
         method = "shapes"
@@ -319,16 +290,16 @@ def merge_segmentation(image_id, seg_id):
     body = read_json_object()
     for key in body:
         if key != "regions":
-            raise _bad_request(f"Unknown field {key!r}; a merge takes only 'regions'.", key)
+            raise bad_request(f"Unknown field {key!r}; a merge takes only 'regions'.", key)
     if "regions" not in body:
-        raise _bad_request("'regions' is required: the ids of the regions to merge.",
+        raise bad_request("'regions' is required: the ids of the regions to merge.",
                            "regions")
     check_id_list_shape(body["regions"], "regions")
     session = get_db()
     region_map = load_region_map(session, seg)
     ids = check_region_ids(body["regions"], region_map.count, "regions")
     if not ids:
-        raise _bad_value("'regions' needs at least one region id.", "regions")
+        raise bad_value("'regions' needs at least one region id.", "regions")
     try:
         merged = region_map.merge(ids)
     except RegionError as exc:
@@ -402,11 +373,11 @@ def public_design(design):
 # ------------------------------------------------------------- previews
 def _max_size(body):
     value = body.get("max_size", PREVIEW_MAX_SIZE)
-    size = _as_int(value)
+    size = as_int(value)
     if size is None:
-        raise _bad_request(f"'max_size' must be an integer, got {value!r}.", "max_size")
+        raise bad_request(f"'max_size' must be an integer, got {value!r}.", "max_size")
     if not 16 <= size <= PREVIEW_MAX_LIMIT:
-        raise _bad_value(f"'max_size' must lie in [16, {PREVIEW_MAX_LIMIT}], got {size}.",
+        raise bad_value(f"'max_size' must lie in [16, {PREVIEW_MAX_LIMIT}], got {size}.",
                          "max_size")
     return size
 
@@ -415,9 +386,9 @@ def _style_param(name, field="param"):
     from painter.propagation import NUMERIC_FIELDS
 
     if not isinstance(name, str):
-        raise _bad_request(f"'{field}' must be a string, not {_type_name(name)}.", field)
+        raise bad_request(f"'{field}' must be a string, not {type_name(name)}.", field)
     if name not in NUMERIC_FIELDS:
-        raise _bad_value(f"Unknown style parameter {name[:60]!r} in '{field}'; known: "
+        raise bad_value(f"Unknown style parameter {name[:60]!r} in '{field}'; known: "
                          f"{', '.join(NUMERIC_FIELDS)}.", field)
     return name
 
@@ -453,39 +424,37 @@ def post_style_map(image_id):
     from painter.errors import StyleError
     from painter.style import Style, get_preset
 
-    from .validation import _check_style_shape
-
     image = _owned_image(image_id)
     body = read_json_object()
     known = ("segmentation_id", "styles", "param", "max_size", "preset", "style")
     for key in body:
         if key not in known:
-            raise _bad_request(f"Unknown field {key!r}; known fields: {', '.join(known)}.",
+            raise bad_request(f"Unknown field {key!r}; known fields: {', '.join(known)}.",
                                key)
     for key in ("segmentation_id", "styles", "param"):
         if key not in body:
-            raise _bad_request(f"'{key}' is required.", key)
+            raise bad_request(f"'{key}' is required.", key)
     if not isinstance(body["segmentation_id"], str):
-        raise _bad_request("'segmentation_id' must be a string, not "
-                           f"{_type_name(body['segmentation_id'])}.", "segmentation_id")
+        raise bad_request("'segmentation_id' must be a string, not "
+                           f"{type_name(body['segmentation_id'])}.", "segmentation_id")
     check_region_styles_shape(body["styles"], "styles")
     preset_name = body.get("preset", "impressionist")
     if not isinstance(preset_name, str):
-        raise _bad_request(f"'preset' must be a string, not {_type_name(preset_name)}.",
+        raise bad_request(f"'preset' must be a string, not {type_name(preset_name)}.",
                            "preset")
     overrides = body.get("style", {})
-    _check_style_shape(overrides)
+    check_style_shape(overrides)
     param = _style_param(body["param"])
     max_size = _max_size(body)
     try:
         preset = get_preset(preset_name)
     except StyleError as exc:
-        raise _bad_value(str(exc), "preset") from None
+        raise bad_value(str(exc), "preset") from None
     try:
         base = Style.from_dict(overrides, base=preset.style)
     except StyleError as exc:
         field = f"style.{exc.field}" if exc.field else "style"
-        raise _bad_value(str(exc), field) from None
+        raise bad_value(str(exc), field) from None
     seg = _owned_segmentation(image, body["segmentation_id"], field="segmentation_id")
     region_map = load_region_map(get_db(), seg)
     styles = region_styles(body["styles"], region_map.count, name="styles",
@@ -499,16 +468,12 @@ def post_style_map(image_id):
 def get_painting_style_map(painting_id):
     from painter.style import Style
 
-    if not _ID_RE.fullmatch(painting_id):
-        raise _not_found("painting")
-    job = get_db().get(Job, painting_id)
-    if job is None or job.owner_id != current_owner_id():
-        raise _not_found("painting")
+    job = owned(Job, painting_id, "painting")
     for key in request.args:
         if key != "param":
-            raise _bad_request(f"Unknown query parameter {key!r}; only 'param'.", key)
+            raise bad_request(f"Unknown query parameter {key!r}; only 'param'.", key)
     if "param" not in request.args:
-        raise _bad_request("The query parameter 'param' is required.", "param")
+        raise bad_request("The query parameter 'param' is required.", "param")
     param = _style_param(request.args["param"])
     if getattr(job, "segmentation", None) is not None:
         raise ApiError(404, "not_found", "This painting was made by the segmentation-based "
@@ -547,14 +512,14 @@ def post_field_preview(image_id):
     known = ("elements", "segmentation_id", "zero_field_regions", "max_size")
     for key in body:
         if key not in known:
-            raise _bad_request(f"Unknown field {key!r}; known fields: {', '.join(known)}.",
+            raise bad_request(f"Unknown field {key!r}; known fields: {', '.join(known)}.",
                                key)
     elements = body.get("elements", [])
     check_elements_shape(elements)
     seg_id = body.get("segmentation_id")
     if seg_id is not None and not isinstance(seg_id, str):
-        raise _bad_request(f"'segmentation_id' must be a string or null, not "
-                           f"{_type_name(seg_id)}.", "segmentation_id")
+        raise bad_request(f"'segmentation_id' must be a string or null, not "
+                           f"{type_name(seg_id)}.", "segmentation_id")
     zero = body.get("zero_field_regions", [])
     check_id_list_shape(zero, "zero_field_regions")
     max_size = _max_size(body)
@@ -588,7 +553,7 @@ def post_field_preview(image_id):
                                          zero_field_regions=zero, max_size=max_size)
     except DesignError as exc:
         field = exc.field or "elements"
-        raise _bad_value(f"{field}: {exc}", field) from None
+        raise bad_value(f"{field}: {exc}", field) from None
     for p in points:
         p["x"] = round((p["x"] + 0.5) / fx - 0.5, 3)
         p["y"] = round((p["y"] + 0.5) / fy - 0.5, 3)

@@ -14,11 +14,13 @@ import re
 
 from flask import current_app, request
 
-from .errors import ApiError
+from .http import ApiError, bad_request, bad_value
 
-__all__ = ["read_json_object", "painting_parameters", "SEED_MAX", "MAX_SIZE_RANGE",
-           "ORDERING_PATTERN", "check_design_shape", "check_elements_shape",
-           "check_region_ids", "design_parameters", "region_styles"]
+__all__ = ["read_json_object", "type_name", "as_int", "is_number", "check_style_shape",
+           "seed_field", "max_size_field", "painting_parameters", "SEED_MAX",
+           "MAX_SIZE_RANGE", "ORDERING_PATTERN", "check_design_shape", "check_elements_shape",
+           "check_elements", "check_id_list_shape", "check_region_ids",
+           "check_region_styles_shape", "design_parameters", "region_styles"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
 MAX_SIZE_RANGE = (16, 4096)
@@ -43,15 +45,8 @@ def _ordering_pattern():
 ORDERING_PATTERN = _ordering_pattern()
 
 
-def _bad_request(message, field=None):
-    return ApiError(400, "invalid_request", message, field=field)
-
-
-def _bad_value(message, field):
-    return ApiError(422, "invalid_value", message, field=field)
-
-
-def _type_name(value):
+def type_name(value):
+    """How a JSON value's type is named in messages ("an object", "null", ...)."""
     return {dict: "an object", list: "an array", str: "a string", bool: "a boolean",
             int: "an integer", float: "a number", type(None): "null"}.get(type(value),
                                                                          type(value).__name__)
@@ -84,11 +79,11 @@ def read_json_object(*, allow_empty=False):
     except RecursionError:
         raise ApiError(400, "invalid_json", "The JSON body is nested too deeply.") from None
     if not isinstance(data, dict):
-        raise _bad_request(f"The body must be a JSON object, not {_type_name(data)}.")
+        raise bad_request(f"The body must be a JSON object, not {type_name(data)}.")
     return data
 
 
-def _as_int(value):
+def as_int(value):
     """``value`` as an int if JSON Schema calls it an integer (``3`` or ``3.0``), else None."""
     if isinstance(value, bool):
         return None
@@ -99,52 +94,52 @@ def _as_int(value):
     return None
 
 
-def _is_number(value):
+def is_number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def _check_style_shape(style, name="style"):
+def check_style_shape(style, name="style"):
     """400 for unknown style fields and non-number values (``name``: the field's path)."""
     from painter.style import Style
 
     info = {p["name"]: p for p in Style.parameter_info()}
     if not isinstance(style, dict):
-        raise _bad_request(f"'{name}' must be an object of style fields, not "
-                           f"{_type_name(style)}.", name)
+        raise bad_request(f"'{name}' must be an object of style fields, not "
+                           f"{type_name(style)}.", name)
     for key, value in style.items():
         field = f"{name}.{key}"
         if key not in info:
-            raise _bad_request(f"Unknown style field {key!r}; known fields: "
+            raise bad_request(f"Unknown style field {key!r}; known fields: "
                                f"{', '.join(info)}.", field)
-        if not _is_number(value):
+        if not is_number(value):
             kind = "an integer" if info[key]["integer"] else "a number"
-            raise _bad_request(f"'{field}' must be {kind}, not {_type_name(value)}.", field)
+            raise bad_request(f"'{field}' must be {kind}, not {type_name(value)}.", field)
         if info[key]["integer"] and isinstance(value, float) and not (
                 math.isfinite(value) and value.is_integer()):
-            raise _bad_request(f"'{field}' must be an integer, got {value!r}.", field)
+            raise bad_request(f"'{field}' must be an integer, got {value!r}.", field)
 
 
 def seed_field(body):
     """The optional ``seed`` of a request body: an int in [0, SEED_MAX] or None."""
     seed = body.get("seed")
     if seed is not None:
-        if _as_int(seed) is None:
-            raise _bad_request(f"'seed' must be an integer, got {seed!r}.", "seed")
-        seed = _as_int(seed)
+        if as_int(seed) is None:
+            raise bad_request(f"'seed' must be an integer, got {seed!r}.", "seed")
+        seed = as_int(seed)
         if not 0 <= seed <= SEED_MAX:
-            raise _bad_value(f"'seed' must lie in [0, {SEED_MAX}], got {seed}.", "seed")
+            raise bad_value(f"'seed' must lie in [0, {SEED_MAX}], got {seed}.", "seed")
     return seed
 
 
 def max_size_field(body):
     """The ``max_size`` of a request body (the configured default when absent)."""
-    max_size = _as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
+    max_size = as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
     if max_size is None:
-        raise _bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
+        raise bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
                            "max_size")
     lo, hi = MAX_SIZE_RANGE
     if not lo <= max_size <= hi:
-        raise _bad_value(f"'max_size' must lie in [{lo}, {hi}], got {max_size}.", "max_size")
+        raise bad_value(f"'max_size' must lie in [{lo}, {hi}], got {max_size}.", "max_size")
     return max_size
 
 
@@ -164,31 +159,31 @@ def painting_parameters(body):
 
     for key in body:
         if key not in PAINTING_FIELDS:
-            raise _bad_request(f"Unknown field {key!r}; known fields: "
+            raise bad_request(f"Unknown field {key!r}; known fields: "
                                f"{', '.join(PAINTING_FIELDS)}.", key)
     if "image_id" not in body:
-        raise _bad_request("'image_id' is required.", "image_id")
+        raise bad_request("'image_id' is required.", "image_id")
     image_id = body["image_id"]
     if not isinstance(image_id, str):
-        raise _bad_request(f"'image_id' must be a string, not {_type_name(image_id)}.",
+        raise bad_request(f"'image_id' must be a string, not {type_name(image_id)}.",
                            "image_id")
 
     preset_name = body.get("preset", "impressionist")
     if not isinstance(preset_name, str):
-        raise _bad_request(f"'preset' must be a string, not {_type_name(preset_name)}.",
+        raise bad_request(f"'preset' must be a string, not {type_name(preset_name)}.",
                            "preset")
     try:
         preset = get_preset(preset_name)
     except StyleError as exc:
-        raise _bad_value(str(exc), "preset") from None
+        raise bad_value(str(exc), "preset") from None
 
     overrides = body.get("style", {})
-    _check_style_shape(overrides)
+    check_style_shape(overrides)
     try:
         style = Style.from_dict(overrides, base=preset.style)
     except StyleError as exc:
         field = f"style.{exc.field}" if exc.field else "style"
-        raise _bad_value(str(exc), field) from None
+        raise bad_value(str(exc), field) from None
 
     seed = seed_field(body)
 
@@ -196,21 +191,21 @@ def painting_parameters(body):
 
     ordering = body.get("ordering", "random")
     if not isinstance(ordering, str):
-        raise _bad_request(f"'ordering' must be a string, not {_type_name(ordering)}.",
+        raise bad_request(f"'ordering' must be a string, not {type_name(ordering)}.",
                            "ordering")
     if not re.fullmatch(ORDERING_PATTERN, ordering):
-        raise _bad_value(f"Invalid 'ordering' {ordering[:80]!r}: expected random, rgb-min, "
+        raise bad_value(f"Invalid 'ordering' {ordering[:80]!r}: expected random, rgb-min, "
                          "rgb-max or hsv: followed by H(min|max|warm|cool), S(min|max) and "
                          "V(min|max) in any order, with an optional @<hue cut in [0, 360)>.",
                          "ordering")
     try:
         ordering = parse_ordering(ordering).to_string()
     except ValueError as exc:
-        raise _bad_value(f"Invalid 'ordering': {exc}", "ordering") from None
+        raise bad_value(f"Invalid 'ordering': {exc}", "ordering") from None
 
     lighting = body.get("lighting", True)
     if not isinstance(lighting, bool):
-        raise _bad_request(f"'lighting' must be a boolean, not {_type_name(lighting)}.",
+        raise bad_request(f"'lighting' must be a boolean, not {type_name(lighting)}.",
                            "lighting")
     design = check_design_shape(body)
     return {"image_id": image_id, "preset": preset.name, "style": style.to_dict(),
@@ -222,62 +217,62 @@ def painting_parameters(body):
 def check_region_styles_shape(styles, name):
     """400 unless ``styles`` is ``{"<region id>": {"preset"?: str, "style"?: {...}}}``."""
     if not isinstance(styles, dict):
-        raise _bad_request(f"'{name}' must be an object mapping region ids to "
-                           f"{{preset, style}}, not {_type_name(styles)}.", name)
+        raise bad_request(f"'{name}' must be an object mapping region ids to "
+                           f"{{preset, style}}, not {type_name(styles)}.", name)
     for key, entry in styles.items():
         field = f"{name}.{key}"
         if not isinstance(entry, dict):
-            raise _bad_request(f"'{field}' must be an object with 'preset' and/or 'style', "
-                               f"not {_type_name(entry)}.", field)
+            raise bad_request(f"'{field}' must be an object with 'preset' and/or 'style', "
+                               f"not {type_name(entry)}.", field)
         for sub in entry:
             if sub not in REGION_STYLE_FIELDS:
-                raise _bad_request(f"Unknown field {sub!r} in '{field}'; known fields: "
+                raise bad_request(f"Unknown field {sub!r} in '{field}'; known fields: "
                                    f"{', '.join(REGION_STYLE_FIELDS)}.", f"{field}.{sub}")
         if "preset" in entry and not isinstance(entry["preset"], str):
-            raise _bad_request(f"'{field}.preset' must be a string, not "
-                               f"{_type_name(entry['preset'])}.", f"{field}.preset")
+            raise bad_request(f"'{field}.preset' must be a string, not "
+                               f"{type_name(entry['preset'])}.", f"{field}.preset")
         if "style" in entry:
-            _check_style_shape(entry["style"], f"{field}.style")
+            check_style_shape(entry["style"], f"{field}.style")
 
 
 def check_elements_shape(elements, name="elements"):
     """400 unless ``elements`` is a list of design element objects of the right types."""
     if not isinstance(elements, list):
-        raise _bad_request(f"'{name}' must be an array of design elements, not "
-                           f"{_type_name(elements)}.", name)
+        raise bad_request(f"'{name}' must be an array of design elements, not "
+                           f"{type_name(elements)}.", name)
     for i, item in enumerate(elements):
         where = f"{name}[{i}]"
         if not isinstance(item, dict):
-            raise _bad_request(f"'{where}' must be an object, not {_type_name(item)}.", where)
+            raise bad_request(f"'{where}' must be an object, not {type_name(item)}.", where)
         for key, value in item.items():
             field = f"{where}.{key}"
             if key not in ELEMENT_FIELDS:
-                raise _bad_request(f"Unknown field {key!r} in '{where}'; known fields: "
+                raise bad_request(f"Unknown field {key!r} in '{where}'; known fields: "
                                    f"{', '.join(ELEMENT_FIELDS)}.", field)
             if key == "kind":
                 if not isinstance(value, str):
-                    raise _bad_request(f"'{field}' must be a string, not "
-                                       f"{_type_name(value)}.", field)
+                    raise bad_request(f"'{field}' must be a string, not "
+                                       f"{type_name(value)}.", field)
             elif key == "region":
-                if value is not None and _as_int(value) is None:
-                    raise _bad_request(f"'{field}' must be an integer region id or null, "
+                if value is not None and as_int(value) is None:
+                    raise bad_request(f"'{field}' must be an integer region id or null, "
                                        f"got {value!r}.", field)
-            elif not _is_number(value):
-                raise _bad_request(f"'{field}' must be a number, not {_type_name(value)}.",
+            elif not is_number(value):
+                raise bad_request(f"'{field}' must be a number, not {type_name(value)}.",
                                    field)
         for key in ("kind", "x", "y"):
             if key not in item:
-                raise _bad_request(f"'{where}.{key}' is required.", f"{where}.{key}")
+                raise bad_request(f"'{where}.{key}' is required.", f"{where}.{key}")
 
 
 def check_id_list_shape(ids, name):
     """400 unless ``ids`` is a list of integers."""
     if not isinstance(ids, list):
-        raise _bad_request(f"'{name}' must be an array of region ids, not "
-                           f"{_type_name(ids)}.", name)
+        raise bad_request(f"'{name}' must be an array of region ids, not "
+                           f"{type_name(ids)}.", name)
     for i, value in enumerate(ids):
-        if _as_int(value) is None:
-            raise _bad_request(f"'{name}[{i}]' must be an integer region id, got "
+        if as_int(value) is None:
+            raise bad_request(f"'{name}[{i}]' must be an integer region id, got "
                                f"{value!r}.", f"{name}[{i}]")
 
 
@@ -295,18 +290,18 @@ def check_design_shape(body):
     regions = body.get("regions")
     if regions is not None:
         if not isinstance(regions, dict):
-            raise _bad_request(f"'regions' must be an object with 'segmentation_id' and "
-                               f"'styles', not {_type_name(regions)}.", "regions")
+            raise bad_request(f"'regions' must be an object with 'segmentation_id' and "
+                               f"'styles', not {type_name(regions)}.", "regions")
         for key in regions:
             if key not in REGIONS_FIELDS:
-                raise _bad_request(f"Unknown field {key!r} in 'regions'; known fields: "
+                raise bad_request(f"Unknown field {key!r} in 'regions'; known fields: "
                                    f"{', '.join(REGIONS_FIELDS)}.", f"regions.{key}")
         for key in REGIONS_FIELDS:
             if key not in regions:
-                raise _bad_request(f"'regions.{key}' is required.", f"regions.{key}")
+                raise bad_request(f"'regions.{key}' is required.", f"regions.{key}")
         if not isinstance(regions["segmentation_id"], str):
-            raise _bad_request("'regions.segmentation_id' must be a string, not "
-                               f"{_type_name(regions['segmentation_id'])}.",
+            raise bad_request("'regions.segmentation_id' must be a string, not "
+                               f"{type_name(regions['segmentation_id'])}.",
                                "regions.segmentation_id")
         check_region_styles_shape(regions["styles"], "regions.styles")
     elements = body.get("elements", [])
@@ -332,14 +327,14 @@ def region_styles(styles, count, *, name, preset, base_style):
     from painter.style import Style, get_preset
 
     if not styles:
-        raise _bad_value(f"'{name}' needs at least one region with a style; the others "
+        raise bad_value(f"'{name}' needs at least one region with a style; the others "
                          "get theirs by diffusion.", name)
     out = {}
     for key, entry in styles.items():
         field = f"{name}.{key}"
         rid = int(key) if re.fullmatch(r"0|[1-9][0-9]{0,5}", key) else None
         if rid is None or rid >= count:
-            raise _bad_value(f"Unknown region id {key!r} in '{name}' (field {key}): the "
+            raise bad_value(f"Unknown region id {key!r} in '{name}' (field {key}): the "
                              f"segmentation has regions 0 .. {count - 1}.", field)
         try:
             if "preset" in entry:
@@ -348,12 +343,12 @@ def region_styles(styles, count, *, name, preset, base_style):
             else:
                 preset_name, base = preset, base_style
         except StyleError as exc:
-            raise _bad_value(f"'{field}.preset': {exc}", f"{field}.preset") from None
+            raise bad_value(f"'{field}.preset': {exc}", f"{field}.preset") from None
         try:
             style = Style.from_dict(entry.get("style", {}), base=base)
         except StyleError as exc:
             sub = f"{field}.style.{exc.field}" if exc.field else f"{field}.style"
-            raise _bad_value(f"'{sub}': {exc}", sub) from None
+            raise bad_value(f"'{sub}': {exc}", sub) from None
         out[rid] = (preset_name, style)
     return out
 
@@ -362,9 +357,9 @@ def check_region_ids(ids, count, name):
     """422 naming the id unless every id lies in ``0 .. count - 1``; returns sorted ints."""
     out = set()
     for i, value in enumerate(ids):
-        rid = _as_int(value)
+        rid = as_int(value)
         if not 0 <= rid < count:
-            raise _bad_value(f"Unknown region id {rid} in '{name}' (field {name}[{i}]): the "
+            raise bad_value(f"Unknown region id {rid} in '{name}' (field {name}[{i}]): the "
                              f"region ids are 0 .. {count - 1}.", f"{name}[{i}]")
         out.add(rid)
     return sorted(out)
@@ -391,7 +386,7 @@ def check_elements(elements, shape, labels, name="elements"):
             last = field.split(".")[-1]
             if last not in message:
                 message = f"{field}: {message}"
-            raise _bad_value(message, field) from None
+            raise bad_value(message, field) from None
         out.append(element.to_dict())
     return out
 
