@@ -254,75 +254,45 @@ class Heartbeat:
 def _paint(job, reporter):
     """Decode the job's image and run the engine; returns the Painting."""
     from painter.imageio import load_image, resize_to_max
-    from painter.painting import paint
+    from painter.studio import paint_designed
     from painter.style import Style
 
     db = get_db()
     image = db.get(Image, job.image_id)
     data, _, _ = read_blob(db, image.blob_id)
     reporter(0.0, "loading")
-    pixels = resize_to_max(load_image(data, max_pixels=_config("MAX_IMAGE_PIXELS")),
-                           job.max_size)
+    pixels = load_image(data, max_pixels=_config("MAX_IMAGE_PIXELS"))
     if job.segmentation is not None:      # finished from an evolution (issue 6)
         from painter.segpaint import SegmentationParams, paint_segmented, prepare
 
         reporter(0.05, "segmentation")
-        return paint_segmented(prepare(pixels, max_size=job.max_size),
+        return paint_segmented(prepare(resize_to_max(pixels, job.max_size),
+                                       max_size=job.max_size),
                                SegmentationParams.from_dict(job.segmentation), seed=job.seed,
                                lighting=job.lighting, progress=reporter)
-    style = Style.from_dict(job.style)
-    if job.design:
-        return _paint_designed(job, image, pixels, style, reporter)
-    return paint(pixels, style, seed=job.seed, ordering=job.ordering,
-                 lighting=job.lighting, progress=reporter)
+    return paint_designed(pixels, Style.from_dict(job.style), seed=job.seed,
+                          max_size=job.max_size, ordering=job.ordering, lighting=job.lighting,
+                          progress=reporter, **_design_inputs(db, job.design, image))
 
 
-def _paint_designed(job, image, pixels, style, reporter):
-    """Paint with region styles and/or a designed field (issues 4 and 5).
-
-    The segmentation's labels (full image size) are resized nearest to the
-    painting; regions with a style are the heat sources of
-    :func:`painter.propagation.propagate_styles` (a region too small to
-    survive the resize is left out); elements are scaled to the painting
-    size and composed into the field by :func:`painter.design.design_field`.
-    """
-    import numpy as np
-    from painter.design import DesignElement, design_field
-    from painter.painting import paint
-    from painter.propagation import StyleMap, propagate_styles
+def _design_inputs(db, design, image):
+    """The stored region styles and field design of a job, as
+    :func:`painter.studio.paint_designed` takes them (at the image's size)."""
     from painter.regions import RegionMap
     from painter.style import Style
 
-    from .regions_api import resize_labels
-
-    design = job.design
-    shape = pixels.shape[:2]
-    labels = None
-    style_map = style
-    regions = design.get("regions")
+    if not design:
+        return {}
+    regions = region_styles = None
     if design.get("labels_blob_id"):
-        data, _, _ = read_blob(get_db(), design["labels_blob_id"])
-        full = RegionMap.from_label_png(data, shape=(image.height, image.width)).labels
-        labels = resize_labels(full, shape)
-    if regions and labels is not None:
-        styles = {int(k): Style.from_dict(v["style"]) for k, v in regions["styles"].items()}
-        present = set(np.unique(labels).tolist())
-        kept = {rid: s for rid, s in styles.items() if rid in present}
-        style_map = (propagate_styles(labels, kept) if kept
-                     else StyleMap.uniform(next(iter(styles.values())), shape))
-    field = None
-    elements = design.get("elements") or []
-    zero = design.get("zero_field_regions") or []
-    if elements or zero:
-        reporter(0.02, "field design")
-        factor = shape[1] / image.width
-        scaled = [DesignElement.from_dict(e).scaled(factor) for e in elements]
-        if labels is not None:
-            top = int(labels.max())
-            zero = [rid for rid in zero if rid <= top]
-        field = design_field(pixels, elements=scaled, regions=labels, zero_field_regions=zero)
-    return paint(pixels, style_map, seed=job.seed, ordering=job.ordering,
-                 lighting=job.lighting, progress=reporter, regions=labels, field=field)
+        data, _, _ = read_blob(db, design["labels_blob_id"])
+        regions = RegionMap.from_label_png(data, shape=(image.height, image.width))
+        if design.get("regions"):
+            region_styles = {int(k): Style.from_dict(v["style"])
+                             for k, v in design["regions"]["styles"].items()}
+    return {"regions": regions, "region_styles": region_styles,
+            "elements": design.get("elements") or [],
+            "zero_field_regions": design.get("zero_field_regions") or []}
 
 
 def _store_result(job_id, claim, painting, outputs, timings):

@@ -35,7 +35,7 @@ from .validation import (as_int, check_elements, check_elements_shape, check_id_
                          type_name)
 
 __all__ = ["bp", "segmentation_resource", "painting_design", "load_region_map",
-           "resize_labels", "SEGMENT_MAX_SIZE", "PREVIEW_MAX_SIZE"]
+           "SEGMENT_MAX_SIZE", "PREVIEW_MAX_SIZE"]
 
 bp = Blueprint("regions_api", __name__, url_prefix="/api/v1")
 
@@ -95,21 +95,6 @@ def load_region_map(session, seg):
     labels = RegionMap.from_label_png(data, shape=(seg.height, seg.width)).labels
     regions = tuple(Region(r["id"], r["name"], r["color"]) for r in seg.regions)
     return RegionMap(labels, regions)
-
-
-def resize_labels(labels, shape):
-    """Nearest-neighbour resize of a label array keeping its ids (no renumbering).
-
-    Pixel centres map onto the source grid as in
-    :meth:`painter.regions.RegionMap.resized`; small regions may vanish.
-    """
-    height, width = shape
-    src_h, src_w = labels.shape
-    if (height, width) == (src_h, src_w):
-        return np.asarray(labels, np.int32)
-    rows = np.minimum(((np.arange(height) + 0.5) * src_h / height).astype(np.int64), src_h - 1)
-    cols = np.minimum(((np.arange(width) + 0.5) * src_w / width).astype(np.int64), src_w - 1)
-    return np.ascontiguousarray(labels[rows[:, None], cols[None, :]], np.int32)
 
 
 def _regions_json(region_map):
@@ -393,20 +378,12 @@ def _style_param(name, field="param"):
     return name
 
 
-def _style_map_png(labels, styles, param, shape):
-    """PNG + headers of the propagated ``param`` over ``labels`` resized to ``shape``."""
-    from painter.propagation import StyleMap, propagate_styles
+def _style_map_png(style, param, shape, **design):
+    """PNG answer of one parameter of what a painting of ``shape`` is painted with."""
+    from painter.studio import style_map_preview
 
-    small = resize_labels(labels, shape)
-    present = set(np.unique(small).tolist())
-    kept = {rid: style for rid, style in styles.items() if rid in present}
-    if kept:
-        style_map = propagate_styles(small, kept)
-    else:
-        style_map = StyleMap.uniform(next(iter(styles.values())), shape)
-    image, lo, hi = style_map.preview(param)
-    return _png_response(_encode_png(image),
-                         headers=_range_headers(lo, hi))
+    image, lo, hi = style_map_preview(style, param, shape, **design)
+    return _png_response(_encode_png(image), headers=_range_headers(lo, hi))
 
 
 def _range_headers(lo, hi):
@@ -414,14 +391,10 @@ def _range_headers(lo, hi):
     return {"X-Range-Min": f"{float(lo):.7g}", "X-Range-Max": f"{float(hi):.7g}"}
 
 
-def _preview_shape(height, width, max_size):
-    factor = min(1.0, max_size / max(height, width))
-    return max(1, round(height * factor)), max(1, round(width * factor))
-
-
 @bp.post("/images/<image_id>/style-map")
 def post_style_map(image_id):
     from painter.errors import StyleError
+    from painter.studio import work_shape
     from painter.style import Style, get_preset
 
     image = _owned_image(image_id)
@@ -459,13 +432,14 @@ def post_style_map(image_id):
     region_map = load_region_map(get_db(), seg)
     styles = region_styles(body["styles"], region_map.count, name="styles",
                            preset=preset.name, base_style=base)
-    shape = _preview_shape(image.height, image.width, max_size)
-    return _style_map_png(region_map.labels, {rid: s for rid, (_, s) in styles.items()},
-                          param, shape)
+    shape = work_shape((image.height, image.width), max_size)
+    return _style_map_png(base, param, shape, regions=region_map,
+                          region_styles={rid: s for rid, (_, s) in styles.items()})
 
 
 @bp.get("/paintings/<painting_id>/style-map")
 def get_painting_style_map(painting_id):
+    from painter.studio import work_shape
     from painter.style import Style
 
     job = owned(Job, painting_id, "painting")
@@ -484,28 +458,26 @@ def get_painting_style_map(painting_id):
     if job.width and job.height:
         shape = (job.height, job.width)
     else:
-        shape = _preview_shape(image.height, image.width, job.max_size)
+        shape = work_shape((image.height, image.width), job.max_size)
+    style = Style.from_dict(job.style)
     if not regions or not design.get("labels_blob_id"):
-        from painter.propagation import StyleMap
-
-        style_map = StyleMap.uniform(Style.from_dict(job.style), shape)
-        preview, lo, hi = style_map.preview(param)
-        return _png_response(_encode_png(preview), headers=_range_headers(lo, hi))
-    labels = _job_labels(get_db(), design, (image.height, image.width))
+        return _style_map_png(style, param, shape)
+    region_map = _job_region_map(get_db(), design, (image.height, image.width))
     styles = {int(k): Style.from_dict(v["style"]) for k, v in regions["styles"].items()}
-    return _style_map_png(labels, styles, param, shape)
+    return _style_map_png(style, param, shape, regions=region_map, region_styles=styles)
 
 
-def _job_labels(session, design, shape):
+def _job_region_map(session, design, shape):
     from painter.regions import RegionMap
 
     data, _, _ = read_blob(session, design["labels_blob_id"])
-    return RegionMap.from_label_png(data, shape=shape).labels
+    return RegionMap.from_label_png(data, shape=shape)
 
 
 @bp.post("/images/<image_id>/field-preview")
 def post_field_preview(image_id):
-    from painter.design import DesignError, design_preview
+    from painter.design import DesignError
+    from painter.studio import field_preview
 
     image = _owned_image(image_id)
     body = read_json_object()
@@ -523,40 +495,20 @@ def post_field_preview(image_id):
     zero = body.get("zero_field_regions", [])
     check_id_list_shape(zero, "zero_field_regions")
     max_size = _max_size(body)
-    labels, count = None, 1
+    region_map, labels, count = None, None, 1
     if seg_id is not None:
         seg = _owned_segmentation(image, seg_id, field="segmentation_id")
         region_map = load_region_map(get_db(), seg)
         labels, count = region_map.labels, region_map.count
     parsed = check_elements(elements, (image.height, image.width), labels)
     zero = check_region_ids(zero, count, "zero_field_regions")
-    # Work from a copy at most twice the preview size: the preview is reduced
-    # to max_size anyway, and decoding + reducing a full photo is the slow part.
-    pixels = _image_pixels(image, max_size=2 * max_size)
-    height, width = pixels.shape[:2]
-    fx = width / image.width
-    fy = height / image.height
-    from painter.design import DesignElement
-
-    scaled = []
-    for item in parsed:
-        element = DesignElement.from_dict(item)
-        scaled.append(DesignElement(element.kind, (element.x + 0.5) * fx - 0.5,
-                                    (element.y + 0.5) * fy - 0.5, rotation=element.rotation,
-                                    decay=element.decay / (fx * fy), strength=element.strength,
-                                    region=element.region))
-    work_labels = None if labels is None else resize_labels(labels, (height, width))
-    if work_labels is not None:
-        zero = [rid for rid in zero if rid <= int(work_labels.max())]
     try:
-        preview, points = design_preview(pixels, elements=scaled, regions=work_labels,
-                                         zero_field_regions=zero, max_size=max_size)
+        preview, points = field_preview(_image_pixels(image), max_size=max_size,
+                                        regions=region_map, elements=parsed,
+                                        zero_field_regions=zero)
     except DesignError as exc:
         field = exc.field or "elements"
         raise bad_value(f"{field}: {exc}", field) from None
-    for p in points:
-        p["x"] = round((p["x"] + 0.5) / fx - 0.5, 3)
-        p["y"] = round((p["y"] + 0.5) / fy - 0.5, 3)
     png = _encode_png(preview)
     return jsonify({"preview_url": "data:image/png;base64," + base64.b64encode(png).decode(),
                     "width": int(preview.shape[1]), "height": int(preview.shape[0]),

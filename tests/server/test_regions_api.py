@@ -365,3 +365,38 @@ def test_center_element_bends_the_strokes_around_it(client):
         cosines.extend(cos[use].tolist())
     assert len(cosines) > 30, len(cosines)
     assert float(np.mean(cosines)) > 0.8, float(np.mean(cosines))
+
+
+@pytest.mark.parametrize("shape", [(300, 451), (517, 333)])
+def test_field_preview_and_painting_give_an_element_the_same_geometry(client, monkeypatch,
+                                                                      shape):
+    """Issue 9 part 3: the field preview scaled elements by separate x and y factors
+    and the painting by one; on a non-square photo both must hand the field solver
+    the same elements at the same size."""
+    from painter import studio
+
+    seen = []
+    real = studio.design_field
+
+    def spy(image, **kwargs):
+        seen.append((image.shape[:2], [e.to_dict() for e in kwargs["elements"]],
+                     tuple(kwargs["zero_field_regions"])))
+        return real(image, **kwargs)
+
+    monkeypatch.setattr(studio, "design_field", spy)
+    height, width = shape
+    yy, xx = np.mgrid[0:height, 0:width]
+    photo = upload_ok(client, png_bytes(np.dstack([xx * 255 // width, yy * 255 // height,
+                                                   np.full(shape, 90)])))
+    elements = [{"kind": "wedge", "x": width * 0.3, "y": height * 0.6, "radius": width / 8},
+                {"kind": "node", "x": width - 0.5, "y": height - 0.5, "radius": width / 16}]
+    preview = client.post(f"/api/v1/images/{photo['id']}/field-preview", json={
+        "elements": elements, "zero_field_regions": [0], "max_size": 64})
+    assert preview.status_code == 200, preview.get_data(as_text=True)
+    job = start_painting(client, photo["id"], preset="van-gogh", seed=1, max_size=64,
+                         lighting=False, elements=elements, zero_field_regions=[0])
+    assert wait_for(client, job["id"])["status"] == "done"
+    assert len(seen) == 2, seen
+    assert seen[0] == seen[1]
+    body = preview.get_json()
+    assert seen[0][0] == (body["height"], body["width"])
