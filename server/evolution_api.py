@@ -306,17 +306,15 @@ def _candidate_resource(evo, cand, space):
 
 def evolution_resource(evo):
     """The JSON form of a session and its current candidates."""
+    from painter import evolution
+
     space = _load_space(evo)
     candidates = _current(evo)
     statuses = {c.status for c in candidates}
     status = ("failed" if "failed" in statuses else
               "ready" if statuses <= {"done"} else "rendering")
-    converged = False
-    if len(evo.history) >= 6:
-        recent = evo.history[-6:]
-        means = [h["mean"] for h in recent]
-        bests = [h["best"] for h in recent]
-        converged = max(means) - min(means) < 0.02 and max(bests) - min(bests) < 0.02
+    # The engine's stopping rule, on the statistics stored at every step.
+    converged = evolution.has_converged(evo.history)
 
     def link(endpoint):
         return url_for(endpoint, evolution_id=evo.id)

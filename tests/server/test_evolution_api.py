@@ -276,3 +276,27 @@ def test_render_task_is_idempotent(bare_app, bare_client, astronaut_png):
     assert_json_error(bare_client.get(evo["candidates"][2]["image_url"]), 409, "not_ready")
     pixels = np.asarray(Image.open(io.BytesIO(first.data)))
     assert pixels.shape == (PREVIEW, PREVIEW, 3)
+
+
+def test_converged_is_the_engines_rule(app, client, image_id, monkeypatch):
+    """Issue 9 part 3: the API had its own copy of the convergence rule.  At every
+    step it must say what InteractiveGA.converged says, and follow the engine."""
+    from painter.evolution import InteractiveGA
+    from server.db import database
+    from server.models import Evolution
+
+    evo = _create(client, image_id, seed=5)
+    said = []
+    for step in range(7):
+        with database(app).session() as session:
+            state = session.get(Evolution, evo["id"]).state
+        assert evo["converged"] == InteractiveGA.from_dict(state).converged(), step
+        said.append(evo["converged"])
+        if step < 6:
+            # Amber (0) every time: the fitness stays flat, so the search stops.
+            response = _rate(client, evo["id"], evo["candidates"][0]["id"], 0.0)
+            assert response.status_code == 200, response.get_data(as_text=True)
+            evo = response.get_json()
+    assert said == [False] * 5 + [True] * 2
+    monkeypatch.setattr("painter.evolution.has_converged", lambda history, **kw: False)
+    assert client.get(f"/api/v1/evolutions/{evo['id']}").get_json()["converged"] is False
