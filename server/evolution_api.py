@@ -48,10 +48,10 @@ from .http import (IMMUTABLE, bad_request, bad_value, blob_response, conflict, i
                    owned, queue_unavailable)
 from .identity import current_owner_id
 from .models import Evolution, EvolutionCandidate, Image, Job, utcnow
-from .validation import MAX_SIZE_RANGE, SEED_MAX, max_size_field, read_json_object, seed_field
+from .validation import max_size_field, read_json_object, seed_field
 
 __all__ = ["bp", "init_app", "EVOLVE_TASK", "render_candidate", "PreviewCache",
-           "openapi_paths", "openapi_schemas", "evolution_resource"]
+           "evolution_resource", "SEGMENTATION_SPACE"]
 
 log = logging.getLogger(__name__)
 
@@ -64,7 +64,6 @@ CONFIG_DEFAULTS = {
     "EVOLVE_POPULATION": 1000,      # GA population size (seed 000)
     "EVOLVE_CACHE_SIZE": 8,         # prepared images kept per process
 }
-_CANDIDATE_STATUSES = ("queued", "running", "done", "failed")
 
 
 def init_app(app):
@@ -549,165 +548,3 @@ def _register_task():
 
 
 evolve_candidate_task = _register_task()
-
-
-# ------------------------------------------------------------- openapi
-def openapi_schemas():
-    """Components of the OpenAPI document for the evolution operations."""
-    from painter.style import PRESETS
-
-    id_ = {"type": "string", "pattern": "^[0-9a-f]{32}$"}
-    number = {"type": "number"}
-    return {
-        "EvolutionRequest": {
-            "type": "object", "required": ["image_id"], "additionalProperties": False,
-            "properties": {
-                "image_id": id_,
-                "space": {"type": "string", "enum": [SEGMENTATION_SPACE, *PRESETS],
-                          "default": SEGMENTATION_SPACE,
-                          "description": "'segmentation': the 8 parameters of the "
-                                         "segmentation-based painter; a preset name: that "
-                                         "preset's style fields, seeded around it."},
-                "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
-                         "description": "Random when omitted; the same seed and ratings give "
-                                        "the same candidates."}}},
-        "RatingRequest": {
-            "type": "object", "required": ["candidate_id", "score"],
-            "additionalProperties": False,
-            "properties": {"candidate_id": id_,
-                           "score": {"type": "number", "minimum": -1, "maximum": 1,
-                                     "description": "-1 (red, bad) .. 0 (amber) .. "
-                                                    "+1 (green, excellent)."}}},
-        "UndoRequest": {"type": "object", "additionalProperties": False, "properties": {}},
-        "FinishRequest": {
-            "type": "object", "additionalProperties": False,
-            "properties": {"candidate_id": {**id_, "description": "A candidate of this "
-                                            "session; default: the GA's best genome."},
-                           "max_size": {"type": "integer", "minimum": MAX_SIZE_RANGE[0],
-                                        "maximum": MAX_SIZE_RANGE[1]}}},
-        "EvolutionCandidate": {
-            "type": "object",
-            "required": ["id", "generation", "position", "genome", "params", "fitness",
-                         "status", "error", "render_seconds", "image_url"],
-            "properties": {
-                "id": id_, "generation": {"type": "integer", "minimum": 0},
-                "position": {"type": "integer", "minimum": 0},
-                "genome": {"type": "array", "items": {**number, "minimum": 0, "maximum": 1}},
-                "params": {"type": "object", "description": "The decoded parameters: the 8 "
-                           "segmentation values, or the full style."},
-                "fitness": number,
-                "status": {"type": "string", "enum": list(_CANDIDATE_STATUSES)},
-                "error": {"type": ["string", "null"]},
-                "render_seconds": {"type": ["number", "null"]},
-                "image_url": {"type": "string"}}},
-        "Evolution": {
-            "type": "object",
-            "required": ["id", "image_id", "space", "seed", "generation", "status",
-                         "converged", "preview_size", "parameter_names", "candidates",
-                         "ratings", "fitness_history", "painting_id", "created_at",
-                         "updated_at", "links"],
-            "properties": {
-                "id": id_, "image_id": id_, "space": {"type": "string"},
-                "seed": {"type": "integer", "minimum": 0},
-                "generation": {"type": "integer", "minimum": 0},
-                "status": {"type": "string", "enum": ["rendering", "ready", "failed"]},
-                "converged": {"type": "boolean"},
-                "preview_size": {"type": "integer"},
-                "parameter_names": {"type": "array", "items": {"type": "string"}},
-                "candidates": {"type": "array",
-                               "items": {"$ref": "#/components/schemas/EvolutionCandidate"}},
-                "ratings": {"type": "array", "items": {
-                    "type": "object",
-                    "required": ["candidate_id", "genome", "score", "generation"],
-                    "properties": {"candidate_id": id_, "engine_id": {"type": "string"},
-                                   "genome": {"type": "array", "items": number},
-                                   "score": number,
-                                   "generation": {"type": "integer"},
-                                   "created_at": {"type": "string"}}}},
-                "fitness_history": {"type": "array", "items": {
-                    "type": "object", "required": ["generation", "mean", "best"],
-                    "properties": {"generation": {"type": "integer"}, "mean": number,
-                                   "best": number}}},
-                "painting_id": {"type": ["string", "null"]},
-                "created_at": {"type": "string", "format": "date-time"},
-                "updated_at": {"type": "string", "format": "date-time"},
-                "links": {"type": "object"}}},
-    }
-
-
-def openapi_paths():
-    """Paths of the OpenAPI document for the evolution operations."""
-    def ref(name):
-        return {"$ref": f"#/components/schemas/{name}"}
-
-    def js(schema):
-        return {"application/json": {"schema": schema}}
-
-    texts = {
-        400: "Malformed request: unknown field, wrong type or invalid JSON (names the field).",
-        401: "The bearer token is malformed or unknown.",
-        404: "No such evolution, image or candidate for this owner.",
-        409: "stale_candidate (not in the current generation), conflict (a racing rating "
-             "or undo won), nothing_to_undo, or not_ready (preview not rendered yet).",
-        413: "The request body is too large.",
-        415: "The request body is not JSON.",
-        422: "A bad value: score outside [-1, 1] or NaN, unknown space, seed or max_size "
-             "out of range.",
-        503: "The database or the broker is unavailable.",
-    }
-
-    def errors(*codes):
-        return {str(c): {"description": texts[c], "content": js(ref("Error"))}
-                for c in sorted({*codes, 401, 503})}
-
-    evo_id = {"name": "evolution_id", "in": "path", "required": True,
-              "schema": {"type": "string", "pattern": "^[0-9a-f]{32}$"},
-              "description": "Id of the evolution."}
-    cand_id = {"name": "candidate_id", "in": "path", "required": True,
-               "schema": {"type": "string", "pattern": "^[0-9a-f]{32}$"},
-               "description": "Id of a candidate of the evolution."}
-    location = {"Location": {"description": "URL of the created resource.",
-                             "schema": {"type": "string"}}}
-    body_errors = (400, 404, 409, 413, 415, 422)
-    return {
-        "/api/v1/evolutions": {"post": {
-            "operationId": "createEvolution", "tags": ["evolutions"],
-            "summary": "Start an interactive genetic search on an image; the first 9 "
-                       "candidates render in the background (poll the evolution).",
-            "requestBody": {"required": True, "content": js(ref("EvolutionRequest"))},
-            "responses": {"201": {"description": "The new evolution.",
-                                  "content": js(ref("Evolution")), "headers": location},
-                          **errors(400, 404, 413, 415, 422)}}},
-        "/api/v1/evolutions/{evolution_id}": {"get": {
-            "operationId": "getEvolution", "tags": ["evolutions"], "parameters": [evo_id],
-            "responses": {"200": {"description": "The evolution.",
-                                  "content": js(ref("Evolution"))}, **errors(404)}}},
-        "/api/v1/evolutions/{evolution_id}/ratings": {"post": {
-            "operationId": "rateCandidate", "tags": ["evolutions"], "parameters": [evo_id],
-            "summary": "Rate one current candidate; answers the next generation.",
-            "requestBody": {"required": True, "content": js(ref("RatingRequest"))},
-            "responses": {"200": {"description": "The evolution at its next generation.",
-                                  "content": js(ref("Evolution"))}, **errors(*body_errors)}}},
-        "/api/v1/evolutions/{evolution_id}/undo": {"post": {
-            "operationId": "undoRating", "tags": ["evolutions"], "parameters": [evo_id],
-            "summary": "Revert the last rating (the previous generation is shown again).",
-            "requestBody": {"required": False, "content": js(ref("UndoRequest"))},
-            "responses": {"200": {"description": "The evolution at its previous generation.",
-                                  "content": js(ref("Evolution"))},
-                          **errors(400, 404, 409, 413, 415)}}},
-        "/api/v1/evolutions/{evolution_id}/finish": {"post": {
-            "operationId": "finishEvolution", "tags": ["evolutions"], "parameters": [evo_id],
-            "summary": "Paint a candidate (or the best genome) at full size as a painting job.",
-            "requestBody": {"required": False, "content": js(ref("FinishRequest"))},
-            "responses": {"202": {"description": "The queued painting.",
-                                  "content": js(ref("Painting")), "headers": location},
-                          **errors(400, 404, 413, 415, 422)}}},
-        "/api/v1/evolutions/{evolution_id}/candidates/{candidate_id}.png": {"get": {
-            "operationId": "getCandidatePng", "tags": ["evolutions"],
-            "parameters": [evo_id, cand_id],
-            "responses": {"200": {"description": "The candidate's preview as PNG.",
-                                  "content": {"image/png": {"schema": {
-                                      "type": "string", "format": "binary"}}}},
-                          "304": {"description": "Not modified (ETag matched)."},
-                          **errors(404, 409)}}},
-    }

@@ -33,11 +33,12 @@ from sqlalchemy.types import TypeDecorator
 
 __all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result", "Segmentation",
            "Evolution", "EvolutionCandidate",
-           "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "utcnow"]
+           "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "CANDIDATE_STATUSES", "utcnow"]
 
 JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
 ACTIVE_STATUSES = ("queued", "running")
 FINAL_STATUSES = ("done", "failed", "cancelled")
+CANDIDATE_STATUSES = ("queued", "running", "done", "failed")
 ID_LENGTH = 32
 
 

@@ -1,0 +1,1 @@
+"""Interactive genetic search sessions ("evolutions")."""

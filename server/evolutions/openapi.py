@@ -1,0 +1,167 @@
+"""OpenAPI of the evolutions feature (interactive genetic search sessions)."""
+
+from __future__ import annotations
+
+from ..http import ID_PATTERN
+from ..schema import errors as schema_errors
+from ..schema import json_content, ref
+
+__all__ = ["schemas", "paths"]
+
+_ID = {"type": "string", "pattern": ID_PATTERN}
+
+
+def schemas():
+    from painter.style import PRESETS
+
+    from ..validation import MAX_SIZE_RANGE, SEED_MAX
+    from ..evolution_api import SEGMENTATION_SPACE
+    from ..models import CANDIDATE_STATUSES
+
+    id_ = _ID
+    number = {"type": "number"}
+    return {
+        "EvolutionRequest": {
+            "type": "object", "required": ["image_id"], "additionalProperties": False,
+            "properties": {
+                "image_id": id_,
+                "space": {"type": "string", "enum": [SEGMENTATION_SPACE, *PRESETS],
+                          "default": SEGMENTATION_SPACE,
+                          "description": "'segmentation': the 8 parameters of the "
+                                         "segmentation-based painter; a preset name: that "
+                                         "preset's style fields, seeded around it."},
+                "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
+                         "description": "Random when omitted; the same seed and ratings give "
+                                        "the same candidates."}}},
+        "RatingRequest": {
+            "type": "object", "required": ["candidate_id", "score"],
+            "additionalProperties": False,
+            "properties": {"candidate_id": id_,
+                           "score": {"type": "number", "minimum": -1, "maximum": 1,
+                                     "description": "-1 (red, bad) .. 0 (amber) .. "
+                                                    "+1 (green, excellent)."}}},
+        "UndoRequest": {"type": "object", "additionalProperties": False, "properties": {}},
+        "FinishRequest": {
+            "type": "object", "additionalProperties": False,
+            "properties": {"candidate_id": {**id_, "description": "A candidate of this "
+                                            "session; default: the GA's best genome."},
+                           "max_size": {"type": "integer", "minimum": MAX_SIZE_RANGE[0],
+                                        "maximum": MAX_SIZE_RANGE[1]}}},
+        "EvolutionCandidate": {
+            "type": "object",
+            "required": ["id", "generation", "position", "genome", "params", "fitness",
+                         "status", "error", "render_seconds", "image_url"],
+            "properties": {
+                "id": id_, "generation": {"type": "integer", "minimum": 0},
+                "position": {"type": "integer", "minimum": 0},
+                "genome": {"type": "array", "items": {**number, "minimum": 0, "maximum": 1}},
+                "params": {"type": "object", "description": "The decoded parameters: the 8 "
+                           "segmentation values, or the full style."},
+                "fitness": number,
+                "status": {"type": "string", "enum": list(CANDIDATE_STATUSES)},
+                "error": {"type": ["string", "null"]},
+                "render_seconds": {"type": ["number", "null"]},
+                "image_url": {"type": "string"}}},
+        "Evolution": {
+            "type": "object",
+            "required": ["id", "image_id", "space", "seed", "generation", "status",
+                         "converged", "preview_size", "parameter_names", "candidates",
+                         "ratings", "fitness_history", "painting_id", "created_at",
+                         "updated_at", "links"],
+            "properties": {
+                "id": id_, "image_id": id_, "space": {"type": "string"},
+                "seed": {"type": "integer", "minimum": 0},
+                "generation": {"type": "integer", "minimum": 0},
+                "status": {"type": "string", "enum": ["rendering", "ready", "failed"]},
+                "converged": {"type": "boolean"},
+                "preview_size": {"type": "integer"},
+                "parameter_names": {"type": "array", "items": {"type": "string"}},
+                "candidates": {"type": "array",
+                               "items": {"$ref": "#/components/schemas/EvolutionCandidate"}},
+                "ratings": {"type": "array", "items": {
+                    "type": "object",
+                    "required": ["candidate_id", "genome", "score", "generation"],
+                    "properties": {"candidate_id": id_, "engine_id": {"type": "string"},
+                                   "genome": {"type": "array", "items": number},
+                                   "score": number,
+                                   "generation": {"type": "integer"},
+                                   "created_at": {"type": "string"}}}},
+                "fitness_history": {"type": "array", "items": {
+                    "type": "object", "required": ["generation", "mean", "best"],
+                    "properties": {"generation": {"type": "integer"}, "mean": number,
+                                   "best": number}}},
+                "painting_id": {"type": ["string", "null"]},
+                "created_at": {"type": "string", "format": "date-time"},
+                "updated_at": {"type": "string", "format": "date-time"},
+                "links": {"type": "object"}}},
+    }
+
+
+def paths():
+    texts = {
+        400: "Malformed request: unknown field, wrong type or invalid JSON (names the field).",
+        401: "The bearer token is malformed or unknown.",
+        404: "No such evolution, image or candidate for this owner.",
+        409: "stale_candidate (not in the current generation), conflict (a racing rating "
+             "or undo won), nothing_to_undo, or not_ready (preview not rendered yet).",
+        413: "The request body is too large.",
+        415: "The request body is not JSON.",
+        422: "A bad value: score outside [-1, 1] or NaN, unknown space, seed or max_size "
+             "out of range.",
+        503: "The database or the broker is unavailable.",
+    }
+
+    def errors(*codes):
+        return schema_errors(*codes, texts=texts)
+
+    evo_id = {"name": "evolution_id", "in": "path", "required": True,
+              "schema": _ID,
+              "description": "Id of the evolution."}
+    cand_id = {"name": "candidate_id", "in": "path", "required": True,
+               "schema": _ID,
+               "description": "Id of a candidate of the evolution."}
+    location = {"Location": {"description": "URL of the created resource.",
+                             "schema": {"type": "string"}}}
+    body_errors = (400, 404, 409, 413, 415, 422)
+    return {
+        "/api/v1/evolutions": {"post": {
+            "operationId": "createEvolution", "tags": ["evolutions"],
+            "summary": "Start an interactive genetic search on an image; the first 9 "
+                       "candidates render in the background (poll the evolution).",
+            "requestBody": {"required": True, "content": json_content(ref("EvolutionRequest"))},
+            "responses": {"201": {"description": "The new evolution.",
+                                  "content": json_content(ref("Evolution")), "headers": location},
+                          **errors(400, 404, 413, 415, 422)}}},
+        "/api/v1/evolutions/{evolution_id}": {"get": {
+            "operationId": "getEvolution", "tags": ["evolutions"], "parameters": [evo_id],
+            "responses": {"200": {"description": "The evolution.",
+                                  "content": json_content(ref("Evolution"))}, **errors(404)}}},
+        "/api/v1/evolutions/{evolution_id}/ratings": {"post": {
+            "operationId": "rateCandidate", "tags": ["evolutions"], "parameters": [evo_id],
+            "summary": "Rate one current candidate; answers the next generation.",
+            "requestBody": {"required": True, "content": json_content(ref("RatingRequest"))},
+            "responses": {"200": {"description": "The evolution at its next generation.",
+                                  "content": json_content(ref("Evolution"))}, **errors(*body_errors)}}},
+        "/api/v1/evolutions/{evolution_id}/undo": {"post": {
+            "operationId": "undoRating", "tags": ["evolutions"], "parameters": [evo_id],
+            "summary": "Revert the last rating (the previous generation is shown again).",
+            "requestBody": {"required": False, "content": json_content(ref("UndoRequest"))},
+            "responses": {"200": {"description": "The evolution at its previous generation.",
+                                  "content": json_content(ref("Evolution"))},
+                          **errors(400, 404, 409, 413, 415)}}},
+        "/api/v1/evolutions/{evolution_id}/finish": {"post": {
+            "operationId": "finishEvolution", "tags": ["evolutions"], "parameters": [evo_id],
+            "summary": "Paint a candidate (or the best genome) at full size as a painting job.",
+            "requestBody": {"required": False, "content": json_content(ref("FinishRequest"))},
+            "responses": {"202": {"description": "The queued painting.",
+                                  "content": json_content(ref("Painting")), "headers": location},
+                          **errors(400, 404, 413, 415, 422)}}},
+        "/api/v1/evolutions/{evolution_id}/candidates/{candidate_id}.png": {"get": {
+            "operationId": "getCandidatePng", "tags": ["evolutions"],
+            "parameters": [evo_id, cand_id],
+            "responses": {"200": {"description": "The candidate's preview as PNG.",
+                                  "content": {"image/png": {"schema": {
+                                      "type": "string", "format": "binary"}}}},
+                          "304": {"description": "Not modified (ETag matched)."},
+                          **errors(404, 409)}}},
+    }

@@ -1,0 +1,1 @@
+"""Field design: design elements and the field preview."""

@@ -1,0 +1,77 @@
+"""OpenAPI of the field feature: design elements and the field preview."""
+
+from __future__ import annotations
+
+from ..schema import ID, errors, id_param, json_content, ok, ref
+
+__all__ = ["schemas", "paths"]
+
+
+def schemas():
+    from painter.design import KINDS
+
+    number = {"type": "number"}
+    return {
+        "DesignElement": {
+            "type": "object", "required": ["kind", "x", "y"], "additionalProperties": False,
+            "description": "painter.design.DesignElement: position in IMAGE pixels (inside "
+                           "the image, else 422 naming e.g. elements[2].x); give radius or "
+                           "decay, not both.",
+            "properties": {"kind": {"type": "string", "enum": list(KINDS)},
+                           "x": number, "y": number,
+                           "rotation": {"type": "number", "default": 0,
+                                        "description": "Radians, clockwise on screen."},
+                           "radius": {"type": "number", "exclusiveMinimum": 0,
+                                      "description": "Pixels (default 40)."},
+                           "decay": {"type": "number", "exclusiveMinimum": 0,
+                                     "description": "1/pixel² (= 1/radius²)."},
+                           "strength": {"type": "number", "exclusiveMinimum": 0,
+                                        "default": 1},
+                           "region": {"type": ["integer", "null"], "minimum": 0,
+                                      "description": "Region it acts in; null = the region "
+                                                     "under (x, y)."}}},
+        "DesignElementStored": {
+            "type": "object",
+            "required": ["kind", "x", "y", "rotation", "decay", "strength", "region"],
+            "properties": {"kind": {"type": "string", "enum": list(KINDS)}, "x": number,
+                           "y": number, "rotation": number, "decay": number,
+                           "strength": number, "region": {"type": ["integer", "null"]}}},
+        "FieldPreviewRequest": {
+            "type": "object", "additionalProperties": False,
+            "properties": {"elements": {"type": "array", "items": ref("DesignElement")},
+                           "segmentation_id": {"oneOf": [ID, {"type": "null"}]},
+                           "zero_field_regions": {"type": "array",
+                                                  "items": {"type": "integer",
+                                                            "minimum": 0}},
+                           "max_size": {"type": "integer", "minimum": 16, "maximum": 2048,
+                                        "default": 512}}},
+        "Singularity": {"type": "object", "required": ["x", "y", "kind", "index"],
+                        "properties": {"x": number, "y": number,
+                                       "kind": {"type": "string",
+                                                "enum": ["wedge", "trisector", "other"]},
+                                       "index": number}},
+        "FieldPreview": {
+            "type": "object", "required": ["preview_url", "width", "height", "singularities"],
+            "properties": {"preview_url": {"type": "string",
+                                           "pattern": "^data:image/png;base64,"},
+                           "width": {"type": "integer", "minimum": 1},
+                           "height": {"type": "integer", "minimum": 1},
+                           "singularities": {"type": "array",
+                                             "items": ref("Singularity"),
+                                             "description": "In IMAGE pixels."}}},
+    }
+
+
+def paths():
+    image_id = id_param("image_id", "Id of the uploaded image.")
+    return {
+        "/api/v1/images/{image_id}/field-preview": {"post": {
+            "operationId": "previewField", "tags": ["field design"],
+            "summary": "The designed stroke field drawn over the photo (LIC) and its "
+                       "singularities.",
+            "parameters": [image_id],
+            "requestBody": {"required": True,
+                            "content": json_content(ref("FieldPreviewRequest"))},
+            "responses": {**ok("The preview.", ref("FieldPreview")),
+                          **errors(400, 404, 413, 415, 422)}}},
+    }

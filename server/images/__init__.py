@@ -1,0 +1,1 @@
+"""Uploaded photos: ``/api/v1/images``."""

@@ -1,0 +1,41 @@
+"""OpenAPI of the images feature (uploads)."""
+
+from __future__ import annotations
+
+from ..schema import BINARY, ID, LOCATION, errors, file_response, id_param, ok, ref
+
+__all__ = ["schemas", "paths"]
+
+
+def schemas():
+    return {
+        "Image": {"type": "object",
+                  "required": ["id", "width", "height", "url", "content_url", "created_at"],
+                  "properties": {"id": ID, "width": {"type": "integer", "minimum": 1},
+                                 "height": {"type": "integer", "minimum": 1},
+                                 "url": {"type": "string"}, "content_url": {"type": "string"},
+                                 "created_at": {"type": "string", "format": "date-time"}}},
+        "Upload": {"type": "object", "required": ["file"], "additionalProperties": False,
+                   "properties": {"file": {**BINARY, "description":
+                                           "PNG, JPEG, WebP, BMP, TIFF or GIF (first frame)."}}},
+    }
+
+
+def paths():
+    image_id = id_param("image_id", "Id of the uploaded image.")
+    return {
+        "/api/v1/images": {"post": {
+            "operationId": "uploadImage", "tags": ["images"],
+            "summary": "Upload a photo; it is re-encoded as PNG with EXIF orientation "
+                       "applied and metadata stripped.",
+            "requestBody": {"required": True,
+                            "content": {"multipart/form-data": {"schema": ref("Upload")}}},
+            "responses": {**ok("The stored image.", ref("Image"), 201, LOCATION),
+                          **errors(400, 413, 415, 422)}}},
+        "/api/v1/images/{image_id}": {"get": {
+            "operationId": "getImage", "tags": ["images"], "parameters": [image_id],
+            "responses": {**ok("The image.", ref("Image")), **errors(404)}}},
+        "/api/v1/images/{image_id}/content": {"get": {
+            "operationId": "getImageContent", "tags": ["images"], "parameters": [image_id],
+            "responses": {**file_response("The image as PNG.", "image/png"), **errors(404)}}},
+    }

@@ -1,0 +1,1 @@
+"""Painting jobs and their files: ``/api/v1/paintings``."""

@@ -1,0 +1,162 @@
+"""OpenAPI of the paintings feature: jobs, their files, and the design inputs of a
+painting request (schemas of the regions and field features, by reference)."""
+
+from __future__ import annotations
+
+from ..schema import (ID, LOCATION, NULLABLE_TIME, errors, file_response, id_param,
+                      json_content, ok, ref)
+
+__all__ = ["schemas", "paths"]
+
+
+def schemas():
+    from painter.style import PRESETS
+
+    from ..validation import MAX_SIZE_RANGE, ORDERING_PATTERN, SEED_MAX
+
+    preset_names = list(PRESETS)
+    return {
+        "PaintingRequest": {
+            "type": "object", "required": ["image_id"], "additionalProperties": False,
+            "properties": {
+                "image_id": ID,
+                "preset": {"type": "string", "enum": preset_names, "default": "impressionist"},
+                "style": {**ref("StyleOverrides"),
+                          "description": "Overrides of the preset's style. Also needed: "
+                                         "min_length <= max_length, and stroke_size / "
+                                         "2^layers >= 0.5 (else 422)."},
+                "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
+                         "description": "Random when omitted; the same seed and parameters "
+                                        "give the same painting."},
+                "max_size": {"type": "integer", "minimum": MAX_SIZE_RANGE[0],
+                             "maximum": MAX_SIZE_RANGE[1], "default": 1024,
+                             "description": "Longest side of the painting in pixels (the "
+                                            "photo is never enlarged)."},
+                "ordering": {"type": "string", "default": "random",
+                             "pattern": ORDERING_PATTERN,
+                             "description": "random, rgb-min, rgb-max or "
+                                            "hsv:H(min|max|warm|cool)S(min|max)V(min|max) "
+                                            "in any letter order, optional @<hue cut deg>."},
+                "lighting": {"type": "boolean", "default": True},
+                **_design_request_properties(),
+            }},
+        "Painting": {
+            "type": "object",
+            "required": ["id", "status", "progress", "stage", "error", "created_at",
+                         "started_at", "finished_at", "timings", "parameters", "stroke_count",
+                         "width", "height", "attempts", "links"],
+            "properties": {
+                "id": ID,
+                "status": {"type": "string",
+                           "enum": ["queued", "running", "done", "failed", "cancelled"]},
+                "progress": {"type": "number", "minimum": 0, "maximum": 1},
+                "stage": {"type": ["string", "null"]},
+                "error": {"oneOf": [{"type": "null"}, ref("ErrorBody")]},
+                "created_at": {"type": "string", "format": "date-time"},
+                "started_at": NULLABLE_TIME,
+                "finished_at": NULLABLE_TIME,
+                "timings": {"type": ["object", "null"],
+                            "additionalProperties": {"type": "number"},
+                            "description": "Seconds per engine stage, plus server_paint "
+                                           "(decode + engine) and server_encode."},
+                "parameters": {
+                    "type": "object",
+                    "required": ["image_id", "preset", "style", "seed", "max_size",
+                                 "ordering", "lighting"],
+                    "properties": {"image_id": ID, "preset": {"type": "string"},
+                                   "style": ref("Style"),
+                                   "seed": {"type": "integer", "minimum": 0},
+                                   "max_size": {"type": "integer"},
+                                   "ordering": {"type": "string"},
+                                   "lighting": {"type": "boolean"},
+                                   **_design_parameter_properties()}},
+                "stroke_count": {"type": ["integer", "null"], "minimum": 0},
+                "width": {"type": ["integer", "null"], "minimum": 1},
+                "height": {"type": ["integer", "null"], "minimum": 1},
+                "attempts": {"type": "integer", "minimum": 0},
+                "links": {"type": "object",
+                          "required": ["self", "image", "png", "svg", "strokes"],
+                          "properties": {k: {"type": "string"}
+                                         for k in ("self", "image", "png", "svg", "strokes")}},
+            }},
+        "PaintingList": {"type": "object", "required": ["paintings"],
+                         "properties": {"paintings": {"type": "array",
+                                                      "items": ref("Painting")}}},
+    }
+
+
+def paths():
+    painting_id = id_param("painting_id", "Id of the painting job.")
+    return {
+        "/api/v1/paintings": {
+            "post": {
+                "operationId": "createPainting", "tags": ["paintings"],
+                "summary": "Start painting an image; poll the returned painting.",
+                "requestBody": {"required": True, "content": json_content(ref("PaintingRequest"))},
+                "responses": {**ok("The queued painting.", ref("Painting"), 202, LOCATION),
+                              **errors(400, 404, 413, 415, 422)}},
+            "get": {
+                "operationId": "listPaintings", "tags": ["paintings"],
+                "summary": "The owner's paintings, newest first.",
+                "parameters": [{"name": "limit", "in": "query", "required": False,
+                                "schema": {"type": "integer", "minimum": 1, "maximum": 1000}}],
+                "responses": {**ok("The paintings.", ref("PaintingList")), **errors(400)}}},
+        "/api/v1/paintings/{painting_id}": {
+            "get": {"operationId": "getPainting", "tags": ["paintings"],
+                    "parameters": [painting_id],
+                    "responses": {**ok("The painting.", ref("Painting")), **errors(404)}},
+            "delete": {"operationId": "deletePainting", "tags": ["paintings"],
+                       "summary": "Cancel a queued or running painting (202), or delete a "
+                                  "finished one with its files (204).",
+                       "parameters": [painting_id],
+                       "responses": {**ok("Cancelled.", ref("Painting"), 202),
+                                     "204": {"description": "Deleted."}, **errors(404)}}},
+        "/api/v1/paintings/{painting_id}/painting.png": {"get": {
+            "operationId": "getPaintingPng", "tags": ["paintings"], "parameters": [painting_id],
+            "responses": {**file_response("The painting as PNG.", "image/png"), **errors(404, 409)}}},
+        "/api/v1/paintings/{painting_id}/painting.svg": {"get": {
+            "operationId": "getPaintingSvg", "tags": ["paintings"], "parameters": [painting_id],
+            "responses": {**file_response("The strokes as SVG.", "image/svg+xml"),
+                          **errors(404, 409)}}},
+        "/api/v1/paintings/{painting_id}/strokes.json": {"get": {
+            "operationId": "getPaintingStrokes", "tags": ["paintings"],
+            "parameters": [painting_id],
+            "responses": {"200": {"description": "The stroke list (format painterly.strokes, "
+                                                 "version 1).",
+                                  "content": json_content({"type": "object"})},
+                          "304": {"description": "Not modified (ETag matched)."},
+                          **errors(404, 409)}}},
+    }
+
+
+def _design_request_properties():
+    """The design inputs of a ``PaintingRequest`` (regions and field features)."""
+    return {
+        "regions": {**ref("RegionsSpec"),
+                    "description": "Per-region styles over a segmentation of this image "
+                                   "(another image's -> 422, unknown -> 404)."},
+        "elements": {"type": "array", "items": ref("DesignElement"),
+                     "description": "Design elements editing the stroke orientation field."},
+        "zero_field_regions": {"type": "array", "items": {"type": "integer", "minimum": 0},
+                               "description": "Regions starting from the zero field instead "
+                                              "of the image field (ids of the 'regions' "
+                                              "segmentation; without it only 0, the whole "
+                                              "image)."},
+    }
+
+
+def _design_parameter_properties():
+    """The design inputs as a painting's ``parameters`` show them."""
+    stored_styles = {"type": "object",
+                     "additionalProperties": {
+                         "type": "object", "required": ["preset", "style"],
+                         "properties": {"preset": {"type": "string"},
+                                        "style": ref("Style")}}}
+    return {
+        "regions": {"oneOf": [{"type": "null"},
+                              {"type": "object", "required": ["segmentation_id", "styles"],
+                               "properties": {"segmentation_id": ID,
+                                              "styles": stored_styles}}]},
+        "elements": {"type": "array", "items": ref("DesignElementStored")},
+        "zero_field_regions": {"type": "array", "items": {"type": "integer"}},
+    }

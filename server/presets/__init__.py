@@ -1,0 +1,1 @@
+"""The presets and their thumbnails: ``/api/v1/presets``."""

@@ -1,0 +1,1 @@
+"""Segmentations of an image, region styles and their style-map previews."""

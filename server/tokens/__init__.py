@@ -1,0 +1,1 @@
+"""API tokens for programs: ``POST /api/v1/tokens``."""
