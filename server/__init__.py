@@ -60,7 +60,9 @@ def create_app(test_config=None, *, instance_path=None):
         With ``app.extensions["celery"]`` set.
     """
     from . import api, config, db, errors, health, pages
-    from .tasks import celery_init_app as _celery_init_app
+    from .celery_app import celery_init_app as _celery_init_app
+    # The worker tasks of every feature, so that a worker of this app knows them.
+    from .paintings import tasks as _paint_tasks  # noqa: F401
 
     app = Flask(__name__, instance_path=os.fspath(instance_path) if instance_path else None,
                 instance_relative_config=True,
@@ -97,7 +99,7 @@ def create_app(test_config=None, *, instance_path=None):
 
 
 def celery_init_app(app):
-    """Create (again) the Celery app of ``app``; see :mod:`server.tasks`."""
-    from .tasks import celery_init_app as _celery_init_app
+    """Create (again) the Celery app of ``app``; see :mod:`server.celery_app`."""
+    from .celery_app import celery_init_app as _celery_init_app
 
     return _celery_init_app(app)

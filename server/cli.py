@@ -78,7 +78,7 @@ def serve_command(argv):
 
     from . import create_app
     from .embedded import EmbeddedWorker, recover_jobs, warm_up
-    from .tasks import broker_url, is_filesystem_broker
+    from .celery_app import broker_url, is_filesystem_broker
     from .watchdog import Watchdog
 
     app = create_app(instance_path=_instance_path(args.instance))

@@ -11,8 +11,8 @@ import logging
 import os
 import threading
 
-from .jobs import requeue_after_restart
-from .tasks import is_filesystem_broker
+from .celery_app import is_filesystem_broker
+from .paintings.recovery import requeue_after_restart
 
 __all__ = ["EmbeddedWorker", "recover_jobs", "warm_up"]
 
@@ -57,7 +57,7 @@ def warm_up(app):
     def run():
         from painter.style import PRESETS
 
-        from .thumbnails import thumbnail_png
+        from .presets.thumbnails import thumbnail_png
 
         try:
             for preset in PRESETS.values():

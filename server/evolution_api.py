@@ -43,11 +43,12 @@ import time
 from flask import Blueprint, current_app, jsonify, url_for
 from sqlalchemy import select, update
 
+from .celery_app import PUBLISH_RETRY
 from .db import get_db, is_id, new_id, read_blob, store_blob
 from .http import (IMMUTABLE, bad_request, bad_value, blob_response, conflict, iso, not_found,
                    owned, queue_unavailable)
 from .identity import current_owner_id
-from .models import Evolution, EvolutionCandidate, Image, Job, utcnow
+from .models import Evolution, EvolutionCandidate, Image, utcnow
 from .validation import max_size_field, read_json_object, seed_field
 
 __all__ = ["bp", "init_app", "EVOLVE_TASK", "render_candidate", "PreviewCache",
@@ -252,9 +253,7 @@ def _publish(candidate_ids):
     celery = current_app.extensions["celery"]
     queue = current_app.config["QUEUE_NAME"]
     group(celery.signature(EVOLVE_TASK, args=[cid], queue=queue, immutable=True)
-          for cid in candidate_ids).apply_async(
-        retry=True, retry_policy={"max_retries": 2, "interval_start": 0.1,
-                                  "interval_step": 0.2, "interval_max": 0.5})
+          for cid in candidate_ids).apply_async(retry=True, retry_policy=PUBLISH_RETRY)
 
 
 def _publish_or_503(candidate_ids):
@@ -327,11 +326,12 @@ def evolution_resource(evo):
         "painting_id": evo.painting_id,
         "created_at": iso(evo.created_at), "updated_at": iso(evo.updated_at),
         "links": {"self": link("evolutions.get_evolution"),
-                  "image": url_for("api.get_image", image_id=evo.image_id),
+                  "image": url_for("api.images.get_image", image_id=evo.image_id),
                   "ratings": link("evolutions.post_rating"),
                   "undo": link("evolutions.post_undo"),
                   "finish": link("evolutions.post_finish"),
-                  "painting": (url_for("api.get_painting", painting_id=evo.painting_id)
+                  "painting": (url_for("api.paintings.get_painting",
+                                       painting_id=evo.painting_id)
                                if evo.painting_id else None)},
     }
 
@@ -485,8 +485,8 @@ def post_undo(evolution_id):
 def post_finish(evolution_id):
     from painter.style import Style
 
-    from . import jobs
-    from .api import painting_accepted
+    from .paintings import service as paintings
+    from .paintings.resources import accepted
 
     evo = owned(Evolution, evolution_id, "evolution")
     body = read_json_object(allow_empty=True)
@@ -507,16 +507,15 @@ def post_finish(evolution_id):
         preset, style, segmentation = SEGMENTATION_SPACE, Style().to_dict(), decoded
     else:
         preset, style, segmentation = evo.space, decoded.to_dict(), None
-    job = jobs.create_job(evo.owner_id, evo.image_id, preset=preset, style=style,
-                          seed=evo.seed, max_size=max_size, ordering="random", lighting=True)
+    job = paintings.create_job(evo.owner_id, evo.image_id, preset=preset, style=style,
+                               seed=evo.seed, max_size=max_size, ordering="random",
+                               lighting=True, segmentation=segmentation)
     db = get_db()
-    if segmentation is not None:
-        db.execute(update(Job).where(Job.id == job.id).values(segmentation=segmentation))
-        job.segmentation = segmentation
     db.execute(update(Evolution).where(Evolution.id == evo.id)
                .values(painting_id=job.id, updated_at=utcnow()))
     db.commit()
-    return painting_accepted(job)
+    paintings.submit(job)
+    return accepted(job)
 
 
 @bp.get("/evolutions/<evolution_id>/candidates/<candidate_id>.png")

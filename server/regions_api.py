@@ -31,10 +31,9 @@ from .http import ApiError, bad_request, bad_value, blob_response, iso, not_foun
 from .models import Blob, Image, Job, Segmentation, utcnow
 from .validation import (as_int, check_elements, check_elements_shape, check_id_list_shape,
                          check_region_ids, check_region_styles_shape, check_style_shape,
-                         design_parameters, is_number, read_json_object, region_styles,
-                         type_name)
+                         is_number, read_json_object, region_styles, type_name)
 
-__all__ = ["bp", "segmentation_resource", "painting_design", "load_region_map",
+__all__ = ["bp", "segmentation_resource", "owned_segmentation", "load_region_map",
            "SEGMENT_MAX_SIZE", "PREVIEW_MAX_SIZE"]
 
 bp = Blueprint("regions_api", __name__, url_prefix="/api/v1")
@@ -53,7 +52,7 @@ def _owned_image(image_id):
     return owned(Image, image_id, "image")
 
 
-def _owned_segmentation(image, seg_id, field=None):
+def owned_segmentation(image, seg_id, field=None):
     seg = owned(Segmentation, seg_id, "segmentation", field)
     if seg.image_id != image.id:
         if field is None:
@@ -227,7 +226,7 @@ def post_segmentation(image_id):
 @bp.get("/images/<image_id>/segmentations/<seg_id>")
 def get_segmentation(image_id, seg_id):
     image = _owned_image(image_id)
-    return jsonify(segmentation_resource(_owned_segmentation(image, seg_id)))
+    return jsonify(segmentation_resource(owned_segmentation(image, seg_id)))
 
 
 @bp.put("/images/<image_id>/segmentations/<seg_id>")
@@ -236,7 +235,7 @@ def put_segmentation(image_id, seg_id):
     from painter.regions import RegionError, RegionMap
 
     image = _owned_image(image_id)
-    seg = _owned_segmentation(image, seg_id)
+    seg = owned_segmentation(image, seg_id)
     if request.mimetype == "image/png":
         data = request.get_data(cache=False)
         try:
@@ -271,7 +270,7 @@ def merge_segmentation(image_id, seg_id):
     from painter.regions import RegionError
 
     image = _owned_image(image_id)
-    seg = _owned_segmentation(image, seg_id)
+    seg = owned_segmentation(image, seg_id)
     body = read_json_object()
     for key in body:
         if key != "regions":
@@ -296,7 +295,7 @@ def merge_segmentation(image_id, seg_id):
 @bp.get("/images/<image_id>/segmentations/<seg_id>/labels.png")
 def get_segmentation_labels(image_id, seg_id):
     image = _owned_image(image_id)
-    seg = _owned_segmentation(image, seg_id)
+    seg = owned_segmentation(image, seg_id)
     data, _, sha = read_blob(get_db(), seg.blob_id)
     return _png_response(data, etag=sha, filename=f"segmentation-{seg.id}-labels.png")
 
@@ -304,7 +303,7 @@ def get_segmentation_labels(image_id, seg_id):
 @bp.get("/images/<image_id>/segmentations/<seg_id>/overlay.png")
 def get_segmentation_overlay(image_id, seg_id):
     image = _owned_image(image_id)
-    seg = _owned_segmentation(image, seg_id)
+    seg = owned_segmentation(image, seg_id)
     region_map = load_region_map(get_db(), seg)
     rgb = np.clip(np.rint(region_map.colored() * 255), 0, 255).astype(np.uint8)
     alpha = np.where(region_map.boundaries(), 255, _OVERLAY_ALPHA).astype(np.uint8)
@@ -316,43 +315,6 @@ def get_segmentation_overlay(image_id, seg_id):
     _, _, sha = read_blob(get_db(), seg.blob_id)
     return _png_response(buffer.getvalue(), etag=f"overlay-{sha}",
                          filename=f"segmentation-{seg.id}-overlay.png")
-
-
-# ------------------------------------------------------- painting requests
-def painting_design(params, image):
-    """Check a painting request's design inputs against its image (404 / 422).
-
-    Returns
-    -------
-    dict or None
-        What :func:`server.jobs.create_job` stores as ``Job.design``: the
-        checked inputs (full styles, canonical elements) plus
-        ``labels_blob_id``, the label PNG the job paints with (so later
-        edits of the segmentation do not change a queued painting).
-    """
-    from painter.style import Style
-
-    design = params.get("design")
-    if design is None:
-        return None
-    region_map = seg = None
-    if design["regions"] is not None:
-        seg = _owned_segmentation(image, design["regions"]["segmentation_id"],
-                                  field="regions.segmentation_id")
-        region_map = load_region_map(get_db(), seg)
-    out = design_parameters(design, shape=(image.height, image.width), region_map=region_map,
-                            preset=params["preset"], base_style=Style.from_dict(params["style"]))
-    if not (out["regions"] or out["elements"] or out["zero_field_regions"]):
-        return None
-    out["labels_blob_id"] = None if seg is None else seg.blob_id
-    return out
-
-
-def public_design(design):
-    """The design inputs as shown in a painting's ``parameters``."""
-    design = design or {}
-    return {"regions": design.get("regions"), "elements": design.get("elements", []),
-            "zero_field_regions": design.get("zero_field_regions", [])}
 
 
 # ------------------------------------------------------------- previews
@@ -428,7 +390,7 @@ def post_style_map(image_id):
     except StyleError as exc:
         field = f"style.{exc.field}" if exc.field else "style"
         raise bad_value(str(exc), field) from None
-    seg = _owned_segmentation(image, body["segmentation_id"], field="segmentation_id")
+    seg = owned_segmentation(image, body["segmentation_id"], field="segmentation_id")
     region_map = load_region_map(get_db(), seg)
     styles = region_styles(body["styles"], region_map.count, name="styles",
                            preset=preset.name, base_style=base)
@@ -497,7 +459,7 @@ def post_field_preview(image_id):
     max_size = _max_size(body)
     region_map, labels, count = None, None, 1
     if seg_id is not None:
-        seg = _owned_segmentation(image, seg_id, field="segmentation_id")
+        seg = owned_segmentation(image, seg_id, field="segmentation_id")
         region_map = load_region_map(get_db(), seg)
         labels, count = region_map.labels, region_map.count
     parsed = check_elements(elements, (image.height, image.width), labels)

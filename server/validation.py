@@ -7,7 +7,6 @@ preset or ordering) answer 422 ``invalid_value``.  Both name the field.
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import re
@@ -17,32 +16,14 @@ from flask import current_app, request
 from .http import ApiError, bad_request, bad_value
 
 __all__ = ["read_json_object", "type_name", "as_int", "is_number", "check_style_shape",
-           "seed_field", "max_size_field", "painting_parameters", "SEED_MAX",
-           "MAX_SIZE_RANGE", "ORDERING_PATTERN", "check_design_shape", "check_elements_shape",
-           "check_elements", "check_id_list_shape", "check_region_ids",
-           "check_region_styles_shape", "design_parameters", "region_styles"]
+           "seed_field", "max_size_field", "SEED_MAX", "MAX_SIZE_RANGE",
+           "check_elements_shape", "check_elements", "check_id_list_shape", "check_region_ids",
+           "check_region_styles_shape", "region_styles"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
 MAX_SIZE_RANGE = (16, 4096)
-PAINTING_FIELDS = ("image_id", "preset", "style", "seed", "max_size", "ordering", "lighting",
-                   "regions", "elements", "zero_field_regions")
-REGIONS_FIELDS = ("segmentation_id", "styles")
 REGION_STYLE_FIELDS = ("preset", "style")
 ELEMENT_FIELDS = ("kind", "x", "y", "rotation", "radius", "decay", "strength", "region")
-
-
-def _ordering_pattern():
-    """The text forms of an ordering: its grammar, exactly (see painter.ordering)."""
-    modes = {"H": "H\\((?:min|max|warm|cool)\\)", "S": "S\\((?:min|max)\\)",
-             "V": "V\\((?:min|max)\\)"}
-    bodies = "|".join("".join(modes[c] for c in order)
-                      for order in itertools.permutations("HSV"))
-    degrees = "(?:[0-9]|[1-9][0-9]|[12][0-9]{2}|3[0-5][0-9])(?:\\.[0-9]+)?"
-    return f"^(?:random|rgb-min|rgb-max|hsv:(?:{bodies})(?:@{degrees})?)$"
-
-
-#: A regular expression (ECMA 262 and Python alike) of the accepted orderings.
-ORDERING_PATTERN = _ordering_pattern()
 
 
 def type_name(value):
@@ -143,76 +124,6 @@ def max_size_field(body):
     return max_size
 
 
-def painting_parameters(body):
-    """Validate a ``POST /api/v1/paintings`` body.
-
-    Returns
-    -------
-    dict
-        ``image_id``, ``preset`` (name), ``style`` (the full style as a dict),
-        ``seed`` (int or None), ``max_size``, ``ordering`` (canonical text) and
-        ``lighting``.
-    """
-    from painter.errors import StyleError
-    from painter.ordering import parse_ordering
-    from painter.style import Style, get_preset
-
-    for key in body:
-        if key not in PAINTING_FIELDS:
-            raise bad_request(f"Unknown field {key!r}; known fields: "
-                               f"{', '.join(PAINTING_FIELDS)}.", key)
-    if "image_id" not in body:
-        raise bad_request("'image_id' is required.", "image_id")
-    image_id = body["image_id"]
-    if not isinstance(image_id, str):
-        raise bad_request(f"'image_id' must be a string, not {type_name(image_id)}.",
-                           "image_id")
-
-    preset_name = body.get("preset", "impressionist")
-    if not isinstance(preset_name, str):
-        raise bad_request(f"'preset' must be a string, not {type_name(preset_name)}.",
-                           "preset")
-    try:
-        preset = get_preset(preset_name)
-    except StyleError as exc:
-        raise bad_value(str(exc), "preset") from None
-
-    overrides = body.get("style", {})
-    check_style_shape(overrides)
-    try:
-        style = Style.from_dict(overrides, base=preset.style)
-    except StyleError as exc:
-        field = f"style.{exc.field}" if exc.field else "style"
-        raise bad_value(str(exc), field) from None
-
-    seed = seed_field(body)
-
-    max_size = max_size_field(body)
-
-    ordering = body.get("ordering", "random")
-    if not isinstance(ordering, str):
-        raise bad_request(f"'ordering' must be a string, not {type_name(ordering)}.",
-                           "ordering")
-    if not re.fullmatch(ORDERING_PATTERN, ordering):
-        raise bad_value(f"Invalid 'ordering' {ordering[:80]!r}: expected random, rgb-min, "
-                         "rgb-max or hsv: followed by H(min|max|warm|cool), S(min|max) and "
-                         "V(min|max) in any order, with an optional @<hue cut in [0, 360)>.",
-                         "ordering")
-    try:
-        ordering = parse_ordering(ordering).to_string()
-    except ValueError as exc:
-        raise bad_value(f"Invalid 'ordering': {exc}", "ordering") from None
-
-    lighting = body.get("lighting", True)
-    if not isinstance(lighting, bool):
-        raise bad_request(f"'lighting' must be a boolean, not {type_name(lighting)}.",
-                           "lighting")
-    design = check_design_shape(body)
-    return {"image_id": image_id, "preset": preset.name, "style": style.to_dict(),
-            "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting,
-            "design": design}
-
-
 # ------------------------------------------------ regions and field design
 def check_region_styles_shape(styles, name):
     """400 unless ``styles`` is ``{"<region id>": {"preset"?: str, "style"?: {...}}}``."""
@@ -274,41 +185,6 @@ def check_id_list_shape(ids, name):
         if as_int(value) is None:
             raise bad_request(f"'{name}[{i}]' must be an integer region id, got "
                                f"{value!r}.", f"{name}[{i}]")
-
-
-def check_design_shape(body):
-    """The shape checks (400) of ``regions``, ``elements`` and ``zero_field_regions``.
-
-    Returns
-    -------
-    dict or None
-        The three fields as given (``regions`` None when absent), or None when
-        the body has none of them.
-    """
-    if not any(key in body for key in ("regions", "elements", "zero_field_regions")):
-        return None
-    regions = body.get("regions")
-    if regions is not None:
-        if not isinstance(regions, dict):
-            raise bad_request(f"'regions' must be an object with 'segmentation_id' and "
-                               f"'styles', not {type_name(regions)}.", "regions")
-        for key in regions:
-            if key not in REGIONS_FIELDS:
-                raise bad_request(f"Unknown field {key!r} in 'regions'; known fields: "
-                                   f"{', '.join(REGIONS_FIELDS)}.", f"regions.{key}")
-        for key in REGIONS_FIELDS:
-            if key not in regions:
-                raise bad_request(f"'regions.{key}' is required.", f"regions.{key}")
-        if not isinstance(regions["segmentation_id"], str):
-            raise bad_request("'regions.segmentation_id' must be a string, not "
-                               f"{type_name(regions['segmentation_id'])}.",
-                               "regions.segmentation_id")
-        check_region_styles_shape(regions["styles"], "regions.styles")
-    elements = body.get("elements", [])
-    check_elements_shape(elements)
-    zero = body.get("zero_field_regions", [])
-    check_id_list_shape(zero, "zero_field_regions")
-    return {"regions": regions, "elements": elements, "zero_field_regions": zero}
 
 
 def region_styles(styles, count, *, name, preset, base_style):
@@ -389,39 +265,3 @@ def check_elements(elements, shape, labels, name="elements"):
             raise bad_value(message, field) from None
         out.append(element.to_dict())
     return out
-
-
-def design_parameters(design, *, shape, region_map, preset, base_style):
-    """The value checks (422) of the design inputs, given the segmentation.
-
-    Parameters
-    ----------
-    design : dict
-        From :func:`check_design_shape`.
-    shape : (int, int)
-        ``(H, W)`` of the image (element positions are in image pixels).
-    region_map : RegionMap or None
-        The segmentation named by ``design["regions"]``.
-    preset : str
-    base_style : Style
-        The painting's preset and full style (the default of region entries).
-
-    Returns
-    -------
-    dict
-        ``{"regions": {"segmentation_id", "styles": {"<id>": {"preset", "style"}}}
-        | None, "elements": [...], "zero_field_regions": [...]}`` with full
-        styles and canonical elements.
-    """
-    labels = None if region_map is None else region_map.labels
-    count = 1 if region_map is None else region_map.count
-    regions = None
-    if design["regions"] is not None:
-        styles = region_styles(design["regions"]["styles"], count, name="regions.styles",
-                               preset=preset, base_style=base_style)
-        regions = {"segmentation_id": design["regions"]["segmentation_id"],
-                   "styles": {str(rid): {"preset": name, "style": style.to_dict()}
-                              for rid, (name, style) in sorted(styles.items())}}
-    elements = check_elements(design["elements"], shape, labels)
-    zero = check_region_ids(design["zero_field_regions"], count, "zero_field_regions")
-    return {"regions": regions, "elements": elements, "zero_field_regions": zero}

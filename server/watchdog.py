@@ -1,4 +1,4 @@
-"""The watchdog: a thread that runs :func:`server.jobs.check_jobs` periodically.
+"""The watchdog: a thread that runs :func:`server.paintings.recovery.check_jobs` periodically.
 
 ``painterly serve`` runs one beside its embedded worker and ``painterly
 worker`` one in each worker's main process; their checks are conditional
@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 import threading
 
-from .jobs import check_jobs
+from .paintings.recovery import check_jobs
 
 __all__ = ["Watchdog"]
 

@@ -12,7 +12,8 @@ __all__ = ["schemas", "paths"]
 def schemas():
     from painter.style import PRESETS
 
-    from ..validation import MAX_SIZE_RANGE, ORDERING_PATTERN, SEED_MAX
+    from ..validation import MAX_SIZE_RANGE, SEED_MAX
+    from .validation import ORDERING_PATTERN
 
     preset_names = list(PRESETS)
     return {

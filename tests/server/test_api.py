@@ -214,14 +214,14 @@ def test_delete_of_queued_painting_cancels_it(bare_client, astronaut_png):
 
 
 def test_cancelled_queued_job_is_never_painted(bare_app, bare_client, astronaut_png):
-    from server import jobs
+    from server.paintings import worker
 
     image = upload_ok(bare_client, astronaut_png)
     painting = start_painting(bare_client, image["id"])
     bare_client.delete(painting["links"]["self"])
     # The job's message is still on the broker: its delivery does nothing.
     with bare_app.app_context():
-        assert jobs.run_job(painting["id"]) == jobs.Outcome.SKIPPED
+        assert worker.run_job(painting["id"]) == worker.Outcome.SKIPPED
     body = bare_client.get(painting["links"]["self"]).get_json()
     assert body["status"] == "cancelled" and body["started_at"] is None
     assert body["attempts"] == 0

@@ -74,13 +74,13 @@ def _in_context(app, fn, *args, **kwargs):
 # ----------------------------------------------------- duplicate delivery
 def test_job_delivered_three_times_is_painted_and_stored_once(bare_app, bare_client,
                                                               astronaut_png):
-    from server import jobs
+    from server.paintings import tasks, worker
 
     image = upload_ok(bare_client, astronaut_png)
     painting = start_painting(bare_client, image["id"], max_size=32)
     celery = bare_app.extensions["celery"]
     for _ in range(2):
-        celery.send_task(jobs.PAINT_TASK, args=[painting["id"]],
+        celery.send_task(tasks.PAINT_TASK, args=[painting["id"]],
                          queue=bare_app.config["QUEUE_NAME"])
     follow = start_painting(bare_client, image["id"], max_size=16)
     with worker_for(bare_app, concurrency=1):
@@ -91,26 +91,26 @@ def test_job_delivered_three_times_is_painted_and_stored_once(bare_app, bare_cli
     assert body["status"] == "done" and body["attempts"] == 1
     assert _result_kinds(bare_app, painting["id"]) == STORED
     # Yet another delivery, now run by hand, does nothing.
-    assert _in_context(bare_app, jobs.run_job, painting["id"]) == jobs.Outcome.SKIPPED
+    assert _in_context(bare_app, worker.run_job, painting["id"]) == worker.Outcome.SKIPPED
 
 
 def test_storing_a_result_twice_keeps_one(bare_app, bare_client, astronaut_png):
     from painter.painting import paint
     from painter.style import get_preset
 
-    from server import jobs
-    from server.results import encode_painting
+    from server.paintings import worker
+    from server.paintings.results import encode_painting
 
     image = upload_ok(bare_client, astronaut_png)
     painting = start_painting(bare_client, image["id"], max_size=32)
     with bare_app.app_context():
-        claim, job = jobs._claim(painting["id"], "test")
+        claim, job = worker._claim(painting["id"], "test")
         assert claim is not None
         result = paint(np.full((16, 16, 3), 0.5, np.float32),
                        get_preset("pointillist").style, seed=1)
         outputs = encode_painting(result)
-        assert jobs._store_result(job.id, claim, result, outputs, {"total": 0.1})
-        assert not jobs._store_result(job.id, claim, result, outputs, {"total": 0.1})
+        assert worker._store_result(job.id, claim, result, outputs, {"total": 0.1})
+        assert not worker._store_result(job.id, claim, result, outputs, {"total": 0.1})
     assert _result_kinds(bare_app, painting["id"]) == STORED
 
 
@@ -168,26 +168,26 @@ def test_claim_past_the_redelivery_cap_fails(make_app, astronaut_png):
 
 
 def test_delivery_while_a_live_attempt_runs_is_busy(bare_app, bare_client, astronaut_png):
-    from server import jobs
+    from server.paintings import worker
 
     image = upload_ok(bare_client, astronaut_png)
     painting = start_painting(bare_client, image["id"], max_size=32)
     _set_job(bare_app, painting["id"], status="running", claim="f" * 32, attempts=1,
              started_at=_ago(1), heartbeat_at=_ago(0))
-    assert _in_context(bare_app, jobs.run_job, painting["id"]) == jobs.Outcome.BUSY
+    assert _in_context(bare_app, worker.run_job, painting["id"]) == worker.Outcome.BUSY
     row = _job_row(bare_app, painting["id"])
     assert row.status == "running" and row.claim == "f" * 32 and row.attempts == 1
 
 
 def test_redelivery_takes_over_a_job_whose_worker_died(bare_app, bare_client, astronaut_png):
-    from server import jobs
+    from server.paintings import worker
 
     image = upload_ok(bare_client, astronaut_png)
     painting = start_painting(bare_client, image["id"], max_size=32)
     stale = bare_app.config["JOB_STALE_AFTER"] + 5
     _set_job(bare_app, painting["id"], status="running", claim="e" * 32, attempts=1,
              started_at=_ago(stale), heartbeat_at=_ago(stale))
-    assert _in_context(bare_app, jobs.run_job, painting["id"]) == jobs.Outcome.DONE
+    assert _in_context(bare_app, worker.run_job, painting["id"]) == worker.Outcome.DONE
     row = _job_row(bare_app, painting["id"])
     assert row.status == "done" and row.attempts == 2
 

@@ -1,21 +1,34 @@
-"""Celery wiring (Flask's Celery guide) and the thin painting task.
+"""Celery wiring (Flask's Celery guide): the Celery app of a Flask app, and how
+messages are published to it.
 
 :func:`celery_init_app` builds the Celery app of a Flask app; its tasks run
 inside the Flask application context.  The broker is the kombu filesystem
 transport in the instance folder unless ``BROKER_URL`` (environment
 ``PAINTERLY_BROKER_URL``, e.g. ``redis://127.0.0.1:6379/0``) names another.
-Results are not kept by Celery: the jobs table holds them.
+Results are not kept by Celery: the jobs table holds them.  The tasks live
+with their features (``server.paintings.tasks``, ``server.evolutions.tasks``);
+this module knows none of them.
 """
 
 from __future__ import annotations
 
 import os
 
-from celery import Celery, Task, shared_task
+from celery import Celery, Task
+from flask import current_app
 
-from . import jobs
+__all__ = ["celery_init_app", "celery_app", "broker_url", "is_filesystem_broker",
+           "PUBLISH_RETRY"]
 
-__all__ = ["celery_init_app", "broker_url", "is_filesystem_broker", "paint_task"]
+#: How a web server retries handing a message to the broker before the
+#: request fails with 503 (``retry_policy`` of Celery's publishing calls).
+PUBLISH_RETRY = {"max_retries": 2, "interval_start": 0.1, "interval_step": 0.2,
+                 "interval_max": 0.5}
+
+
+def celery_app(app=None):
+    """The Celery app of ``app`` (default: the current Flask app)."""
+    return (app or current_app).extensions["celery"]
 
 
 def broker_url(app):
@@ -80,30 +93,13 @@ def celery_init_app(app):
             with app.app_context():
                 return self.run(*args, **kwargs)
 
-    celery_app = Celery(app.name, task_cls=FlaskTask)
-    celery_app.config_from_object(celery_config(app))
+    celery = Celery(app.name, task_cls=FlaskTask)
+    celery.config_from_object(celery_config(app))
     # Unlike Flask's guide, no ``set_default()`` here: a worker looks a task
     # up in Celery's *current* app, so a process holding several apps (tests)
     # must make the worker's app current when the worker starts, and only
     # then (``server.embedded``; ``celery worker`` does it by itself).  The web
     # side never relies on a current app: it publishes through
     # ``app.extensions["celery"]``.
-    app.extensions["celery"] = celery_app
-    return celery_app
-
-
-@shared_task(bind=True, name=jobs.PAINT_TASK, acks_late=True, reject_on_worker_lost=True,
-             ignore_result=True, max_retries=None)
-def paint_task(self, job_id):
-    """Paint one job (thin: the work is :func:`server.jobs.run_job`)."""
-    from flask import current_app
-
-    outcome = jobs.run_job(job_id, hostname=self.request.hostname)
-    if outcome == jobs.Outcome.BUSY:
-        # Delivered again while the row says running: a redelivery after the
-        # worker died (or a duplicate).  Look again once a live attempt would
-        # have beaten; the attempt counter caps how often a job is redone.
-        retries = self.request.retries or 0
-        if retries < current_app.config["JOB_MAX_ATTEMPTS"]:
-            raise self.retry(countdown=current_app.config["JOB_STALE_AFTER"] + 1)
-    return outcome
+    app.extensions["celery"] = celery
+    return celery

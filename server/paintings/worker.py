@@ -1,4 +1,4 @@
-"""Painting jobs: the life of a row in ``jobs``, independent of Celery.
+"""A painting job on a worker: claim, paint, store, stop; independent of Celery.
 
 The jobs table is the source of truth; the broker only carries job ids.  An
 attempt to run a job first *claims* it with a conditional update that stamps
@@ -27,19 +27,18 @@ import threading
 import time
 
 from flask import current_app
-from sqlalchemy import delete, select, update
+from sqlalchemy import update
 from sqlalchemy.exc import IntegrityError
 
-from .db import get_db, new_id, read_blob
-from .models import ACTIVE_STATUSES, Blob, Image, Job, Result, utcnow
+from ..db import get_db, new_id, read_blob
+from ..images.service import image_pixels
+from ..models import Image, Job, utcnow
 from .results import encode_painting, store_results
 
-__all__ = ["PAINT_TASK", "create_job", "enqueue", "cancel_job", "delete_job",
-           "run_job", "check_jobs", "requeue_after_restart", "Outcome"]
+__all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
 
 log = logging.getLogger(__name__)
 
-PAINT_TASK = "painterly.paint"
 
 class Outcome:
     """What :func:`run_job` did with a delivery."""
@@ -63,70 +62,6 @@ def _config(name):
     return current_app.config[name]
 
 
-# --------------------------------------------------------------- web side
-def create_job(owner_id, image_id, *, preset, style, seed, max_size, ordering, lighting,
-               design=None):
-    """Insert a queued job (committed) and return it; call :func:`enqueue` next.
-
-    ``design``: the checked region styles and field design
-    (:func:`server.regions_api.painting_design`), or None.
-    """
-    db = get_db()
-    now = utcnow()
-    job = Job(id=new_id(), owner_id=owner_id, image_id=image_id, status="queued",
-              progress=0.0, created_at=now, queued_at=now, preset=preset, style=style,
-              seed=seed, max_size=max_size, ordering=ordering, lighting=lighting,
-              design=design)
-    db.add(job)
-    db.commit()
-    return job
-
-
-def enqueue(job_id):
-    """Publish the job id on the broker.
-
-    Raises
-    ------
-    Exception
-        Whatever the broker connection raises; the caller decides.
-    """
-    celery = current_app.extensions["celery"]
-    celery.send_task(PAINT_TASK, args=[job_id], queue=_config("QUEUE_NAME"),
-                     retry=True, retry_policy={"max_retries": 2, "interval_start": 0.1,
-                                               "interval_step": 0.2, "interval_max": 0.5})
-
-
-def fail_unqueued(job_id, message):
-    """Mark a job that could not be published as failed."""
-    db = get_db()
-    db.execute(update(Job).where(Job.id == job_id, Job.status == "queued")
-               .values(status="failed", error_code="broker_unavailable",
-                       error_message=message, finished_at=utcnow()))
-    db.commit()
-
-
-def cancel_job(job_id):
-    """Cancel a queued or running job; returns True if it was active."""
-    db = get_db()
-    result = db.execute(update(Job).where(Job.id == job_id, Job.status.in_(ACTIVE_STATUSES))
-                        .values(status="cancelled", stage="cancelled", claim=None,
-                                finished_at=utcnow()))
-    db.commit()
-    return result.rowcount == 1
-
-
-def delete_job(job_id):
-    """Delete a finished job and its result blobs (committed)."""
-    db = get_db()
-    blob_ids = db.scalars(select(Result.blob_id).where(Result.job_id == job_id)).all()
-    db.execute(delete(Result).where(Result.job_id == job_id))
-    if blob_ids:
-        db.execute(delete(Blob).where(Blob.id.in_(blob_ids)))
-    db.execute(delete(Job).where(Job.id == job_id))
-    db.commit()
-
-
-# ------------------------------------------------------------ worker side
 def _claim(job_id, hostname):
     """Claim a job for this attempt; returns ``(claim, job)`` or ``(None, outcome)``."""
     db = get_db()
@@ -218,7 +153,7 @@ class Heartbeat:
     """
 
     def __init__(self, app, job_id, claim, *, interval):
-        from .db import database
+        from ..db import database
 
         self.database = database(app)
         self.job_id = job_id
@@ -253,15 +188,14 @@ class Heartbeat:
 
 def _paint(job, reporter):
     """Decode the job's image and run the engine; returns the Painting."""
-    from painter.imageio import load_image, resize_to_max
+    from painter.imageio import resize_to_max
     from painter.studio import paint_designed
     from painter.style import Style
 
     db = get_db()
     image = db.get(Image, job.image_id)
-    data, _, _ = read_blob(db, image.blob_id)
     reporter(0.0, "loading")
-    pixels = load_image(data, max_pixels=_config("MAX_IMAGE_PIXELS"))
+    pixels = image_pixels(image)
     if job.segmentation is not None:      # finished from an evolution (issue 6)
         from painter.segpaint import SegmentationParams, paint_segmented, prepare
 
@@ -396,91 +330,3 @@ def _stop_reason(exc):
             return "timeout"
         exc = exc.__cause__ or exc.__context__
     return "error"
-
-
-# -------------------------------------------------------------- watchdog
-def check_jobs(*, now=None):
-    """Fail or requeue running jobs stuck past their limits.
-
-    * running longer than ``JOB_TIME_LIMIT`` (plus the stale margin) -> failed
-      ``timeout``;
-    * no heartbeat for ``JOB_STALE_AFTER`` seconds -> queued again and
-      republished, or failed ``worker_lost`` once ``JOB_MAX_ATTEMPTS`` attempts
-      were made.
-
-    Every change is conditional on the claim seen, so several watchdogs (one
-    per web server and worker) can run at once.
-
-    Returns
-    -------
-    dict
-        ``{"failed": [...ids], "requeued": [...ids]}``.
-    """
-    db = get_db()
-    now = now or utcnow()
-    stale_after = dt.timedelta(seconds=_config("JOB_STALE_AFTER"))
-    hard_cutoff = now - dt.timedelta(seconds=_config("JOB_TIME_LIMIT")) - stale_after
-    stale_cutoff = now - stale_after
-    failed, requeued = [], []
-    rows = db.execute(select(Job.id, Job.claim, Job.started_at, Job.heartbeat_at, Job.attempts)
-                      .where(Job.status == "running")).all()
-    for job_id, claim, started_at, heartbeat_at, attempts in rows:
-        guard = (Job.id == job_id, Job.status == "running",
-                 Job.claim == claim if claim is not None else Job.claim.is_(None))
-        if started_at is not None and started_at < hard_cutoff:
-            values = dict(status="failed", error_code="timeout", claim=None, finished_at=now,
-                          error_message=f"The painting ran longer than the limit of "
-                                        f"{_config('JOB_TIME_LIMIT')} s.")
-            bucket = failed
-        elif heartbeat_at is None or heartbeat_at < stale_cutoff:
-            if attempts >= _config("JOB_MAX_ATTEMPTS"):
-                values = dict(status="failed", error_code="worker_lost", claim=None,
-                              finished_at=now,
-                              error_message=f"The worker painting this stopped responding "
-                                            f"({attempts} attempts).")
-                bucket = failed
-            else:
-                values = dict(status="queued", claim=None, stage="requeued", queued_at=now)
-                bucket = requeued
-        else:
-            continue
-        result = db.execute(update(Job).where(*guard).values(**values))
-        db.commit()
-        if result.rowcount == 1:
-            bucket.append(job_id)
-    for job_id in requeued:
-        log.warning("job %s: worker lost, requeued", job_id)
-        _publish_or_fail(job_id)
-    for job_id in failed:
-        log.warning("job %s: failed by the watchdog", job_id)
-    return {"failed": failed, "requeued": requeued}
-
-
-def _publish_or_fail(job_id):
-    try:
-        enqueue(job_id)
-    except Exception as exc:
-        log.error("job %s: could not be published: %s", job_id, exc)
-        fail_unqueued(job_id, "The job could not be handed to a worker: the broker is "
-                              "unavailable.")
-
-
-def requeue_after_restart():
-    """Republish every queued job (embedded mode, after a restart).
-
-    The embedded filesystem queue loses a message the moment a worker takes
-    it, and a restart may lose messages still in memory; the jobs table is the
-    truth, so every queued job is published again (duplicates are harmless:
-    a delivery of a job that is no longer queued does nothing).
-
-    Returns
-    -------
-    list of str
-        The ids republished.
-    """
-    db = get_db()
-    ids = db.scalars(select(Job.id).where(Job.status == "queued")
-                     .order_by(Job.created_at)).all()
-    for job_id in ids:
-        _publish_or_fail(job_id)
-    return list(ids)

@@ -17,8 +17,8 @@ from flask import current_app
 from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 
-from .db import get_db, read_blob, store_blob
-from .models import Blob
+from ..db import get_db, read_blob, store_blob
+from ..models import Blob
 
 __all__ = ["thumbnail_png", "cache_key"]
 

@@ -20,8 +20,8 @@ import numpy as np
 from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 
-from .db import get_db, read_blob, store_blob
-from .models import Result
+from ..db import get_db, read_blob, store_blob
+from ..models import Result
 
 __all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob"]
 

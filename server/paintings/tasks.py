@@ -1,0 +1,28 @@
+"""The painting task: thin, the work is :func:`server.paintings.worker.run_job`."""
+
+from __future__ import annotations
+
+from celery import shared_task
+
+from .worker import Outcome, run_job
+
+__all__ = ["PAINT_TASK", "paint_task"]
+
+PAINT_TASK = "painterly.paint"
+
+
+@shared_task(bind=True, name=PAINT_TASK, acks_late=True, reject_on_worker_lost=True,
+             ignore_result=True, max_retries=None)
+def paint_task(self, job_id):
+    """Paint one job."""
+    from flask import current_app
+
+    outcome = run_job(job_id, hostname=self.request.hostname)
+    if outcome == Outcome.BUSY:
+        # Delivered again while the row says running: a redelivery after the
+        # worker died (or a duplicate).  Look again once a live attempt would
+        # have beaten; the attempt counter caps how often a job is redone.
+        retries = self.request.retries or 0
+        if retries < current_app.config["JOB_MAX_ATTEMPTS"]:
+            raise self.retry(countdown=current_app.config["JOB_STALE_AFTER"] + 1)
+    return outcome

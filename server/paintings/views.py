@@ -1,0 +1,97 @@
+"""Painting jobs: start (``POST /api/v1/paintings``), list, poll, cancel or delete,
+and download the finished painting as PNG, SVG or stroke JSON."""
+
+from __future__ import annotations
+
+import secrets
+
+from flask import Blueprint, current_app, jsonify, request
+from sqlalchemy import select
+
+from ..db import get_db
+from ..http import ApiError, blob_response, not_found, owned
+from ..identity import current_owner_id
+from ..models import Image, Job
+from ..validation import read_json_object
+from . import service
+from .design import painting_design
+from .resources import accepted, painting_resource
+from .results import RESULT_KINDS, result_blob
+from .validation import painting_parameters
+
+__all__ = ["bp"]
+
+bp = Blueprint("paintings", __name__)
+
+
+@bp.post("/paintings")
+def post_painting():
+    owner_id = current_owner_id()
+    params = painting_parameters(read_json_object())
+    image = owned(Image, params["image_id"], "image", field="image_id")
+    seed = params["seed"] if params["seed"] is not None else secrets.randbits(32)
+    design = painting_design(params, image)
+    job = service.create_job(owner_id, image.id, preset=params["preset"],
+                             style=params["style"], seed=seed, max_size=params["max_size"],
+                             ordering=params["ordering"], lighting=params["lighting"],
+                             design=design)
+    service.submit(job)
+    return accepted(job)
+
+
+@bp.get("/paintings")
+def list_paintings():
+    limit_text = request.args.get("limit")
+    limit = current_app.config["LIST_LIMIT"]
+    if limit_text is not None:
+        if not limit_text.isdigit() or not 1 <= int(limit_text) <= 1000:
+            raise ApiError(400, "invalid_request", "'limit' must be an integer in [1, 1000].",
+                           field="limit")
+        limit = int(limit_text)
+    rows = get_db().scalars(select(Job).where(Job.owner_id == current_owner_id())
+                            .order_by(Job.created_at.desc(), Job.id.desc()).limit(limit)).all()
+    return jsonify({"paintings": [painting_resource(job) for job in rows]})
+
+
+@bp.get("/paintings/<painting_id>")
+def get_painting(painting_id):
+    return jsonify(painting_resource(owned(Job, painting_id, "painting")))
+
+
+@bp.delete("/paintings/<painting_id>")
+def delete_painting(painting_id):
+    job = owned(Job, painting_id, "painting")
+    if service.cancel_job(job.id):
+        db = get_db()
+        db.refresh(job)
+        return jsonify(painting_resource(job)), 202
+    service.delete_job(job.id)
+    return "", 204
+
+
+def _result(painting_id, kind):
+    job = owned(Job, painting_id, "painting")
+    if job.status != "done":
+        raise ApiError(409, "not_ready", f"The painting is {job.status}, not done; its files "
+                       "exist once its status is 'done'.")
+    found = result_blob(job, kind)
+    if found is None:
+        raise not_found("result")
+    data, media_type, sha = found
+    name = RESULT_KINDS[kind][1]
+    return blob_response(data, media_type, etag=sha, filename=f"{job.id}-{name}")
+
+
+@bp.get("/paintings/<painting_id>/painting.png")
+def get_painting_png(painting_id):
+    return _result(painting_id, "png")
+
+
+@bp.get("/paintings/<painting_id>/painting.svg")
+def get_painting_svg(painting_id):
+    return _result(painting_id, "svg")
+
+
+@bp.get("/paintings/<painting_id>/strokes.json")
+def get_painting_strokes(painting_id):
+    return _result(painting_id, "strokes")
