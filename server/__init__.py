@@ -83,8 +83,6 @@ def create_app(test_config=None, *, instance_path=None):
     _celery_init_app(app)
     app.register_blueprint(pages.bp)
     app.register_blueprint(api.bp)
-    from . import regions_api
-    app.register_blueprint(regions_api.bp)
     app.register_blueprint(health.bp)
     from . import evolution_api
     evolution_api.init_app(app)

@@ -10,15 +10,17 @@ from __future__ import annotations
 
 from flask import Blueprint, jsonify
 
+from .field import views as field
 from .images import views as images
 from .paintings import views as paintings
 from .presets import views as presets
+from .regions import views as regions
 from .tokens import views as tokens
 
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
-for _feature in (tokens, images, presets, paintings):
+for _feature in (tokens, images, presets, paintings, regions, field):
     bp.register_blueprint(_feature.bp)
 
 

@@ -20,7 +20,7 @@ task of its own; the nine tasks of a generation are published as one Celery
   the existing paintings machinery at full size: the chosen candidate (or the
   GA's best genome) painted by the preset's painter, or by
   :func:`painter.segpaint.paint_segmented` for the ``segmentation`` space
-  (the job's ``segmentation`` column; :mod:`server.jobs` reads it);
+  (the job's ``segmentation`` column; :mod:`server.paintings.worker` reads it);
 * ``GET .../candidates/{candidate_id}.png`` -> the preview (409 until done).
 
 The render task is thin and idempotent: it loads the candidate by id, skips it

@@ -9,21 +9,20 @@ from __future__ import annotations
 
 import json
 import math
-import re
 
 from flask import current_app, request
 
 from .http import ApiError, bad_request, bad_value
 
 __all__ = ["read_json_object", "type_name", "as_int", "is_number", "check_style_shape",
-           "seed_field", "max_size_field", "SEED_MAX", "MAX_SIZE_RANGE",
-           "check_elements_shape", "check_elements", "check_id_list_shape", "check_region_ids",
-           "check_region_styles_shape", "region_styles"]
+           "check_fields", "preset_and_style", "seed_field", "max_size_field", "preview_size_field", "SEED_MAX",
+           "MAX_SIZE_RANGE", "PREVIEW_MAX_SIZE", "PREVIEW_SIZE_RANGE"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
 MAX_SIZE_RANGE = (16, 4096)
-REGION_STYLE_FIELDS = ("preset", "style")
-ELEMENT_FIELDS = ("kind", "x", "y", "rotation", "radius", "decay", "strength", "region")
+#: Default and range of the longest side of a preview (style map, field).
+PREVIEW_MAX_SIZE = 512
+PREVIEW_SIZE_RANGE = (16, 2048)
 
 
 def type_name(value):
@@ -100,6 +99,45 @@ def check_style_shape(style, name="style"):
             raise bad_request(f"'{field}' must be an integer, got {value!r}.", field)
 
 
+def check_fields(body, allowed, *, where=None):
+    """400 naming the first field of ``body`` not in ``allowed``."""
+    for key in body:
+        if key not in allowed:
+            inside = f" in '{where}'" if where else ""
+            field = f"{where}.{key}" if where else key
+            raise bad_request(f"Unknown field {key!r}{inside}; known fields: "
+                              f"{', '.join(allowed)}.", field)
+
+
+def preset_and_style(body):
+    """The ``preset`` (default impressionist) and ``style`` overrides of a body.
+
+    Returns
+    -------
+    (Preset, Style)
+        The preset and the full style (its style with the overrides).
+    """
+    from painter.errors import StyleError
+    from painter.style import Style, get_preset
+
+    preset_name = body.get("preset", "impressionist")
+    if not isinstance(preset_name, str):
+        raise bad_request(f"'preset' must be a string, not {type_name(preset_name)}.",
+                          "preset")
+    try:
+        preset = get_preset(preset_name)
+    except StyleError as exc:
+        raise bad_value(str(exc), "preset") from None
+    overrides = body.get("style", {})
+    check_style_shape(overrides)
+    try:
+        style = Style.from_dict(overrides, base=preset.style)
+    except StyleError as exc:
+        field = f"style.{exc.field}" if exc.field else "style"
+        raise bad_value(str(exc), field) from None
+    return preset, style
+
+
 def seed_field(body):
     """The optional ``seed`` of a request body: an int in [0, SEED_MAX] or None."""
     seed = body.get("seed")
@@ -124,144 +162,13 @@ def max_size_field(body):
     return max_size
 
 
-# ------------------------------------------------ regions and field design
-def check_region_styles_shape(styles, name):
-    """400 unless ``styles`` is ``{"<region id>": {"preset"?: str, "style"?: {...}}}``."""
-    if not isinstance(styles, dict):
-        raise bad_request(f"'{name}' must be an object mapping region ids to "
-                           f"{{preset, style}}, not {type_name(styles)}.", name)
-    for key, entry in styles.items():
-        field = f"{name}.{key}"
-        if not isinstance(entry, dict):
-            raise bad_request(f"'{field}' must be an object with 'preset' and/or 'style', "
-                               f"not {type_name(entry)}.", field)
-        for sub in entry:
-            if sub not in REGION_STYLE_FIELDS:
-                raise bad_request(f"Unknown field {sub!r} in '{field}'; known fields: "
-                                   f"{', '.join(REGION_STYLE_FIELDS)}.", f"{field}.{sub}")
-        if "preset" in entry and not isinstance(entry["preset"], str):
-            raise bad_request(f"'{field}.preset' must be a string, not "
-                               f"{type_name(entry['preset'])}.", f"{field}.preset")
-        if "style" in entry:
-            check_style_shape(entry["style"], f"{field}.style")
-
-
-def check_elements_shape(elements, name="elements"):
-    """400 unless ``elements`` is a list of design element objects of the right types."""
-    if not isinstance(elements, list):
-        raise bad_request(f"'{name}' must be an array of design elements, not "
-                           f"{type_name(elements)}.", name)
-    for i, item in enumerate(elements):
-        where = f"{name}[{i}]"
-        if not isinstance(item, dict):
-            raise bad_request(f"'{where}' must be an object, not {type_name(item)}.", where)
-        for key, value in item.items():
-            field = f"{where}.{key}"
-            if key not in ELEMENT_FIELDS:
-                raise bad_request(f"Unknown field {key!r} in '{where}'; known fields: "
-                                   f"{', '.join(ELEMENT_FIELDS)}.", field)
-            if key == "kind":
-                if not isinstance(value, str):
-                    raise bad_request(f"'{field}' must be a string, not "
-                                       f"{type_name(value)}.", field)
-            elif key == "region":
-                if value is not None and as_int(value) is None:
-                    raise bad_request(f"'{field}' must be an integer region id or null, "
-                                       f"got {value!r}.", field)
-            elif not is_number(value):
-                raise bad_request(f"'{field}' must be a number, not {type_name(value)}.",
-                                   field)
-        for key in ("kind", "x", "y"):
-            if key not in item:
-                raise bad_request(f"'{where}.{key}' is required.", f"{where}.{key}")
-
-
-def check_id_list_shape(ids, name):
-    """400 unless ``ids`` is a list of integers."""
-    if not isinstance(ids, list):
-        raise bad_request(f"'{name}' must be an array of region ids, not "
-                           f"{type_name(ids)}.", name)
-    for i, value in enumerate(ids):
-        if as_int(value) is None:
-            raise bad_request(f"'{name}[{i}]' must be an integer region id, got "
-                               f"{value!r}.", f"{name}[{i}]")
-
-
-def region_styles(styles, count, *, name, preset, base_style):
-    """Validate region style entries against a region map of ``count`` regions (422).
-
-    An entry's style is its ``preset`` (default ``preset``, the painting's)
-    with its ``style`` overrides; an entry without ``preset`` starts from
-    ``base_style`` (the painting's full style, top-level overrides included).
-
-    Returns
-    -------
-    dict of int to (str, Style)
-        Region id -> (preset name, full style).
-    """
-    from painter.errors import StyleError
-    from painter.style import Style, get_preset
-
-    if not styles:
-        raise bad_value(f"'{name}' needs at least one region with a style; the others "
-                         "get theirs by diffusion.", name)
-    out = {}
-    for key, entry in styles.items():
-        field = f"{name}.{key}"
-        rid = int(key) if re.fullmatch(r"0|[1-9][0-9]{0,5}", key) else None
-        if rid is None or rid >= count:
-            raise bad_value(f"Unknown region id {key!r} in '{name}' (field {key}): the "
-                             f"segmentation has regions 0 .. {count - 1}.", field)
-        try:
-            if "preset" in entry:
-                entry_preset = get_preset(entry["preset"])
-                preset_name, base = entry_preset.name, entry_preset.style
-            else:
-                preset_name, base = preset, base_style
-        except StyleError as exc:
-            raise bad_value(f"'{field}.preset': {exc}", f"{field}.preset") from None
-        try:
-            style = Style.from_dict(entry.get("style", {}), base=base)
-        except StyleError as exc:
-            sub = f"{field}.style.{exc.field}" if exc.field else f"{field}.style"
-            raise bad_value(f"'{sub}': {exc}", sub) from None
-        out[rid] = (preset_name, style)
-    return out
-
-
-def check_region_ids(ids, count, name):
-    """422 naming the id unless every id lies in ``0 .. count - 1``; returns sorted ints."""
-    out = set()
-    for i, value in enumerate(ids):
-        rid = as_int(value)
-        if not 0 <= rid < count:
-            raise bad_value(f"Unknown region id {rid} in '{name}' (field {name}[{i}]): the "
-                             f"region ids are 0 .. {count - 1}.", f"{name}[{i}]")
-        out.add(rid)
-    return sorted(out)
-
-
-def check_elements(elements, shape, labels, name="elements"):
-    """Parse design elements against the image (422 naming e.g. ``elements[2].x``).
-
-    Returns
-    -------
-    list of dict
-        The elements' canonical JSON (:meth:`DesignElement.to_dict`).
-    """
-    from painter.design import DesignError, DesignElement
-
-    out = []
-    for i, item in enumerate(elements):
-        prefix = f"{name}[{i}]."
-        try:
-            element = DesignElement.from_dict(item, shape=shape, regions=labels, prefix=prefix)
-        except DesignError as exc:
-            field = exc.field or f"{name}[{i}]"
-            message = str(exc)
-            last = field.split(".")[-1]
-            if last not in message:
-                message = f"{field}: {message}"
-            raise bad_value(message, field) from None
-        out.append(element.to_dict())
-    return out
+def preview_size_field(body):
+    """The ``max_size`` of a preview request (default :data:`PREVIEW_MAX_SIZE`)."""
+    value = body.get("max_size", PREVIEW_MAX_SIZE)
+    size = as_int(value)
+    if size is None:
+        raise bad_request(f"'max_size' must be an integer, got {value!r}.", "max_size")
+    lo, hi = PREVIEW_SIZE_RANGE
+    if not lo <= size <= hi:
+        raise bad_value(f"'max_size' must lie in [{lo}, {hi}], got {size}.", "max_size")
+    return size

@@ -10,11 +10,12 @@ result, with full styles and canonical elements.
 from __future__ import annotations
 
 from ..db import get_db
+from ..field.validation import check_elements, check_elements_shape
 from ..http import bad_request
-from ..regions_api import load_region_map, owned_segmentation
-from ..validation import (check_elements, check_elements_shape, check_id_list_shape,
-                          check_region_ids, check_region_styles_shape, region_styles,
-                          type_name)
+from ..regions.service import load_region_map, owned_segmentation
+from ..regions.validation import (check_id_list_shape, check_region_ids,
+                                  check_region_styles_shape, region_styles)
+from ..validation import check_fields, type_name
 
 __all__ = ["check_design_shape", "design_parameters", "painting_design", "public_design"]
 
@@ -37,10 +38,7 @@ def check_design_shape(body):
         if not isinstance(regions, dict):
             raise bad_request(f"'regions' must be an object with 'segmentation_id' and "
                                f"'styles', not {type_name(regions)}.", "regions")
-        for key in regions:
-            if key not in REGIONS_FIELDS:
-                raise bad_request(f"Unknown field {key!r} in 'regions'; known fields: "
-                                   f"{', '.join(REGIONS_FIELDS)}.", f"regions.{key}")
+        check_fields(regions, REGIONS_FIELDS, where="regions")
         for key in REGIONS_FIELDS:
             if key not in regions:
                 raise bad_request(f"'regions.{key}' is required.", f"regions.{key}")

@@ -7,7 +7,7 @@ import itertools
 import re
 
 from ..http import bad_request, bad_value
-from ..validation import check_style_shape, max_size_field, seed_field, type_name
+from ..validation import check_fields, max_size_field, preset_and_style, seed_field, type_name
 from .design import check_design_shape
 
 __all__ = ["painting_parameters", "ORDERING_PATTERN", "PAINTING_FIELDS"]
@@ -40,14 +40,9 @@ def painting_parameters(body):
         ``seed`` (int or None), ``max_size``, ``ordering`` (canonical text) and
         ``lighting``.
     """
-    from painter.errors import StyleError
     from painter.ordering import parse_ordering
-    from painter.style import Style, get_preset
 
-    for key in body:
-        if key not in PAINTING_FIELDS:
-            raise bad_request(f"Unknown field {key!r}; known fields: "
-                               f"{', '.join(PAINTING_FIELDS)}.", key)
+    check_fields(body, PAINTING_FIELDS)
     if "image_id" not in body:
         raise bad_request("'image_id' is required.", "image_id")
     image_id = body["image_id"]
@@ -55,23 +50,7 @@ def painting_parameters(body):
         raise bad_request(f"'image_id' must be a string, not {type_name(image_id)}.",
                            "image_id")
 
-    preset_name = body.get("preset", "impressionist")
-    if not isinstance(preset_name, str):
-        raise bad_request(f"'preset' must be a string, not {type_name(preset_name)}.",
-                           "preset")
-    try:
-        preset = get_preset(preset_name)
-    except StyleError as exc:
-        raise bad_value(str(exc), "preset") from None
-
-    overrides = body.get("style", {})
-    check_style_shape(overrides)
-    try:
-        style = Style.from_dict(overrides, base=preset.style)
-    except StyleError as exc:
-        field = f"style.{exc.field}" if exc.field else "style"
-        raise bad_value(str(exc), field) from None
-
+    preset, style = preset_and_style(body)
     seed = seed_field(body)
 
     max_size = max_size_field(body)

@@ -30,9 +30,10 @@ from flask import current_app
 from sqlalchemy import update
 from sqlalchemy.exc import IntegrityError
 
-from ..db import get_db, new_id, read_blob
+from ..db import get_db, new_id
 from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
+from ..regions.service import stored_region_map
 from .results import encode_painting, store_results
 
 __all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
@@ -212,15 +213,13 @@ def _paint(job, reporter):
 def _design_inputs(db, design, image):
     """The stored region styles and field design of a job, as
     :func:`painter.studio.paint_designed` takes them (at the image's size)."""
-    from painter.regions import RegionMap
     from painter.style import Style
 
     if not design:
         return {}
     regions = region_styles = None
     if design.get("labels_blob_id"):
-        data, _, _ = read_blob(db, design["labels_blob_id"])
-        regions = RegionMap.from_label_png(data, shape=(image.height, image.width))
+        regions = stored_region_map(db, design["labels_blob_id"], (image.height, image.width))
         if design.get("regions"):
             region_styles = {int(k): Style.from_dict(v["style"])
                              for k, v in design["regions"]["styles"].items()}

@@ -1,0 +1,65 @@
+"""Checks of design elements (field preview and painting requests): 400 for the
+wrong shape, 422 naming e.g. ``elements[2].x`` for values outside the image."""
+
+from __future__ import annotations
+
+from ..http import bad_request, bad_value
+from ..validation import as_int, check_fields, is_number, type_name
+
+__all__ = ["check_elements_shape", "check_elements", "ELEMENT_FIELDS"]
+
+ELEMENT_FIELDS = ("kind", "x", "y", "rotation", "radius", "decay", "strength", "region")
+
+
+def check_elements_shape(elements, name="elements"):
+    """400 unless ``elements`` is a list of design element objects of the right types."""
+    if not isinstance(elements, list):
+        raise bad_request(f"'{name}' must be an array of design elements, not "
+                           f"{type_name(elements)}.", name)
+    for i, item in enumerate(elements):
+        where = f"{name}[{i}]"
+        if not isinstance(item, dict):
+            raise bad_request(f"'{where}' must be an object, not {type_name(item)}.", where)
+        check_fields(item, ELEMENT_FIELDS, where=where)
+        for key, value in item.items():
+            field = f"{where}.{key}"
+            if key == "kind":
+                if not isinstance(value, str):
+                    raise bad_request(f"'{field}' must be a string, not "
+                                       f"{type_name(value)}.", field)
+            elif key == "region":
+                if value is not None and as_int(value) is None:
+                    raise bad_request(f"'{field}' must be an integer region id or null, "
+                                       f"got {value!r}.", field)
+            elif not is_number(value):
+                raise bad_request(f"'{field}' must be a number, not {type_name(value)}.",
+                                   field)
+        for key in ("kind", "x", "y"):
+            if key not in item:
+                raise bad_request(f"'{where}.{key}' is required.", f"{where}.{key}")
+
+
+def check_elements(elements, shape, labels, name="elements"):
+    """Parse design elements against the image (422 naming e.g. ``elements[2].x``).
+
+    Returns
+    -------
+    list of dict
+        The elements' canonical JSON (:meth:`DesignElement.to_dict`).
+    """
+    from painter.design import DesignError, DesignElement
+
+    out = []
+    for i, item in enumerate(elements):
+        prefix = f"{name}[{i}]."
+        try:
+            element = DesignElement.from_dict(item, shape=shape, regions=labels, prefix=prefix)
+        except DesignError as exc:
+            field = exc.field or f"{name}[{i}]"
+            message = str(exc)
+            last = field.split(".")[-1]
+            if last not in message:
+                message = f"{field}: {message}"
+            raise bad_value(message, field) from None
+        out.append(element.to_dict())
+    return out
