@@ -62,6 +62,8 @@ def create_app(test_config=None, *, instance_path=None):
     from . import api, config, db, errors, health, pages
     from .celery_app import celery_init_app as _celery_init_app
     # The worker tasks of every feature, so that a worker of this app knows them.
+    from .evolutions import cache as evolve_cache
+    from .evolutions import tasks as _evolve_tasks  # noqa: F401
     from .paintings import tasks as _paint_tasks  # noqa: F401
 
     app = Flask(__name__, instance_path=os.fspath(instance_path) if instance_path else None,
@@ -84,8 +86,7 @@ def create_app(test_config=None, *, instance_path=None):
     app.register_blueprint(pages.bp)
     app.register_blueprint(api.bp)
     app.register_blueprint(health.bp)
-    from . import evolution_api
-    evolution_api.init_app(app)
+    evolve_cache.init_app(app)
 
     @app.after_request
     def _security_headers(response):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from flask import Blueprint, jsonify
 
+from .evolutions import views as evolutions
 from .field import views as field
 from .images import views as images
 from .paintings import views as paintings
@@ -20,7 +21,7 @@ from .tokens import views as tokens
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
-for _feature in (tokens, images, presets, paintings, regions, field):
+for _feature in (tokens, images, presets, paintings, regions, field, evolutions):
     bp.register_blueprint(_feature.bp)
 
 

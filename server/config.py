@@ -46,6 +46,11 @@ DEFAULTS = {
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,
+    # Evolutions: longest side of the candidate previews, GA population size
+    # (seed 000), prepared images kept per process.
+    "EVOLVE_PREVIEW_SIZE": 384,
+    "EVOLVE_POPULATION": 1000,
+    "EVOLVE_CACHE_SIZE": 8,
 }
 
 _SECRET_FILE = "secret_key"

@@ -1,1 +1,37 @@
-"""Interactive genetic search sessions ("evolutions")."""
+"""Interactive genetic search sessions ("evolutions", issue 6).
+
+A session is a row of ``evolutions`` holding the state of a
+:class:`painter.evolution.InteractiveGA` (seed, options, every rating with the
+genome it rated) and rows of ``evolution_candidates``: the candidates shown,
+each rendered at preview size (``EVOLVE_PREVIEW_SIZE``, 384 px) by a Celery
+task of its own; the nine tasks of a generation are published as one Celery
+``group``, so several workers share a generation.
+
+* ``POST /api/v1/evolutions`` ``{image_id, space, seed?}`` -> 201, the first
+  candidates (queued; poll ``GET`` until they are ``done``);
+* ``POST .../ratings`` ``{candidate_id, score}`` -> 200, the next generation;
+  a candidate not of the current generation -> 409 ``stale_candidate``; a
+  score outside [-1, 1] or NaN -> 422; of two racing ratings (or undos) one
+  wins and the other gets 409: both are conditional updates on the session's
+  ``revision``;
+* ``POST .../undo`` -> 200, the previous generation (its candidates are shown
+  again, renderings included); 409 ``nothing_to_undo``;
+* ``POST .../finish`` ``{candidate_id?, max_size?}`` -> 202, a painting job of
+  the existing paintings machinery at full size: the chosen candidate (or the
+  GA's best genome) painted by the preset's painter, or by
+  :func:`painter.segpaint.paint_segmented` for the ``segmentation`` space
+  (the job's ``segmentation`` column; :mod:`server.paintings.worker` reads it);
+* ``GET .../candidates/{candidate_id}.png`` -> the preview (409 until done).
+
+The render task is thin and idempotent: it loads the candidate by id, skips it
+when done, renders, and stores the PNG blob with an update conditional on the
+candidate not being done yet.  The work every candidate of an image shares
+(the decoded preview-size photo and, for the segmentation space, its
+:func:`painter.segpaint.prepare` result) is kept in a small per-process LRU
+cache on the app (``app.extensions["painterly.evolve_cache"]``).
+
+Modules: ``ga`` (the engine's GA of a session row), ``service`` (start, rate,
+undo, finish; publishing the renders), ``render`` (the worker body),
+``cache`` (the per-process LRU), ``tasks`` (the Celery task), ``resources``
+(JSON), ``validation``, ``views``, ``openapi``.
+"""

@@ -15,8 +15,8 @@ def schemas():
     from painter.style import PRESETS
 
     from ..validation import MAX_SIZE_RANGE, SEED_MAX
-    from ..evolution_api import SEGMENTATION_SPACE
     from ..models import CANDIDATE_STATUSES
+    from .ga import SEGMENTATION_SPACE
 
     id_ = _ID
     number = {"type": "number"}

@@ -259,7 +259,7 @@ def test_finish_paints_at_full_size(client, image_id, space):
 
 
 def test_render_task_is_idempotent(bare_app, bare_client, astronaut_png):
-    from server.evolution_api import render_candidate
+    from server.evolutions.render import render_candidate
 
     image = upload_ok(bare_client, astronaut_png)["id"]
     evo = _create(bare_client, image, seed=9)

@@ -1,0 +1,66 @@
+"""The per-process cache of what every candidate of an image shares: the decoded
+preview-size photo and, for the segmentation space, its
+:func:`painter.segpaint.prepare` result (``app.extensions["painterly.evolve_cache"]``)."""
+
+from __future__ import annotations
+
+import collections
+import threading
+
+from flask import current_app
+
+__all__ = ["PreviewCache", "init_app", "preview_cache"]
+
+_KEY = "painterly.evolve_cache"
+
+
+def init_app(app):
+    """Give ``app`` its cache, of ``EVOLVE_CACHE_SIZE`` entries."""
+    app.extensions[_KEY] = PreviewCache(app.config["EVOLVE_CACHE_SIZE"])
+
+
+def preview_cache(app=None):
+    """The cache of ``app`` (default: the current app)."""
+    return (app or current_app).extensions[_KEY]
+
+
+class PreviewCache:
+    """A thread-safe LRU of values computed once per key (one computation at a time per key).
+
+    Parameters
+    ----------
+    capacity : int
+        Entries kept; the least recently used is dropped beyond it.
+    """
+
+    def __init__(self, capacity):
+        self.capacity = max(1, int(capacity))
+        self._items = collections.OrderedDict()
+        self._lock = threading.Lock()
+        self._key_locks = {}
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, key, compute):
+        """The value of ``key``, calling ``compute()`` if it is not cached."""
+        with self._lock:
+            if key in self._items:
+                self._items.move_to_end(key)
+                self.hits += 1
+                return self._items[key]
+            key_lock = self._key_locks.setdefault(key, threading.Lock())
+        with key_lock:
+            with self._lock:
+                if key in self._items:
+                    self._items.move_to_end(key)
+                    self.hits += 1
+                    return self._items[key]
+            value = compute()
+            with self._lock:
+                self.misses += 1
+                self._items[key] = value
+                self._items.move_to_end(key)
+                while len(self._items) > self.capacity:
+                    self._items.popitem(last=False)
+                self._key_locks.pop(key, None)
+            return value

@@ -1,0 +1,99 @@
+"""The worker body of a candidate's preview: render it at ``evo.preview_size`` and
+store the PNG, idempotently (the update is conditional on the candidate not
+being done yet)."""
+
+from __future__ import annotations
+
+import time
+
+from sqlalchemy import update
+
+from ..db import get_db, store_blob
+from ..images.service import image_pixels
+from ..models import Evolution, EvolutionCandidate, Image
+from .cache import preview_cache
+from .ga import load_space
+
+__all__ = ["render_candidate"]
+
+
+def _preview_pixels(image, size):
+    def compute():
+        pixels = image_pixels(image, max_size=size)
+        pixels.setflags(write=False)
+        return pixels
+
+    return preview_cache().get(("pixels", image.id, size), compute)
+
+
+def _prepared(image, size):
+    from painter.segpaint import prepare
+
+    return preview_cache().get(("segmented", image.id, size),
+                               lambda: prepare(_preview_pixels(image, size), max_size=size))
+
+
+def _render(evo, image, genome):
+    """PNG bytes of one candidate at preview size."""
+    from painter.imageio import encode_png
+    from painter.painting import paint
+    from painter.segpaint import SegmentationParams, paint_segmented
+
+    space = load_space(evo)
+    if space.kind == "segmentation":
+        params = SegmentationParams.from_dict(space.decode(genome))
+        painting = paint_segmented(_prepared(image, evo.preview_size), params, seed=evo.seed)
+    else:
+        painting = paint(_preview_pixels(image, evo.preview_size), space.decode(genome),
+                         seed=evo.seed)
+    return encode_png(painting.canvas)
+
+
+def render_candidate(candidate_id):
+    """Render one candidate's preview and store it (idempotent).
+
+    Returns
+    -------
+    str
+        ``"done"``, ``"failed"``, or ``"skipped"`` (missing or done already,
+        or stored meanwhile by a duplicate delivery).
+    """
+    from painter.errors import PainterError
+
+    db = get_db()
+    cand = db.get(EvolutionCandidate, candidate_id)
+    if cand is None or cand.status == "done":
+        return "skipped"
+    db.execute(update(EvolutionCandidate)
+               .where(EvolutionCandidate.id == candidate_id,
+                      EvolutionCandidate.status != "done")
+               .values(status="running"))
+    db.commit()
+    evo = db.get(Evolution, cand.evolution_id)
+    image = db.get(Image, evo.image_id) if evo is not None else None
+    if image is None:
+        return "skipped"
+    started = time.perf_counter()
+    try:
+        png = _render(evo, image, cand.genome)
+    except (PainterError, ValueError) as exc:
+        db.rollback()
+        db.execute(update(EvolutionCandidate)
+                   .where(EvolutionCandidate.id == candidate_id,
+                          EvolutionCandidate.status != "done")
+                   .values(status="failed", error_message=str(exc)[:2000]))
+        db.commit()
+        return "failed"
+    seconds = time.perf_counter() - started
+    blob = store_blob(db, png, kind="evolve.candidate", media_type="image/png")
+    db.flush()
+    result = db.execute(update(EvolutionCandidate)
+                        .where(EvolutionCandidate.id == candidate_id,
+                               EvolutionCandidate.status != "done")
+                        .values(status="done", blob_id=blob.id,
+                                render_seconds=round(seconds, 6), error_message=None))
+    if result.rowcount != 1:
+        db.rollback()
+        return "skipped"
+    db.commit()
+    return "done"

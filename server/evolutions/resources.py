@@ -1,0 +1,56 @@
+"""The JSON form of a session and its current candidates."""
+
+from __future__ import annotations
+
+from flask import url_for
+
+from ..http import iso
+from .ga import decoded_params, load_space
+from .service import current_candidates
+
+__all__ = ["evolution_resource", "candidate_resource"]
+
+
+def candidate_resource(evo, cand, space):
+    """The JSON form of a candidate."""
+    return {"id": cand.id, "generation": cand.generation, "position": cand.position,
+            "genome": cand.genome, "params": decoded_params(space, cand.genome),
+            "fitness": cand.fitness, "status": cand.status,
+            "error": cand.error_message if cand.status == "failed" else None,
+            "render_seconds": cand.render_seconds,
+            "image_url": url_for("api.evolutions.get_candidate_png", evolution_id=evo.id,
+                                 candidate_id=cand.id)}
+
+
+def evolution_resource(evo):
+    """The JSON form of a session and its current candidates."""
+    from painter import evolution
+
+    space = load_space(evo)
+    candidates = current_candidates(evo)
+    statuses = {c.status for c in candidates}
+    status = ("failed" if "failed" in statuses else
+              "ready" if statuses <= {"done"} else "rendering")
+    # The engine's stopping rule, on the statistics stored at every step.
+    converged = evolution.has_converged(evo.history)
+
+    def link(endpoint):
+        return url_for(f"api.evolutions.{endpoint}", evolution_id=evo.id)
+
+    return {
+        "id": evo.id, "image_id": evo.image_id, "space": evo.space, "seed": evo.seed,
+        "generation": evo.generation, "status": status, "converged": converged,
+        "preview_size": evo.preview_size, "parameter_names": list(space.names),
+        "candidates": [candidate_resource(evo, c, space) for c in candidates],
+        "ratings": evo.ratings, "fitness_history": evo.history,
+        "painting_id": evo.painting_id,
+        "created_at": iso(evo.created_at), "updated_at": iso(evo.updated_at),
+        "links": {"self": link("get_evolution"),
+                  "image": url_for("api.images.get_image", image_id=evo.image_id),
+                  "ratings": link("post_rating"),
+                  "undo": link("post_undo"),
+                  "finish": link("post_finish"),
+                  "painting": (url_for("api.paintings.get_painting",
+                                       painting_id=evo.painting_id)
+                               if evo.painting_id else None)},
+    }

@@ -1,0 +1,180 @@
+"""Sessions on the web side: start, rate, undo, finish into a painting job, and
+hand each generation's renders to the workers.
+
+Rating and undo are conditional updates on the session's ``revision``: of two
+racing requests one wins and the other gets 409 ``conflict``.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from flask import current_app
+from sqlalchemy import select, update
+
+from ..celery_app import PUBLISH_RETRY, celery_app
+from ..db import get_db, is_id, new_id
+from ..http import conflict, iso, queue_unavailable
+from ..identity import ensure_owner
+from ..models import Evolution, EvolutionCandidate, utcnow
+from ..paintings import service as paintings
+from .ga import SEGMENTATION_SPACE, history, load_ga, load_space, new_ga
+from .tasks import EVOLVE_TASK
+
+__all__ = ["start", "rate", "undo", "finish", "current_candidates", "publish"]
+
+log = logging.getLogger(__name__)
+
+
+def start(owner_id, image, space, seed):
+    """A new session on ``image`` (committed), its first candidates queued and published."""
+    ensure_owner(owner_id)
+    ga = new_ga(space, seed)
+    db = get_db()
+    now = utcnow()
+    evo = Evolution(id=new_id(), owner_id=owner_id, image_id=image.id, space=space, seed=seed,
+                    generation=0, revision=0,
+                    preview_size=int(current_app.config["EVOLVE_PREVIEW_SIZE"]),
+                    state=ga.to_dict(), ratings=[], history=history(ga), sets=[0],
+                    created_at=now, updated_at=now)
+    db.add(evo)
+    db.flush()
+    rows = _candidate_rows(evo.id, 0, ga)
+    db.add_all(rows)
+    db.commit()
+    publish([r.id for r in rows])
+    return evo
+
+
+def rate(evo, candidate_id, score):
+    """Rate a current candidate: the session moves to its next generation.
+
+    Raises
+    ------
+    ApiError
+        409 ``stale_candidate`` for a candidate not of the current generation,
+        409 ``conflict`` when another rating or undo won the race, 503.
+    """
+    revision, sets = evo.revision, list(evo.sets)
+    db = get_db()
+    cand = db.get(EvolutionCandidate, candidate_id) if is_id(candidate_id) else None
+    if cand is None or cand.evolution_id != evo.id or cand.set_no != sets[-1]:
+        raise conflict("stale_candidate",
+                       f"Candidate {candidate_id[:40]!r} is not in the current generation "
+                       f"{evo.generation} of this session.")
+    ga = load_ga(evo)
+    ga.rate(cand.engine_id, float(score))
+    rating = {"candidate_id": cand.id, "engine_id": cand.engine_id, "genome": cand.genome,
+              "score": float(score), "generation": cand.generation,
+              "created_at": iso(utcnow())}
+    new_set = revision + 1
+    _advance(evo, revision, ga, [*evo.ratings, rating], [*sets, new_set])
+    rows = _candidate_rows(evo.id, new_set, ga)
+    db.add_all(rows)
+    db.commit()
+    publish([r.id for r in rows])
+    db.refresh(evo)
+
+
+def undo(evo):
+    """Revert the last rating: the previous generation is current again.
+
+    Raises
+    ------
+    ApiError
+        409 ``nothing_to_undo``, 409 ``conflict`` (a racing request won), 503.
+    """
+    if not evo.ratings:
+        raise conflict("nothing_to_undo", "There is no rating to undo in this session.")
+    revision, sets = evo.revision, list(evo.sets)
+    ga = load_ga(evo)
+    ga.undo()
+    _advance(evo, revision, ga, evo.ratings[:-1], sets[:-1])
+    db = get_db()
+    db.commit()
+    db.refresh(evo)
+    # The restored candidates were rendered before; a failed one is tried again.
+    retry = [c.id for c in current_candidates(evo) if c.status == "failed"]
+    if retry:
+        db.execute(update(EvolutionCandidate).where(EvolutionCandidate.id.in_(retry))
+                   .values(status="queued", error_message=None))
+        db.commit()
+        publish(retry)
+
+
+def finish(evo, genome, max_size):
+    """Paint ``genome`` (or, for None, the GA's best) at full size as a painting job.
+
+    Returns
+    -------
+    Job
+        Queued and handed to the workers (503 if the broker refused it).
+    """
+    from painter.style import Style
+
+    space = load_space(evo)
+    if genome is None:
+        genome = load_ga(evo).best().tolist()
+    decoded = space.decode(genome)
+    if space.kind == "segmentation":
+        preset, style, segmentation = SEGMENTATION_SPACE, Style().to_dict(), decoded
+    else:
+        preset, style, segmentation = evo.space, decoded.to_dict(), None
+    job = paintings.create_job(evo.owner_id, evo.image_id, preset=preset, style=style,
+                               seed=evo.seed, max_size=max_size, ordering="random",
+                               lighting=True, segmentation=segmentation)
+    db = get_db()
+    db.execute(update(Evolution).where(Evolution.id == evo.id)
+               .values(painting_id=job.id, updated_at=utcnow()))
+    db.commit()
+    paintings.submit(job)
+    return job
+
+
+def current_candidates(evo):
+    """The rows of the session's current generation, in display order."""
+    return get_db().scalars(select(EvolutionCandidate)
+                            .where(EvolutionCandidate.evolution_id == evo.id,
+                                   EvolutionCandidate.set_no == evo.sets[-1])
+                            .order_by(EvolutionCandidate.position)).all()
+
+
+def publish(candidate_ids):
+    """Publish one render task per candidate as a Celery group, so several workers
+    share a generation; a broker that refuses fails the candidates and answers 503."""
+    from celery import group
+
+    try:
+        celery = celery_app()
+        queue = current_app.config["QUEUE_NAME"]
+        group(celery.signature(EVOLVE_TASK, args=[cid], queue=queue, immutable=True)
+              for cid in candidate_ids).apply_async(retry=True, retry_policy=PUBLISH_RETRY)
+    except Exception as exc:
+        log.error("could not publish candidate renders: %s", exc)
+        db = get_db()
+        db.execute(update(EvolutionCandidate).where(EvolutionCandidate.id.in_(candidate_ids))
+                   .values(status="failed", error_message="The broker is unavailable."))
+        db.commit()
+        raise queue_unavailable() from None
+
+
+def _candidate_rows(evo_id, set_no, ga):
+    return [EvolutionCandidate(
+        id=new_id(), evolution_id=evo_id, set_no=set_no, generation=ga.generation,
+        position=position, engine_id=cand.id, genome=cand.genome.tolist(),
+        fitness=float(cand.fitness), status="queued")
+        for position, cand in enumerate(ga.candidates)]
+
+
+def _advance(evo, revision, ga, ratings, sets):
+    """Write the session's new state if nobody changed it since ``revision``."""
+    db = get_db()
+    result = db.execute(update(Evolution)
+                        .where(Evolution.id == evo.id, Evolution.revision == revision)
+                        .values(revision=revision + 1, generation=ga.generation,
+                                state=ga.to_dict(), ratings=ratings, history=history(ga),
+                                sets=sets, updated_at=utcnow()))
+    if result.rowcount != 1:
+        db.rollback()
+        raise conflict("conflict", "The session changed meanwhile (another rating or undo "
+                                   "won); reload it and rate again.")
