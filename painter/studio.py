@@ -403,4 +403,3 @@ def _region_id(value, count, name):
         raise DesignError(f"{name}: unknown region id {value!r}; ids are 0 .. {count - 1}",
                           field=name)
     return int(value)
-

@@ -15,8 +15,9 @@ from flask import current_app, request
 from .http import ApiError, bad_request, bad_value
 
 __all__ = ["read_json_object", "type_name", "as_int", "is_number", "check_style_shape",
-           "check_fields", "preset_and_style", "seed_field", "max_size_field", "preview_size_field", "SEED_MAX",
-           "MAX_SIZE_RANGE", "PREVIEW_MAX_SIZE", "PREVIEW_SIZE_RANGE"]
+           "check_fields", "preset_and_style", "seed_field", "max_size_field",
+           "preview_size_field", "SEED_MAX", "MAX_SIZE_RANGE", "PREVIEW_MAX_SIZE",
+           "PREVIEW_SIZE_RANGE"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
 MAX_SIZE_RANGE = (16, 4096)
@@ -29,7 +30,7 @@ def type_name(value):
     """How a JSON value's type is named in messages ("an object", "null", ...)."""
     return {dict: "an object", list: "an array", str: "a string", bool: "a boolean",
             int: "an integer", float: "a number", type(None): "null"}.get(type(value),
-                                                                         type(value).__name__)
+                                                                          type(value).__name__)
 
 
 def read_json_object(*, allow_empty=False):
@@ -85,12 +86,12 @@ def check_style_shape(style, name="style"):
     info = {p["name"]: p for p in Style.parameter_info()}
     if not isinstance(style, dict):
         raise bad_request(f"'{name}' must be an object of style fields, not "
-                           f"{type_name(style)}.", name)
+                          f"{type_name(style)}.", name)
     for key, value in style.items():
         field = f"{name}.{key}"
         if key not in info:
             raise bad_request(f"Unknown style field {key!r}; known fields: "
-                               f"{', '.join(info)}.", field)
+                              f"{', '.join(info)}.", field)
         if not is_number(value):
             kind = "an integer" if info[key]["integer"] else "a number"
             raise bad_request(f"'{field}' must be {kind}, not {type_name(value)}.", field)
@@ -155,7 +156,7 @@ def max_size_field(body):
     max_size = as_int(body.get("max_size", current_app.config["DEFAULT_MAX_SIZE"]))
     if max_size is None:
         raise bad_request(f"'max_size' must be an integer, got {body['max_size']!r}.",
-                           "max_size")
+                          "max_size")
     lo, hi = MAX_SIZE_RANGE
     if not lo <= max_size <= hi:
         raise bad_value(f"'max_size' must lie in [{lo}, {hi}], got {max_size}.", "max_size")

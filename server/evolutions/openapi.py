@@ -141,7 +141,8 @@ def paths():
             "summary": "Rate one current candidate; answers the next generation.",
             "requestBody": {"required": True, "content": json_content(ref("RatingRequest"))},
             "responses": {"200": {"description": "The evolution at its next generation.",
-                                  "content": json_content(ref("Evolution"))}, **errors(*body_errors)}}},
+                                  "content": json_content(ref("Evolution"))},
+                          **errors(*body_errors)}}},
         "/api/v1/evolutions/{evolution_id}/undo": {"post": {
             "operationId": "undoRating", "tags": ["evolutions"], "parameters": [evo_id],
             "summary": "Revert the last rating (the previous generation is shown again).",

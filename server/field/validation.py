@@ -15,7 +15,7 @@ def check_elements_shape(elements, name="elements"):
     """400 unless ``elements`` is a list of design element objects of the right types."""
     if not isinstance(elements, list):
         raise bad_request(f"'{name}' must be an array of design elements, not "
-                           f"{type_name(elements)}.", name)
+                          f"{type_name(elements)}.", name)
     for i, item in enumerate(elements):
         where = f"{name}[{i}]"
         if not isinstance(item, dict):
@@ -26,14 +26,14 @@ def check_elements_shape(elements, name="elements"):
             if key == "kind":
                 if not isinstance(value, str):
                     raise bad_request(f"'{field}' must be a string, not "
-                                       f"{type_name(value)}.", field)
+                                      f"{type_name(value)}.", field)
             elif key == "region":
                 if value is not None and as_int(value) is None:
                     raise bad_request(f"'{field}' must be an integer region id or null, "
-                                       f"got {value!r}.", field)
+                                      f"got {value!r}.", field)
             elif not is_number(value):
                 raise bad_request(f"'{field}' must be a number, not {type_name(value)}.",
-                                   field)
+                                  field)
         for key in ("kind", "x", "y"):
             if key not in item:
                 raise bad_request(f"'{where}.{key}' is required.", f"{where}.{key}")

@@ -37,15 +37,15 @@ def check_design_shape(body):
     if regions is not None:
         if not isinstance(regions, dict):
             raise bad_request(f"'regions' must be an object with 'segmentation_id' and "
-                               f"'styles', not {type_name(regions)}.", "regions")
+                              f"'styles', not {type_name(regions)}.", "regions")
         check_fields(regions, REGIONS_FIELDS, where="regions")
         for key in REGIONS_FIELDS:
             if key not in regions:
                 raise bad_request(f"'regions.{key}' is required.", f"regions.{key}")
         if not isinstance(regions["segmentation_id"], str):
             raise bad_request("'regions.segmentation_id' must be a string, not "
-                               f"{type_name(regions['segmentation_id'])}.",
-                               "regions.segmentation_id")
+                              f"{type_name(regions['segmentation_id'])}.",
+                              "regions.segmentation_id")
         check_region_styles_shape(regions["styles"], "regions.styles")
     elements = body.get("elements", [])
     check_elements_shape(elements)
@@ -109,7 +109,7 @@ def painting_design(params, image):
     region_map = seg = None
     if design["regions"] is not None:
         seg = owned_segmentation(image, design["regions"]["segmentation_id"],
-                                  field="regions.segmentation_id")
+                                 field="regions.segmentation_id")
         region_map = load_region_map(get_db(), seg)
     out = design_parameters(design, shape=(image.height, image.width), region_map=region_map,
                             preset=params["preset"], base_style=Style.from_dict(params["style"]))

@@ -114,7 +114,8 @@ def paths():
                                      "204": {"description": "Deleted."}, **errors(404)}}},
         "/api/v1/paintings/{painting_id}/painting.png": {"get": {
             "operationId": "getPaintingPng", "tags": ["paintings"], "parameters": [painting_id],
-            "responses": {**file_response("The painting as PNG.", "image/png"), **errors(404, 409)}}},
+            "responses": {**file_response("The painting as PNG.", "image/png"),
+                          **errors(404, 409)}}},
         "/api/v1/paintings/{painting_id}/painting.svg": {"get": {
             "operationId": "getPaintingSvg", "tags": ["paintings"], "parameters": [painting_id],
             "responses": {**file_response("The strokes as SVG.", "image/svg+xml"),

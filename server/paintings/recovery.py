@@ -22,10 +22,6 @@ __all__ = ["check_jobs", "requeue_after_restart"]
 log = logging.getLogger(__name__)
 
 
-def _config(name):
-    return current_app.config[name]
-
-
 def check_jobs(*, now=None):
     """Fail or requeue running jobs stuck past their limits.
 
@@ -45,8 +41,8 @@ def check_jobs(*, now=None):
     """
     db = get_db()
     now = now or utcnow()
-    stale_after = dt.timedelta(seconds=_config("JOB_STALE_AFTER"))
-    hard_cutoff = now - dt.timedelta(seconds=_config("JOB_TIME_LIMIT")) - stale_after
+    stale_after = dt.timedelta(seconds=current_app.config["JOB_STALE_AFTER"])
+    hard_cutoff = now - dt.timedelta(seconds=current_app.config["JOB_TIME_LIMIT"]) - stale_after
     stale_cutoff = now - stale_after
     failed, requeued = [], []
     rows = db.execute(select(Job.id, Job.claim, Job.started_at, Job.heartbeat_at, Job.attempts)
@@ -57,10 +53,10 @@ def check_jobs(*, now=None):
         if started_at is not None and started_at < hard_cutoff:
             values = dict(status="failed", error_code="timeout", claim=None, finished_at=now,
                           error_message=f"The painting ran longer than the limit of "
-                                        f"{_config('JOB_TIME_LIMIT')} s.")
+                                        f"{current_app.config['JOB_TIME_LIMIT']} s.")
             bucket = failed
         elif heartbeat_at is None or heartbeat_at < stale_cutoff:
-            if attempts >= _config("JOB_MAX_ATTEMPTS"):
+            if attempts >= current_app.config["JOB_MAX_ATTEMPTS"]:
                 values = dict(status="failed", error_code="worker_lost", claim=None,
                               finished_at=now,
                               error_message=f"The worker painting this stopped responding "

@@ -48,7 +48,7 @@ def painting_parameters(body):
     image_id = body["image_id"]
     if not isinstance(image_id, str):
         raise bad_request(f"'image_id' must be a string, not {type_name(image_id)}.",
-                           "image_id")
+                          "image_id")
 
     preset, style = preset_and_style(body)
     seed = seed_field(body)
@@ -58,12 +58,12 @@ def painting_parameters(body):
     ordering = body.get("ordering", "random")
     if not isinstance(ordering, str):
         raise bad_request(f"'ordering' must be a string, not {type_name(ordering)}.",
-                           "ordering")
+                          "ordering")
     if not re.fullmatch(ORDERING_PATTERN, ordering):
         raise bad_value(f"Invalid 'ordering' {ordering[:80]!r}: expected random, rgb-min, "
-                         "rgb-max or hsv: followed by H(min|max|warm|cool), S(min|max) and "
-                         "V(min|max) in any order, with an optional @<hue cut in [0, 360)>.",
-                         "ordering")
+                        "rgb-max or hsv: followed by H(min|max|warm|cool), S(min|max) and "
+                        "V(min|max) in any order, with an optional @<hue cut in [0, 360)>.",
+                        "ordering")
     try:
         ordering = parse_ordering(ordering).to_string()
     except ValueError as exc:
@@ -72,7 +72,7 @@ def painting_parameters(body):
     lighting = body.get("lighting", True)
     if not isinstance(lighting, bool):
         raise bad_request(f"'lighting' must be a boolean, not {type_name(lighting)}.",
-                           "lighting")
+                          "lighting")
     design = check_design_shape(body)
     return {"image_id": image_id, "preset": preset.name, "style": style.to_dict(),
             "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting,

@@ -160,7 +160,7 @@ def paths():
             "operationId": "getSegmentationOverlay", "tags": ["regions"],
             "parameters": [image_id, seg_id],
             "responses": {**file_response("RGBA PNG: region colours at alpha 0.45, boundaries "
-                                    "opaque.", "image/png"), **errors(404)}}},
+                                          "opaque.", "image/png"), **errors(404)}}},
         "/api/v1/images/{image_id}/style-map": {"post": {
             "operationId": "previewStyleMap", "tags": ["regions"],
             "summary": "Propagate region styles over a segmentation and show one parameter.",

@@ -78,16 +78,16 @@ def check_region_styles_shape(styles, name):
     """400 unless ``styles`` is ``{"<region id>": {"preset"?: str, "style"?: {...}}}``."""
     if not isinstance(styles, dict):
         raise bad_request(f"'{name}' must be an object mapping region ids to "
-                           f"{{preset, style}}, not {type_name(styles)}.", name)
+                          f"{{preset, style}}, not {type_name(styles)}.", name)
     for key, entry in styles.items():
         field = f"{name}.{key}"
         if not isinstance(entry, dict):
             raise bad_request(f"'{field}' must be an object with 'preset' and/or 'style', "
-                               f"not {type_name(entry)}.", field)
+                              f"not {type_name(entry)}.", field)
         check_fields(entry, REGION_STYLE_FIELDS, where=field)
         if "preset" in entry and not isinstance(entry["preset"], str):
             raise bad_request(f"'{field}.preset' must be a string, not "
-                               f"{type_name(entry['preset'])}.", f"{field}.preset")
+                              f"{type_name(entry['preset'])}.", f"{field}.preset")
         if "style" in entry:
             check_style_shape(entry["style"], f"{field}.style")
 
@@ -96,11 +96,11 @@ def check_id_list_shape(ids, name):
     """400 unless ``ids`` is a list of integers."""
     if not isinstance(ids, list):
         raise bad_request(f"'{name}' must be an array of region ids, not "
-                           f"{type_name(ids)}.", name)
+                          f"{type_name(ids)}.", name)
     for i, value in enumerate(ids):
         if as_int(value) is None:
             raise bad_request(f"'{name}[{i}]' must be an integer region id, got "
-                               f"{value!r}.", f"{name}[{i}]")
+                              f"{value!r}.", f"{name}[{i}]")
 
 
 def region_styles(styles, count, *, name, preset, base_style):
@@ -120,14 +120,14 @@ def region_styles(styles, count, *, name, preset, base_style):
 
     if not styles:
         raise bad_value(f"'{name}' needs at least one region with a style; the others "
-                         "get theirs by diffusion.", name)
+                        "get theirs by diffusion.", name)
     out = {}
     for key, entry in styles.items():
         field = f"{name}.{key}"
         rid = int(key) if re.fullmatch(r"0|[1-9][0-9]{0,5}", key) else None
         if rid is None or rid >= count:
             raise bad_value(f"Unknown region id {key!r} in '{name}' (field {key}): the "
-                             f"segmentation has regions 0 .. {count - 1}.", field)
+                            f"segmentation has regions 0 .. {count - 1}.", field)
         try:
             if "preset" in entry:
                 entry_preset = get_preset(entry["preset"])
@@ -152,7 +152,7 @@ def check_region_ids(ids, count, name):
         rid = as_int(value)
         if not 0 <= rid < count:
             raise bad_value(f"Unknown region id {rid} in '{name}' (field {name}[{i}]): the "
-                             f"region ids are 0 .. {count - 1}.", f"{name}[{i}]")
+                            f"region ids are 0 .. {count - 1}.", f"{name}[{i}]")
         out.add(rid)
     return sorted(out)
 
