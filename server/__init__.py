@@ -4,25 +4,39 @@
 runs it with an embedded Celery worker, ``painterly worker`` runs real Celery
 workers for scaling out (see :mod:`server.cli`).
 
-Modules
--------
-``server.config``      default settings, the instance secret key
-``server.models``      database tables
-``server.db``          the database resource (engine, per-context session)
-``server.identity``    session owners and API tokens
-``server.errors``      JSON error responses
-``server.api``         the HTTP API v1 blueprint
-``server.regions_api`` segmentations, style-map and field previews (issues 4, 5)
-``server.validation``  request body checks
-``server.openapi``     the OpenAPI 3.1 document
-``server.pages``       the editor page blueprint
-``server.health``      ``GET /healthz``
-``server.thumbnails``  preset thumbnails painted by the engine
-``server.jobs``        a job's life: claim, run, store, cancel, watchdog checks
-``server.tasks``       ``celery_init_app`` and the painting task
-``server.watchdog``    the thread that runs the watchdog checks
-``server.embedded``    the in-process Celery worker of ``painterly serve``
-``server.cli``         ``painterly serve`` and ``painterly worker``
+Layout
+------
+Shared layers, then one package per feature of the API, each as ``views``
+(the blueprint, nested under ``/api/v1`` by ``server.api``), ``service``
+(the web side's work), ``tasks`` and the worker body where it has jobs, and
+``openapi`` (its part of the document).  Workers import the engine and
+storage, never views; no module imports another's private names; the engine
+(``painter``) never imports the server.
+
+``server.config``       default settings, the instance secret key
+``server.models``       database tables
+``server.db``           the database resource, ids, blobs
+``server.identity``     session owners and API tokens
+``server.errors``       the JSON error format and its handlers
+``server.http``         what every view shares: ownership, errors, timestamps, files
+``server.validation``   request checks every feature shares
+``server.schema``       OpenAPI building blocks
+``server.openapi``      the OpenAPI 3.1 document, assembled from the features'
+``server.api``          the ``/api/v1`` blueprint holding the features'
+``server.celery_app``   the Celery app of a Flask app; publishing
+``server.tokens``       ``POST /api/v1/tokens``
+``server.images``       uploads and their pixels
+``server.presets``      presets and their thumbnails
+``server.paintings``    painting jobs: views, service, worker, recovery, results, task
+``server.regions``      segmentations, region styles, style-map previews
+``server.field``        design elements and the field preview
+``server.evolutions``   interactive genetic search sessions
+``server.pages``        the editor page
+``server.health``       ``GET /healthz``
+``server.watchdog``     the thread that runs the job checks
+``server.embedded``     the in-process Celery worker of ``painterly serve``
+``server.cli``          ``painterly serve`` and ``painterly worker``
+``server.commands``     the ``painterly`` console script
 """
 
 from __future__ import annotations

@@ -209,7 +209,7 @@ class Segmentation(Base):
 
 # ------------------------------------------------------------- evolutions
 class Evolution(Base):
-    """An interactive genetic search session (issue 6, :mod:`server.evolution_api`).
+    """An interactive genetic search session (issue 6, :mod:`server.evolutions`).
 
     ``state`` is :meth:`painter.evolution.InteractiveGA.to_dict` (seed,
     options, every rating with the genome it rated, the current candidates'

@@ -1,1 +1,2 @@
-"""Field design: design elements and the field preview."""
+"""Field design: design elements (``validation``, also of painting requests) and
+the field preview (``views``), ``openapi``."""

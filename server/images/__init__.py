@@ -1,1 +1,2 @@
-"""Uploaded photos: ``/api/v1/images``."""
+"""Uploaded photos: ``/api/v1/images`` (``views``), their pixels for the engine
+(``service``), ``openapi``."""

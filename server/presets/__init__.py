@@ -1,1 +1,2 @@
-"""The presets and their thumbnails: ``/api/v1/presets``."""
+"""The presets with their styles and parameter docs, and their thumbnails painted by
+the engine: ``views``, ``thumbnails``, ``openapi``."""

@@ -1,1 +1,2 @@
-"""Segmentations of an image, region styles and their style-map previews."""
+"""Segmentations of an image, region styles and their style-map previews:
+``views``, ``service`` (storage, making region maps), ``validation``, ``openapi``."""
