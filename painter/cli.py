@@ -103,7 +103,6 @@ class _Bar:
 
 def _paint(args):
     from . import imageio
-
     from .errors import PainterError
     from .painters.layered.painter import paint
 

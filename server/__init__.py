@@ -4,25 +4,39 @@
 runs it with an embedded Celery worker, ``painterly worker`` runs real Celery
 workers for scaling out (see :mod:`server.cli`).
 
-Modules
--------
-``server.config``      default settings, the instance secret key
-``server.models``      database tables
-``server.db``          the database resource (engine, per-context session)
-``server.identity``    session owners and API tokens
-``server.errors``      JSON error responses
-``server.api``         the HTTP API v1 blueprint
-``server.regions_api`` segmentations, style-map and field previews (issues 4, 5)
-``server.validation``  request body checks
-``server.openapi``     the OpenAPI 3.1 document
-``server.pages``       the editor page blueprint
-``server.health``      ``GET /healthz``
-``server.thumbnails``  preset thumbnails painted by the engine
-``server.jobs``        a job's life: claim, run, store, cancel, watchdog checks
-``server.tasks``       ``celery_init_app`` and the painting task
-``server.watchdog``    the thread that runs the watchdog checks
-``server.embedded``    the in-process Celery worker of ``painterly serve``
-``server.cli``         ``painterly serve`` and ``painterly worker``
+Layout
+------
+Shared layers, then one package per feature of the API, each as ``views``
+(the blueprint, nested under ``/api/v1`` by ``server.api``), ``service``
+(the web side's work), ``tasks`` and the worker body where it has jobs, and
+``openapi`` (its part of the document).  Workers import the engine and
+storage, never views; no module imports another's private names; the engine
+(``painter``) never imports the server.
+
+``server.config``       default settings, the instance secret key
+``server.models``       database tables
+``server.db``           the database resource, ids, blobs
+``server.identity``     session owners and API tokens
+``server.errors``       the JSON error format and its handlers
+``server.http``         what every view shares: ownership, errors, timestamps, files
+``server.validation``   request checks every feature shares
+``server.schema``       OpenAPI building blocks
+``server.openapi``      the OpenAPI 3.1 document, assembled from the features'
+``server.api``          the ``/api/v1`` blueprint holding the features'
+``server.celery_app``   the Celery app of a Flask app; publishing
+``server.tokens``       ``POST /api/v1/tokens``
+``server.images``       uploads and their pixels
+``server.presets``      presets and their thumbnails
+``server.paintings``    painting jobs: views, service, worker, recovery, results, task
+``server.regions``      segmentations, region styles, style-map previews
+``server.field``        design elements and the field preview
+``server.evolutions``   interactive genetic search sessions
+``server.pages``        the editor page
+``server.health``       ``GET /healthz``
+``server.watchdog``     the thread that runs the job checks
+``server.embedded``     the in-process Celery worker of ``painterly serve``
+``server.cli``          ``painterly serve`` and ``painterly worker``
+``server.commands``     the ``painterly`` console script
 """
 
 from __future__ import annotations
@@ -60,7 +74,12 @@ def create_app(test_config=None, *, instance_path=None):
         With ``app.extensions["celery"]`` set.
     """
     from . import api, config, db, errors, health, pages
-    from .tasks import celery_init_app as _celery_init_app
+    from .celery_app import celery_init_app as _celery_init_app
+
+    # The worker tasks of every feature, so that a worker of this app knows them.
+    from .evolutions import cache as evolve_cache
+    from .evolutions import tasks as _evolve_tasks  # noqa: F401
+    from .paintings import tasks as _paint_tasks  # noqa: F401
 
     app = Flask(__name__, instance_path=os.fspath(instance_path) if instance_path else None,
                 instance_relative_config=True,
@@ -81,11 +100,8 @@ def create_app(test_config=None, *, instance_path=None):
     _celery_init_app(app)
     app.register_blueprint(pages.bp)
     app.register_blueprint(api.bp)
-    from . import regions_api
-    app.register_blueprint(regions_api.bp)
     app.register_blueprint(health.bp)
-    from . import evolution_api
-    evolution_api.init_app(app)
+    evolve_cache.init_app(app)
 
     @app.after_request
     def _security_headers(response):
@@ -97,7 +113,7 @@ def create_app(test_config=None, *, instance_path=None):
 
 
 def celery_init_app(app):
-    """Create (again) the Celery app of ``app``; see :mod:`server.tasks`."""
-    from .tasks import celery_init_app as _celery_init_app
+    """Create (again) the Celery app of ``app``; see :mod:`server.celery_app`."""
+    from .celery_app import celery_init_app as _celery_init_app
 
     return _celery_init_app(app)

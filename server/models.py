@@ -45,11 +45,12 @@ from sqlalchemy.types import TypeDecorator
 
 __all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result", "Segmentation",
            "Evolution", "EvolutionCandidate",
-           "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "utcnow"]
+           "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "CANDIDATE_STATUSES", "utcnow"]
 
 JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
 ACTIVE_STATUSES = ("queued", "running")
 FINAL_STATUSES = ("done", "failed", "cancelled")
+CANDIDATE_STATUSES = ("queued", "running", "done", "failed")
 ID_LENGTH = 32
 
 
@@ -220,7 +221,7 @@ class Segmentation(Base):
 
 # ------------------------------------------------------------- evolutions
 class Evolution(Base):
-    """An interactive genetic search session (issue 6, :mod:`server.evolution_api`).
+    """An interactive genetic search session (issue 6, :mod:`server.evolutions`).
 
     ``state`` is :meth:`painter.search.evolution.InteractiveGA.to_dict` (seed,
     options, every rating with the genome it rated, the current candidates'

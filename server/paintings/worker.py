@@ -1,4 +1,4 @@
-"""Painting jobs: the life of a row in ``jobs``, independent of Celery.
+"""A painting job on a worker: claim, paint, store, stop; independent of Celery.
 
 The jobs table is the source of truth; the broker only carries job ids.  An
 attempt to run a job first *claims* it with a conditional update that stamps
@@ -27,19 +27,19 @@ import threading
 import time
 
 from flask import current_app
-from sqlalchemy import delete, select, update
+from sqlalchemy import update
 from sqlalchemy.exc import IntegrityError
 
-from .db import get_db, new_id, read_blob
-from .models import ACTIVE_STATUSES, Blob, Image, Job, Result, utcnow
+from ..db import get_db, new_id
+from ..images.service import image_pixels
+from ..models import Image, Job, utcnow
+from ..regions.service import stored_region_map
 from .results import encode_painting, store_results
 
-__all__ = ["PAINT_TASK", "create_job", "enqueue", "cancel_job", "delete_job",
-           "run_job", "check_jobs", "requeue_after_restart", "Outcome"]
+__all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
 
 log = logging.getLogger(__name__)
 
-PAINT_TASK = "painterly.paint"
 
 class Outcome:
     """What :func:`run_job` did with a delivery."""
@@ -63,70 +63,6 @@ def _config(name):
     return current_app.config[name]
 
 
-# --------------------------------------------------------------- web side
-def create_job(owner_id, image_id, *, preset, style, seed, max_size, ordering, lighting,
-               design=None):
-    """Insert a queued job (committed) and return it; call :func:`enqueue` next.
-
-    ``design``: the checked region styles and field design
-    (:func:`server.regions_api.painting_design`), or None.
-    """
-    db = get_db()
-    now = utcnow()
-    job = Job(id=new_id(), owner_id=owner_id, image_id=image_id, status="queued",
-              progress=0.0, created_at=now, queued_at=now, preset=preset, style=style,
-              seed=seed, max_size=max_size, ordering=ordering, lighting=lighting,
-              design=design)
-    db.add(job)
-    db.commit()
-    return job
-
-
-def enqueue(job_id):
-    """Publish the job id on the broker.
-
-    Raises
-    ------
-    Exception
-        Whatever the broker connection raises; the caller decides.
-    """
-    celery = current_app.extensions["celery"]
-    celery.send_task(PAINT_TASK, args=[job_id], queue=_config("QUEUE_NAME"),
-                     retry=True, retry_policy={"max_retries": 2, "interval_start": 0.1,
-                                               "interval_step": 0.2, "interval_max": 0.5})
-
-
-def fail_unqueued(job_id, message):
-    """Mark a job that could not be published as failed."""
-    db = get_db()
-    db.execute(update(Job).where(Job.id == job_id, Job.status == "queued")
-               .values(status="failed", error_code="broker_unavailable",
-                       error_message=message, finished_at=utcnow()))
-    db.commit()
-
-
-def cancel_job(job_id):
-    """Cancel a queued or running job; returns True if it was active."""
-    db = get_db()
-    result = db.execute(update(Job).where(Job.id == job_id, Job.status.in_(ACTIVE_STATUSES))
-                        .values(status="cancelled", stage="cancelled", claim=None,
-                                finished_at=utcnow()))
-    db.commit()
-    return result.rowcount == 1
-
-
-def delete_job(job_id):
-    """Delete a finished job and its result blobs (committed)."""
-    db = get_db()
-    blob_ids = db.scalars(select(Result.blob_id).where(Result.job_id == job_id)).all()
-    db.execute(delete(Result).where(Result.job_id == job_id))
-    if blob_ids:
-        db.execute(delete(Blob).where(Blob.id.in_(blob_ids)))
-    db.execute(delete(Job).where(Job.id == job_id))
-    db.commit()
-
-
-# ------------------------------------------------------------ worker side
 def _claim(job_id, hostname):
     """Claim a job for this attempt; returns ``(claim, job)`` or ``(None, outcome)``."""
     db = get_db()
@@ -218,7 +154,7 @@ class Heartbeat:
     """
 
     def __init__(self, app, job_id, claim, *, interval):
-        from .db import database
+        from ..db import database
 
         self.database = database(app)
         self.job_id = job_id
@@ -253,16 +189,14 @@ class Heartbeat:
 
 def _paint(job, reporter):
     """Decode the job's image and run the engine; returns the Painting."""
-    from painter.imageio import load_image, resize_to_max
-    from painter.painters.layered import paint
+    from painter.imageio import resize_to_max
+    from painter.studio import paint_designed
     from painter.style import Style
 
     db = get_db()
     image = db.get(Image, job.image_id)
-    data, _, _ = read_blob(db, image.blob_id)
     reporter(0.0, "loading")
-    pixels = resize_to_max(load_image(data, max_pixels=_config("MAX_IMAGE_PIXELS")),
-                           job.max_size)
+    pixels = image_pixels(image)
     if job.segmentation is not None:      # finished from an evolution (issue 6)
         from painter.painters.segmentation import (
             SegmentationParams,
@@ -271,62 +205,31 @@ def _paint(job, reporter):
         )
 
         reporter(0.05, "segmentation")
-        return paint_segmented(prepare(pixels, max_size=job.max_size),
+        return paint_segmented(prepare(resize_to_max(pixels, job.max_size),
+                                       max_size=job.max_size),
                                SegmentationParams.from_dict(job.segmentation), seed=job.seed,
                                lighting=job.lighting, progress=reporter)
-    style = Style.from_dict(job.style)
-    if job.design:
-        return _paint_designed(job, image, pixels, style, reporter)
-    return paint(pixels, style, seed=job.seed, ordering=job.ordering,
-                 lighting=job.lighting, progress=reporter)
+    return paint_designed(pixels, Style.from_dict(job.style), seed=job.seed,
+                          max_size=job.max_size, ordering=job.ordering, lighting=job.lighting,
+                          progress=reporter, **_design_inputs(db, job.design, image))
 
 
-def _paint_designed(job, image, pixels, style, reporter):
-    """Paint with region styles and/or a designed field (issues 4 and 5).
+def _design_inputs(db, design, image):
+    """The stored region styles and field design of a job, as
+    :func:`painter.studio.paint_designed` takes them (at the image's size)."""
+    from painter.style import Style
 
-    The segmentation's labels (full image size) are resized nearest to the
-    painting; regions with a style are the heat sources of
-    :func:`painter.style.propagation.propagate_styles` (a region too small to
-    survive the resize is left out); elements are scaled to the painting
-    size and composed into the field by :func:`painter.fields.design.design_field`.
-    """
-    import numpy as np
-
-    from painter.fields.design import DesignElement, design_field
-    from painter.painters.layered import paint
-    from painter.regions import RegionMap
-    from painter.style import Style, StyleMap, propagate_styles
-
-    from .regions_api import resize_labels
-
-    design = job.design
-    shape = pixels.shape[:2]
-    labels = None
-    style_map = style
-    regions = design.get("regions")
+    if not design:
+        return {}
+    regions = region_styles = None
     if design.get("labels_blob_id"):
-        data, _, _ = read_blob(get_db(), design["labels_blob_id"])
-        full = RegionMap.from_label_png(data, shape=(image.height, image.width)).labels
-        labels = resize_labels(full, shape)
-    if regions and labels is not None:
-        styles = {int(k): Style.from_dict(v["style"]) for k, v in regions["styles"].items()}
-        present = set(np.unique(labels).tolist())
-        kept = {rid: s for rid, s in styles.items() if rid in present}
-        style_map = (propagate_styles(labels, kept) if kept
-                     else StyleMap.uniform(next(iter(styles.values())), shape))
-    field = None
-    elements = design.get("elements") or []
-    zero = design.get("zero_field_regions") or []
-    if elements or zero:
-        reporter(0.02, "field design")
-        factor = shape[1] / image.width
-        scaled = [DesignElement.from_dict(e).scaled(factor) for e in elements]
-        if labels is not None:
-            top = int(labels.max())
-            zero = [rid for rid in zero if rid <= top]
-        field = design_field(pixels, elements=scaled, regions=labels, zero_field_regions=zero)
-    return paint(pixels, style_map, seed=job.seed, ordering=job.ordering,
-                 lighting=job.lighting, progress=reporter, regions=labels, field=field)
+        regions = stored_region_map(db, design["labels_blob_id"], (image.height, image.width))
+        if design.get("regions"):
+            region_styles = {int(k): Style.from_dict(v["style"])
+                             for k, v in design["regions"]["styles"].items()}
+    return {"regions": regions, "region_styles": region_styles,
+            "elements": design.get("elements") or [],
+            "zero_field_regions": design.get("zero_field_regions") or []}
 
 
 def _store_result(job_id, claim, painting, outputs, timings):
@@ -431,91 +334,3 @@ def _stop_reason(exc):
             return "timeout"
         exc = exc.__cause__ or exc.__context__
     return "error"
-
-
-# -------------------------------------------------------------- watchdog
-def check_jobs(*, now=None):
-    """Fail or requeue running jobs stuck past their limits.
-
-    * running longer than ``JOB_TIME_LIMIT`` (plus the stale margin) -> failed
-      ``timeout``;
-    * no heartbeat for ``JOB_STALE_AFTER`` seconds -> queued again and
-      republished, or failed ``worker_lost`` once ``JOB_MAX_ATTEMPTS`` attempts
-      were made.
-
-    Every change is conditional on the claim seen, so several watchdogs (one
-    per web server and worker) can run at once.
-
-    Returns
-    -------
-    dict
-        ``{"failed": [...ids], "requeued": [...ids]}``.
-    """
-    db = get_db()
-    now = now or utcnow()
-    stale_after = dt.timedelta(seconds=_config("JOB_STALE_AFTER"))
-    hard_cutoff = now - dt.timedelta(seconds=_config("JOB_TIME_LIMIT")) - stale_after
-    stale_cutoff = now - stale_after
-    failed, requeued = [], []
-    rows = db.execute(select(Job.id, Job.claim, Job.started_at, Job.heartbeat_at, Job.attempts)
-                      .where(Job.status == "running")).all()
-    for job_id, claim, started_at, heartbeat_at, attempts in rows:
-        guard = (Job.id == job_id, Job.status == "running",
-                 Job.claim == claim if claim is not None else Job.claim.is_(None))
-        if started_at is not None and started_at < hard_cutoff:
-            values = dict(status="failed", error_code="timeout", claim=None, finished_at=now,
-                          error_message=f"The painting ran longer than the limit of "
-                                        f"{_config('JOB_TIME_LIMIT')} s.")
-            bucket = failed
-        elif heartbeat_at is None or heartbeat_at < stale_cutoff:
-            if attempts >= _config("JOB_MAX_ATTEMPTS"):
-                values = dict(status="failed", error_code="worker_lost", claim=None,
-                              finished_at=now,
-                              error_message=f"The worker painting this stopped responding "
-                                            f"({attempts} attempts).")
-                bucket = failed
-            else:
-                values = dict(status="queued", claim=None, stage="requeued", queued_at=now)
-                bucket = requeued
-        else:
-            continue
-        result = db.execute(update(Job).where(*guard).values(**values))
-        db.commit()
-        if result.rowcount == 1:
-            bucket.append(job_id)
-    for job_id in requeued:
-        log.warning("job %s: worker lost, requeued", job_id)
-        _publish_or_fail(job_id)
-    for job_id in failed:
-        log.warning("job %s: failed by the watchdog", job_id)
-    return {"failed": failed, "requeued": requeued}
-
-
-def _publish_or_fail(job_id):
-    try:
-        enqueue(job_id)
-    except Exception as exc:
-        log.error("job %s: could not be published: %s", job_id, exc)
-        fail_unqueued(job_id, "The job could not be handed to a worker: the broker is "
-                              "unavailable.")
-
-
-def requeue_after_restart():
-    """Republish every queued job (embedded mode, after a restart).
-
-    The embedded filesystem queue loses a message the moment a worker takes
-    it, and a restart may lose messages still in memory; the jobs table is the
-    truth, so every queued job is published again (duplicates are harmless:
-    a delivery of a job that is no longer queued does nothing).
-
-    Returns
-    -------
-    list of str
-        The ids republished.
-    """
-    db = get_db()
-    ids = db.scalars(select(Job.id).where(Job.status == "queued")
-                     .order_by(Job.created_at)).all()
-    for job_id in ids:
-        _publish_or_fail(job_id)
-    return list(ids)

@@ -1,0 +1,2 @@
+"""Uploaded photos: ``/api/v1/images`` (``views``), their pixels for the engine
+(``service``), ``openapi``."""
