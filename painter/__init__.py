@@ -36,7 +36,7 @@ __all__ = [
     "load_image", "inspect_image", "normalize_upload", "encode_png", "resize_to_max",
     "to_float", "to_uint8",
     "PainterError", "ImageError", "UnsupportedImageFormat", "ImageTooLarge",
-    "ImageDecodeError", "StyleError", "PaintingCancelled",
+    "ImageDecodeError", "StyleError", "SeedError", "PaintingCancelled",
 ]
 
 # Public names are loaded on first use, so that `import painter` stays cheap
@@ -52,7 +52,7 @@ _LOCATIONS = {
     "to_uint8": "imageio",
     "PainterError": "errors", "ImageError": "errors", "UnsupportedImageFormat": "errors",
     "ImageTooLarge": "errors", "ImageDecodeError": "errors", "StyleError": "errors",
-    "PaintingCancelled": "errors",
+    "SeedError": "errors", "PaintingCancelled": "errors",
 }
 
 

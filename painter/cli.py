@@ -104,6 +104,7 @@ def _paint(args):
     from . import imageio
     from .errors import PainterError
     from .painting import paint
+    from .rng import check_seed
 
     style = _style_from_args(args)
     t0 = time.perf_counter()
@@ -115,8 +116,7 @@ def _paint(args):
         if args.max_size < 1:
             raise _UsageError(f"--max-size must be a positive integer, got {args.max_size}")
         image = imageio.resize_to_max(image, args.max_size)
-    if args.seed < 0:
-        raise _UsageError(f"--seed must be non-negative, got {args.seed}")
+    check_seed(args.seed, name="--seed")
     bar = _Bar(not args.quiet and sys.stderr.isatty())
     try:
         result = paint(image, style, seed=args.seed, ordering=args.ordering,

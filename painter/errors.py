@@ -13,6 +13,7 @@ __all__ = [
     "ImageTooLarge",
     "ImageDecodeError",
     "StyleError",
+    "SeedError",
     "PaintingCancelled",
 ]
 
@@ -44,6 +45,23 @@ class StyleError(PainterError, ValueError):
     ----------
     field : str or None
         Name of the offending field.
+    """
+
+    def __init__(self, message, *, field=None):
+        super().__init__(message)
+        self.field = field
+
+
+class SeedError(PainterError, ValueError, TypeError):
+    """A seed or random generator that is not valid (see :mod:`painter.rng`).
+
+    Both a ValueError (a negative seed) and a TypeError (a string, a float, a
+    legacy ``RandomState``), so either idiom catches it.
+
+    Attributes
+    ----------
+    field : str or None
+        Name of the offending argument, e.g. ``"seed"`` or ``"rng"``.
     """
 
     def __init__(self, message, *, field=None):

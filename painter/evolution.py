@@ -83,6 +83,7 @@ from dataclasses import dataclass, fields as dataclass_fields
 import numpy as np
 
 from .errors import PainterError, StyleError
+from .rng import check_random_state, check_seed
 from .style import Style
 
 __all__ = [
@@ -331,8 +332,8 @@ class ParameterSpace:
 
         Parameters
         ----------
-        rng : numpy.random.Generator
-            Random source.
+        rng : int, numpy.random.Generator or None
+            Random source (see :func:`painter.rng.check_random_state`).
         size : int
             Number of individuals ``P`` (>= 1).
         around : (D,) array_like, optional
@@ -347,6 +348,7 @@ class ParameterSpace:
             In [0, 1].
         """
         size = _check_count(size, "size")
+        rng = check_random_state(rng)
         if around is None:
             return rng.random((size, self.dim))
         centre = self._check_genome(around)
@@ -548,9 +550,10 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1, selection="fit
         Current genomes in [0, 1].
     fitness : (P,) array_like of float
         Their fitness, finite and >= 0 (M lies in [0, 1]).
-    rng : numpy.random.Generator
-        Random source; the draws are made in a fixed order, so equal inputs
-        and equal generator states give equal outputs.
+    rng : int, numpy.random.Generator or None
+        Random source (see :func:`painter.rng.check_random_state`); the draws
+        are made in a fixed order, so equal inputs and equal generator states
+        give equal outputs.
     mutation_sd : float
         Standard deviation of the mutation, >= 0 (seed 000: 0.1).
     selection : {'fitness', 'rank'}
@@ -583,6 +586,7 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1, selection="fit
     if not (np.all(np.isfinite(fit)) and np.all(fit >= 0)):
         raise ValueError("fitness must be finite and >= 0")
     _check_real(mutation_sd, "mutation_sd")
+    rng = check_random_state(rng)
     p, d = pop.shape
     if selection == "fitness":
         weights = fit
@@ -701,7 +705,7 @@ class InteractiveGA:
     space : ParameterSpace
         What the genomes mean.
     seed : int
-        Session seed, >= 0.
+        Session seed, >= 0 (a :class:`~painter.errors.SeedError` otherwise).
     population_size : int
         Individuals per generation (seed 000: 1000).
     around : (D,) array_like, or dict or Style, optional
@@ -751,10 +755,8 @@ class InteractiveGA:
                  selection="rank", pressure=1.5):
         if not isinstance(space, ParameterSpace):
             raise ValueError(f"space must be a ParameterSpace, got {type(space).__name__}")
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
         self._space = space
-        self._seed = int(seed)
+        self._seed = check_seed(seed)
         self._size = _check_count(population_size, "population_size")
         self._display = _check_count(display_size, "display_size")
         if self._display > self._size:

@@ -24,6 +24,7 @@ import numba
 import numpy as np
 
 from .fields import EdgeField
+from .rng import check_random_state, check_seed
 
 __all__ = ["field_preview", "line_integral_convolution"]
 
@@ -146,7 +147,7 @@ def line_integral_convolution(field, *, length=15, seed=0, noise=None):
     length : int, optional
         Streamline length in pixels (``length // 2`` steps each way, >= 1).
     seed : int, optional
-        Seed of the white noise (ignored when ``noise`` is given).
+        Seed of the white noise, >= 0 (ignored when ``noise`` is given).
     noise : (H, W) float ndarray, optional
         Input texture; default uniform white noise in [0, 1).
 
@@ -162,7 +163,7 @@ def line_integral_convolution(field, *, length=15, seed=0, noise=None):
         raise ValueError(f"length must be an integer >= 2, got {length!r}")
     h, w = tensor.shape[:2]
     if noise is None:
-        noise = np.random.default_rng(seed).random((h, w), dtype=np.float32)
+        noise = check_random_state(check_seed(seed)).random((h, w), dtype=np.float32)
     else:
         noise = np.asarray(noise, np.float32)
         if noise.shape != (h, w):

@@ -57,6 +57,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .errors import PainterError
+from .rng import check_random_state
 
 __all__ = [
     "Ordering",
@@ -385,10 +386,7 @@ def _sort_keys(colors, ordering, rng):
     rgb = _check_colors(colors)
     n = len(rgb)
     if ordering.method == "random":
-        if not isinstance(rng, np.random.Generator):
-            raise OrderingError(f"the random ordering needs rng=numpy.random.Generator, "
-                                f"got {type(rng).__name__}", token="rng")
-        return [rng.random(n)]
+        return [check_random_state(rng).random(n)]
 
     def signed(values, larger_first):
         # "+ 0.0" turns -0.0 into 0.0 so that equal magnitudes stay ties.
@@ -420,9 +418,9 @@ def order_strokes(colors, ordering, *, rng):
         Not modified.
     ordering : str or dict or Ordering
         Anything :func:`parse_ordering` accepts.
-    rng : numpy.random.Generator
-        Source of the random depths; only the ``random`` method draws from it
-        (``N`` doubles).
+    rng : int, numpy.random.Generator or None
+        Source of the random depths (see :func:`painter.rng.check_random_state`);
+        only the ``random`` method draws from it (``N`` doubles) or checks it.
 
     Returns
     -------
@@ -456,7 +454,7 @@ def order_within_layers(layers, colors, ordering, *, rng):
         Stroke colours, RGB(A) in [0, 1]; alpha is ignored.  Not modified.
     ordering : str or dict or Ordering
         Rule applied within each layer (see :func:`order_strokes`).
-    rng : numpy.random.Generator
+    rng : int, numpy.random.Generator or None
         Used by the ``random`` method only (``N`` doubles in one draw).
 
     Returns

@@ -26,6 +26,7 @@ from .lighting import apply_lighting
 from .ordering import order_strokes, parse_ordering
 from .render import render_strokes
 from .propagation import StyleMap
+from .rng import check_random_state, check_seed
 from .strokes import StrokeSet
 from .style import Style
 from .svg import strokes_to_svg
@@ -181,6 +182,9 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     ------
     PainterError
         For a bad image, style or region map.
+    SeedError
+        (a PainterError and ValueError) for a seed that is not a non-negative
+        integer.
     PaintingCancelled
         If ``progress`` raised.
     """
@@ -196,8 +200,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     else:
         raise PainterError(f"style must be a painter.Style or StyleMap, got "
                            f"{type(style).__name__}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise PainterError(f"seed must be a non-negative integer, got {seed!r}")
+    seed = check_seed(seed)
     ordering = parse_ordering(ordering)
     labels = _labels_of(regions, (h, w))
     if field is not None and tuple(field.shape) != (h, w):
@@ -205,8 +208,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     n_layers = int(round(style_map.max("layers")))
     report = _Progress(progress, 5 * n_layers + 1)
     report("start", 0)
-    layer_rngs = [np.random.default_rng(s)
-                  for s in np.random.SeedSequence(int(seed)).spawn(n_layers)]
+    layer_rngs = check_random_state(seed).spawn(n_layers)
     timings = dict.fromkeys(("reference", "field", "strokes", "order", "render"), 0.0)
 
     def timed(stage, label, fn, *args, **kwargs):
@@ -267,4 +269,4 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     timings["total"] = time.perf_counter() - start
     return Painting(canvas=canvas, unlit=unlit, height=height,
                     strokes=StrokeSet.concatenate(layers, width=w, height=h),
-                    timings=timings, style=style, seed=int(seed), ordering=ordering)
+                    timings=timings, style=style, seed=seed, ordering=ordering)

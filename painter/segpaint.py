@@ -98,6 +98,7 @@ from .ordering import parse_ordering
 from .painting import Painting, _Progress
 from .regions import RegionMap
 from .render import render_strokes
+from .rng import check_random_state, check_seed
 from .segmentation import mean_shift
 from .strokes import StrokeSet
 
@@ -844,7 +845,8 @@ def plan_segmented(prepared, params, *, rng):
     prepared : SegmentedImage
         From :func:`prepare`.
     params : SegmentationParams
-    rng : numpy.random.Generator
+    rng : int, numpy.random.Generator or None
+        Source of every random choice (see :func:`painter.rng.check_random_state`).
 
     Returns
     -------
@@ -856,7 +858,7 @@ def plan_segmented(prepared, params, *, rng):
     if not isinstance(params, SegmentationParams):
         raise StyleError(f"params must be SegmentationParams, got {type(params).__name__}",
                          field="params")
-    r_int, r_bnd, r_col, r_und, r_ord = rng.spawn(5)
+    r_int, r_bnd, r_col, r_und, r_ord = check_random_state(rng).spawn(5)
     h, w = prepared.shape
     max_turn = math.radians(params.bend_degrees)
 
@@ -945,12 +947,6 @@ def plan_segmented(prepared, params, *, rng):
 
 
 # ============================================================== painting
-def _check_seed(seed):
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise StyleError(f"seed must be a non-negative integer, got {seed!r}", field="seed")
-    return int(seed)
-
-
 def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     """Paint one candidate of a prepared image.
 
@@ -979,18 +975,18 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     ------
     StyleError
         If ``params`` is not a :class:`SegmentationParams`.
-    StyleError
-        For a bad seed (``field == "seed"``).
+    SeedError
+        For a seed that is not a non-negative integer.
     ImageError
         If ``prepared`` is not a :class:`SegmentedImage`.
     PaintingCancelled
         If ``progress`` raised.
     """
     t0 = time.perf_counter()
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     report = _Progress(progress, 3)
     report("start", 0)
-    plan = plan_segmented(prepared, params, rng=np.random.default_rng(seed))
+    plan = plan_segmented(prepared, params, rng=seed)
     t1 = time.perf_counter()
     report("strokes")
     h, w = prepared.shape
@@ -1028,7 +1024,7 @@ def paint_candidates(prepared, params_list, *, seed, lighting=True):
     list of Painting
         In the order of ``params_list``.
     """
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     out = []
     for params in params_list:
         if isinstance(params, dict):

@@ -6,7 +6,7 @@ import functools
 import numpy as np
 import pytest
 
-from painter.errors import PainterError
+from painter.errors import PainterError, SeedError
 from painter.ordering import (
     Ordering,
     OrderingError,
@@ -319,9 +319,9 @@ def test_random_is_deterministic_per_seed():
     assert np.array_equal(a, np.argsort(depths, kind="stable")[::-1])
 
 
-def test_random_needs_a_generator_colour_rules_do_not_use_it():
-    with pytest.raises(OrderingError, match="rng"):
-        order_strokes(np.zeros((3, 3)), "random", rng=None)
+def test_random_checks_its_rng_colour_rules_do_not_use_it():
+    with pytest.raises(SeedError, match="rng"):
+        order_strokes(np.zeros((3, 3)), "random", rng="seven")
     g = rng(9)
     state = g.bit_generator.state
     order_strokes(rng(0).random((5, 3)), "hsv:H(min)S(min)V(min)", rng=g)
