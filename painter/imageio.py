@@ -366,7 +366,7 @@ def resize_to_max(image, max_size):
     out : ndarray, shape (H', W') or (H', W', C), same dtype
         A new array, resampled with area averaging (``cv2.INTER_AREA``) and
         the aspect ratio kept; a copy when the image is already small enough
-        (never upscaled).
+        (never upscaled).  Float values stay within the input's range.
     """
     max_size = _check_positive_int(max_size, "max_size")
     image = np.asarray(image)
@@ -382,6 +382,13 @@ def resize_to_max(image, max_size):
     out = cv2.resize(
         np.ascontiguousarray(image), (new_width, new_height), interpolation=cv2.INTER_AREA
     )
+    if np.issubdtype(out.dtype, np.floating):
+        # Area averages lie within the input's range, but OpenCV's float
+        # arithmetic can leave it by an ulp (OpenCV 5: an all-ones image gives
+        # 1.0000002), which check_image would then refuse.
+        lo, hi = image.min(), image.max()
+        if np.isfinite(lo) and np.isfinite(hi):
+            np.clip(out, lo, hi, out=out)
     return out.reshape((new_height, new_width) + image.shape[2:])
 
 

@@ -469,7 +469,21 @@ def test_resize_to_max_leaves_input_alone(chelsea):
     np.testing.assert_array_equal(chelsea, original)
 
 
+@pytest.mark.parametrize("shape, size", [((400, 600, 3), 160), ((451, 300, 3), 97),
+                                         ((333, 517, 3), 100), ((90, 30), 45)])
+def test_resize_to_max_keeps_floats_within_their_range(shape, size):
+    for dtype in (np.float32, np.float64):
+        for image in (np.ones(shape, dtype), np.zeros(shape, dtype),
+                      np.random.default_rng(2).random(shape).astype(dtype)):
+            small = resize_to_max(image, size)
+            assert image.min() <= small.min() and small.max() <= image.max()
+    photo = np.clip(np.random.default_rng(3).random(shape) * 1.5, 0, 1).astype(np.float32)
+    if len(shape) == 3:
+        imageio.check_image(resize_to_max(photo, size))    # still an engine image
+
+
 @pytest.mark.parametrize("bad", [0, -3, 12.5, "64", None, True])
 def test_resize_to_max_rejects_bad_max_size(bad):
     with pytest.raises(ValueError, match="max_size"):
         resize_to_max(np.zeros((4, 4, 3), np.float32), bad)
+
