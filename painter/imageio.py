@@ -395,10 +395,14 @@ def resize_to_max(image, max_size):
 def check_image(image):
     """Validate an engine image and return it as float32.
 
+    Every engine function that takes a photo checks it here, so they all
+    accept and refuse the same images with the same error.
+
     Parameters
     ----------
     image : (H, W, 3) ndarray
-        RGB values in [0, 1].
+        RGB values in [0, 1], of a floating-point dtype (convert 8- or 16-bit
+        images with :func:`to_float`).
 
     Returns
     -------
@@ -408,13 +412,16 @@ def check_image(image):
     Raises
     ------
     ImageError
-        If it is not an array of that shape, or a value is not finite or
-        outside [0, 1].
+        If it is not an array of that shape and a floating-point dtype, or a
+        value is not finite or outside [0, 1].
     """
     if not isinstance(image, np.ndarray):
         raise ImageError(f"image must be a numpy array, got {type(image).__name__}")
     if image.ndim != 3 or image.shape[2] != 3 or min(image.shape[:2]) < 1:
         raise ImageError(f"image must have shape (H, W, 3), got {image.shape}")
+    if not np.issubdtype(image.dtype, np.floating):
+        raise ImageError(f"image must be float in [0, 1] (see painter.to_float), got dtype "
+                         f"{image.dtype}")
     image = image.astype(np.float32, copy=False)
     if not np.isfinite(image).all() or image.min() < 0 or image.max() > 1:
         raise ImageError("image values must be finite and lie in [0, 1]")

@@ -24,6 +24,7 @@ import numba
 import numpy as np
 
 from .fields import EdgeField
+from .imageio import check_image
 from .rng import check_random_state, check_seed
 
 __all__ = ["field_preview", "line_integral_convolution"]
@@ -223,9 +224,7 @@ def field_preview(image, field, *, max_size=512, alpha=0.6, length=15, seed=0):
     -------
     (h, w, 3) float32 ndarray in [0, 1]
     """
-    image = np.asarray(image, np.float32)
-    if image.ndim != 3 or image.shape[2] != 3 or image.size == 0:
-        raise ValueError(f"image must have shape (H, W, 3), got {image.shape}")
+    image = check_image(image)
     tensor = _tensor(field)
     if tensor.shape[:2] != image.shape[:2]:
         raise ValueError(f"field has shape {tensor.shape[:2]}, image {image.shape[:2]}")

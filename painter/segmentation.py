@@ -59,7 +59,7 @@ import numba
 import numpy as np
 from skimage.segmentation import slic as _sk_slic
 
-from .imageio import resize_to_max, to_float, to_uint8
+from .imageio import check_image, resize_to_max, to_float, to_uint8
 from .regions import MAX_REGIONS, RegionError, RegionMap, _default_regions
 
 __all__ = ["segment", "mean_shift", "slic", "felzenszwalb", "METHODS",
@@ -78,16 +78,6 @@ def _check_granularity(granularity):
             or not math.isfinite(granularity) or not 0.0 <= granularity <= 1.0):
         raise RegionError(f"granularity must be a number in [0, 1], got {granularity!r}")
     return float(granularity)
-
-
-def _check_image(image):
-    arr = np.asarray(image)
-    if arr.ndim != 3 or arr.shape[2] != 3 or arr.shape[0] == 0 or arr.shape[1] == 0:
-        raise RegionError(f"image must have shape (H, W, 3), got {arr.shape}")
-    if not (np.issubdtype(arr.dtype, np.floating) or arr.dtype in (np.uint8, np.uint16)):
-        raise RegionError(f"image must be float in [0, 1] (or uint8, uint16), "
-                          f"got dtype {arr.dtype}")
-    return arr
 
 
 def _lab8(image):
@@ -437,7 +427,7 @@ def mean_shift(image, *, granularity=0.5):
 
     Parameters
     ----------
-    image : ndarray, shape (H, W, 3), dtype float32
+    image : ndarray, shape (H, W, 3), floating dtype
         RGB in [0, 1]; not modified.
     granularity : float in [0, 1]
         0 = few large regions, 1 = many small ones (see
@@ -448,7 +438,7 @@ def mean_shift(image, *, granularity=0.5):
     region_map : RegionMap
         Same ``(H, W)`` as the image; ids in raster order of first appearance.
     """
-    image = _check_image(image)
+    image = check_image(image)
     height, width = image.shape[:2]
     p = mean_shift_parameters(granularity, height * width)
     # OpenCV never refines the outermost pixels of a pyramid level (they keep
@@ -476,7 +466,7 @@ def slic(image, *, granularity=0.5):
 
     Parameters
     ----------
-    image : ndarray, shape (H, W, 3), dtype float32
+    image : ndarray, shape (H, W, 3), floating dtype
         RGB in [0, 1]; not modified.
     granularity : float in [0, 1]
         See :func:`slic_parameters`.
@@ -485,7 +475,7 @@ def slic(image, *, granularity=0.5):
     -------
     region_map : RegionMap
     """
-    image = _check_image(image)
+    image = check_image(image)
     height, width = image.shape[:2]
     p = slic_parameters(granularity, height * width)
     lab = cv2.cvtColor(np.clip(to_float(image), 0.0, 1.0), cv2.COLOR_RGB2Lab)
@@ -513,7 +503,7 @@ def felzenszwalb(image, *, granularity=0.5):
 
     Parameters
     ----------
-    image : ndarray, shape (H, W, 3), dtype float32
+    image : ndarray, shape (H, W, 3), floating dtype
         RGB in [0, 1]; not modified.
     granularity : float in [0, 1]
         See :func:`felzenszwalb_parameters`.
@@ -522,7 +512,7 @@ def felzenszwalb(image, *, granularity=0.5):
     -------
     region_map : RegionMap
     """
-    image = _check_image(image)
+    image = check_image(image)
     height, width = image.shape[:2]
     p = felzenszwalb_parameters(granularity, height * width)
     graph = cv2.ximgproc.segmentation.createGraphSegmentation(
@@ -542,7 +532,7 @@ def segment(image, *, method="mean_shift", granularity=0.5, max_size=512):
 
     Parameters
     ----------
-    image : ndarray, shape (H, W, 3), dtype float32
+    image : ndarray, shape (H, W, 3), floating dtype
         RGB in [0, 1]; not modified.
     method : {"mean_shift", "slic", "felzenszwalb"}
     granularity : float in [0, 1]
@@ -561,8 +551,11 @@ def segment(image, *, method="mean_shift", granularity=0.5, max_size=512):
     Raises
     ------
     RegionError
-        (a ValueError) for an unknown method, a granularity outside [0, 1],
-        a bad ``max_size`` or image.
+        (a ValueError) for an unknown method, a granularity outside [0, 1] or
+        a bad ``max_size``.
+    ImageError
+        (a ValueError) for an image that :func:`painter.imageio.check_image`
+        refuses, as every engine function taking a photo does.
     """
     if not isinstance(method, str) or method not in _DISPATCH:
         raise RegionError(f"unknown segmentation method {method!r}; expected one of "
@@ -570,7 +563,7 @@ def segment(image, *, method="mean_shift", granularity=0.5, max_size=512):
     granularity = _check_granularity(granularity)
     if isinstance(max_size, bool) or not isinstance(max_size, numbers.Integral) or max_size < 1:
         raise RegionError(f"max_size must be a positive integer, got {max_size!r}")
-    image = _check_image(image)
+    image = check_image(image)
     height, width = image.shape[:2]
     region_map = _DISPATCH[method](resize_to_max(image, int(max_size)), granularity=granularity)
     if region_map.shape == (height, width):

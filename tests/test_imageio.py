@@ -487,3 +487,75 @@ def test_resize_to_max_rejects_bad_max_size(bad):
     with pytest.raises(ValueError, match="max_size"):
         resize_to_max(np.zeros((4, 4, 3), np.float32), bad)
 
+
+# ------------------------------------------------------- one image check
+def _engine_entry_points():
+    """Every engine function that takes a photo, called on a given image."""
+    import painter
+    from painter.design import design_field, design_preview
+    from painter.lic import field_preview
+    from painter.segmentation import felzenszwalb, mean_shift, segment, slic
+    from painter.segpaint import prepare
+
+    style = painter.get_preset("van-gogh").style
+    return {
+        "paint": lambda im: painter.paint(im, style, seed=0),
+        "segment": lambda im: segment(im),
+        "mean_shift": lambda im: mean_shift(im),
+        "slic": lambda im: slic(im),
+        "felzenszwalb": lambda im: felzenszwalb(im),
+        "segpaint.prepare": lambda im: prepare(im, max_size=16),
+        "design_field": lambda im: design_field(im),
+        "design_preview": lambda im: design_preview(im, max_size=16),
+        "field_preview": lambda im: field_preview(
+            im, np.ones(np.shape(im)[:2] + (2,), np.float32)),
+    }
+
+
+def _images():
+    good = np.random.default_rng(0).random((9, 11, 3))
+    nan = good.astype(np.float32)
+    nan[2, 3, 1] = np.nan
+    return {
+        "float64": good,
+        "float32": good.astype(np.float32),
+        "float16": good.astype(np.float16),
+        "uint8": to_uint8(good),
+        "uint8 of 0 and 1": (good > 0.5).astype(np.uint8),
+        "uint16": (good * 65535).astype(np.uint16),
+        "int64": (good > 0.5).astype(np.int64),
+        "bool": good > 0.5,
+        "above 1": good * 2,
+        "negative": good - 0.5,
+        "nan": nan,
+        "grey": good[..., 0],
+        "rgba": np.dstack([good, np.ones((9, 11))]),
+        "empty": np.zeros((0, 4, 3)),
+        "list": good.tolist(),
+    }
+
+
+def _outcome(call, image):
+    try:
+        call(image)
+    except Exception as exc:  # noqa: BLE001 - the outcome is what is compared
+        return type(exc), str(exc)
+    return None
+
+
+@pytest.mark.parametrize("name, image", list(_images().items()), ids=list(_images()))
+def test_engine_entry_points_accept_and_refuse_images_like_check_image(name, image):
+    expected = _outcome(imageio.check_image, image)
+    assert expected is None or expected[0] is ImageError
+    for entry, call in _engine_entry_points().items():
+        assert _outcome(call, image) == expected, (entry, name)
+
+
+def test_check_image_refuses_integer_images_naming_the_dtype():
+    for dtype in (np.uint8, np.uint16, np.int32, np.bool_):
+        with pytest.raises(ImageError, match=np.dtype(dtype).name):
+            imageio.check_image(np.zeros((4, 4, 3), dtype))
+    image = np.random.default_rng(1).random((4, 4, 3))
+    assert imageio.check_image(image).dtype == np.float32
+    single = image.astype(np.float32)
+    assert imageio.check_image(single) is single

@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 from skimage import data
 
+from painter.errors import ImageError
 from painter.imageio import resize_to_max, to_float
 from painter.regions import RegionError, RegionMap
 from painter.segmentation import (METHODS, felzenszwalb, felzenszwalb_parameters, mean_shift,
@@ -103,9 +104,11 @@ def test_tiny_images():
             _check_cover(segment(image, method=method, granularity=0.5), shape[:2])
 
 
-def test_uint8_image_is_accepted():
+def test_uint8_image_is_refused_like_everywhere_else():
     image = (_halves() * 255).astype(np.uint8)
-    assert segment(image, granularity=0.5).count == 2
+    with pytest.raises(ImageError, match="uint8"):
+        segment(image, granularity=0.5)
+    assert segment(to_float(image), granularity=0.5).count == 2
 
 
 def test_parameter_mappings_are_monotone():
@@ -136,8 +139,8 @@ def test_errors_name_the_bad_value():
             mean_shift(image, granularity=bad)
     with pytest.raises(RegionError, match="max_size"):
         segment(image, max_size=0)
-    with pytest.raises(RegionError, match=r"\(H, W, 3\)"):
+    with pytest.raises(ImageError, match=r"\(H, W, 3\)"):
         segment(image[..., 0])
-    with pytest.raises(RegionError, match="dtype"):
+    with pytest.raises(ImageError, match="dtype"):
         segment(image.astype(np.int64))
-    assert issubclass(RegionError, ValueError)
+    assert issubclass(RegionError, ValueError) and issubclass(ImageError, ValueError)
