@@ -56,9 +56,16 @@ class Painting:
     style : Style
     seed : int
     ordering : Ordering
+        The rule that ordered the strokes within each layer (layers are
+        always drawn from the first to the last).
+    ground : (H, W, 3) float32 ndarray or None
+        The canvas before the first stroke, when it is not the plain
+        :data:`CANVAS_COLOR` (None); e.g. the segmentation painter's region
+        colours.  :meth:`to_svg` draws the strokes on it.
     """
 
-    def __init__(self, *, canvas, unlit, height, strokes, timings, style, seed, ordering):
+    def __init__(self, *, canvas, unlit, height, strokes, timings, style, seed, ordering,
+                 ground=None):
         self.canvas = canvas
         self.unlit = unlit
         self.height = height
@@ -67,14 +74,20 @@ class Painting:
         self.style = style
         self.seed = seed
         self.ordering = ordering
+        self.ground = ground
 
     def to_png(self):
         """PNG bytes of :attr:`canvas` (deterministic)."""
         return encode_png(self.canvas)
 
+    @property
+    def background(self):
+        """What the strokes were painted on: :attr:`ground`, or :data:`CANVAS_COLOR`."""
+        return CANVAS_COLOR if self.ground is None else self.ground
+
     def to_svg(self):
-        """SVG text with one path per stroke (unlit colours)."""
-        return strokes_to_svg(self.strokes, background=CANVAS_COLOR)
+        """SVG text with one path per stroke (unlit colours) over :attr:`background`."""
+        return strokes_to_svg(self.strokes, background=self.background)
 
     def strokes_json(self):
         """Stroke list as versioned JSON text (see :mod:`painter.strokes`)."""

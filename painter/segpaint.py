@@ -25,7 +25,8 @@ random length of 4-10 (interior) or 4-12 (boundary) control points.  A stroke
 is coloured with the mean of its samples, then the colour mood and the jitter
 are applied.  Interior strokes are drawn first, then the boundary levels from
 the innermost to level 0, in random order within each group, onto a ground of
-the mood-transformed region mean colours; strokes are textured and bump-mapped
+the mood-transformed region mean colours, which the result keeps for its SVG;
+strokes are textured and bump-mapped
 by :func:`painter.render.render_strokes` and lit by
 :func:`painter.lighting.apply_lighting` (bristle 0.6, texture scale 1, brush
 and stroke height 0.5, light from 135°: the :class:`painter.style.Style`
@@ -968,8 +969,9 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     Returns
     -------
     Painting
-        ``style`` is None and ``ordering`` the "random" ordering; timings
-        ``strokes``, ``render``, ``lighting`` and ``total``.
+        ``style`` is None, ``ordering`` the "random" ordering and ``ground``
+        the region colours the strokes were painted on (also the background
+        of its SVG); timings ``strokes``, ``render``, ``lighting`` and ``total``.
 
     Raises
     ------
@@ -1001,7 +1003,8 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     report("lighting")
     timings = {"strokes": t1 - t0, "render": t2 - t1, "lighting": t3 - t2, "total": t3 - t0}
     return Painting(canvas=canvas, unlit=unlit, height=height, strokes=plan.strokes,
-                    timings=timings, style=None, seed=seed, ordering=parse_ordering("random"))
+                    timings=timings, style=None, seed=seed, ordering=parse_ordering("random"),
+                    ground=plan.ground)
 
 
 def paint_candidates(prepared, params_list, *, seed, lighting=True):

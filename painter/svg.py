@@ -13,6 +13,14 @@ Pixel ``[row, col]`` of the raster renderer has its centre at
 strokes sit in a group translated by half a pixel and path coordinates are
 the stroke coordinates themselves.
 
+The background is the canvas the strokes were painted on: one colour (a
+``<rect>``), or a ground image such as the segmentation painter's region
+colours.  A ground image is written exactly, pixel for pixel, at its 8-bit
+colours: every colour becomes one ``<path>`` made of axis-aligned rectangles
+(runs of equal pixels along a row, merged down the rows they repeat in), drawn
+with ``shape-rendering="crispEdges"`` so that neighbouring rectangles leave no
+seams.
+
 The text is deterministic: coordinates and widths with 2 decimals, opacity
 with 3, colours as ``#rrggbb``.
 """
@@ -21,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .imageio import to_uint8
 from .spline import strokes_to_bezier
 
 __all__ = ["strokes_to_svg"]
@@ -41,6 +50,71 @@ def _clean(values, decimals):
     return np.round(np.asarray(values, dtype=np.float64), decimals) + 0.0
 
 
+def _ground_runs(rgb8):
+    """Rectangles of equal colour covering an (H, W, 3) uint8 image exactly.
+
+    Returns ``(x, y, width, height, code)`` int64 arrays, ``code`` the colour
+    as ``0xRRGGBB``: the runs of equal pixels along each row, a run merged
+    with the one right below it when that has the same extent and colour.
+    """
+    h, w = rgb8.shape[:2]
+    code = (rgb8[..., 0].astype(np.int64) << 16) | (rgb8[..., 1].astype(np.int64) << 8) \
+        | rgb8[..., 2].astype(np.int64)
+    starts = np.ones((h, w), bool)
+    starts[:, 1:] = code[:, 1:] != code[:, :-1]
+    row, x0 = np.nonzero(starts)
+    ends = np.ones((h, w), bool)
+    ends[:, :-1] = starts[:, 1:]
+    x1 = np.nonzero(ends)[1] + 1
+    colour = code[row, x0]
+    # Runs with the same extent and colour in consecutive rows form one rectangle.
+    order = np.lexsort((row, colour, x1, x0))
+    row, x0, x1, colour = row[order], x0[order], x1[order], colour[order]
+    new = np.ones(len(row), bool)
+    new[1:] = ((x0[1:] != x0[:-1]) | (x1[1:] != x1[:-1]) | (colour[1:] != colour[:-1])
+               | (row[1:] != row[:-1] + 1))
+    first = np.flatnonzero(new)
+    height = np.diff(np.append(first, len(row)))
+    return x0[first], row[first], (x1 - x0)[first], height, colour[first]
+
+
+def _background(background, w, h):
+    """The SVG elements of the background: a colour or a ground image."""
+    bg = np.asarray(background)
+    if bg.dtype.kind not in "iuf":
+        raise ValueError(f"background must be an RGB colour or a ground image, got "
+                         f"{background!r:.60}")
+    if bg.shape == (3,):
+        bg = bg.astype(np.float64)
+        if not np.all(np.isfinite(bg)) or np.any((bg < 0) | (bg > 1)):
+            raise ValueError(f"background must be three numbers in [0, 1], got {background!r}")
+        return f'<rect x="0" y="0" width="{w}" height="{h}" fill="#{_hex_colours(bg[None])[0]}"/>\n'
+    if bg.shape != (h, w, 3):
+        raise ValueError(f"background must be an RGB colour or an ({h}, {w}, 3) ground "
+                         f"image, got shape {bg.shape}")
+    if bg.dtype != np.uint8:
+        if not np.issubdtype(bg.dtype, np.floating):
+            raise ValueError(f"a ground image must be float in [0, 1] or uint8, got dtype "
+                             f"{bg.dtype}")
+        if not np.all(np.isfinite(bg)) or bg.min() < 0 or bg.max() > 1:
+            raise ValueError("a ground image must have finite values in [0, 1]")
+    rgb8 = to_uint8(bg)
+    if (rgb8 == rgb8[0, 0]).all():
+        return _background(rgb8[0, 0] / 255.0, w, h)
+    x, y, width, height, code = _ground_runs(rgb8)
+    by_colour = np.lexsort((x, y, code))
+    x, y, width, height, code = (a[by_colour] for a in (x, y, width, height, code))
+    cut = np.flatnonzero(np.diff(code)) + 1
+    parts = ['<g shape-rendering="crispEdges">\n']
+    for lo, hi in zip(np.concatenate([[0], cut]).tolist(), np.append(cut, len(code)).tolist()):
+        rects = "".join(f"M{a} {b}h{c}v{d}h{-c}z" for a, b, c, d in
+                        zip(x[lo:hi].tolist(), y[lo:hi].tolist(), width[lo:hi].tolist(),
+                            height[lo:hi].tolist()))
+        parts.append(f'<path fill="#{int(code[lo]):06x}" d="{rects}"/>\n')
+    parts.append("</g>\n")
+    return "".join(parts)
+
+
 def strokes_to_svg(strokes, *, background=(1.0, 1.0, 1.0)):
     """Write strokes as an SVG 1.1 document.
 
@@ -49,29 +123,31 @@ def strokes_to_svg(strokes, *, background=(1.0, 1.0, 1.0)):
     strokes : StrokeSet
         Strokes in drawing order; ``strokes.width`` x ``strokes.height`` is
         the image size.
-    background : (3,) sequence of float, optional
-        RGB in [0, 1] of the background rectangle.
+    background : (3,) sequence of float, or (H, W, 3) ndarray, optional
+        What the strokes were painted on: an RGB colour in [0, 1], or a
+        ground image of the painting's size (float in [0, 1] or uint8),
+        written exactly at its 8-bit colours (see the module docstring).
 
     Returns
     -------
     str
         The document: ``width``, ``height`` and ``viewBox="0 0 W H"`` of the
-        image, a background ``<rect>``, then one ``<path>`` per stroke in
-        drawing order (later paths paint over earlier ones).
+        image, the background (a ``<rect>``, or for a ground image with more
+        than one colour a ``<g>`` of one ``<path>`` per colour), then one
+        ``<path>`` per stroke in drawing order (later paths paint over
+        earlier ones).
 
     Raises
     ------
     ValueError
-        If ``background`` is not three numbers in [0, 1].
+        If ``background`` is neither three numbers in [0, 1] nor an image of
+        the painting's size with values in [0, 1].
     """
-    bg = np.asarray(background, dtype=np.float64)
-    if bg.shape != (3,) or not np.all(np.isfinite(bg)) or np.any((bg < 0) | (bg > 1)):
-        raise ValueError(f"background must be three numbers in [0, 1], got {background!r}")
     w, h = int(strokes.width), int(strokes.height)
     head = (f'<?xml version="1.0" encoding="UTF-8"?>\n'
             f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{w}" height="{h}" '
             f'viewBox="0 0 {w} {h}">\n'
-            f'<rect x="0" y="0" width="{w}" height="{h}" fill="#{_hex_colours(bg[None])[0]}"/>\n'
+            f'{_background(background, w, h)}'
             f'<g transform="translate(0.5 0.5)">\n')
     foot = "</g>\n</svg>\n"
     n = len(strokes)

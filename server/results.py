@@ -2,7 +2,8 @@
 
 When a job is done the worker stores two blobs: the PNG and the stroke set in
 a compact binary form (``.npz`` of the :class:`~painter.strokes.StrokeSet`
-arrays, milliseconds to write).  The SVG and the stroke JSON, which take far
+arrays, milliseconds to write, with the painting's ground as a PNG when it
+was not painted on the plain canvas).  The SVG and the stroke JSON, which take far
 longer to encode than the PNG (seconds for large paintings), are derived from
 the stroke set on their first download and kept; so a job is ``done`` as soon
 as its picture exists, and nobody pays for an SVG nobody asked for.
@@ -38,19 +39,29 @@ STORED_KINDS = ("png", _STROKESET)
 _ARRAYS = ("points", "offsets", "radius", "color", "layer", "texture")
 
 
-def _strokeset_bytes(strokes):
+def _strokeset_bytes(strokes, ground=None):
+    from painter.imageio import encode_png
+
+    extra = {} if ground is None else {
+        "ground_png": np.frombuffer(encode_png(ground, compress_level=1), np.uint8)}
     buffer = io.BytesIO()
     np.savez(buffer, width=np.int64(strokes.width), height=np.int64(strokes.height),
-             **{name: getattr(strokes, name) for name in _ARRAYS})
+             **{name: getattr(strokes, name) for name in _ARRAYS}, **extra)
     return buffer.getvalue()
 
 
 def _load_strokeset(data):
+    """The stored StrokeSet and what it was painted on (the engine's background)."""
+    from painter.imageio import load_image
+    from painter.painting import CANVAS_COLOR
     from painter.strokes import StrokeSet
 
     with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
-        return StrokeSet(*(arrays[name] for name in _ARRAYS), width=int(arrays["width"]),
-                         height=int(arrays["height"]))
+        strokes = StrokeSet(*(arrays[name] for name in _ARRAYS), width=int(arrays["width"]),
+                            height=int(arrays["height"]))
+        background = (load_image(arrays["ground_png"].tobytes())
+                      if "ground_png" in arrays.files else CANVAS_COLOR)
+    return strokes, background
 
 
 def _fast_png(canvas):
@@ -65,17 +76,16 @@ def _fast_png(canvas):
 def encode_painting(painting):
     """The blobs stored when a job is done: kind -> (bytes, media type)."""
     return {"png": (_fast_png(painting.canvas), RESULT_KINDS["png"][0]),
-            _STROKESET: (_strokeset_bytes(painting.strokes), _NPZ)}
+            _STROKESET: (_strokeset_bytes(painting.strokes, painting.ground), _NPZ)}
 
 
 def _derive(kind, strokeset):
     """SVG or stroke JSON of a stored stroke set, written by the engine."""
-    from painter.painting import CANVAS_COLOR
     from painter.svg import strokes_to_svg
 
-    strokes = _load_strokeset(strokeset)
+    strokes, background = _load_strokeset(strokeset)
     if kind == "svg":
-        return strokes_to_svg(strokes, background=CANVAS_COLOR).encode("utf-8")
+        return strokes_to_svg(strokes, background=background).encode("utf-8")
     return strokes.to_json().encode("utf-8")
 
 

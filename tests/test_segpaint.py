@@ -1,17 +1,22 @@
 """The segmentation-based painter of seed 000 §3.1 (painter.segpaint)."""
 
+import io
 import itertools
 import math
+import re
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from PIL import Image
 from skimage import data
 
+import painter
 from painter.color import rgb_to_hsv
 from painter.errors import ImageError, PaintingCancelled, StyleError
 from painter.evolution import SEGMENTATION_PARAMETERS
-from painter.imageio import resize_to_max, to_float
-from painter.painting import Painting
+from painter.imageio import resize_to_max, to_float, to_uint8
+from painter.painting import CANVAS_COLOR, Painting
 from painter.segpaint import (MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS, SegmentationParams,
                               _cut, mood_offsets, mood_transform, paint_candidates,
                               paint_segmented, plan_segmented, prepare)
@@ -425,3 +430,52 @@ def test_bad_arguments(coffee):
         paint_segmented(coffee, P(), seed=-1)
     with pytest.raises(ValueError):
         paint_segmented(np.zeros((4, 4, 3)), P(), seed=0)
+
+
+# ------------------------------------------------- what the result reports
+def _svg_ground(svg, shape):
+    """The colour per pixel of the SVG's background, read from its elements
+    (a ``<rect>`` or rectangles ``M x y h w v h h -w z``), without rasterising."""
+    root = ET.fromstring(svg)
+    ns = "{http://www.w3.org/2000/svg}"
+    out = np.full(shape, "", dtype=object)
+    covered = np.zeros(shape, np.int64)
+    rect = root.find(f"{ns}rect")
+    if rect is not None:
+        out[:] = rect.get("fill")
+        covered += 1
+    ground = root.find(f"{ns}g[@shape-rendering='crispEdges']")
+    for path in ([] if ground is None else ground.findall(f"{ns}path")):
+        for x, y, w, h in re.findall(r"M(\d+) (\d+)h(\d+)v(\d+)h-\d+z", path.get("d")):
+            x, y, w, h = int(x), int(y), int(w), int(h)
+            out[y:y + h, x:x + w] = path.get("fill")
+            covered[y:y + h, x:x + w] += 1
+    assert (covered == 1).all()             # every pixel exactly once
+    return out
+
+
+def _hex(rgb8):
+    return np.array([f"#{r:02x}{g:02x}{b:02x}" for r, g, b in rgb8.reshape(-1, 3).tolist()],
+                    dtype=object).reshape(rgb8.shape[:2])
+
+
+def test_svg_shows_the_ground_the_png_was_painted_on(coffee):
+    p = paint_segmented(coffee, P(pleasure=0.8, arousal=0.2), seed=0, lighting=False)
+    # The ground is the mood-transformed region mean colours, one per region...
+    expected = mood_transform(coffee.mean_color, 0.8, 0.2)[coffee.regions.labels]
+    assert np.array_equal(p.ground, expected)
+    # ... and the SVG's background elements carry exactly those colours.
+    ground = _svg_ground(p.to_svg(), coffee.shape)
+    assert (ground == _hex(to_uint8(p.ground))).all()
+    assert len(set(ground.ravel().tolist())) > 1
+    # Where no stroke landed, the PNG shows the SVG's background.
+    png = np.asarray(Image.open(io.BytesIO(p.to_png())).convert("RGB"))
+    bare = p.height == 0
+    assert bare.sum() > 0
+    assert (_hex(png)[bare] == ground[bare]).all()
+
+
+def test_layered_paintings_keep_their_white_canvas(coffee):
+    p = painter.paint(coffee.image, painter.get_preset("van-gogh").style, seed=0)
+    assert p.ground is None and p.background == CANVAS_COLOR
+    assert (_svg_ground(p.to_svg(), coffee.shape) == "#ffffff").all()

@@ -113,3 +113,55 @@ def test_many_strokes():
         want = 4 if lengths[i] == 1 else 2 + 6 * (lengths[i] + 1)
         assert len(numbers(d)) == want
         assert paths[i].get("stroke-width") == f"{2 * strokes.radius[i]:.2f}"
+
+
+def _ground_colours(text, shape):
+    """Fill colour per pixel of a document's background rectangles."""
+    root = ET.fromstring(text)
+    out = np.full(shape, "", dtype=object)
+    count = np.zeros(shape, int)
+    for rect in root.findall("svg:rect", NS):
+        out[:] = rect.get("fill")
+        count += 1
+    for path in root.findall("svg:g[@shape-rendering='crispEdges']/svg:path", NS):
+        for x, y, w, h in re.findall(r"M(\d+) (\d+)h(\d+)v(\d+)h-\d+z", path.get("d")):
+            x, y, w, h = int(x), int(y), int(w), int(h)
+            out[y:y + h, x:x + w] = path.get("fill")
+            count[y:y + h, x:x + w] += 1
+    assert (count == 1).all()
+    return out
+
+
+def test_ground_image_is_written_pixel_for_pixel():
+    rng = np.random.default_rng(4)
+    # Blocks of colour with ragged edges, plus a few single odd pixels.
+    ground = rng.random((5, 6, 3))[np.arange(120) // 24][:, np.arange(160) // 27]
+    ground[rng.integers(0, 120, 9), rng.integers(0, 160, 9)] = (0.25, 0.5, 0.75)
+    text = strokes_to_svg(sample_set(), background=ground.astype(np.float32))
+    q = np.rint(ground * 255).astype(int)
+    expected = np.array([f"#{r:02x}{g:02x}{b:02x}" for r, g, b in q.reshape(-1, 3).tolist()],
+                        dtype=object).reshape(120, 160)
+    assert (_ground_colours(text, (120, 160)) == expected).all()
+    # One path per colour, drawn before the strokes.
+    root = ET.fromstring(text)
+    fills = [p.get("fill") for p in root.findall("svg:g[@shape-rendering]/svg:path", NS)]
+    assert len(fills) == len(set(fills)) == len(set(expected.ravel().tolist()))
+    assert list(root)[0].get("shape-rendering") == "crispEdges"
+    # uint8 grounds give the same document.
+    assert strokes_to_svg(sample_set(), background=np.rint(ground * 255).astype(np.uint8)) == text
+
+
+def test_a_uniform_ground_is_the_colour_rectangle():
+    colour = (0.2, 0.4, 0.6)
+    uniform = np.empty((120, 160, 3), np.float32)
+    uniform[:] = colour
+    assert strokes_to_svg(sample_set(), background=uniform) == \
+        strokes_to_svg(sample_set(), background=colour)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((120, 159, 3)), np.full((120, 160, 3), 1.5),
+                                 np.zeros((120, 160, 3), np.int64), np.zeros((120, 160)),
+                                 "white"])
+def test_bad_ground_image_is_refused(bad):
+    with pytest.raises(ValueError, match="ground|background"):
+        strokes_to_svg(sample_set(), background=bad)

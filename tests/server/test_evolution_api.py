@@ -246,6 +246,15 @@ def test_finish_paints_at_full_size(client, image_id, space):
     assert done["parameters"]["seed"] == 2
     if space == "segmentation":
         assert done["parameters"]["preset"] == "segmentation"
+        # The served files are the engine's, SVG ground included.
+        from painter.imageio import load_image
+        from painter.segpaint import SegmentationParams, paint_segmented, prepare
+
+        photo = load_image(client.get(f"/api/v1/images/{image_id}/content").data)
+        expected = paint_segmented(prepare(photo, max_size=128),
+                                   SegmentationParams.from_genome(chosen["genome"]), seed=2)
+        assert client.get(done["links"]["svg"]).data.decode() == expected.to_svg()
+        assert np.array_equal(load_image(png.data), load_image(expected.to_png()))
     else:
         assert done["parameters"]["style"] == chosen["params"]
     after = client.get(f"/api/v1/evolutions/{evo['id']}").get_json()
