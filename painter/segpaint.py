@@ -24,9 +24,10 @@ accumulated turning would exceed the maximum bend angle, or where it reaches a
 random length of 4-10 (interior) or 4-12 (boundary) control points.  A stroke
 is coloured with the mean of its samples, then the colour mood and the jitter
 are applied.  Interior strokes are drawn first, then the boundary levels from
-the innermost to level 0, in random order within each group, onto a ground of
-the mood-transformed region mean colours, which the result keeps for its SVG;
-strokes are textured and bump-mapped
+the innermost to level 0, each group sorted by a stroke ordering
+(:func:`painter.ordering.order_within_layers`, the groups as its layers;
+random by default), onto a ground of the mood-transformed region mean colours,
+which the result keeps for its SVG; strokes are textured and bump-mapped
 by :func:`painter.render.render_strokes` and lit by
 :func:`painter.lighting.apply_lighting` (bristle 0.6, texture scale 1, brush
 and stroke height 0.5, light from 135°: the :class:`painter.style.Style`
@@ -95,7 +96,7 @@ import numpy as np
 from .errors import ImageError, StyleError
 from .imageio import check_image, resize_to_max
 from .lighting import apply_lighting
-from .ordering import parse_ordering
+from .ordering import Ordering, order_within_layers, parse_ordering
 from .painting import Painting, _Progress
 from .regions import RegionMap
 from .render import render_strokes
@@ -767,6 +768,8 @@ class SegmentedPlan:
         Mean image colour along each stroke, before mood and jitter.
     ground : (H, W, 3) float32 ndarray
         The canvas under the strokes: mood-transformed region mean colours.
+    ordering : Ordering
+        The rule that ordered the strokes within each group.
     """
 
     strokes: StrokeSet
@@ -778,6 +781,7 @@ class SegmentedPlan:
     level: np.ndarray
     sampled: np.ndarray
     ground: np.ndarray
+    ordering: Ordering
 
 
 def _cut(pts, cols, runs, caps, max_turn):
@@ -838,7 +842,7 @@ def _undulate(knots, off, amplitude, wavelength, phase):
     return knots + normal * wave[:, None]
 
 
-def plan_segmented(prepared, params, *, rng):
+def plan_segmented(prepared, params, *, rng, ordering="random"):
     """Place, fragment, colour and shape the strokes of one candidate.
 
     Parameters
@@ -848,6 +852,10 @@ def plan_segmented(prepared, params, *, rng):
     params : SegmentationParams
     rng : int, numpy.random.Generator or None
         Source of every random choice (see :func:`painter.rng.check_random_state`).
+    ordering : str or Ordering, optional
+        Order of the strokes within each group (interior strokes, then each
+        boundary level from the innermost out), by their final colours; see
+        :func:`painter.ordering.parse_ordering`.
 
     Returns
     -------
@@ -859,6 +867,7 @@ def plan_segmented(prepared, params, *, rng):
     if not isinstance(params, SegmentationParams):
         raise StyleError(f"params must be SegmentationParams, got {type(params).__name__}",
                          field="params")
+    ordering = parse_ordering(ordering)
     r_int, r_bnd, r_col, r_und, r_ord = check_random_state(rng).spawn(5)
     h, w = prepared.shape
     max_turn = math.radians(params.bend_degrees)
@@ -902,9 +911,18 @@ def plan_segmented(prepared, params, *, rng):
     radius = np.where(boundary, prepared.boundary_radius[region],
                       prepared.radius[region]).astype(np.float32)
 
-    # Drawing order: interior, then boundary levels from the innermost out.
+    # Colour: mood, then jitter uniform in a ball of radius 0.3 p1.
+    direction = r_col.normal(size=(n, 3))
+    direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
+    dist = _JITTER_MAX * params.colour_jitter * r_col.random(n) ** (1.0 / 3.0)
+    color = mood_transform(sampled, params.pleasure, params.arousal)
+    color = np.clip(color + direction * dist[:, None], 0.0, 1.0)
+    texture = r_col.integers(0, 2 ** 32, size=n, dtype=np.uint32)
+
+    # Drawing order: interior, then boundary levels from the innermost out,
+    # each group sorted by the ordering.
     group = np.where(boundary, MAX_RINGS + 1 - level.astype(np.int64), 0)
-    order = np.lexsort((r_ord.random(n), group))
+    order = order_within_layers(group, color, ordering, rng=r_ord)
     lengths = lengths[order]
     new_off = np.zeros(n + 1, np.int64)
     np.cumsum(lengths, out=new_off[1:])
@@ -913,14 +931,7 @@ def plan_segmented(prepared, params, *, rng):
     koff = new_off
     region, boundary, level = region[order], boundary[order], level[order]
     sampled, radius = sampled[order], radius[order]
-
-    # Colour: mood, then jitter uniform in a ball of radius 0.3 p1.
-    direction = r_col.normal(size=(n, 3))
-    direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
-    dist = _JITTER_MAX * params.colour_jitter * r_col.random(n) ** (1.0 / 3.0)
-    color = mood_transform(sampled, params.pleasure, params.arousal)
-    color = np.clip(color + direction * dist[:, None], 0.0, 1.0)
-    texture = r_col.integers(0, 2 ** 32, size=n, dtype=np.uint32)
+    color, texture = color[order], texture[order]
 
     # Undulation, weighted by the dampening between interior and boundary.
     weight = np.where(boundary, params.dampening, 1.0 - params.dampening)
@@ -944,11 +955,12 @@ def plan_segmented(prepared, params, *, rng):
                             params.arousal)[prepared.regions.labels]
     return SegmentedPlan(strokes=strokes, knots=knots, knot_offsets=koff, placed=placed,
                          region=region, boundary=boundary, level=level, sampled=sampled,
-                         ground=ground)
+                         ground=ground, ordering=ordering)
 
 
 # ============================================================== painting
-def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
+def paint_segmented(prepared, params, *, seed, ordering="random", lighting=True,
+                    progress=None):
     """Paint one candidate of a prepared image.
 
     Parameters
@@ -959,6 +971,8 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     seed : int
         Seed of every random choice; same seed and inputs give the same
         painting, byte for byte.
+    ordering : str or Ordering, optional
+        Stroke order within each group (see :func:`plan_segmented`).
     lighting : bool, optional
         Shade the paint relief (bump mapping); otherwise ``canvas`` equals
         ``unlit``.
@@ -969,9 +983,9 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     Returns
     -------
     Painting
-        ``style`` is None, ``ordering`` the "random" ordering and ``ground``
-        the region colours the strokes were painted on (also the background
-        of its SVG); timings ``strokes``, ``render``, ``lighting`` and ``total``.
+        ``style`` is None, ``ordering`` the ordering used and ``ground`` the
+        region colours the strokes were painted on (also the background of
+        its SVG); timings ``strokes``, ``render``, ``lighting`` and ``total``.
 
     Raises
     ------
@@ -988,7 +1002,7 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     seed = check_seed(seed)
     report = _Progress(progress, 3)
     report("start", 0)
-    plan = plan_segmented(prepared, params, rng=seed)
+    plan = plan_segmented(prepared, params, rng=seed, ordering=ordering)
     t1 = time.perf_counter()
     report("strokes")
     h, w = prepared.shape
@@ -1003,11 +1017,11 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     report("lighting")
     timings = {"strokes": t1 - t0, "render": t2 - t1, "lighting": t3 - t2, "total": t3 - t0}
     return Painting(canvas=canvas, unlit=unlit, height=height, strokes=plan.strokes,
-                    timings=timings, style=None, seed=seed, ordering=parse_ordering("random"),
+                    timings=timings, style=None, seed=seed, ordering=plan.ordering,
                     ground=plan.ground)
 
 
-def paint_candidates(prepared, params_list, *, seed, lighting=True):
+def paint_candidates(prepared, params_list, *, seed, ordering="random", lighting=True):
     """Paint the candidates of one generation (typically 9).
 
     All candidates use the same ``seed``, so they differ only by their
@@ -1020,6 +1034,7 @@ def paint_candidates(prepared, params_list, *, seed, lighting=True):
         (a genome sequence or a dict is converted with
         :meth:`SegmentationParams.from_genome` / ``from_dict``).
     seed : int
+    ordering : str or Ordering, optional
     lighting : bool, optional
 
     Returns
@@ -1028,13 +1043,15 @@ def paint_candidates(prepared, params_list, *, seed, lighting=True):
         In the order of ``params_list``.
     """
     seed = check_seed(seed)
+    ordering = parse_ordering(ordering)
     out = []
     for params in params_list:
         if isinstance(params, dict):
             params = SegmentationParams.from_dict(params)
         elif not isinstance(params, SegmentationParams):
             params = SegmentationParams.from_genome(params)
-        out.append(paint_segmented(prepared, params, seed=seed, lighting=lighting))
+        out.append(paint_segmented(prepared, params, seed=seed, ordering=ordering,
+                                   lighting=lighting))
     return out
 
 

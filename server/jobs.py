@@ -269,7 +269,7 @@ def _paint(job, reporter):
         reporter(0.05, "segmentation")
         return paint_segmented(prepare(pixels, max_size=job.max_size),
                                SegmentationParams.from_dict(job.segmentation), seed=job.seed,
-                               lighting=job.lighting, progress=reporter)
+                               ordering=job.ordering, lighting=job.lighting, progress=reporter)
     style = Style.from_dict(job.style)
     if job.design:
         return _paint_designed(job, image, pixels, style, reporter)

@@ -16,6 +16,7 @@ from painter.color import rgb_to_hsv
 from painter.errors import ImageError, PaintingCancelled, StyleError
 from painter.evolution import SEGMENTATION_PARAMETERS
 from painter.imageio import resize_to_max, to_float, to_uint8
+from painter.ordering import OrderingError, order_strokes, parse_ordering
 from painter.painting import CANVAS_COLOR, Painting
 from painter.segpaint import (MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS, SegmentationParams,
                               _cut, mood_offsets, mood_transform, paint_candidates,
@@ -479,3 +480,36 @@ def test_layered_paintings_keep_their_white_canvas(coffee):
     p = painter.paint(coffee.image, painter.get_preset("van-gogh").style, seed=0)
     assert p.ground is None and p.background == CANVAS_COLOR
     assert (_svg_ground(p.to_svg(), coffee.shape) == "#ffffff").all()
+
+
+@pytest.mark.parametrize("ordering", ["random", "rgb-min", "hsv:V(max)S(min)H(warm)@40"])
+def test_result_reports_the_ordering_it_used(coffee, ordering):
+    params = P(colour_jitter=0.3, turbulence=0.5)
+    p = paint_segmented(coffee, params, seed=2, ordering=ordering)
+    assert p.ordering == parse_ordering(ordering)
+    again = paint_candidates(coffee, [params], seed=2, ordering=ordering)[0]
+    assert again.ordering == p.ordering and again.to_png() == p.to_png()
+    pl = plan_segmented(coffee, params, rng=2, ordering=ordering)
+    assert pl.ordering == p.ordering
+    assert np.array_equal(pl.strokes.points, p.strokes.points)
+    # Groups stay interior first, then boundary levels from the innermost out...
+    group = np.where(pl.boundary, MAX_RINGS + 1 - pl.level, 0)
+    assert (np.diff(group) >= 0).all()
+    # ... and inside each the strokes are drawn in the reported ordering.
+    colors = p.strokes.color[:, :3]
+    if p.ordering.method != "random":
+        for g in np.unique(group):
+            own = colors[group == g]
+            assert np.array_equal(own[order_strokes(own, p.ordering, rng=0)], own), g
+
+
+def test_default_ordering_is_random_and_a_rule_only_reorders(coffee):
+    params = P(colour_jitter=0.2)
+    by_default = paint_segmented(coffee, params, seed=4)
+    assert by_default.ordering == parse_ordering("random")
+    ruled = paint_segmented(coffee, params, seed=4, ordering="rgb-max")
+    key = lambda s: sorted(map(tuple, np.round(s.color, 6).tolist()))  # noqa: E731
+    assert key(ruled.strokes) == key(by_default.strokes)
+    assert ruled.to_png() != by_default.to_png()
+    with pytest.raises(OrderingError):
+        paint_segmented(coffee, params, seed=4, ordering="sideways")
