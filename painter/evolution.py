@@ -88,8 +88,7 @@ from .style import Style
 
 __all__ = [
     "ParameterSpace", "fitness", "select_display", "next_generation",
-    "InteractiveGA", "Candidate", "Rating", "GenerationStats", "StaleCandidate",
-    "SEGMENTATION_PARAMETERS", "SIGMA",
+    "InteractiveGA", "Candidate", "Rating", "GenerationStats", "StaleCandidate", "SIGMA",
 ]
 
 _FORMAT_VERSION = 1
@@ -97,18 +96,6 @@ _FORMAT_VERSION = 1
 #: Width of each rating's Gaussian in eq. 15 (seed 000: "sigma = 0.1 for
 #: typical results"), in Euclidean genome units.
 SIGMA = 0.1
-
-#: The eight parameters of the segmentation-based painter, seed 000 §3.1.
-SEGMENTATION_PARAMETERS = (
-    "colour_jitter",   # p1: largest random RGB offset of a stroke's colour
-    "max_bend",        # p2: largest bend of a stroke before it is fragmented
-    "turbulence",      # p3: repetitions of boundary placement on shrinking regions
-    "pleasure",        # p4: colour mood, Russell's pleasure axis
-    "arousal",         # p5: colour mood, Russell's arousal axis
-    "jaggedness",      # p6: Catmull-Rom (0) to linear (1) interpolation
-    "undulation",      # p7: sinusoidal offset along strokes
-    "dampening",       # p8: whether undulation hits interior or boundary strokes
-)
 
 # Style fields never evolved by default: the light direction changes how a
 # painting is lit, not its style, and is the viewer's choice.
@@ -169,10 +156,13 @@ class ParameterSpace:
         Returns
         -------
         ParameterSpace
-            With ``names == SEGMENTATION_PARAMETERS``.
+            With ``names == painter.segpaint.PARAMETER_NAMES``, the fields of
+            :class:`~painter.segpaint.SegmentationParams`.
         """
-        d = len(SEGMENTATION_PARAMETERS)
-        return cls(kind="segmentation", names=SEGMENTATION_PARAMETERS,
+        from .segpaint import PARAMETER_NAMES
+
+        d = len(PARAMETER_NAMES)
+        return cls(kind="segmentation", names=PARAMETER_NAMES,
                    low=(0.0,) * d, high=(1.0,) * d, integer=(False,) * d,
                    bounds=((0.0, 1.0),) * d)
 

@@ -109,9 +109,6 @@ __all__ = ["COLOR_BREAK", "LARGE_REGION_FRACTION", "MAX_RINGS", "PARAMETER_NAMES
            "mood_offsets", "mood_transform", "paint_candidates", "paint_segmented",
            "plan_segmented", "prepare"]
 
-#: The eight parameters p1..p8 in genome order (``evolution.SEGMENTATION_PARAMETERS``).
-PARAMETER_NAMES = ("colour_jitter", "max_bend", "turbulence", "pleasure", "arousal",
-                   "jaggedness", "undulation", "dampening")
 #: Shrunk boundary levels painted at turbulence 1 (besides level 0).
 MAX_RINGS = 8
 #: Regions at least this fraction of the image get horizontal interior strokes.
@@ -224,6 +221,12 @@ class SegmentationParams:
     def rings(self):
         """Number of shrunk boundary levels painted besides level 0."""
         return round(self.turbulence * MAX_RINGS)
+
+
+#: The eight parameters p1..p8 in genome order: the fields of
+#: :class:`SegmentationParams` (and the genes of
+#: :meth:`painter.evolution.ParameterSpace.segmentation`).
+PARAMETER_NAMES = tuple(f.name for f in fields(SegmentationParams))
 
 
 # ============================================================== colour mood
@@ -1054,6 +1057,3 @@ def paint_candidates(prepared, params_list, *, seed, ordering="random", lighting
                                    lighting=lighting))
     return out
 
-
-# The dataclass's field order is the genome order.
-assert tuple(f.name for f in fields(SegmentationParams)) == PARAMETER_NAMES

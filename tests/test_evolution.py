@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from painter.errors import StyleError
-from painter.evolution import (SEGMENTATION_PARAMETERS, InteractiveGA, ParameterSpace,
+from painter.evolution import (InteractiveGA, ParameterSpace,
                                StaleCandidate, fitness, next_generation, select_display)
 from painter.style import PRESETS, Style
 
@@ -383,7 +383,8 @@ def test_generation_is_fast():
 # ------------------------------------------------------ parameter spaces
 def test_segmentation_space():
     space = ParameterSpace.segmentation()
-    assert space.names == SEGMENTATION_PARAMETERS == (
+    # p1..p8 in the order of seed 000 §3.1.
+    assert space.names == (
         "colour_jitter", "max_bend", "turbulence", "pleasure", "arousal", "jaggedness",
         "undulation", "dampening")
     g = np.linspace(0, 1, 8)

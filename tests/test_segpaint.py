@@ -14,7 +14,7 @@ from skimage import data
 import painter
 from painter.color import rgb_to_hsv
 from painter.errors import ImageError, PaintingCancelled, StyleError
-from painter.evolution import SEGMENTATION_PARAMETERS
+from painter.evolution import ParameterSpace
 from painter.imageio import resize_to_max, to_float, to_uint8
 from painter.ordering import OrderingError, order_strokes, parse_ordering
 from painter.painting import CANVAS_COLOR, Painting
@@ -46,8 +46,11 @@ def stroke_ids(offsets):
 
 # ------------------------------------------------------------ parameters
 def test_parameter_names_are_the_genome_order():
-    assert PARAMETER_NAMES == SEGMENTATION_PARAMETERS
     assert tuple(P().to_dict()) == PARAMETER_NAMES
+    space = ParameterSpace.segmentation()
+    assert space.names == PARAMETER_NAMES
+    genome = np.linspace(0, 1, 8)
+    assert P(**space.decode(genome)) == P.from_genome(genome)
 
 
 @pytest.mark.parametrize("name", PARAMETER_NAMES)
