@@ -43,7 +43,7 @@ def _elements(size):
     rng = np.random.default_rng(0)
     return [DesignElement.from_radius(kind, float(rng.uniform(0.1, 0.9) * (size - 1)),
                                       float(rng.uniform(0.1, 0.9) * (size - 1)), size / 8,
-                                      rotation=float(rng.uniform(0, np.pi)))
+                                      rotation=float(rng.uniform(0, 180)))
             for kind in KINDS]
 
 

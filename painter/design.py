@@ -16,19 +16,22 @@ Coordinates and angles
 convention of :mod:`painter.regions`).  Angles are measured from ``+x``
 towards ``+y``, the convention of :meth:`painter.fields.EdgeField.angle`;
 since rows grow downwards, a positive rotation turns a pattern *clockwise on
-screen*.
+screen*.  An element's ``rotation`` is in degrees, like every angle of the
+engine's interface (the light azimuth, the hue cut); the formulas below use
+it in radians, ``α = rotation · π / 180``, converted in one place
+(:func:`_element_tables`).
 
 Element patterns (eqs 4.9-4.14)
 -------------------------------
 With ``(x, y) = p - p0`` expressed in the element's frame (rotated by
-``-rotation``) and the weight ``w(p) = exp(-d |p - p0|²)``::
+``-α``) and the weight ``w(p) = exp(-d |p - p0|²)``::
 
     wedge      (4.9)   [[x,  y], [ y, -x]]                          index +1/2
     trisector  (4.10)  [[x, -y], [-y, -x]]                          index -1/2
     node       (4.11)  [[x²-y², 2xy], [2xy, -(x²-y²)]]             index +1
     center     (4.12)  [[y²-x², -2xy], [-2xy, -(y²-x²)]]           index +1
     saddle     (4.13)  [[x²-y², -2xy], [-2xy, -(x²-y²)]]           index -1
-    regular    (4.14)  µ [[cos θ, sin θ], [sin θ, -cos θ]], θ = 2 × rotation
+    regular    (4.14)  µ [[cos θ, sin θ], [sin θ, -cos θ]], θ = 2α
 
 The extracted thesis text lost the minus signs and matrix layout of eqs
 4.9-4.13 (the wedge and the trisector both read "x y y x"; node, center
@@ -50,7 +53,7 @@ Two deliberate departures from the raw formulas, both documented on
   magnitude is ``strength × w(p)`` (direction unchanged, 0 exactly at
   ``p0``);
 * the rotation is applied as ``T'(p) = R T(R⁻¹ (p - p0)) Rᵀ``: the pattern
-  turns rigidly about ``p0``, which adds ``2 × rotation`` to ``θ``.
+  turns rigidly about ``p0``, which adds ``2α`` to ``θ``.
 
 Decay and radius
 ----------------
@@ -74,7 +77,7 @@ A design is a JSON list of objects::
     [{"kind": "center", "x": 120.0, "y": 80.5, "rotation": 0.0,
       "decay": 0.000625, "strength": 1.0, "region": null}, ...]
 
-``kind``, ``x`` and ``y`` are required; ``rotation`` (radians, default 0),
+``kind``, ``x`` and ``y`` are required; ``rotation`` (degrees, default 0),
 ``strength`` (default 1), ``region`` (default null: the region containing the
 element) and either ``decay`` or ``radius`` (pixels; default radius
 :data:`DEFAULT_RADIUS`) are optional.
@@ -162,7 +165,7 @@ class DesignElement:
     x, y : float
         Position ``p0`` in pixels (x = column, y = row).
     rotation : float
-        Radians, from +x towards +y (clockwise on screen).  For ``regular``
+        Degrees, from +x towards +y (clockwise on screen).  For ``regular``
         it is the flow direction; singular patterns turn rigidly about p0
         (node and center are rotation invariant).
     decay : float
@@ -451,8 +454,9 @@ def _element_tables(elements, regions, shape):
     rows = np.arange(height, dtype=np.float64)
     for j, e in enumerate(elements):
         k = _ORDER.get(e.kind, 0)
+        alpha = math.radians(e.rotation)     # the one place degrees become radians
         # θ = k (φ - α) + 2α (+ π for the center); a regular element has θ = 2α.
-        shift = (2 - k) * e.rotation + (math.pi if e.kind == "center" else 0.0)
+        shift = (2 - k) * alpha + (math.pi if e.kind == "center" else 0.0)
         order[j] = k
         params[j] = (e.x, e.y, math.cos(shift), math.sin(shift))
         r, c = _element_box(e, shape)

@@ -265,8 +265,8 @@ class EdgeField:
         return np.sqrt(a * a + b * b)
 
     def angle(self):
-        """(H, W) float32: angle θ/2 of the major eigenvector, radians in (-π/2, π/2]."""
-        return 0.5 * np.arctan2(self.tensor[..., 1], self.tensor[..., 0])
+        """(H, W) float32: angle θ/2 of the major eigenvector, degrees in (-90, 90]."""
+        return np.degrees(0.5 * np.arctan2(self.tensor[..., 1], self.tensor[..., 0]))
 
     def directions(self):
         """Unit major eigenvectors, zero where the field vanishes.

@@ -320,7 +320,7 @@ class SegmentedImage:
     centroid : (K, 2) float64 ndarray
         ``x, y`` of each region.
     angle : (K,) float64 ndarray
-        Direction of the interior strokes, radians from +x towards +y (the
+        Direction of the interior strokes, degrees from +x towards +y (the
         principal axis, or 0 for very large regions).
     elongation : (K,) float64 ndarray
         ``sqrt(major / minor)`` second-moment ratio, >= 1.
@@ -626,7 +626,8 @@ def prepare(image, *, max_size=384, granularity=0.5):
     t_end = time.perf_counter()
     return SegmentedImage(
         image=work, regions=regions, area=area, mean_color=mean_color, centroid=centroid,
-        angle=angle, elongation=elongation, radius=radius, boundary_radius=boundary_radius,
+        angle=np.degrees(angle), elongation=elongation, radius=radius,
+        boundary_radius=boundary_radius,
         depth=depth, interior_points=ipts, interior_colors=_sample(sampler, ipts),
         interior_runs=iruns, interior_region=ireg, ring_points=rpts,
         ring_colors=_sample(sampler, rpts), ring_runs=rruns, ring_region=rreg,
@@ -884,7 +885,7 @@ def plan_segmented(prepared, params, *, rng, ordering="random"):
     i_knots = ipts[i_idx]
     # Rows shift across by up to a quarter spacing, so regions are not ruled.
     across = r_int.uniform(-0.25, 0.25, size=len(i_reg)) * _SPACING * prepared.radius[i_reg]
-    ang = prepared.angle[i_reg]
+    ang = np.radians(prepared.angle[i_reg])
     i_knots = i_knots + (np.stack([-np.sin(ang), np.cos(ang)], 1)
                          * across[:, None])[_segment_ids(i_off)]
     i_cols = prepared.interior_colors[i_idx]

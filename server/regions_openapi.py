@@ -111,7 +111,7 @@ def openapi_schemas():
             "properties": {"kind": {"type": "string", "enum": list(KINDS)},
                            "x": number, "y": number,
                            "rotation": {"type": "number", "default": 0,
-                                        "description": "Radians, clockwise on screen."},
+                                        "description": "Degrees, clockwise on screen."},
                            "radius": {"type": "number", "exclusiveMinimum": 0,
                                       "description": "Pixels (default 40)."},
                            "decay": {"type": "number", "exclusiveMinimum": 0,

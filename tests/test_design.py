@@ -56,29 +56,32 @@ def test_center_is_tangent_to_circles(astronaut_small):
 
 
 def test_node_is_radial(astronaut_small):
-    e = DesignElement.from_radius("node", 40, 55, R, rotation=1.1)
+    e = DesignElement.from_radius("node", 40, 55, R, rotation=63.0)
     field = design_field(astronaut_small, elements=[e])
     dx, dy, r = _grid(field.shape, e.x, e.y)
     cos = _abs_cos(field.directions(), dx, dy)
     assert cos[(r > 1.5) & (r < R)].mean() > 0.95
 
 
-@pytest.mark.parametrize("rotation", [0.0, 0.6, -1.2, 2.0])
+@pytest.mark.parametrize("rotation", [0.0, 35.0, -70.0, 115.0, 90.0])
 def test_regular_is_constant_along_its_rotation(astronaut_small, rotation):
+    # rotation is in degrees, like EdgeField.angle.
     e = DesignElement.from_radius("regular", 48, 48, R, rotation=rotation)
     field = design_field(astronaut_small, elements=[e])
     _, _, r = _grid(field.shape, e.x, e.y)
-    cos = _abs_cos(field.directions(), math.cos(rotation), math.sin(rotation))
+    a = math.radians(rotation)
+    cos = _abs_cos(field.directions(), math.cos(a), math.sin(a))
     assert cos[r < R].mean() > 0.95
     pure = EdgeField(element_tensor(e, field.shape), np.zeros(field.shape, bool))
-    assert np.allclose(pure.angle()[r < 3 * R] % np.pi, rotation % np.pi, atol=1e-5) or \
-        np.allclose(np.abs(np.cos(pure.angle()[r < 3 * R] - rotation)), 1.0, atol=1e-5)
+    angle = pure.angle()[r < 3 * R]
+    assert -90 < angle.min() and angle.max() <= 90
+    assert np.allclose((angle - rotation + 90) % 180 - 90, 0, atol=1e-3)
 
 
 @pytest.mark.parametrize("kind, index", [("wedge", 0.5), ("trisector", -0.5), ("node", 1.0),
                                          ("center", 1.0), ("saddle", -1.0)])
 def test_singular_elements_have_their_index(astronaut_small, kind, index):
-    e = DesignElement.from_radius(kind, 45.4, 50.2, R, rotation=0.4)
+    e = DesignElement.from_radius(kind, 45.4, 50.2, R, rotation=23.0)
     field = design_field(astronaut_small, elements=[e])
     for radius in (3, 6, 10):
         assert _loop_index(field.tensor, e.x, e.y, radius) == pytest.approx(index)
@@ -87,7 +90,7 @@ def test_singular_elements_have_their_index(astronaut_small, kind, index):
 
 
 def test_regular_has_no_singularity(astronaut_small):
-    e = DesignElement.from_radius("regular", 45, 50, R, rotation=0.4)
+    e = DesignElement.from_radius("regular", 45, 50, R, rotation=23.0)
     pure = element_tensor(e, astronaut_small.shape[:2])
     assert _loop_index(pure, e.x, e.y, 10) == 0
     assert degenerate_points(pure) == []
@@ -102,7 +105,7 @@ def test_saddle_and_trisector_have_their_sectors():
     cols = np.rint(40 + 15 * np.cos(t)).astype(int)
     rows = np.rint(40 + 15 * np.sin(t)).astype(int)
     phi = np.arctan2(rows - 40, cols - 40)
-    for rotation in (0.0, 0.5):
+    for rotation in (0.0, 29.0):
         for kind, rays in (("saddle", 4), ("trisector", 3), ("wedge", 1)):
             e = DesignElement.from_radius(kind, 40, 40, R, rotation=rotation)
             tensor = element_tensor(e, shape)[rows, cols]
@@ -115,10 +118,10 @@ def test_saddle_and_trisector_have_their_sectors():
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_rotation_rotates_the_pattern(kind):
-    # A quarter turn maps pixel offsets q to R q exactly and adds π to θ.
+    # A quarter turn (90°) maps pixel offsets q to R q exactly and adds π to θ.
     shape = (61, 61)
     e0 = DesignElement.from_radius(kind, 30, 30, R)
-    e1 = DesignElement.from_radius(kind, 30, 30, R, rotation=np.pi / 2)
+    e1 = DesignElement.from_radius(kind, 30, 30, R, rotation=90.0)
     t0 = element_tensor(e0, shape).astype(np.float64)
     t1 = element_tensor(e1, shape).astype(np.float64)
     qy, qx = np.mgrid[-20:21, -20:21]
@@ -129,7 +132,7 @@ def test_rotation_rotates_the_pattern(kind):
 
 def test_wedge_rotation_turns_its_radial_ray():
     shape = (81, 81)
-    for rotation in (0.0, 0.7, 2.5):
+    for rotation in (0.0, 40.0, 143.0):
         e = DesignElement.from_radius("wedge", 40, 40, R, rotation=rotation)
         dirs = EdgeField(element_tensor(e, shape), np.zeros(shape, bool)).directions()
         t = np.linspace(-np.pi, np.pi, 720, endpoint=False)
@@ -138,7 +141,7 @@ def test_wedge_rotation_turns_its_radial_ray():
         d = dirs[rows, cols]
         radial = np.abs(d[:, 0] * np.cos(t) + d[:, 1] * np.sin(t))
         best = t[np.argmax(radial)]
-        diff = (best - rotation + np.pi) % (2 * np.pi) - np.pi
+        diff = (best - math.radians(rotation) + np.pi) % (2 * np.pi) - np.pi
         assert abs(diff) < 0.08
 
 
@@ -153,13 +156,13 @@ _ZHANG = {   # (a, b) of Zhang et al.'s basis tensors [[a, b], [b, -a]] at (x, y
 
 
 @pytest.mark.parametrize("kind", KINDS)
-@pytest.mark.parametrize("rotation", [0.0, 0.45, -2.3])
+@pytest.mark.parametrize("rotation", [0.0, 26.0, -132.0])
 def test_patterns_are_zhangs_tensors_rotated_and_normalised(kind, rotation):
     shape = (41, 47)
     e = DesignElement.from_radius(kind, 20.4, 19.7, 12.0, rotation=rotation, strength=1.7)
     got = element_tensor(e, shape).astype(np.float64)
     dx, dy, r = _grid(shape, e.x, e.y)
-    c, s = math.cos(rotation), math.sin(rotation)
+    c, s = math.cos(math.radians(rotation)), math.sin(math.radians(rotation))
     rot = np.array([[c, -s], [s, c]])
     # T'(p) = R T(R^T (p - p0)) R^T, normalised, times strength exp(-d r²).
     u, v = c * dx + s * dy, -s * dx + c * dy
@@ -205,7 +208,7 @@ def test_elements_act_within_their_region_only(astronaut_small):
     assert not np.allclose(with_a.tensor[~right], without.tensor[~right])
     # An element assigned explicitly to region 1 while sitting in region 0
     # changes region 1 only.
-    ec = DesignElement.from_radius("regular", 44, 50, 2 * R, rotation=1.0, region=1)
+    ec = DesignElement.from_radius("regular", 44, 50, 2 * R, rotation=57.0, region=1)
     moved = design_field(astronaut_small, elements=[ea, ec], regions=regions,
                          keep_image_field=True)
     base = design_field(astronaut_small, elements=[ea], regions=regions, keep_image_field=True)
@@ -231,7 +234,7 @@ def test_keep_image_field_leaves_other_regions_as_without_elements(astronaut_sma
 def test_element_free_regions_receive_a_smooth_field(astronaut_small):
     regions = _halves(astronaut_small.shape[:2])
     right = regions.labels == 1
-    e = DesignElement.from_radius("regular", 30, 48, 3 * R, rotation=0.9)
+    e = DesignElement.from_radius("regular", 30, 48, 3 * R, rotation=52.0)
     field = design_field(astronaut_small, elements=[e], regions=regions)
     assert not field.strong[right].any() and field.strong[~right].all()
     image = design_field(astronaut_small, regions=regions)
@@ -307,7 +310,7 @@ def test_design_field_is_deterministic_and_does_not_mutate(astronaut_small):
 
 def test_degenerate_points_find_placed_wedge_and_trisector(astronaut_small):
     wedge = DesignElement.from_radius("wedge", 25.3, 30.8, R)
-    tri = DesignElement.from_radius("trisector", 68, 66, R, rotation=0.5)
+    tri = DesignElement.from_radius("trisector", 68, 66, R, rotation=29.0)
     field = design_field(astronaut_small, elements=[wedge, tri])
     points = degenerate_points(field)
     for e, kind, index in ((wedge, "wedge", 0.5), (tri, "trisector", -0.5)):
@@ -336,7 +339,7 @@ def test_degenerate_points_merge_and_edge_cases():
     assert [(p["x"], p["y"], p["kind"]) for p in points] == [(30.0, 30.0, "wedge")]
     assert degenerate_points(np.zeros(shape + (2,), np.float32)) == []
     # A close wedge-trisector pair cancels when merged, not when kept apart.
-    pair = (element_tensor(DesignElement("regular", 30, 30, rotation=0.3, decay=1e-6,
+    pair = (element_tensor(DesignElement("regular", 30, 30, rotation=17.0, decay=1e-6,
                                          strength=0.5), shape)
             + element_tensor(DesignElement.from_radius("wedge", 30.5, 30.5, 4), shape)
             + element_tensor(DesignElement.from_radius("trisector", 33.5, 30.5, 4), shape))
@@ -400,8 +403,8 @@ def test_position_and_region_validation(astronaut_small):
 
 
 def test_json_round_trip_and_errors():
-    els = (DesignElement.from_radius("center", 12.25, 7.5, 13.0, rotation=0.3, strength=1.5),
-           DesignElement("regular", 3, 4, rotation=-1.0, region=1))
+    els = (DesignElement.from_radius("center", 12.25, 7.5, 13.0, rotation=17.5, strength=1.5),
+           DesignElement("regular", 3, 4, rotation=-57.0, region=1))
     data = json.loads(json.dumps(elements_to_json(els)))
     assert elements_from_json(data) == els
     assert data[0]["kind"] == "center" and data[1]["region"] == 1
@@ -445,7 +448,7 @@ def _autocorr(img, lag, axis):
     return float((a * b).mean() / (a * a).mean())
 
 
-@pytest.mark.parametrize("rotation, along", [(0.0, 1), (np.pi / 2, 0)])
+@pytest.mark.parametrize("rotation, along", [(0.0, 1), (90.0, 0)])
 def test_lic_is_smoother_along_the_field(rotation, along):
     shape = (96, 128)
     e = DesignElement("regular", 60, 40, rotation=rotation, decay=1e-9)
@@ -552,3 +555,14 @@ def test_design_preview_maps_singularities_to_full_size():
     for e, kind in ((wedge, "wedge"), (tri, "trisector")):
         near = [p for p in points if math.hypot(p["x"] - e.x, p["y"] - e.y) <= 6.0]
         assert [p["kind"] for p in near] == [kind]
+
+
+def test_json_rotation_is_in_degrees():
+    shape = (21, 21)
+    for rotation, flow in ((90, (0.0, 1.0)), (45, (math.sqrt(0.5), math.sqrt(0.5))),
+                           (-30, (math.sqrt(0.75), -0.5))):
+        (e,) = elements_from_json([{"kind": "regular", "x": 10, "y": 10,
+                                    "rotation": rotation}], shape=shape)
+        assert e.rotation == rotation and e.to_dict()["rotation"] == rotation
+        dirs = EdgeField(element_tensor(e, shape), np.zeros(shape, bool)).directions()
+        assert np.allclose(np.abs(dirs[10, 10] @ np.array(flow)), 1.0, atol=1e-5)

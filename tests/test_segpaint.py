@@ -120,7 +120,7 @@ def test_principal_axis_and_large_regions():
     prep = prepare(img, max_size=120)
     assert prep.regions.count == 2
     ellipse = int(np.argmin(prep.area))
-    assert abs(prep.angle[ellipse] - a) < 0.03
+    assert abs(prep.angle[ellipse] - 30) < 2          # degrees
     assert prep.elongation[ellipse] > 2.5
     assert prep.angle[1 - ellipse] == 0.0      # the large background: horizontal strokes
     # Interior strokes of the ellipse run along its axis.
@@ -129,7 +129,7 @@ def test_principal_axis_and_large_regions():
     inner = ~pl.boundary & (pl.region == ellipse) & (np.diff(pl.knot_offsets) > 1)
     first = pl.knot_offsets[:-1][inner]
     d = pl.placed[first + 1] - pl.placed[first]
-    assert np.allclose(np.arctan2(d[:, 1], d[:, 0]), prep.angle[ellipse], atol=1e-6)
+    assert np.allclose(np.degrees(np.arctan2(d[:, 1], d[:, 0])), prep.angle[ellipse], atol=1e-4)
     assert len(sid) == len(pl.placed)
 
 

@@ -8,8 +8,9 @@
  * on that overlay, whereas Konva would bring a second scene graph with its own transform to keep in step
  * with the viewer's, and a vendored library for every page load.
  *
- * Data first: `state.elements` is the design (image pixel coordinates, rotation in radians, radius in
- * pixels, strength), exactly what is sent as "elements"; glyphs, handles, the list and the inspector are
+ * Data first: `state.elements` is the design (image pixel coordinates, rotation in radians for the
+ * drawing maths, radius in pixels, strength); `toJSON` turns it into what is sent as "elements", the
+ * rotation in degrees like every angle of the API. Glyphs, handles, the list and the inspector are
  * drawn from it. The preview (POST /images/{id}/field-preview, debounced) follows every change.
  */
 
@@ -173,7 +174,8 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
 
   function toJSON(element) {
     return {
-      kind: element.kind, x: round2(element.x), y: round2(element.y), rotation: Math.round(element.rotation * 1e4) / 1e4,
+      kind: element.kind, x: round2(element.x), y: round2(element.y),
+      rotation: Math.round(((element.rotation * 180) / Math.PI) * 1e3) / 1e3, // degrees on the wire
       radius: round2(element.radius), strength: round2(element.strength),
     };
   }
