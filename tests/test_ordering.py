@@ -10,7 +10,6 @@ from painter.errors import PainterError, SeedError
 from painter.ordering import (
     Ordering,
     OrderingError,
-    _rgb_to_hsv,
     all_orderings,
     order_strokes,
     order_within_layers,
@@ -93,24 +92,6 @@ def test_alpha_is_ignored_and_input_not_mutated():
 
 
 # ------------------------------------------------------------------ HSV rules
-def test_rgb_to_hsv_matches_colorsys():
-    colors = rng(3).random((200, 3))
-    colors[:10] = colors[:10, :1]                    # greys
-    colors[10:15] = 0.0
-    hue, sat, val, chromatic = _rgb_to_hsv(colors)
-    for (r, g, b), h, s, v, c in zip(colors, hue, sat, val, chromatic):
-        eh, es, ev = colorsys.rgb_to_hsv(r, g, b)
-        assert s == pytest.approx(es, abs=1e-12)
-        assert v == pytest.approx(ev, abs=1e-12)
-        assert c == (es > 0)
-        if c:
-            d = abs(h - eh * 360.0) % 360.0
-            assert min(d, 360.0 - d) < 1e-9
-        else:
-            assert h == 0.0
-        assert 0.0 <= h < 360.0
-
-
 def test_evaluation_order_precedence():
     red = (1.0, 0.0, 0.0)         # h = 0,   s = 1,   v = 1
     pale_green = (0.5, 1.0, 0.5)  # h = 120, s = 0.5, v = 1
@@ -201,7 +182,8 @@ def _thesis_first(ordering):
         return k1[1] == k2[1] and k1[2] == k2[2] and k1[3] < k2[3]
 
     def hsv(c):
-        h, s, v, chrom = (x[0] for x in _rgb_to_hsv(np.array([c], np.float64)))
+        h, s, v = colorsys.rgb_to_hsv(*c)           # an independent HSV conversion
+        h, chrom = h * 360.0, s > 0
         m1 = (h - ordering.hue_cut) % 360.0 if chrom else 0.0
         m1 = 0.0 if m1 >= 360.0 else m1
         return {"map1": m1, "map2": min(m1, 360.0 - m1), "s": s, "v": v}
@@ -261,8 +243,15 @@ def _tie_rich_colors():
                          + ["hsv:H(min)S(max)V(min)@90", "hsv:V(max)H(warm)S(min)@200",
                             "hsv:S(min)V(max)H(cool)@337.5", "hsv:H(max)V(min)S(max)@45"])
 def test_matches_thesis_comparator(spec):
-    colors = _tie_rich_colors()
     ordering = parse_ordering(spec)
+    # Levels 0, 1/2, 1: exact ties in every key, and hues (multiples of 30°)
+    # that any HSV conversion computes exactly, so ties are ties for both.
+    colors = (rng(7).integers(0, 3, size=(80, 3)) / 2.0).astype(np.float32)
+    colors[:6] = colors[:6, :1]                        # some greys
+    assert draw(colors, spec) == _thesis_drawing_order(colors, ordering)
+    colors = rng(3).random((200, 3))
+    colors[:10] = colors[:10, :1]                    # greys: no hue
+    colors[10:15] = 0.0
     assert draw(colors, spec) == _thesis_drawing_order(colors, ordering)
 
 

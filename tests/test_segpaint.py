@@ -1,5 +1,6 @@
 """The segmentation-based painter of seed 000 §3.1 (painter.segpaint)."""
 
+import dataclasses
 import io
 import itertools
 import math
@@ -18,8 +19,8 @@ from painter.evolution import ParameterSpace
 from painter.imageio import resize_to_max, to_float, to_uint8
 from painter.ordering import OrderingError, order_strokes, parse_ordering
 from painter.painting import CANVAS_COLOR, Painting
-from painter.segpaint import (MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS, SegmentationParams,
-                              _cut, mood_offsets, mood_transform, paint_candidates,
+from painter.segpaint import (COLOR_BREAK, MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS, SegmentationParams,
+                              mood_offsets, mood_transform, paint_candidates,
                               paint_segmented, plan_segmented, prepare)
 from painter.spline import sample_strokes
 
@@ -147,25 +148,23 @@ def test_prepare_rejects_bad_input_and_keeps_it():
 
 
 # ------------------------------------------------------------ fragmentation
-def test_fragment_on_colour_change_and_bend():
-    pts = np.array([[0, 0], [3, 0], [6, 0], [9, 0], [12, 0]], np.float64)
-    cols = np.array([[0, 0, 0]] * 3 + [[1, 1, 1]] * 2, np.float32)
-    runs = np.array([0, 5], np.int64)
-    caps = np.full(5, 100, np.int64)
-    idx, off, _ = _cut(pts, cols, runs, caps, math.pi)
-    # The colour step separates the strokes (no shared point).
-    assert [idx[a:b].tolist() for a, b in itertools.pairwise(off)] == [[0, 1, 2], [3, 4]]
-    # A square corner: bend 90 degrees > 45 splits there, sharing the corner.
-    pts = np.array([[0, 0], [3, 0], [6, 0], [6, 3], [6, 6]], np.float64)
-    idx, off, _ = _cut(pts, np.zeros((5, 3), np.float32), runs, caps, math.radians(45))
-    assert [idx[a:b].tolist() for a, b in itertools.pairwise(off)] == [[0, 1, 2], [2, 3, 4]]
-    idx, off, _ = _cut(pts, np.zeros((5, 3), np.float32), runs, caps, math.radians(100))
-    assert len(off) == 2
-    # Length caps share the joint too.
-    idx, off, _ = _cut(pts, np.zeros((5, 3), np.float32), runs, np.full(5, 2, np.int64),
-                       math.pi)
-    assert [idx[a:b].tolist() for a, b in itertools.pairwise(off)] == [[0, 1], [1, 2], [2, 3],
-                                                                        [3, 4]]
+def test_strokes_break_at_colour_steps_and_length_caps():
+    # One flat region, painted in horizontal rows: give the colours sampled at
+    # its interior control points a step at x = 30 (more than COLOR_BREAK).
+    prep = prepare(np.full((48, 64, 3), 0.2, np.float32), max_size=64)
+    assert prep.regions.count == 1 and prep.angle[0] == 0
+    step = np.where(prep.interior_points[:, :1] >= 30, 0.5, 0.0).astype(np.float32)
+    assert 0.5 * math.sqrt(3) > COLOR_BREAK
+    stepped = dataclasses.replace(prep, interior_colors=prep.interior_colors + step)
+    crossing = {}
+    for name, p in (("flat", prep), ("stepped", stepped)):
+        pl = plan_segmented(p, P(max_bend=1.0, colour_jitter=0.0, turbulence=0.0), rng=0)
+        knots = np.diff(pl.knot_offsets)
+        assert knots[~pl.boundary].max() <= 10 and knots[pl.boundary].max() <= 12  # caps
+        assert knots[~pl.boundary].max() > 4
+        xs = [pl.placed[a:b, 0] for a, b in itertools.pairwise(pl.knot_offsets)]
+        crossing[name] = sum(x.min() < 30 <= x.max() for x, b in zip(xs, pl.boundary) if not b)
+    assert crossing["flat"] > 0 and crossing["stepped"] == 0
 
 
 def _turning(knots, offsets):
