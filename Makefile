@@ -31,9 +31,13 @@ serve: $(STAMP)
 test: $(STAMP) browser
 	$(PY) -m pytest -q
 
+# Every bench/*.py script, in name order; `make bench BENCH_ARGS=--quick` is a
+# fast smoke run of them all at small sizes.
+BENCH_ARGS ?=
 bench: $(STAMP)
-	$(PY) bench/bench_paint.py
-	$(PY) bench/bench_propagation.py
+	@set -e; for script in bench/*.py; do \
+	  echo "== $$script $(BENCH_ARGS)"; $(PY) $$script $(BENCH_ARGS); \
+	done
 
 clean:
 	rm -rf $(VENV) instance .pytest_cache

@@ -211,7 +211,11 @@ def main(argv=None):
     parser.add_argument("--concurrent-size", type=int, default=512,
                         help="photo and painting size of the concurrent run")
     parser.add_argument("--json", type=Path, default=None, help="also write results here")
+    parser.add_argument("--quick", action="store_true",
+                        help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.runs, args.size, args.concurrent, args.concurrent_size = 1, 64, 2, 64
 
     with tempfile.TemporaryDirectory(prefix="painterly-bench-") as tmp:
         port = free_port()

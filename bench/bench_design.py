@@ -64,7 +64,11 @@ def main(argv=None):
     parser.add_argument("--size", type=int, default=1024, help="full image side (px)")
     parser.add_argument("--preview", type=int, default=512, help="preview side (px)")
     parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--quick", action="store_true",
+                        help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.size, args.preview, args.runs = 128, 64, 1
 
     full = cv2.resize(data.astronaut(), (args.size, args.size),
                       interpolation=cv2.INTER_AREA).astype(np.float32) / 255.0

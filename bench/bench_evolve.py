@@ -159,7 +159,11 @@ def main(argv=None):
     parser.add_argument("--budget", type=float, default=900.0)
     parser.add_argument("--server-generations", type=int, default=10,
                         help="generations timed through the API with the embedded worker (0: skip)")
+    parser.add_argument("--quick", action="store_true",
+                        help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.targets, args.size, args.max_ratings, args.server_generations = 1, 64, 3, 1
 
     image = to_float(getattr(data, args.image)())
     t0 = time.perf_counter()

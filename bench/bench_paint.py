@@ -66,9 +66,13 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[512, 1024, 2048])
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--preset", default="impressionist")
+    ap.add_argument("--quick", action="store_true",
+                    help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = ap.parse_args()
+    if args.quick:
+        args.sizes, args.runs = [64], 1
     bench_engine(args.sizes, args.runs, args.preset)
-    bench_process(1024, 3, args.preset)
+    bench_process(64 if args.quick else 1024, 1 if args.quick else 3, args.preset)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ Three regions carry three different presets (12 parameters differ), one region i
 filled by diffusion; prints the median of warm runs per canvas size.
 """
 
+import argparse
 import statistics
 import time
 
@@ -13,10 +14,19 @@ from painter.propagation import propagate_styles
 from painter.style import PRESETS
 
 
-def main(runs=7):
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[512, 1024, 2048])
+    parser.add_argument("--quick", action="store_true",
+                        help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.sizes, args.runs = [64], 1
+    runs = args.runs
     styles = {0: PRESETS["impressionist"].style, 1: PRESETS["van-gogh"].style,
               2: PRESETS["kagaya-pointillism"].style}
-    for size in (512, 1024, 2048):
+    for size in args.sizes:
         labels = np.zeros((size, size), np.int32)
         s = size / 1024
         labels[:, int(600 * s):] = 1

@@ -61,7 +61,11 @@ def main(argv=None):
     parser.add_argument("--strokes", type=int, default=40_000)
     parser.add_argument("--size", type=int, default=1024)
     parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--quick", action="store_true",
+                        help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.strokes, args.size, args.runs = 500, 128, 1
     rng = np.random.default_rng(1234)
     strokes = synthetic_strokes(args.strokes, args.size, rng)
     canvas = np.ones((args.size, args.size, 3), np.float32)

@@ -79,7 +79,11 @@ def main(argv=None):
     parser.add_argument("--runs", type=int, default=7)
     parser.add_argument("--images", default="astronaut,coffee,chelsea")
     parser.add_argument("--granularity", type=float, default=0.5)
+    parser.add_argument("--quick", action="store_true",
+                        help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.size, args.runs, args.images = 64, 1, "coffee"
     genomes = np.random.default_rng(2024).random((9, 8))
     print(f"segmentation painter, {args.size} px, granularity {args.granularity}, "
           f"{args.runs} warm runs, "
