@@ -19,8 +19,8 @@ from painter.evolution import ParameterSpace
 from painter.imageio import resize_to_max, to_float, to_uint8
 from painter.ordering import OrderingError, order_strokes, parse_ordering
 from painter.painting import CANVAS_COLOR, Painting
-from painter.segpaint import (COLOR_BREAK, MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS, SegmentationParams,
-                              mood_offsets, mood_transform, paint_candidates,
+from painter.segpaint import (COLOR_BREAK, MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS,
+                              SegmentationParams, mood_offsets, mood_transform, paint_candidates,
                               paint_segmented, plan_segmented, prepare)
 from painter.spline import sample_strokes
 
