@@ -47,9 +47,7 @@ def check_seed(seed, *, name="seed"):
     SeedError
         (a ValueError and a TypeError) naming ``name`` and the bad value.
     """
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
-        raise SeedError(f"{name} must be a non-negative integer, got {seed!r}", field=name)
-    if seed < 0:
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise SeedError(f"{name} must be a non-negative integer, got {seed!r}", field=name)
     return int(seed)
 
