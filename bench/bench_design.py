@@ -49,7 +49,7 @@ def _elements(size):
     rng = np.random.default_rng(0)
     return [DesignElement.from_radius(kind, float(rng.uniform(0.1, 0.9) * (size - 1)),
                                       float(rng.uniform(0.1, 0.9) * (size - 1)), size / 8,
-                                      rotation=float(rng.uniform(0, np.pi)))
+                                      rotation=float(rng.uniform(0, 180)))
             for kind in KINDS]
 
 
@@ -70,7 +70,11 @@ def main(argv=None):
     parser.add_argument("--size", type=int, default=1024, help="full image side (px)")
     parser.add_argument("--preview", type=int, default=512, help="preview side (px)")
     parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--quick", action="store_true",
+                        help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.size, args.preview, args.runs = 128, 64, 1
 
     full = cv2.resize(data.astronaut(), (args.size, args.size),
                       interpolation=cv2.INTER_AREA).astype(np.float32) / 255.0

@@ -89,9 +89,13 @@ def main(argv=None):
     parser.add_argument("--max-size", type=int, default=512)
     parser.add_argument("--presets", default="imp,exp,col,poi")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--quick", action="store_true",
+                        help="smoke run: one small photo, the impressionist preset")
     args = parser.parse_args(argv)
     photos = ([(p.stem, np.asarray(Image.open(p).convert("RGB"))) for p in args.photos]
               or default_photos())
+    if args.quick:
+        photos, args.max_size, args.presets = photos[:1], 96, "imp"
     why = reference_available()
     if why:
         print(f"# the reference is not run ({why}); Painterly's numbers only", file=sys.stderr)

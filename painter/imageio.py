@@ -366,7 +366,7 @@ def resize_to_max(image, max_size):
     out : ndarray, shape (H', W') or (H', W', C), same dtype
         A new array, resampled with area averaging (``cv2.INTER_AREA``) and
         the aspect ratio kept; a copy when the image is already small enough
-        (never upscaled).
+        (never upscaled).  Float values stay within the input's range.
     """
     max_size = _check_positive_int(max_size, "max_size")
     image = np.asarray(image)
@@ -382,16 +382,27 @@ def resize_to_max(image, max_size):
     out = cv2.resize(
         np.ascontiguousarray(image), (new_width, new_height), interpolation=cv2.INTER_AREA
     )
+    if np.issubdtype(out.dtype, np.floating):
+        # Area averages lie within the input's range, but OpenCV's float
+        # arithmetic can leave it by an ulp (OpenCV 5: an all-ones image gives
+        # 1.0000002), which check_image would then refuse.
+        lo, hi = image.min(), image.max()
+        if np.isfinite(lo) and np.isfinite(hi):
+            np.clip(out, lo, hi, out=out)
     return out.reshape((new_height, new_width) + image.shape[2:])
 
 
 def check_image(image):
     """Validate an engine image and return it as float32.
 
+    Every engine function that takes a photo checks it here, so they all
+    accept and refuse the same images with the same error.
+
     Parameters
     ----------
     image : (H, W, 3) ndarray
-        RGB values in [0, 1].
+        RGB values in [0, 1], of a floating-point dtype (convert 8- or 16-bit
+        images with :func:`to_float`).
 
     Returns
     -------
@@ -401,13 +412,16 @@ def check_image(image):
     Raises
     ------
     ImageError
-        If it is not an array of that shape, or a value is not finite or
-        outside [0, 1].
+        If it is not an array of that shape and a floating-point dtype, or a
+        value is not finite or outside [0, 1].
     """
     if not isinstance(image, np.ndarray):
         raise ImageError(f"image must be a numpy array, got {type(image).__name__}")
     if image.ndim != 3 or image.shape[2] != 3 or min(image.shape[:2]) < 1:
         raise ImageError(f"image must have shape (H, W, 3), got {image.shape}")
+    if not np.issubdtype(image.dtype, np.floating):
+        raise ImageError(f"image must be float in [0, 1] (see painter.to_float), got dtype "
+                         f"{image.dtype}")
     image = image.astype(np.float32, copy=False)
     if not np.isfinite(image).all() or image.min() < 0 or image.max() > 1:
         raise ImageError("image values must be finite and lie in [0, 1]")

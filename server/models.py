@@ -175,7 +175,7 @@ class Job(Base):
     # Region styles and field design: {"regions", "elements", "zero_field_regions"}
     # (validated, styles complete), or null for a single-style painting.
     design: Mapped[dict | None] = mapped_column(JSON)
-    # The eight parameters of the segmentation-based painter (painter.segpaint)
+    # The eight parameters of the segmentation-based painter (painter.painters.segmentation)
     # for a painting finished from an evolution, or null (``style`` is unused then).
     segmentation: Mapped[dict | None] = mapped_column(JSON)
     # Filled in when the job is done.

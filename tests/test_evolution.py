@@ -7,7 +7,6 @@ import pytest
 
 from painter.errors import StyleError
 from painter.search import (
-    SEGMENTATION_PARAMETERS,
     InteractiveGA,
     ParameterSpace,
     StaleCandidate,
@@ -405,7 +404,8 @@ def test_generation_is_fast():
 # ------------------------------------------------------ parameter spaces
 def test_segmentation_space():
     space = ParameterSpace.segmentation()
-    assert space.names == SEGMENTATION_PARAMETERS == (
+    # p1..p8 in the order of seed 000 §3.1.
+    assert space.names == (
         "colour_jitter", "max_bend", "turbulence", "pleasure", "arousal", "jaggedness",
         "undulation", "dampening")
     g = np.linspace(0, 1, 8)

@@ -1,16 +1,24 @@
-"""The segmentation-based painter of seed 000 §3.1 (painter.segpaint)."""
+"""The segmentation-based painter of seed 000 §3.1 (painter.painters.segmentation)."""
 
+import dataclasses
+import io
 import itertools
 import math
+import re
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from PIL import Image
 from skimage import data
 
+import painter
 from painter.errors import ImageError, PaintingCancelled, StyleError
-from painter.imageio import resize_to_max, to_float
-from painter.painters import Painting
+from painter.imageio import resize_to_max, to_float, to_uint8
+from painter.order import OrderingError, order_strokes, parse_ordering
+from painter.painters import CANVAS_COLOR, Painting
 from painter.painters.segmentation import (
+    COLOR_BREAK,
     MAX_RINGS,
     PARAMETER_NAMES,
     SUBDIVISIONS,
@@ -22,8 +30,7 @@ from painter.painters.segmentation import (
     plan_segmented,
     prepare,
 )
-from painter.painters.segmentation.painter import _cut
-from painter.search import SEGMENTATION_PARAMETERS
+from painter.search import ParameterSpace
 from painter.strokes import rgb_to_hsv, sample_strokes
 
 P = SegmentationParams
@@ -49,8 +56,11 @@ def stroke_ids(offsets):
 
 # ------------------------------------------------------------ parameters
 def test_parameter_names_are_the_genome_order():
-    assert PARAMETER_NAMES == SEGMENTATION_PARAMETERS
     assert tuple(P().to_dict()) == PARAMETER_NAMES
+    space = ParameterSpace.segmentation()
+    assert space.names == PARAMETER_NAMES
+    genome = np.linspace(0, 1, 8)
+    assert P(**space.decode(genome)) == P.from_genome(genome)
 
 
 @pytest.mark.parametrize("name", PARAMETER_NAMES)
@@ -120,7 +130,7 @@ def test_principal_axis_and_large_regions():
     prep = prepare(img, max_size=120)
     assert prep.regions.count == 2
     ellipse = int(np.argmin(prep.area))
-    assert abs(prep.angle[ellipse] - a) < 0.03
+    assert abs(prep.angle[ellipse] - 30) < 2          # degrees
     assert prep.elongation[ellipse] > 2.5
     assert prep.angle[1 - ellipse] == 0.0      # the large background: horizontal strokes
     # Interior strokes of the ellipse run along its axis.
@@ -129,7 +139,7 @@ def test_principal_axis_and_large_regions():
     inner = ~pl.boundary & (pl.region == ellipse) & (np.diff(pl.knot_offsets) > 1)
     first = pl.knot_offsets[:-1][inner]
     d = pl.placed[first + 1] - pl.placed[first]
-    assert np.allclose(np.arctan2(d[:, 1], d[:, 0]), prep.angle[ellipse], atol=1e-6)
+    assert np.allclose(np.degrees(np.arctan2(d[:, 1], d[:, 0])), prep.angle[ellipse], atol=1e-4)
     assert len(sid) == len(pl.placed)
 
 
@@ -147,25 +157,23 @@ def test_prepare_rejects_bad_input_and_keeps_it():
 
 
 # ------------------------------------------------------------ fragmentation
-def test_fragment_on_colour_change_and_bend():
-    pts = np.array([[0, 0], [3, 0], [6, 0], [9, 0], [12, 0]], np.float64)
-    cols = np.array([[0, 0, 0]] * 3 + [[1, 1, 1]] * 2, np.float32)
-    runs = np.array([0, 5], np.int64)
-    caps = np.full(5, 100, np.int64)
-    idx, off, _ = _cut(pts, cols, runs, caps, math.pi)
-    # The colour step separates the strokes (no shared point).
-    assert [idx[a:b].tolist() for a, b in itertools.pairwise(off)] == [[0, 1, 2], [3, 4]]
-    # A square corner: bend 90 degrees > 45 splits there, sharing the corner.
-    pts = np.array([[0, 0], [3, 0], [6, 0], [6, 3], [6, 6]], np.float64)
-    idx, off, _ = _cut(pts, np.zeros((5, 3), np.float32), runs, caps, math.radians(45))
-    assert [idx[a:b].tolist() for a, b in itertools.pairwise(off)] == [[0, 1, 2], [2, 3, 4]]
-    idx, off, _ = _cut(pts, np.zeros((5, 3), np.float32), runs, caps, math.radians(100))
-    assert len(off) == 2
-    # Length caps share the joint too.
-    idx, off, _ = _cut(pts, np.zeros((5, 3), np.float32), runs, np.full(5, 2, np.int64),
-                       math.pi)
-    assert [idx[a:b].tolist() for a, b in itertools.pairwise(off)] == [[0, 1], [1, 2], [2, 3],
-                                                                        [3, 4]]
+def test_strokes_break_at_colour_steps_and_length_caps():
+    # One flat region, painted in horizontal rows: give the colours sampled at
+    # its interior control points a step at x = 30 (more than COLOR_BREAK).
+    prep = prepare(np.full((48, 64, 3), 0.2, np.float32), max_size=64)
+    assert prep.regions.count == 1 and prep.angle[0] == 0
+    step = np.where(prep.interior_points[:, :1] >= 30, 0.5, 0.0).astype(np.float32)
+    assert 0.5 * math.sqrt(3) > COLOR_BREAK
+    stepped = dataclasses.replace(prep, interior_colors=prep.interior_colors + step)
+    crossing = {}
+    for name, p in (("flat", prep), ("stepped", stepped)):
+        pl = plan_segmented(p, P(max_bend=1.0, colour_jitter=0.0, turbulence=0.0), rng=0)
+        knots = np.diff(pl.knot_offsets)
+        assert knots[~pl.boundary].max() <= 10 and knots[pl.boundary].max() <= 12  # caps
+        assert knots[~pl.boundary].max() > 4
+        xs = [pl.placed[a:b, 0] for a, b in itertools.pairwise(pl.knot_offsets)]
+        crossing[name] = sum(x.min() < 30 <= x.max() for x, b in zip(xs, pl.boundary) if not b)
+    assert crossing["flat"] > 0 and crossing["stepped"] == 0
 
 
 def _turning(knots, offsets):
@@ -434,3 +442,85 @@ def test_bad_arguments(coffee):
         paint_segmented(coffee, P(), seed=-1)
     with pytest.raises(ValueError):
         paint_segmented(np.zeros((4, 4, 3)), P(), seed=0)
+
+
+# ------------------------------------------------- what the result reports
+def _svg_ground(svg, shape):
+    """The colour per pixel of the SVG's background, read from its elements
+    (a ``<rect>`` or rectangles ``M x y h w v h h -w z``), without rasterising."""
+    root = ET.fromstring(svg)
+    ns = "{http://www.w3.org/2000/svg}"
+    out = np.full(shape, "", dtype=object)
+    covered = np.zeros(shape, np.int64)
+    rect = root.find(f"{ns}rect")
+    if rect is not None:
+        out[:] = rect.get("fill")
+        covered += 1
+    ground = root.find(f"{ns}g[@shape-rendering='crispEdges']")
+    for path in ([] if ground is None else ground.findall(f"{ns}path")):
+        for x, y, w, h in re.findall(r"M(\d+) (\d+)h(\d+)v(\d+)h-\d+z", path.get("d")):
+            x, y, w, h = int(x), int(y), int(w), int(h)
+            out[y:y + h, x:x + w] = path.get("fill")
+            covered[y:y + h, x:x + w] += 1
+    assert (covered == 1).all()             # every pixel exactly once
+    return out
+
+
+def _hex(rgb8):
+    return np.array([f"#{r:02x}{g:02x}{b:02x}" for r, g, b in rgb8.reshape(-1, 3).tolist()],
+                    dtype=object).reshape(rgb8.shape[:2])
+
+
+def test_svg_shows_the_ground_the_png_was_painted_on(coffee):
+    p = paint_segmented(coffee, P(pleasure=0.8, arousal=0.2), seed=0, lighting=False)
+    # The ground is the mood-transformed region mean colours, one per region...
+    expected = mood_transform(coffee.mean_color, 0.8, 0.2)[coffee.regions.labels]
+    assert np.array_equal(p.ground, expected)
+    # ... and the SVG's background elements carry exactly those colours.
+    ground = _svg_ground(p.to_svg(), coffee.shape)
+    assert (ground == _hex(to_uint8(p.ground))).all()
+    assert len(set(ground.ravel().tolist())) > 1
+    # Where no stroke landed, the PNG shows the SVG's background.
+    png = np.asarray(Image.open(io.BytesIO(p.to_png())).convert("RGB"))
+    bare = p.height == 0
+    assert bare.sum() > 0
+    assert (_hex(png)[bare] == ground[bare]).all()
+
+
+def test_layered_paintings_keep_their_white_canvas(coffee):
+    p = painter.paint(coffee.image, painter.get_preset("van-gogh").style, seed=0)
+    assert p.ground is None and p.background == CANVAS_COLOR
+    assert (_svg_ground(p.to_svg(), coffee.shape) == "#ffffff").all()
+
+
+@pytest.mark.parametrize("ordering", ["random", "rgb-min", "hsv:V(max)S(min)H(warm)@40"])
+def test_result_reports_the_ordering_it_used(coffee, ordering):
+    params = P(colour_jitter=0.3, turbulence=0.5)
+    p = paint_segmented(coffee, params, seed=2, ordering=ordering)
+    assert p.ordering == parse_ordering(ordering)
+    again = paint_candidates(coffee, [params], seed=2, ordering=ordering)[0]
+    assert again.ordering == p.ordering and again.to_png() == p.to_png()
+    pl = plan_segmented(coffee, params, rng=2, ordering=ordering)
+    assert pl.ordering == p.ordering
+    assert np.array_equal(pl.strokes.points, p.strokes.points)
+    # Groups stay interior first, then boundary levels from the innermost out...
+    group = np.where(pl.boundary, MAX_RINGS + 1 - pl.level, 0)
+    assert (np.diff(group) >= 0).all()
+    # ... and inside each the strokes are drawn in the reported ordering.
+    colors = p.strokes.color[:, :3]
+    if p.ordering.method != "random":
+        for g in np.unique(group):
+            own = colors[group == g]
+            assert np.array_equal(own[order_strokes(own, p.ordering, rng=0)], own), g
+
+
+def test_default_ordering_is_random_and_a_rule_only_reorders(coffee):
+    params = P(colour_jitter=0.2)
+    by_default = paint_segmented(coffee, params, seed=4)
+    assert by_default.ordering == parse_ordering("random")
+    ruled = paint_segmented(coffee, params, seed=4, ordering="rgb-max")
+    key = lambda s: sorted(map(tuple, np.round(s.color, 6).tolist()))  # noqa: E731
+    assert key(ruled.strokes) == key(by_default.strokes)
+    assert ruled.to_png() != by_default.to_png()
+    with pytest.raises(OrderingError):
+        paint_segmented(coffee, params, seed=4, ordering="sideways")

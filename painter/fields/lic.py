@@ -23,6 +23,8 @@ import cv2
 import numba
 import numpy as np
 
+from ..imageio import check_image
+from ..rng import check_random_state, check_seed
 from .tensor import EdgeField
 
 __all__ = ["field_preview", "line_integral_convolution"]
@@ -146,7 +148,7 @@ def line_integral_convolution(field, *, length=15, seed=0, noise=None):
     length : int, optional
         Streamline length in pixels (``length // 2`` steps each way, >= 1).
     seed : int, optional
-        Seed of the white noise (ignored when ``noise`` is given).
+        Seed of the white noise, >= 0 (ignored when ``noise`` is given).
     noise : (H, W) float ndarray, optional
         Input texture; default uniform white noise in [0, 1).
 
@@ -162,7 +164,7 @@ def line_integral_convolution(field, *, length=15, seed=0, noise=None):
         raise ValueError(f"length must be an integer >= 2, got {length!r}")
     h, w = tensor.shape[:2]
     if noise is None:
-        noise = np.random.default_rng(seed).random((h, w), dtype=np.float32)
+        noise = check_random_state(check_seed(seed)).random((h, w), dtype=np.float32)
     else:
         noise = np.asarray(noise, np.float32)
         if noise.shape != (h, w):
@@ -222,9 +224,7 @@ def field_preview(image, field, *, max_size=512, alpha=0.6, length=15, seed=0):
     -------
     (h, w, 3) float32 ndarray in [0, 1]
     """
-    image = np.asarray(image, np.float32)
-    if image.ndim != 3 or image.shape[2] != 3 or image.size == 0:
-        raise ValueError(f"image must have shape (H, W, 3), got {image.shape}")
+    image = check_image(image)
     tensor = _tensor(field)
     if tensor.shape[:2] != image.shape[:2]:
         raise ValueError(f"field has shape {tensor.shape[:2]}, image {image.shape[:2]}")

@@ -9,9 +9,12 @@ turns an exception raised from it into :class:`~painter.errors.PaintingCancelled
 
 from __future__ import annotations
 
+import base64
+
 from ..errors import PaintingCancelled
 from ..imageio import encode_png
 from ..render.svg import strokes_to_svg
+from ..strokes.strokeset import StrokeSet
 
 __all__ = ['CANVAS_COLOR', 'Painting', 'Progress']
 
@@ -21,7 +24,7 @@ CANVAS_COLOR = (1.0, 1.0, 1.0)
 
 
 class Painting:
-    """The result of :func:`paint`.
+    """What a painter returns.
 
     Attributes
     ----------
@@ -29,19 +32,33 @@ class Painting:
         The final painting (lit, if lighting was applied).
     unlit : (H, W, 3) float32 ndarray
         The painting before lighting.
-    height : (H, W) float32 ndarray
-        Paint height map written by the renderer.
-    strokes : StrokeSet
-        All strokes in drawing order.
+    height : (H, W) float32 ndarray or None
+        Paint height map written by the renderer (None for painters that
+        keep none).
+    strokes : StrokeSet or None
+        All strokes in drawing order; None for a painter whose result is a
+        raster only (its SVG then embeds the PNG).
     timings : dict of str to float
-        Seconds spent per stage (``reference``, ``field``, ``strokes``,
-        ``order``, ``render``, ``lighting``, ``total``).
-    style : Style
+        Seconds spent per stage (for the layered painter ``reference``,
+        ``field``, ``strokes``, ``order``, ``render``, ``lighting``,
+        ``total``).
+    style : ParameterSet
+        The parameters that made it (a :class:`~painter.style.Style` for
+        the layered painter); also :attr:`params`.
     seed : int
-    ordering : Ordering
+    ordering : Ordering or None
+        The rule that ordered the strokes within each layer or group
+        (layers are always drawn from the first to the last).
+    ground : (H, W, 3) float32 ndarray or None
+        The canvas before the first stroke, when it is not the plain
+        :data:`CANVAS_COLOR` (None); e.g. the segmentation painter's region
+        colours.  :meth:`to_svg` draws the strokes on it.
+    painter : str or None
+        Name of the registered painter that made it (set by the registry).
     """
 
-    def __init__(self, *, canvas, unlit, height, strokes, timings, style, seed, ordering):
+    def __init__(self, *, canvas, unlit, height, strokes, timings, style, seed, ordering,
+                 ground=None, painter=None):
         self.canvas = canvas
         self.unlit = unlit
         self.height = height
@@ -50,22 +67,48 @@ class Painting:
         self.style = style
         self.seed = seed
         self.ordering = ordering
+        self.ground = ground
+        self.painter = painter
+
+    @property
+    def params(self):
+        """The painter's parameters (the same object as :attr:`style`)."""
+        return self.style
 
     def to_png(self):
         """PNG bytes of :attr:`canvas` (deterministic)."""
         return encode_png(self.canvas)
 
+    @property
+    def background(self):
+        """What the strokes were painted on: :attr:`ground`, or :data:`CANVAS_COLOR`."""
+        return CANVAS_COLOR if self.ground is None else self.ground
+
     def to_svg(self):
-        """SVG text with one path per stroke (unlit colours)."""
-        return strokes_to_svg(self.strokes, background=CANVAS_COLOR)
+        """SVG text with one path per stroke (unlit colours) over :attr:`background`.
+
+        A raster-only painting (no strokes) is one embedded PNG image.
+        """
+        if self.strokes is None:
+            h, w = self.canvas.shape[:2]
+            data = base64.b64encode(self.to_png()).decode("ascii")
+            return (f'<?xml version="1.0" encoding="UTF-8"?>\n'
+                    f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" '
+                    f'viewBox="0 0 {w} {h}"><image width="{w}" height="{h}" '
+                    f'href="data:image/png;base64,{data}"/></svg>\n')
+        return strokes_to_svg(self.strokes, background=self.background)
 
     def strokes_json(self):
         """Stroke list as versioned JSON text (see :mod:`painter.strokes`)."""
+        if self.strokes is None:
+            h, w = self.canvas.shape[:2]
+            return StrokeSet.empty(width=w, height=h).to_json()
         return self.strokes.to_json()
 
     def __repr__(self):
         h, w = self.canvas.shape[:2]
-        return f"Painting({w}x{h}, {len(self.strokes)} strokes, seed={self.seed})"
+        n = 0 if self.strokes is None else len(self.strokes)
+        return f"Painting({w}x{h}, {n} strokes, seed={self.seed})"
 
 
 class Progress:

@@ -5,7 +5,7 @@ the region ids ``0 .. K-1`` (every pixel belongs to exactly one region, and
 every id is used) together with one :class:`Region` per id carrying its name
 and display colour.  Region maps come from
 
-* automatic segmentation (:mod:`painter.segmentation`),
+* automatic segmentation (:mod:`painter.regions.segmentation`),
 * an uploaded label image (:meth:`RegionMap.from_label_png`),
 * an arbitrary integer label array (:meth:`RegionMap.from_labels`),
 * shapes drawn in the UI -- polygons, freehand lassos, brush and eraser

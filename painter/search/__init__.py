@@ -1,7 +1,8 @@
 """Search over painting parameters: spaces, GA operators, interactive sessions."""
 
 from .evolution import (
-    SEGMENTATION_PARAMETERS,
+    CONVERGENCE_THRESHOLD,
+    CONVERGENCE_WINDOW,
     SIGMA,
     Candidate,
     GenerationStats,
@@ -10,8 +11,9 @@ from .evolution import (
     Rating,
     StaleCandidate,
     fitness,
+    has_converged,
     next_generation,
     select_display,
 )
 
-__all__ = ['ParameterSpace', 'fitness', 'select_display', 'next_generation', 'InteractiveGA', 'Candidate', 'Rating', 'GenerationStats', 'StaleCandidate', 'SEGMENTATION_PARAMETERS', 'SIGMA']
+__all__ = ['ParameterSpace', 'fitness', 'select_display', 'next_generation', 'InteractiveGA', 'Candidate', 'Rating', 'GenerationStats', 'StaleCandidate', 'has_converged', 'SIGMA', 'CONVERGENCE_WINDOW', 'CONVERGENCE_THRESHOLD']

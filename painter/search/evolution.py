@@ -85,13 +85,13 @@ from dataclasses import fields as dataclass_fields
 import numpy as np
 
 from ..errors import PainterError, StyleError
+from ..rng import check_random_state, check_seed
 from ..style.parameters import Style
 
 __all__ = [
     "ParameterSpace", "fitness", "select_display", "next_generation",
     "InteractiveGA", "Candidate", "Rating", "GenerationStats", "StaleCandidate",
-    "has_converged", "SEGMENTATION_PARAMETERS", "SIGMA", "CONVERGENCE_WINDOW",
-    "CONVERGENCE_THRESHOLD",
+    "has_converged", "SIGMA", "CONVERGENCE_WINDOW", "CONVERGENCE_THRESHOLD",
 ]
 
 _FORMAT_VERSION = 1
@@ -104,18 +104,6 @@ CONVERGENCE_THRESHOLD = 0.02
 #: Width of each rating's Gaussian in eq. 15 (seed 000: "sigma = 0.1 for
 #: typical results"), in Euclidean genome units.
 SIGMA = 0.1
-
-#: The eight parameters of the segmentation-based painter, seed 000 §3.1.
-SEGMENTATION_PARAMETERS = (
-    "colour_jitter",   # p1: largest random RGB offset of a stroke's colour
-    "max_bend",        # p2: largest bend of a stroke before it is fragmented
-    "turbulence",      # p3: repetitions of boundary placement on shrinking regions
-    "pleasure",        # p4: colour mood, Russell's pleasure axis
-    "arousal",         # p5: colour mood, Russell's arousal axis
-    "jaggedness",      # p6: Catmull-Rom (0) to linear (1) interpolation
-    "undulation",      # p7: sinusoidal offset along strokes
-    "dampening",       # p8: whether undulation hits interior or boundary strokes
-)
 
 # Style fields never evolved by default: the light direction changes how a
 # painting is lit, not its style, and is the viewer's choice.
@@ -176,10 +164,13 @@ class ParameterSpace:
         Returns
         -------
         ParameterSpace
-            With ``names == SEGMENTATION_PARAMETERS``.
+            With ``names == painter.painters.segmentation.PARAMETER_NAMES``, the fields of
+            :class:`~painter.painters.segmentation.SegmentationParams`.
         """
-        d = len(SEGMENTATION_PARAMETERS)
-        return cls(kind="segmentation", names=SEGMENTATION_PARAMETERS,
+        from ..painters.segmentation.painter import PARAMETER_NAMES
+
+        d = len(PARAMETER_NAMES)
+        return cls(kind="segmentation", names=PARAMETER_NAMES,
                    low=(0.0,) * d, high=(1.0,) * d, integer=(False,) * d,
                    bounds=((0.0, 1.0),) * d)
 
@@ -339,8 +330,8 @@ class ParameterSpace:
 
         Parameters
         ----------
-        rng : numpy.random.Generator
-            Random source.
+        rng : int, numpy.random.Generator or None
+            Random source (see :func:`painter.rng.check_random_state`).
         size : int
             Number of individuals ``P`` (>= 1).
         around : (D,) array_like, optional
@@ -355,6 +346,7 @@ class ParameterSpace:
             In [0, 1].
         """
         size = _check_count(size, "size")
+        rng = check_random_state(rng)
         if around is None:
             return rng.random((size, self.dim))
         centre = self._check_genome(around)
@@ -556,9 +548,10 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1, selection="fit
         Current genomes in [0, 1].
     fitness : (P,) array_like of float
         Their fitness, finite and >= 0 (M lies in [0, 1]).
-    rng : numpy.random.Generator
-        Random source; the draws are made in a fixed order, so equal inputs
-        and equal generator states give equal outputs.
+    rng : int, numpy.random.Generator or None
+        Random source (see :func:`painter.rng.check_random_state`); the draws
+        are made in a fixed order, so equal inputs and equal generator states
+        give equal outputs.
     mutation_sd : float
         Standard deviation of the mutation, >= 0 (seed 000: 0.1).
     selection : {'fitness', 'rank'}
@@ -591,6 +584,7 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1, selection="fit
     if not (np.all(np.isfinite(fit)) and np.all(fit >= 0)):
         raise ValueError("fitness must be finite and >= 0")
     _check_real(mutation_sd, "mutation_sd")
+    rng = check_random_state(rng)
     p, d = pop.shape
     if selection == "fitness":
         weights = fit
@@ -709,7 +703,7 @@ class InteractiveGA:
     space : ParameterSpace
         What the genomes mean.
     seed : int
-        Session seed, >= 0.
+        Session seed, >= 0 (a :class:`~painter.errors.SeedError` otherwise).
     population_size : int
         Individuals per generation (seed 000: 1000).
     around : (D,) array_like, or dict or Style, optional
@@ -759,10 +753,8 @@ class InteractiveGA:
                  selection="rank", pressure=1.5):
         if not isinstance(space, ParameterSpace):
             raise ValueError(f"space must be a ParameterSpace, got {type(space).__name__}")
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
         self._space = space
-        self._seed = int(seed)
+        self._seed = check_seed(seed)
         self._size = _check_count(population_size, "population_size")
         self._display = _check_count(display_size, "display_size")
         if self._display > self._size:

@@ -24,7 +24,7 @@ def candidate_resource(evo, cand, space):
 
 def evolution_resource(evo):
     """The JSON form of a session and its current candidates."""
-    from painter import evolution
+    from painter.search import evolution
 
     space = load_space(evo)
     candidates = current_candidates(evo)

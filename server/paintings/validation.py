@@ -23,7 +23,7 @@ PAINTING_FIELDS = ("image_id", "preset", "style", "seed", "max_size", "ordering"
 
 
 def _ordering_pattern():
-    """The text forms of an ordering: its grammar, exactly (see painter.ordering)."""
+    """The text forms of an ordering: its grammar, exactly (see painter.order)."""
     modes = {"H": "H\\((?:min|max|warm|cool)\\)", "S": "S\\((?:min|max)\\)",
              "V": "V\\((?:min|max)\\)"}
     bodies = "|".join("".join(modes[c] for c in order)

@@ -208,7 +208,8 @@ def _paint(job, reporter):
         return paint_segmented(prepare(resize_to_max(pixels, job.max_size),
                                        max_size=job.max_size),
                                SegmentationParams.from_dict(job.segmentation), seed=job.seed,
-                               lighting=job.lighting, progress=reporter)
+                               ordering=job.ordering, lighting=job.lighting,
+                               progress=reporter)
     return paint_designed(pixels, Style.from_dict(job.style), seed=job.seed,
                           max_size=job.max_size, ordering=job.ordering, lighting=job.lighting,
                           progress=reporter, **_design_inputs(db, job.design, image))

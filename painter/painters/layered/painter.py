@@ -26,6 +26,7 @@ from ...imageio import check_image
 from ...order.rules import order_strokes, parse_ordering
 from ...render.lighting import apply_lighting
 from ...render.raster import render_strokes
+from ...rng import check_random_state, check_seed
 from ...strokes.planning import plan_layer
 from ...strokes.strokeset import StrokeSet
 from ...style.parameters import Style
@@ -120,6 +121,9 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     ------
     PainterError
         For a bad image, style or region map.
+    SeedError
+        (a PainterError and ValueError) for a seed that is not a non-negative
+        integer.
     PaintingCancelled
         If ``progress`` raised.
     """
@@ -135,8 +139,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     else:
         raise PainterError(f"style must be a painter.Style or StyleMap, got "
                            f"{type(style).__name__}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise PainterError(f"seed must be a non-negative integer, got {seed!r}")
+    seed = check_seed(seed)
     ordering = parse_ordering(ordering)
     labels = _labels_of(regions, (h, w))
     if field is not None and tuple(field.shape) != (h, w):
@@ -149,8 +152,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     needs_field = field is not None or style_map.min("direction_source") < 0.5
     report = Progress(progress, (4 + needs_gradient + needs_field) * n_layers + 1)
     report("start", 0)
-    layer_rngs = [np.random.default_rng(s)
-                  for s in np.random.SeedSequence(int(seed)).spawn(n_layers)]
+    layer_rngs = check_random_state(seed).spawn(n_layers)
     timings = dict.fromkeys(("reference", "field", "strokes", "order", "render"), 0.0)
 
     def timed(stage, label, fn, *args, **kwargs):
@@ -216,4 +218,4 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     timings["total"] = time.perf_counter() - start
     return Painting(canvas=canvas, unlit=unlit, height=height,
                     strokes=StrokeSet.concatenate(layers, width=w, height=h),
-                    timings=timings, style=style, seed=int(seed), ordering=ordering)
+                    timings=timings, style=style, seed=seed, ordering=ordering)

@@ -24,8 +24,10 @@ accumulated turning would exceed the maximum bend angle, or where it reaches a
 random length of 4-10 (interior) or 4-12 (boundary) control points.  A stroke
 is coloured with the mean of its samples, then the colour mood and the jitter
 are applied.  Interior strokes are drawn first, then the boundary levels from
-the innermost to level 0, in random order within each group, onto a ground of
-the mood-transformed region mean colours; strokes are textured and bump-mapped
+the innermost to level 0, each group sorted by a stroke ordering
+(:func:`painter.order.rules.order_within_layers`, the groups as its layers;
+random by default), onto a ground of the mood-transformed region mean colours,
+which the result keeps for its SVG; strokes are textured and bump-mapped
 by :func:`painter.render.raster.render_strokes` and lit by
 :func:`painter.render.lighting.apply_lighting` (bristle 0.6, texture scale 1, brush
 and stroke height 0.5, light from 135°: the :class:`painter.style.parameters.Style`
@@ -93,11 +95,12 @@ import numpy as np
 
 from ...errors import ImageError, StyleError
 from ...imageio import check_image, resize_to_max
-from ...order.rules import parse_ordering
+from ...order.rules import Ordering, order_within_layers, parse_ordering
 from ...regions.maps import RegionMap
 from ...regions.segmentation import mean_shift
 from ...render.lighting import apply_lighting
 from ...render.raster import render_strokes
+from ...rng import check_random_state, check_seed
 from ...strokes.strokeset import StrokeSet
 from ..result import Painting, Progress
 
@@ -106,9 +109,6 @@ __all__ = ["COLOR_BREAK", "LARGE_REGION_FRACTION", "MAX_RINGS", "PARAMETER_NAMES
            "mood_offsets", "mood_transform", "paint_candidates", "paint_segmented",
            "plan_segmented", "prepare"]
 
-#: The eight parameters p1..p8 in genome order (``evolution.SEGMENTATION_PARAMETERS``).
-PARAMETER_NAMES = ("colour_jitter", "max_bend", "turbulence", "pleasure", "arousal",
-                   "jaggedness", "undulation", "dampening")
 #: Shrunk boundary levels painted at turbulence 1 (besides level 0).
 MAX_RINGS = 8
 #: Regions at least this fraction of the image get horizontal interior strokes.
@@ -223,6 +223,12 @@ class SegmentationParams:
         return round(self.turbulence * MAX_RINGS)
 
 
+#: The eight parameters p1..p8 in genome order: the fields of
+#: :class:`SegmentationParams` (and the genes of
+#: :meth:`painter.search.evolution.ParameterSpace.segmentation`).
+PARAMETER_NAMES = tuple(f.name for f in fields(SegmentationParams))
+
+
 # ============================================================== colour mood
 def mood_offsets(pleasure, arousal):
     """Standardised brightness and saturation changes for a mood.
@@ -314,7 +320,7 @@ class SegmentedImage:
     centroid : (K, 2) float64 ndarray
         ``x, y`` of each region.
     angle : (K,) float64 ndarray
-        Direction of the interior strokes, radians from +x towards +y (the
+        Direction of the interior strokes, degrees from +x towards +y (the
         principal axis, or 0 for very large regions).
     elongation : (K,) float64 ndarray
         ``sqrt(major / minor)`` second-moment ratio, >= 1.
@@ -620,7 +626,8 @@ def prepare(image, *, max_size=384, granularity=0.5):
     t_end = time.perf_counter()
     return SegmentedImage(
         image=work, regions=regions, area=area, mean_color=mean_color, centroid=centroid,
-        angle=angle, elongation=elongation, radius=radius, boundary_radius=boundary_radius,
+        angle=np.degrees(angle), elongation=elongation, radius=radius,
+        boundary_radius=boundary_radius,
         depth=depth, interior_points=ipts, interior_colors=_sample(sampler, ipts),
         interior_runs=iruns, interior_region=ireg, ring_points=rpts,
         ring_colors=_sample(sampler, rpts), ring_runs=rruns, ring_region=rreg,
@@ -765,6 +772,8 @@ class SegmentedPlan:
         Mean image colour along each stroke, before mood and jitter.
     ground : (H, W, 3) float32 ndarray
         The canvas under the strokes: mood-transformed region mean colours.
+    ordering : Ordering
+        The rule that ordered the strokes within each group.
     """
 
     strokes: StrokeSet
@@ -776,6 +785,7 @@ class SegmentedPlan:
     level: np.ndarray
     sampled: np.ndarray
     ground: np.ndarray
+    ordering: Ordering
 
 
 def _cut(pts, cols, runs, caps, max_turn):
@@ -836,7 +846,7 @@ def _undulate(knots, off, amplitude, wavelength, phase):
     return knots + normal * wave[:, None]
 
 
-def plan_segmented(prepared, params, *, rng):
+def plan_segmented(prepared, params, *, rng, ordering="random"):
     """Place, fragment, colour and shape the strokes of one candidate.
 
     Parameters
@@ -844,7 +854,12 @@ def plan_segmented(prepared, params, *, rng):
     prepared : SegmentedImage
         From :func:`prepare`.
     params : SegmentationParams
-    rng : numpy.random.Generator
+    rng : int, numpy.random.Generator or None
+        Source of every random choice (see :func:`painter.rng.check_random_state`).
+    ordering : str or Ordering, optional
+        Order of the strokes within each group (interior strokes, then each
+        boundary level from the innermost out), by their final colours; see
+        :func:`painter.order.rules.parse_ordering`.
 
     Returns
     -------
@@ -856,7 +871,8 @@ def plan_segmented(prepared, params, *, rng):
     if not isinstance(params, SegmentationParams):
         raise StyleError(f"params must be SegmentationParams, got {type(params).__name__}",
                          field="params")
-    r_int, r_bnd, r_col, r_und, r_ord = rng.spawn(5)
+    ordering = parse_ordering(ordering)
+    r_int, r_bnd, r_col, r_und, r_ord = check_random_state(rng).spawn(5)
     h, w = prepared.shape
     max_turn = math.radians(params.bend_degrees)
 
@@ -869,7 +885,7 @@ def plan_segmented(prepared, params, *, rng):
     i_knots = ipts[i_idx]
     # Rows shift across by up to a quarter spacing, so regions are not ruled.
     across = r_int.uniform(-0.25, 0.25, size=len(i_reg)) * _SPACING * prepared.radius[i_reg]
-    ang = prepared.angle[i_reg]
+    ang = np.radians(prepared.angle[i_reg])
     i_knots = i_knots + (np.stack([-np.sin(ang), np.cos(ang)], 1)
                          * across[:, None])[_segment_ids(i_off)]
     i_cols = prepared.interior_colors[i_idx]
@@ -899,9 +915,18 @@ def plan_segmented(prepared, params, *, rng):
     radius = np.where(boundary, prepared.boundary_radius[region],
                       prepared.radius[region]).astype(np.float32)
 
-    # Drawing order: interior, then boundary levels from the innermost out.
+    # Colour: mood, then jitter uniform in a ball of radius 0.3 p1.
+    direction = r_col.normal(size=(n, 3))
+    direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
+    dist = _JITTER_MAX * params.colour_jitter * r_col.random(n) ** (1.0 / 3.0)
+    color = mood_transform(sampled, params.pleasure, params.arousal)
+    color = np.clip(color + direction * dist[:, None], 0.0, 1.0)
+    texture = r_col.integers(0, 2 ** 32, size=n, dtype=np.uint32)
+
+    # Drawing order: interior, then boundary levels from the innermost out,
+    # each group sorted by the ordering.
     group = np.where(boundary, MAX_RINGS + 1 - level.astype(np.int64), 0)
-    order = np.lexsort((r_ord.random(n), group))
+    order = order_within_layers(group, color, ordering, rng=r_ord)
     lengths = lengths[order]
     new_off = np.zeros(n + 1, np.int64)
     np.cumsum(lengths, out=new_off[1:])
@@ -910,14 +935,7 @@ def plan_segmented(prepared, params, *, rng):
     koff = new_off
     region, boundary, level = region[order], boundary[order], level[order]
     sampled, radius = sampled[order], radius[order]
-
-    # Colour: mood, then jitter uniform in a ball of radius 0.3 p1.
-    direction = r_col.normal(size=(n, 3))
-    direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
-    dist = _JITTER_MAX * params.colour_jitter * r_col.random(n) ** (1.0 / 3.0)
-    color = mood_transform(sampled, params.pleasure, params.arousal)
-    color = np.clip(color + direction * dist[:, None], 0.0, 1.0)
-    texture = r_col.integers(0, 2 ** 32, size=n, dtype=np.uint32)
+    color, texture = color[order], texture[order]
 
     # Undulation, weighted by the dampening between interior and boundary.
     weight = np.where(boundary, params.dampening, 1.0 - params.dampening)
@@ -941,17 +959,12 @@ def plan_segmented(prepared, params, *, rng):
                             params.arousal)[prepared.regions.labels]
     return SegmentedPlan(strokes=strokes, knots=knots, knot_offsets=koff, placed=placed,
                          region=region, boundary=boundary, level=level, sampled=sampled,
-                         ground=ground)
+                         ground=ground, ordering=ordering)
 
 
 # ============================================================== painting
-def _check_seed(seed):
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise StyleError(f"seed must be a non-negative integer, got {seed!r}", field="seed")
-    return int(seed)
-
-
-def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
+def paint_segmented(prepared, params, *, seed, ordering="random", lighting=True,
+                    progress=None):
     """Paint one candidate of a prepared image.
 
     Parameters
@@ -962,6 +975,8 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     seed : int
         Seed of every random choice; same seed and inputs give the same
         painting, byte for byte.
+    ordering : str or Ordering, optional
+        Stroke order within each group (see :func:`plan_segmented`).
     lighting : bool, optional
         Shade the paint relief (bump mapping); otherwise ``canvas`` equals
         ``unlit``.
@@ -972,25 +987,26 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     Returns
     -------
     Painting
-        ``style`` is None and ``ordering`` the "random" ordering; timings
-        ``strokes``, ``render``, ``lighting`` and ``total``.
+        ``style`` is None, ``ordering`` the ordering used and ``ground`` the
+        region colours the strokes were painted on (also the background of
+        its SVG); timings ``strokes``, ``render``, ``lighting`` and ``total``.
 
     Raises
     ------
     StyleError
         If ``params`` is not a :class:`SegmentationParams`.
-    StyleError
-        For a bad seed (``field == "seed"``).
+    SeedError
+        For a seed that is not a non-negative integer.
     ImageError
         If ``prepared`` is not a :class:`SegmentedImage`.
     PaintingCancelled
         If ``progress`` raised.
     """
     t0 = time.perf_counter()
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     report = Progress(progress, 3)
     report("start", 0)
-    plan = plan_segmented(prepared, params, rng=np.random.default_rng(seed))
+    plan = plan_segmented(prepared, params, rng=seed, ordering=ordering)
     t1 = time.perf_counter()
     report("strokes")
     h, w = prepared.shape
@@ -1005,10 +1021,11 @@ def paint_segmented(prepared, params, *, seed, lighting=True, progress=None):
     report("lighting")
     timings = {"strokes": t1 - t0, "render": t2 - t1, "lighting": t3 - t2, "total": t3 - t0}
     return Painting(canvas=canvas, unlit=unlit, height=height, strokes=plan.strokes,
-                    timings=timings, style=None, seed=seed, ordering=parse_ordering("random"))
+                    timings=timings, style=None, seed=seed, ordering=plan.ordering,
+                    ground=plan.ground)
 
 
-def paint_candidates(prepared, params_list, *, seed, lighting=True):
+def paint_candidates(prepared, params_list, *, seed, ordering="random", lighting=True):
     """Paint the candidates of one generation (typically 9).
 
     All candidates use the same ``seed``, so they differ only by their
@@ -1021,6 +1038,7 @@ def paint_candidates(prepared, params_list, *, seed, lighting=True):
         (a genome sequence or a dict is converted with
         :meth:`SegmentationParams.from_genome` / ``from_dict``).
     seed : int
+    ordering : str or Ordering, optional
     lighting : bool, optional
 
     Returns
@@ -1028,16 +1046,15 @@ def paint_candidates(prepared, params_list, *, seed, lighting=True):
     list of Painting
         In the order of ``params_list``.
     """
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
+    ordering = parse_ordering(ordering)
     out = []
     for params in params_list:
         if isinstance(params, dict):
             params = SegmentationParams.from_dict(params)
         elif not isinstance(params, SegmentationParams):
             params = SegmentationParams.from_genome(params)
-        out.append(paint_segmented(prepared, params, seed=seed, lighting=lighting))
+        out.append(paint_segmented(prepared, params, seed=seed, ordering=ordering,
+                                   lighting=lighting))
     return out
 
-
-# The dataclass's field order is the genome order.
-assert tuple(f.name for f in fields(SegmentationParams)) == PARAMETER_NAMES
