@@ -30,6 +30,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from .imageio import resize_area
+
 __all__ = ["EdgeField", "luminance", "sobel_gradients", "edge_tensor", "diffuse",
            "edge_field", "blur"]
 
@@ -176,10 +178,9 @@ def diffuse(values, fixed, *, iterations=40, min_size=16, full_sweeps=None,
         wv, w = levels[-1]
         h, wd = w.shape
         size = ((wd + 1) // 2, (h + 1) // 2)
-        wv2 = cv2.resize(wv, size, interpolation=cv2.INTER_AREA)
-        if wv2.ndim == 2:
-            wv2 = wv2[..., None]
-        levels.append((wv2, cv2.resize(w, size, interpolation=cv2.INTER_AREA)))
+        # An odd side halves inexactly, where OpenCV's area resampling takes
+        # at most four channels: resize_area takes any number.
+        levels.append((resize_area(wv, size), resize_area(w, size)))
     # Pull: solve coarse to fine, sources fixed at each level.
     solution = None
     finest = len(levels) - 1

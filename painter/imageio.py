@@ -51,6 +51,7 @@ __all__ = [
     "to_uint8",
     "to_float",
     "resize_to_max",
+    "resize_area",
 ]
 
 DEFAULT_MAX_PIXELS = 25_000_000
@@ -379,10 +380,68 @@ def resize_to_max(image, max_size):
     scale = max_size / longest
     new_width = max(1, min(max_size, round(width * scale)))
     new_height = max(1, min(max_size, round(height * scale)))
-    out = cv2.resize(
-        np.ascontiguousarray(image), (new_width, new_height), interpolation=cv2.INTER_AREA
-    )
-    return out.reshape((new_height, new_width) + image.shape[2:])
+    return resize_area(image, (new_width, new_height))
+
+
+#: OpenCV's general area resampling (a factor that is not a whole number)
+#: takes at most this many channels per call (OpenCV 5 asserts ``cn <= 4``).
+_AREA_CHANNELS = 4
+#: No OpenCV function takes more channels than this (``CV_CN_MAX``).
+_CV_CN_MAX = 512
+
+
+def resize_area(image, size):
+    """Area-average resize (``cv2.INTER_AREA``) of an array with any channel count.
+
+    ``cv2.resize`` with ``INTER_AREA`` accepts at most four channels when
+    the size ratio is not a whole number (OpenCV 5 asserts ``cn <= 4``),
+    which is the case for every odd side halved.  Wider arrays are resized
+    four channels at a time there; every channel is resampled on its own,
+    so the result is the same as one call per channel.  Where OpenCV
+    accepts the array whole (at most four channels, or whole-number ratios
+    on both axes) this is exactly one ``cv2.resize`` call.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W) or (H, W, C)
+        Any dtype OpenCV can resize (float32, uint8, ...); not modified.
+    size : (int, int)
+        ``(width, height)`` of the result, the order of ``cv2.resize``.
+
+    Returns
+    -------
+    out : ndarray, shape (height, width) or (height, width, C), same dtype
+        A new array; a trailing channel axis is kept even when ``C == 1``.
+
+    Raises
+    ------
+    ValueError
+        If ``image`` is not 2-D or 3-D or is empty, or ``size`` is not two
+        positive integers.
+    """
+    image = np.asarray(image)
+    if image.ndim not in (2, 3) or image.size == 0:
+        raise ValueError(f"image must have shape (H, W) or (H, W, C), got {image.shape}.")
+    try:
+        width, height = size
+    except (TypeError, ValueError):
+        raise ValueError(f"size must be (width, height), got {size!r}.") from None
+    width = _check_positive_int(width, "size width")
+    height = _check_positive_int(height, "size height")
+    src_h, src_w = image.shape[:2]
+    channels = 1 if image.ndim == 2 else image.shape[2]
+    whole_ratios = src_w % width == 0 and src_h % height == 0
+    shape = (height, width) + image.shape[2:]
+    if channels <= _AREA_CHANNELS or (whole_ratios and channels <= _CV_CN_MAX):
+        out = cv2.resize(np.ascontiguousarray(image), (width, height),
+                         interpolation=cv2.INTER_AREA)
+        return out.reshape(shape)
+    out = np.empty(shape, image.dtype)
+    for start in range(0, channels, _AREA_CHANNELS):
+        chunk = np.ascontiguousarray(image[..., start:start + _AREA_CHANNELS])
+        part = cv2.resize(chunk, (width, height), interpolation=cv2.INTER_AREA)
+        out[..., start:start + _AREA_CHANNELS] = part.reshape((height, width, -1))
+    return out
 
 
 def check_image(image):

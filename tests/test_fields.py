@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from painter.fields import diffuse, edge_field, edge_tensor, sobel_gradients
-from painter_synth import concentric_circles, direct_laplace
+from painter_synth import (ODD_FULL_SHAPES, ODD_SHAPES, concentric_circles, direct_laplace,
+                           odd_halvings, shape_id)
 
 
 def _tangent_cos(directions, center, min_radius=8):
@@ -15,17 +16,19 @@ def _tangent_cos(directions, center, min_radius=8):
     return cos[(r > min_radius) & (r < min(h, w) / 2 - 4)]
 
 
-def test_field_is_tangent_to_concentric_circles():
-    img, center = concentric_circles()
+@pytest.mark.parametrize("size", [128, (101, 151), (173, 111)], ids=str)
+def test_field_is_tangent_to_concentric_circles(size):
+    img, center = concentric_circles(size)
     cos = _tangent_cos(edge_field(img).directions(), center)
     assert cos.mean() > 0.9
 
 
-def test_propagation_fills_weak_areas_along_strong_edges():
+@pytest.mark.parametrize("shape", [(160, 160), (141, 187), (187, 141)], ids=shape_id)
+def test_propagation_fills_weak_areas_along_strong_edges(shape):
     # Rings only in an annulus; the flat inside and outside get their
     # direction by propagation and stay (roughly) tangent.
-    img, center = concentric_circles(160, period=3.0)
-    yy, xx = np.mgrid[0:160, 0:160]
+    img, center = concentric_circles(shape, period=3.0)
+    yy, xx = np.mgrid[0:shape[0], 0:shape[1]]
     r = np.hypot(xx - center[0], yy - center[1])
     flat = (r < 30) | (r > 60)
     img = np.where(flat[..., None], 0.5, img).astype(np.float32)
@@ -65,8 +68,9 @@ def test_sobel_units():
     assert np.allclose(gy[2:-2, 2:-2], 0.0, atol=1e-6)
 
 
-def test_diffuse_matches_direct_sparse_solve_and_keeps_sources():
-    h, w = 40, 48
+@pytest.mark.parametrize("shape", [(40, 48), (37, 53), (53, 37)], ids=shape_id)
+def test_diffuse_matches_direct_sparse_solve_and_keeps_sources(shape):
+    h, w = shape
     values = np.zeros((h, w), np.float32)
     fixed = np.zeros((h, w), bool)
     values[5:9, 5:9], fixed[5:9, 5:9] = 1.0, True
@@ -93,7 +97,54 @@ def test_diffuse_validates_and_does_not_mutate():
     assert (diffuse(values, np.zeros((8, 8), bool)) == 0).all()
 
 
-def test_reduced_scale_field_stays_tangent():
-    img, center = concentric_circles(192, period=8.0)
+@pytest.mark.parametrize("size", [192, (151, 201), (201, 151)], ids=str)
+def test_reduced_scale_field_stays_tangent(size):
+    img, center = concentric_circles(size, period=8.0)
     cos = _tangent_cos(edge_field(img, sigma=2.0, scale=0.5).directions(), center, 12)
     assert cos.mean() > 0.9
+
+
+def _sources(shape, channels, seed=0):
+    """Blocks and a bar of fixed pixels, each channel its own random values."""
+    h, w = shape
+    rng = np.random.default_rng(seed)
+    fixed = np.zeros(shape, bool)
+    fixed[2:6, 3:9] = fixed[h - 9:h - 3, w - 10:w - 4] = True
+    fixed[h // 2, 5:w - 5] = True
+    values = rng.uniform(-1, 1, shape + (channels,)).astype(np.float32)
+    return values, fixed
+
+
+@pytest.mark.parametrize("shape", [(37, 53), (53, 37)] + list(ODD_SHAPES), ids=shape_id)
+def test_diffuse_solves_many_channels_on_odd_sizes(shape):
+    # Odd sides halve inexactly, where OpenCV resamples at most four channels
+    # at once; style propagation diffuses one channel per differing parameter.
+    assert odd_halvings(shape)
+    values, fixed = _sources(shape, 7)
+    before = values.copy()
+    u = diffuse(values, fixed)
+    np.testing.assert_array_equal(values, before)
+    assert u.shape == values.shape and u.dtype == np.float32
+    assert np.array_equal(u[fixed], values[fixed])
+    # Every channel is diffused as if it were alone (up to float rounding).
+    for c in range(values.shape[2]):
+        alone = diffuse(values[..., c], fixed)
+        np.testing.assert_allclose(u[..., c], alone, atol=1e-5)
+        lo, hi = values[..., c][fixed].min(), values[..., c][fixed].max()
+        assert lo - 1e-5 <= u[..., c].min() and u[..., c].max() <= hi + 1e-5
+
+
+def test_diffuse_many_channels_matches_direct_sparse_solve_on_an_odd_size():
+    values, fixed = _sources((37, 53), 6, seed=1)
+    u = diffuse(values, fixed, full_sweeps=3000)
+    for c in range(values.shape[2]):
+        exact = direct_laplace(values[..., c], fixed)
+        assert np.abs(u[..., c] - exact).max() < 0.02
+
+
+@pytest.mark.parametrize("shape", ODD_FULL_SHAPES, ids=shape_id)
+def test_diffuse_many_channels_at_the_photo_sizes_of_issue_9(shape):
+    values, fixed = _sources(shape, 22)
+    u = diffuse(values, fixed, iterations=5)
+    assert u.shape == values.shape and np.isfinite(u).all()
+    assert np.array_equal(u[fixed], values[fixed])

@@ -6,6 +6,7 @@ import tracemalloc
 import zipfile
 import zlib
 
+import cv2
 import numpy as np
 import pytest
 from PIL import Image, ImageCms, ImageFile, PngImagePlugin
@@ -25,6 +26,7 @@ from painter.imageio import (
     inspect_image,
     load_image,
     normalize_upload,
+    resize_area,
     resize_to_max,
     to_float,
     to_uint8,
@@ -473,3 +475,66 @@ def test_resize_to_max_leaves_input_alone(chelsea):
 def test_resize_to_max_rejects_bad_max_size(bad):
     with pytest.raises(ValueError, match="max_size"):
         resize_to_max(np.zeros((4, 4, 3), np.float32), bad)
+
+
+@pytest.mark.parametrize("channels", [5, 22])
+def test_resize_to_max_takes_any_channel_count_at_odd_sizes(channels):
+    # 451 -> 100 is not a whole-number ratio, where OpenCV 5 resamples at
+    # most four channels per call.
+    image = np.random.default_rng(0).random((300, 451, channels), dtype=np.float32)
+    small = resize_to_max(image, 100)
+    assert small.shape == (67, 100, channels)
+    np.testing.assert_allclose(small.mean(axis=(0, 1)), image.mean(axis=(0, 1)), atol=0.01)
+
+
+# -- resize_area -------------------------------------------------------------
+
+ODD_RATIO_SIZES = [((300, 451), (226, 150)), ((517, 333), (167, 259)), ((100, 151), (30, 21))]
+
+
+@pytest.mark.parametrize("channels", [1, 2, 5, 8, 13, 22])
+@pytest.mark.parametrize("shape, size", ODD_RATIO_SIZES)
+def test_resize_area_resamples_every_channel_on_its_own(channels, shape, size):
+    image = np.random.default_rng(channels).random(shape + (channels,), dtype=np.float32)
+    before = image.copy()
+    out = resize_area(image, size)
+    assert out.shape == (size[1], size[0], channels) and out.dtype == np.float32
+    np.testing.assert_array_equal(image, before)
+    for c in range(channels):
+        alone = cv2.resize(np.ascontiguousarray(image[..., c]), size,
+                           interpolation=cv2.INTER_AREA)
+        np.testing.assert_array_equal(out[..., c], alone)
+
+
+@pytest.mark.parametrize("channels", [1, 3, 4, 6, 22])
+def test_resize_area_is_opencv_where_opencv_takes_the_array(channels):
+    # Whole-number ratios take any channel count in OpenCV, and at most four
+    # channels take any ratio: there, the result is OpenCV's own, bit for bit.
+    image = np.random.default_rng(1).random((96, 128, channels), dtype=np.float32)
+    cases = [(64, 48), (32, 24)] + ([(45, 31)] if channels <= 4 else [])
+    for size in cases:
+        expected = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+        np.testing.assert_array_equal(resize_area(image, size),
+                                      expected.reshape(resize_area(image, size).shape))
+
+
+def test_resize_area_keeps_2d_and_trailing_axes_and_dtype():
+    gray = np.arange(35 * 23, dtype=np.uint8).reshape(35, 23)
+    assert resize_area(gray, (11, 17)).shape == (17, 11)
+    assert resize_area(gray, (11, 17)).dtype == np.uint8
+    single = np.ones((35, 23, 1), np.float32)
+    np.testing.assert_array_equal(resize_area(single, (11, 17)), np.ones((17, 11, 1)))
+    wide = np.ones((35, 23, 7), np.uint8) * np.arange(7, dtype=np.uint8)
+    np.testing.assert_array_equal(resize_area(wide, (11, 17)), wide[:17, :11])
+
+
+@pytest.mark.parametrize("bad", [(0, 4), (4, -1), (2.5, 4), "4x4", (4,), None])
+def test_resize_area_rejects_bad_sizes(bad):
+    with pytest.raises(ValueError, match="size"):
+        resize_area(np.zeros((8, 8, 6), np.float32), bad)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((0, 4, 6)), np.zeros(5), np.zeros((2, 2, 2, 2))])
+def test_resize_area_rejects_bad_images(bad):
+    with pytest.raises(ValueError, match="shape"):
+        resize_area(bad, (2, 2))

@@ -2,16 +2,21 @@ import numpy as np
 import pytest
 
 from painter.errors import StyleError
-from painter.propagation import StyleMap, propagate_styles
-from painter.style import Style
-from painter_synth import direct_laplace
+from painter.propagation import NUMERIC_FIELDS, StyleMap, propagate_styles
+from painter.style import Style, get_preset
+from painter_synth import ODD_FULL_SHAPES, direct_laplace, shape_id
+
+#: (H, W) of the propagation tests: even, then odd and non-square (wide, tall).
+SHAPES = [(48, 64), (47, 65), (67, 45)]
+shapes = pytest.mark.parametrize("shape", SHAPES, ids=shape_id)
 
 
-def _labels():
-    labels = np.zeros((48, 64), np.int32)
-    labels[:, 40:] = 1          # right strip: source B
-    labels[:16, :16] = 2        # top-left block: source A
-    labels[30:, 20:30] = 3      # unassigned island inside region 0
+def _labels(shape=(48, 64)):
+    h, w = shape
+    labels = np.zeros(shape, np.int32)
+    labels[:, w * 5 // 8:] = 1                      # right strip: source B
+    labels[:h // 3, :w // 4] = 2                    # top-left block: source A
+    labels[h * 5 // 8:, w * 5 // 16:w * 15 // 32] = 3   # unassigned island inside region 0
     return labels
 
 
@@ -19,8 +24,9 @@ A = Style(stroke_size=32, opacity=0.2, layers=1)
 B = Style(stroke_size=4, opacity=1.0, layers=3)
 
 
-def test_sources_fixed_and_filled_within_range():
-    labels = _labels()
+@shapes
+def test_sources_fixed_and_filled_within_range(shape):
+    labels = _labels(shape)
     smap = propagate_styles(labels, {2: A, 1: B})
     size = smap.field("stroke_size")
     assert np.all(size[labels == 2] == 32) and np.all(size[labels == 1] == 4)
@@ -41,17 +47,19 @@ def test_sources_fixed_and_filled_within_range():
     assert np.abs(lap[inner]).mean() < 0.05 * (32 - 4)
 
 
-def test_matches_direct_sparse_solve():
-    labels = _labels()
-    smap = propagate_styles(labels, {2: A, 1: B}, iterations=400)
+@shapes
+def test_matches_direct_sparse_solve(shape):
+    labels = _labels(shape)
+    smap = propagate_styles(labels, {2: A, 1: B}, iterations=1000)
     fixed = (labels == 2) | (labels == 1)
     values = np.where(labels == 2, 32.0, 4.0)
     exact = direct_laplace(values, fixed)
     assert np.abs(smap.field("stroke_size") - exact).max() < 0.5   # of a 28 range
 
 
-def test_one_source_is_constant_and_none_is_an_error():
-    labels = _labels()
+@shapes
+def test_one_source_is_constant_and_none_is_an_error(shape):
+    labels = _labels(shape)
     smap = propagate_styles(labels, {3: A})
     assert smap.is_uniform() and smap.style_at(0, 0) == A
     with pytest.raises(StyleError, match="at least one region"):
@@ -60,17 +68,47 @@ def test_one_source_is_constant_and_none_is_an_error():
         propagate_styles(labels, {9: A})
 
 
-def test_sample_style_at_and_preview():
-    labels = _labels()
+@shapes
+def test_sample_style_at_and_preview(shape):
+    labels = _labels(shape)
+    right = shape[1] - 1
     smap = propagate_styles(labels, {2: A, 1: B})
-    vals = smap.sample(np.array([0, 0]), np.array([0, 63]))
+    vals = smap.sample(np.array([0, 0]), np.array([0, right]))
     assert vals["stroke_size"].tolist() == [32.0, 4.0]
     assert vals["layers"].dtype == np.int64 and vals["layers"].tolist() == [1, 3]
-    assert smap.style_at(0, 63) == B
+    assert smap.style_at(0, right) == B
     img, lo, hi = smap.preview("opacity")
-    assert img.shape == (48, 64, 3) and img.dtype == np.float32
+    assert img.shape == shape + (3,) and img.dtype == np.float32
     assert (lo, hi) == pytest.approx((0.2, 1.0))
-    assert not np.allclose(img[0, 0], img[0, 63])
+    assert not np.allclose(img[0, 0], img[0, right])
     uni = StyleMap.uniform(A, (4, 4))
     flat = uni.preview("opacity")[0].reshape(-1, 3)
     assert (flat == flat[0]).all()
+
+
+def _two_presets():
+    a, b = get_preset("impressionist").style, get_preset("kagaya-pointillism").style
+    varying = [n for n in NUMERIC_FIELDS if getattr(a, n) != getattr(b, n)]
+    assert len(varying) > 4      # more channels than OpenCV resamples at once
+    return a, b, varying
+
+
+@pytest.mark.parametrize("shape", SHAPES + list(ODD_FULL_SHAPES), ids=shape_id)
+def test_two_presets_propagate_every_differing_parameter(shape):
+    labels = _labels(shape)
+    a, b, varying = _two_presets()
+    smap = propagate_styles(labels, {2: a, 1: b})
+    free = (labels == 0) | (labels == 3)
+    for name in NUMERIC_FIELDS:
+        field = smap.field(name)
+        assert field.shape == shape
+        if name not in varying:
+            assert smap.values[name] == getattr(a, name)
+            continue
+        va, vb = getattr(a, name), getattr(b, name)
+        assert np.all(field[labels == 2] == va) and np.all(field[labels == 1] == vb), name
+        assert min(va, vb) <= field[free].min() and field[free].max() <= max(va, vb), name
+        assert field[free].std() > 0, name
+    # The maps are float32: the styles read back agree to float32 precision.
+    for (row, col), style in (((0, 0), a), ((shape[0] - 1, shape[1] - 1), b)):
+        assert smap.style_at(row, col).to_dict() == pytest.approx(style.to_dict(), rel=1e-6)
