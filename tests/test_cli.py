@@ -16,26 +16,39 @@ def photo(tmp_path, astronaut_small):
     return path
 
 
-def test_paint_writes_png_svg_and_json(tmp_path, photo, capsys):
+@pytest.fixture()
+def photo_any(tmp_path, astronaut_any):
+    """The astronaut as a PNG file, on each test canvas (square, then odd)."""
+    path = tmp_path / "in.png"
+    path.write_bytes(painter.encode_png(astronaut_any))
+    return path, astronaut_any.shape[:2]
+
+
+def test_paint_writes_png_svg_and_json(tmp_path, photo_any, capsys):
+    photo, (height, width) = photo_any
     out, svg, js = tmp_path / "out.png", tmp_path / "out.svg", tmp_path / "s.json"
     code = main(["paint", str(photo), "-o", str(out), "--preset", "van-gogh", "--seed", "3",
                  "--svg", str(svg), "--strokes", str(js), "--set", "opacity=0.8",
                  "--max-size", "64"])
     assert code == 0
     img = painter.load_image(out.read_bytes())
-    assert img.shape == (64, 64, 3)
+    # The longest side shrinks to 64 and the aspect ratio is kept.
+    assert img.shape[2] == 3 and max(img.shape[:2]) == 64
+    assert abs(img.shape[1] / img.shape[0] - width / height) < 0.05 * width / height
     assert svg.read_text().startswith("<?xml") or "<svg" in svg.read_text()
     doc = json.loads(js.read_text())
-    assert doc["width"] == 64 and all(s["color"][3] == 0.8 for s in doc["strokes"])
+    assert (doc["width"], doc["height"]) == (img.shape[1], img.shape[0])
+    assert all(s["color"][3] == 0.8 for s in doc["strokes"])
 
 
-def test_style_file_and_no_lighting(tmp_path, photo):
+def test_style_file_and_no_lighting(tmp_path, photo_any):
+    photo, shape = photo_any
     style = tmp_path / "style.json"
     style.write_text(json.dumps({"stroke_size": 8, "layers": 2}))
     out = tmp_path / "o.png"
     assert main(["paint", str(photo), "-o", str(out), "--style", str(style),
                  "--no-lighting", "--quiet"]) == 0
-    assert out.exists()
+    assert painter.load_image(out.read_bytes()).shape[:2] == shape
 
 
 @pytest.mark.parametrize("argv,needle", [

@@ -10,6 +10,7 @@ from painter.design import (KINDS, DesignElement, DesignError, degenerate_points
 from painter.fields import EdgeField, edge_field
 from painter.lic import field_preview, line_integral_convolution
 from painter.regions import RegionMap
+from painter_synth import ODD_FULL_SHAPES, shape_id
 
 R = 20.0          # element radius used throughout
 
@@ -37,6 +38,16 @@ def _loop_index(tensor, x0, y0, radius, samples=720):
     return d.sum() / (2 * np.pi) / 2
 
 
+def _x(image, x):
+    """Column ``x`` of the 96 x 96 layout the tests were drawn on, on ``image``'s width."""
+    return x * image.shape[1] / 96
+
+
+def _y(image, y):
+    """Row ``y`` of the 96 x 96 layout, on ``image``'s height."""
+    return y * image.shape[0] / 96
+
+
 def _laplacian(a):
     return a[1:-1, :-2] + a[1:-1, 2:] + a[:-2, 1:-1] + a[2:, 1:-1] - 4 * a[1:-1, 1:-1]
 
@@ -44,29 +55,30 @@ def _laplacian(a):
 # -- element patterns ----------------------------------------------------------
 
 
-def test_center_is_tangent_to_circles(astronaut_small):
+def test_center_is_tangent_to_circles(astronaut_any):
     e = DesignElement.from_radius("center", 47.3, 50.6, R)
-    field = design_field(astronaut_small, elements=[e])
+    field = design_field(astronaut_any, elements=[e])
     dx, dy, r = _grid(field.shape, e.x, e.y)
     cos = _abs_cos(field.directions(), -dy, dx)
     assert cos[(r > 1.5) & (r < R)].mean() > 0.95
-    # The pure pattern is exactly tangent.
+    # The pure pattern is exactly tangent (wherever its weight exp(-r²/R²)
+    # is not lost to float32).
     pure = EdgeField(element_tensor(e, field.shape), np.zeros(field.shape, bool))
-    assert _abs_cos(pure.directions(), -dy, dx)[r > 0.5].min() > 0.999
+    assert _abs_cos(pure.directions(), -dy, dx)[(r > 0.5) & (r < 4 * R)].min() > 0.999
 
 
-def test_node_is_radial(astronaut_small):
+def test_node_is_radial(astronaut_any):
     e = DesignElement.from_radius("node", 40, 55, R, rotation=1.1)
-    field = design_field(astronaut_small, elements=[e])
+    field = design_field(astronaut_any, elements=[e])
     dx, dy, r = _grid(field.shape, e.x, e.y)
     cos = _abs_cos(field.directions(), dx, dy)
     assert cos[(r > 1.5) & (r < R)].mean() > 0.95
 
 
 @pytest.mark.parametrize("rotation", [0.0, 0.6, -1.2, 2.0])
-def test_regular_is_constant_along_its_rotation(astronaut_small, rotation):
+def test_regular_is_constant_along_its_rotation(astronaut_any, rotation):
     e = DesignElement.from_radius("regular", 48, 48, R, rotation=rotation)
-    field = design_field(astronaut_small, elements=[e])
+    field = design_field(astronaut_any, elements=[e])
     _, _, r = _grid(field.shape, e.x, e.y)
     cos = _abs_cos(field.directions(), math.cos(rotation), math.sin(rotation))
     assert cos[r < R].mean() > 0.95
@@ -77,18 +89,18 @@ def test_regular_is_constant_along_its_rotation(astronaut_small, rotation):
 
 @pytest.mark.parametrize("kind, index", [("wedge", 0.5), ("trisector", -0.5), ("node", 1.0),
                                          ("center", 1.0), ("saddle", -1.0)])
-def test_singular_elements_have_their_index(astronaut_small, kind, index):
+def test_singular_elements_have_their_index(astronaut_any, kind, index):
     e = DesignElement.from_radius(kind, 45.4, 50.2, R, rotation=0.4)
-    field = design_field(astronaut_small, elements=[e])
+    field = design_field(astronaut_any, elements=[e])
     for radius in (3, 6, 10):
         assert _loop_index(field.tensor, e.x, e.y, radius) == pytest.approx(index)
     pure = element_tensor(e, field.shape)
     assert _loop_index(pure, e.x, e.y, 15) == pytest.approx(index)
 
 
-def test_regular_has_no_singularity(astronaut_small):
+def test_regular_has_no_singularity(astronaut_any):
     e = DesignElement.from_radius("regular", 45, 50, R, rotation=0.4)
-    pure = element_tensor(e, astronaut_small.shape[:2])
+    pure = element_tensor(e, astronaut_any.shape[:2])
     assert _loop_index(pure, e.x, e.y, 10) == 0
     assert degenerate_points(pure) == []
 
@@ -193,48 +205,49 @@ def _halves(shape):
     return RegionMap.from_labels(labels)
 
 
-def test_elements_act_within_their_region_only(astronaut_small):
-    regions = _halves(astronaut_small.shape[:2])
+def test_elements_act_within_their_region_only(astronaut_any):
+    regions = _halves(astronaut_any.shape[:2])
     right = regions.labels == 1
-    eb = DesignElement.from_radius("center", 70, 40, R)               # region 1
-    ea = DesignElement.from_radius("center", 44, 50, 2 * R)           # region 0, reaches over
-    assert ea.validate(astronaut_small.shape, regions) == 0
-    with_a = design_field(astronaut_small, elements=[ea, eb], regions=regions)
-    without = design_field(astronaut_small, elements=[eb], regions=regions)
+    eb = DesignElement.from_radius("center", _x(astronaut_any, 70), 40, R)      # region 1
+    ea = DesignElement.from_radius("center", _x(astronaut_any, 44), 50, 2 * R)  # region 0,
+    assert ea.x + ea.radius > astronaut_any.shape[1] // 2                       # reaches over
+    assert ea.validate(astronaut_any.shape, regions) == 0
+    with_a = design_field(astronaut_any, elements=[ea, eb], regions=regions)
+    without = design_field(astronaut_any, elements=[eb], regions=regions)
     assert np.array_equal(with_a.tensor[right], without.tensor[right])
     assert not np.allclose(with_a.tensor[~right], without.tensor[~right])
     # An element assigned explicitly to region 1 while sitting in region 0
     # changes region 1 only.
-    ec = DesignElement.from_radius("regular", 44, 50, 2 * R, rotation=1.0, region=1)
-    moved = design_field(astronaut_small, elements=[ea, ec], regions=regions,
+    ec = DesignElement.from_radius("regular", ea.x, 50, 2 * R, rotation=1.0, region=1)
+    moved = design_field(astronaut_any, elements=[ea, ec], regions=regions,
                          keep_image_field=True)
-    base = design_field(astronaut_small, elements=[ea], regions=regions, keep_image_field=True)
+    base = design_field(astronaut_any, elements=[ea], regions=regions, keep_image_field=True)
     assert np.array_equal(moved.tensor[~right], base.tensor[~right])
     assert not np.allclose(moved.tensor[right], base.tensor[right])
 
 
-def test_keep_image_field_leaves_other_regions_as_without_elements(astronaut_small):
-    regions = _halves(astronaut_small.shape[:2])
+def test_keep_image_field_leaves_other_regions_as_without_elements(astronaut_any):
+    regions = _halves(astronaut_any.shape[:2])
     right = regions.labels == 1
-    plain = design_field(astronaut_small, regions=regions)
+    plain = design_field(astronaut_any, regions=regions)
     e = DesignElement.from_radius("saddle", 30, 50, R)
-    edited = design_field(astronaut_small, elements=[e], regions=regions, keep_image_field=True)
+    edited = design_field(astronaut_any, elements=[e], regions=regions, keep_image_field=True)
     assert np.array_equal(plain.tensor[right], edited.tensor[right])
     # No elements at all: every region keeps the (scaled) image field.
-    field = edge_field(astronaut_small)
+    field = edge_field(astronaut_any)
     mag = np.hypot(field.tensor[..., 0], field.tensor[..., 1])
     scale = 0.5 / np.percentile(mag[mag > 0], 95)
     assert np.allclose(plain.tensor, field.tensor * scale, atol=1e-6)
     assert plain.strong.all()
 
 
-def test_element_free_regions_receive_a_smooth_field(astronaut_small):
-    regions = _halves(astronaut_small.shape[:2])
+def test_element_free_regions_receive_a_smooth_field(astronaut_any):
+    regions = _halves(astronaut_any.shape[:2])
     right = regions.labels == 1
     e = DesignElement.from_radius("regular", 30, 48, 3 * R, rotation=0.9)
-    field = design_field(astronaut_small, elements=[e], regions=regions)
+    field = design_field(astronaut_any, elements=[e], regions=regions)
     assert not field.strong[right].any() and field.strong[~right].all()
-    image = design_field(astronaut_small, regions=regions)
+    image = design_field(astronaut_any, regions=regions)
     # Close to harmonic inside the element-free region: tiny discrete Laplacian.
     inner = right[1:-1, 1:-1] & right[1:-1, :-2]
     for c in range(2):
@@ -245,19 +258,19 @@ def test_element_free_regions_receive_a_smooth_field(astronaut_small):
         assert lap.mean() < 0.1 * lap_image.mean()
     # Across the shared border the direction continues.
     dirs = field.directions()
-    col = astronaut_small.shape[1] // 2
+    col = astronaut_any.shape[1] // 2
     cos = np.abs((dirs[:, col - 1] * dirs[:, col]).sum(axis=1))
     assert cos.mean() > 0.97
     inside = np.abs(dirs[:, col + 2] @ np.array([math.cos(0.9), math.sin(0.9)]))
     assert inside.mean() > 0.9
 
 
-def test_zero_field_region_choice(astronaut_small):
-    shape = astronaut_small.shape[:2]
+def test_zero_field_region_choice(astronaut_any):
+    shape = astronaut_any.shape[:2]
     regions = _halves(shape)
     right = regions.labels == 1
-    e = DesignElement.from_radius("center", 70, 48, R)
-    zero = design_field(astronaut_small, elements=[e], regions=regions, zero_field_regions=[1],
+    e = DesignElement.from_radius("center", _x(astronaut_any, 70), _y(astronaut_any, 48), R)
+    zero = design_field(astronaut_any, elements=[e], regions=regions, zero_field_regions=[1],
                         keep_image_field=True)
     pure = element_tensor(e, shape)
     fixed = zero.strong & right
@@ -269,46 +282,46 @@ def test_zero_field_region_choice(astronaut_small):
     assert cos[right & (r > 1.5)].mean() > 0.9
     # Every pixel but the singular one keeps a usable magnitude for the tracer.
     assert (np.hypot(zero.tensor[..., 0], zero.tensor[..., 1])[right & (r > 0.5)] > 1e-9).all()
-    image = design_field(astronaut_small, elements=[e], regions=regions, keep_image_field=True)
+    image = design_field(astronaut_any, elements=[e], regions=regions, keep_image_field=True)
     assert not np.allclose(image.tensor[right], zero.tensor[right])
     assert np.array_equal(image.tensor[~right], zero.tensor[~right])
     # A zero-field region without elements is filled from its neighbours.
-    filled = design_field(astronaut_small, regions=regions, zero_field_regions=[1])
+    filled = design_field(astronaut_any, regions=regions, zero_field_regions=[1])
     assert not filled.strong[right].any()
     assert (np.hypot(filled.tensor[..., 0], filled.tensor[..., 1])[right] > 0).all()
     # Everything zero and no element: the zero field.
-    nothing = design_field(astronaut_small, zero_field_regions=[0])
+    nothing = design_field(astronaut_any, zero_field_regions=[0])
     assert not nothing.tensor.any()
 
 
-def test_without_regions_elements_add_to_the_image_field(astronaut_small):
+def test_without_regions_elements_add_to_the_image_field(astronaut_any):
     e = DesignElement.from_radius("node", 40, 40, R)
-    base = edge_field(astronaut_small, sigma=1.0)
-    plain = design_field(astronaut_small, base=base, image_weight=None)
+    base = edge_field(astronaut_any, sigma=1.0)
+    plain = design_field(astronaut_any, base=base, image_weight=None)
     assert np.array_equal(plain.tensor, base.tensor)
-    field = design_field(astronaut_small, elements=[e], base=base, image_weight=None)
+    field = design_field(astronaut_any, elements=[e], base=base, image_weight=None)
     assert np.allclose(field.tensor, base.tensor + element_tensor(e, base.shape), atol=1e-6)
-    same = design_field(astronaut_small, elements=[e], sigma=1.0, image_weight=None)
+    same = design_field(astronaut_any, elements=[e], sigma=1.0, image_weight=None)
     assert np.array_equal(same.tensor, field.tensor)
 
 
-def test_design_field_is_deterministic_and_does_not_mutate(astronaut_small):
-    img = astronaut_small.copy()
+def test_design_field_is_deterministic_and_does_not_mutate(astronaut_any):
+    img = astronaut_any.copy()
     regions = _halves(img.shape[:2])
     els = [DesignElement.from_radius("wedge", 20, 30, R), {"kind": "saddle", "x": 70, "y": 60}]
     a = design_field(img, elements=els, regions=regions)
     b = design_field(img, elements=els, regions=regions)
     assert np.array_equal(a.tensor, b.tensor) and a.tensor.dtype == np.float32
-    assert np.array_equal(img, astronaut_small)
+    assert np.array_equal(img, astronaut_any)
 
 
 # -- degenerate points ---------------------------------------------------------
 
 
-def test_degenerate_points_find_placed_wedge_and_trisector(astronaut_small):
+def test_degenerate_points_find_placed_wedge_and_trisector(astronaut_any):
     wedge = DesignElement.from_radius("wedge", 25.3, 30.8, R)
     tri = DesignElement.from_radius("trisector", 68, 66, R, rotation=0.5)
-    field = design_field(astronaut_small, elements=[wedge, tri])
+    field = design_field(astronaut_any, elements=[wedge, tri])
     points = degenerate_points(field)
     for e, kind, index in ((wedge, "wedge", 0.5), (tri, "trisector", -0.5)):
         near = [p for p in points if math.hypot(p["x"] - e.x, p["y"] - e.y) <= 2.0]
@@ -369,33 +382,36 @@ def test_element_validation_names_the_field(kwargs, field):
     assert isinstance(info.value, ValueError)
 
 
-def test_position_and_region_validation(astronaut_small):
-    shape = astronaut_small.shape[:2]
+def test_position_and_region_validation(astronaut_any):
+    shape = astronaut_any.shape[:2]
     regions = _halves(shape)
-    for x, y, field in ((-0.6, 5, "x"), (95.6, 5, "x"), (5, 96, "y"), (5, -1, "y")):
+    height, width = shape
+    for x, y, field in ((-0.6, 5, "x"), (width - 0.4, 5, "x"), (5, height, "y"),
+                        (5, -1, "y")):
         with pytest.raises(DesignError) as info:
             DesignElement("node", x, y).validate(shape)
         assert info.value.field == field
-    DesignElement("node", -0.5, 95.5).validate(shape)
+    DesignElement("node", -0.5, height - 0.5).validate(shape)
+    DesignElement("node", width - 0.5, -0.5).validate(shape)
     with pytest.raises(DesignError) as info:
         DesignElement("node", 5, 5, region=2).validate(shape, regions)
     assert info.value.field == "region"
-    assert DesignElement("node", 80, 5).validate(shape, regions) == 1
+    assert DesignElement("node", width - 16, 5).validate(shape, regions) == 1
     with pytest.raises(DesignError) as info:
-        design_field(astronaut_small, elements=[DesignElement("node", 5, 5, region=3)],
+        design_field(astronaut_any, elements=[DesignElement("node", 5, 5, region=3)],
                      regions=regions)
     assert info.value.field == "elements[0].region"
     with pytest.raises(DesignError) as info:
-        design_field(astronaut_small, elements=[{"kind": "node", "x": 500, "y": 5}])
+        design_field(astronaut_any, elements=[{"kind": "node", "x": 500, "y": 5}])
     assert info.value.field == "elements[0].x"
     with pytest.raises(DesignError) as info:
-        design_field(astronaut_small, regions=regions, zero_field_regions=[5])
+        design_field(astronaut_any, regions=regions, zero_field_regions=[5])
     assert info.value.field == "zero_field_regions"
     with pytest.raises(DesignError) as info:
-        design_field(astronaut_small, regions=np.zeros((10, 10), np.int32))
+        design_field(astronaut_any, regions=np.zeros((10, 10), np.int32))
     assert info.value.field == "regions"
     with pytest.raises(DesignError) as info:
-        design_field(astronaut_small, base=edge_field(astronaut_small), sigma=3.0)
+        design_field(astronaut_any, base=edge_field(astronaut_any), sigma=3.0)
     assert info.value.field == "sigma"
 
 
@@ -458,9 +474,9 @@ def test_lic_is_smoother_along_the_field(rotation, along):
         assert _autocorr(lic, lag, along) > 3 * abs(_autocorr(lic, lag, across))
 
 
-def test_lic_follows_a_center(astronaut_small):
+def test_lic_follows_a_center(astronaut_any):
     e = DesignElement.from_radius("center", 48, 48, 30)
-    field = design_field(astronaut_small, elements=[e], zero_field_regions=[0])
+    field = design_field(astronaut_any, elements=[e], zero_field_regions=[0])
     lic = line_integral_convolution(field, length=11, seed=1).astype(np.float64)
     dirs = field.directions()
     # Differences along the field are smaller than across it.
@@ -503,12 +519,15 @@ def test_field_preview_shape_and_range():
         field_preview(img, field, alpha=2)
 
 
-def test_preview_base_gives_the_same_preview(astronaut_small):
-    img = np.repeat(np.repeat(astronaut_small, 3, axis=0), 2, axis=1)      # 288 x 192
+def test_preview_base_gives_the_same_preview(astronaut_any):
+    img = np.repeat(np.repeat(astronaut_any, 3, axis=0), 2, axis=1)   # 192 x 288 when square
     els = [DesignElement.from_radius("center", 100, 140, 60)]
     a, pa = design_preview(img, elements=els, max_size=144)
     base = preview_base(img, max_size=144)
-    assert base.shape == (144, 96)
+    # The longest side shrinks to 144, the aspect ratio is kept.
+    assert max(base.shape) == 144
+    assert base.shape[1] / base.shape[0] == pytest.approx(img.shape[1] / img.shape[0], rel=0.02)
+    assert a.shape[:2] == base.shape
     b, pb = design_preview(img, elements=els, max_size=144, base=base)
     assert np.array_equal(a, b) and pa == pb
     with pytest.raises(DesignError) as info:
@@ -542,13 +561,19 @@ def test_painting_curves_around_a_center_on_a_flat_area():
     assert np.mean(cos) > 0.9
 
 
-def test_design_preview_maps_singularities_to_full_size():
+@pytest.mark.parametrize("shape", [(600, 900)] + list(ODD_FULL_SHAPES), ids=shape_id)
+def test_design_preview_maps_singularities_to_full_size(shape):
     rng = np.random.default_rng(1)
-    img = np.clip(0.5 + 0.05 * rng.standard_normal((600, 900, 3)), 0, 1).astype(np.float32)
-    wedge = DesignElement.from_radius("wedge", 301.0, 222.0, 120)
-    tri = DesignElement.from_radius("trisector", 640.0, 380.0, 120)
+    img = np.clip(0.5 + 0.05 * rng.standard_normal(shape + (3,)), 0, 1).astype(np.float32)
+    height, width = shape
+    radius = 120 * max(shape) / 900
+    wedge = DesignElement.from_radius("wedge", 301.0 * width / 900, 222.0 * height / 600, radius)
+    tri = DesignElement.from_radius("trisector", 640.0 * width / 900, 380.0 * height / 600,
+                                    radius)
     preview, points = design_preview(img, elements=[wedge, tri], max_size=300)
-    assert preview.shape == (200, 300, 3) and preview.dtype == np.float32
+    assert preview.dtype == np.float32 and preview.shape[2] == 3
+    assert max(preview.shape[:2]) == 300
+    assert preview.shape[1] / preview.shape[0] == pytest.approx(width / height, rel=0.01)
     for e, kind in ((wedge, "wedge"), (tri, "trisector")):
         near = [p for p in points if math.hypot(p["x"] - e.x, p["y"] - e.y) <= 6.0]
         assert [p["kind"] for p in near] == [kind]

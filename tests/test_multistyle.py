@@ -1,14 +1,17 @@
 import cv2
 import numpy as np
-from skimage import data, transform
+import pytest
 
 from painter import get_preset, paint
 from painter.color import rgb_to_hsv
 from painter.propagation import propagate_styles
+from painter_synth import ODD_SHAPES, shape_id
 
 
-def _photo():
-    return transform.resize(data.coffee(), (120, 160), anti_aliasing=True).astype(np.float32)
+@pytest.fixture(params=((120, 160),) + ODD_SHAPES, ids=shape_id)
+def coffee_any(request, photo_at):
+    """coffee at 160 x 120 (exact halvings), then on the odd, non-square canvases."""
+    return photo_at(request.param, "coffee")
 
 
 def _disc_labels(h, w):
@@ -20,8 +23,8 @@ def _saturation(img, mask):
     return rgb_to_hsv(img[mask])[:, 1].mean()
 
 
-def test_background_preset_desaturates_background_only():
-    img = _photo()
+def test_background_preset_desaturates_background_only(coffee_any):
+    img = coffee_any
     labels = _disc_labels(*img.shape[:2])
     fg_style = get_preset("impressionist").style
     bg_style = get_preset("kagaya-pointillism").style.replace(shift_saturation=-0.8)
@@ -47,8 +50,8 @@ def test_background_preset_desaturates_background_only():
     assert multi.strokes.lengths[in_fg].max() > 4
 
 
-def test_strokes_stay_in_their_seed_region():
-    img = _photo()
+def test_strokes_stay_in_their_seed_region(coffee_any):
+    img = coffee_any
     labels = _disc_labels(*img.shape[:2])
     result = paint(img, get_preset("impressionist").style, seed=2, regions=labels)
     s = result.strokes
@@ -57,8 +60,8 @@ def test_strokes_stay_in_their_seed_region():
     assert (region_of_point == seed_region).all()
 
 
-def test_clipping_keeps_region_paint_inside_region():
-    img = _photo()
+def test_clipping_keeps_region_paint_inside_region(coffee_any):
+    img = coffee_any
     labels = _disc_labels(*img.shape[:2])
     style = get_preset("impressionist").style
     result = paint(img, style, seed=1, lighting=False, regions=labels)
@@ -78,8 +81,8 @@ def test_clipping_keeps_region_paint_inside_region():
     assert (unclipped.max(axis=2) > 0)[labels == 0].any()   # clipping really did work
 
 
-def test_regions_with_their_own_light_direction():
-    img = _photo()
+def test_regions_with_their_own_light_direction(coffee_any):
+    img = coffee_any
     labels = _disc_labels(*img.shape[:2])
     base = get_preset("kagaya-impressionism").style
     smap = propagate_styles(labels, {0: base.replace(light_azimuth=45.0),

@@ -85,39 +85,49 @@ def test_curvature_filter_straightens():
     assert ends[1] > ends[0] * 2  # the filtered stroke leaves the circle
 
 
-def test_plan_layer_first_layer_covers_grid(astronaut_small):
+def test_plan_layer_first_layer_covers_grid(astronaut_any):
+    image = astronaut_any
+    shape = image.shape[:2]
     style = Style(stroke_size=8, layers=1, max_length=4, min_length=1)
-    canvas = np.ones_like(astronaut_small)
-    field = edge_field(astronaut_small)
-    smap = StyleMap.uniform(style, (96, 96))
-    s, params = plan_layer(astronaut_small, canvas, field.tensor, layer=0, style_map=smap,
+    canvas = np.ones_like(image)
+    field = edge_field(image)
+    smap = StyleMap.uniform(style, shape)
+    s, params = plan_layer(image, canvas, field.tensor, layer=0, style_map=smap,
                            rng=np.random.default_rng(0))
-    assert len(s) == (96 // 4) ** 2
+    # One stroke per cell of the grid of spacing R = 4, partial cells at an
+    # odd border included.
+    spacing = int(style.brush_radii[0] * style.grid_factor)
+    cells = -(-shape[0] // spacing) * -(-shape[1] // spacing)
+    seeds = s.points[s.offsets[:-1]]
+    seed_cells = {(int(y) // spacing, int(x) // spacing) for x, y in seeds}
+    assert len(s) == len(seed_cells) == cells
     assert np.allclose(s.color[:, 3], 1.0) and (s.radius == 4).all()
     assert set(params) >= {"bristle", "brush_height", "stroke_height", "texture_scale"}
-    two = StyleMap.uniform(style.replace(layers=2), (96, 96))
-    upper, _ = plan_layer(astronaut_small, astronaut_small.copy(), field.tensor, layer=1,
+    two = StyleMap.uniform(style.replace(layers=2), shape)
+    upper, _ = plan_layer(image, image.copy(), field.tensor, layer=1,
                           style_map=two, rng=np.random.default_rng(0))
     assert len(upper) == 0   # nothing to fix where the canvas equals the reference
     # A layer beyond the style's layer count plans nothing.
-    none, _ = plan_layer(astronaut_small, canvas, field.tensor, layer=1, style_map=smap,
+    none, _ = plan_layer(image, canvas, field.tensor, layer=1, style_map=smap,
                          rng=np.random.default_rng(0))
     assert len(none) == 0
 
 
-def test_plan_layer_density_follows_per_pixel_size(astronaut_small):
-    labels = np.zeros((96, 96), np.int32)
-    labels[:, 48:] = 1
+def test_plan_layer_density_follows_per_pixel_size(astronaut_any):
+    image = astronaut_any
+    half = image.shape[1] // 2
+    labels = np.zeros(image.shape[:2], np.int32)
+    labels[:, half:] = 1
     big, small = Style(stroke_size=16, layers=1), Style(stroke_size=4, layers=1)
     smap = propagate_styles(labels, {0: big, 1: small})
-    s, params = plan_layer(astronaut_small, np.ones_like(astronaut_small),
-                           edge_field(astronaut_small).tensor, layer=0, style_map=smap,
+    s, params = plan_layer(image, np.ones_like(image),
+                           edge_field(image).tensor, layer=0, style_map=smap,
                            rng=np.random.default_rng(0), labels=labels)
     seeds = s.points[s.offsets[:-1]]
-    left, right = (seeds[:, 0] < 47).sum(), (seeds[:, 0] > 48).sum()
-    assert right > 8 * left > 0               # (16/4)^2 = 16 times denser on the right
-    assert set(np.unique(s.radius[seeds[:, 0] < 47])) == {8.0}
-    assert set(np.unique(s.radius[seeds[:, 0] > 48])) == {2.0}
+    left, right = seeds[:, 0] < half - 1, seeds[:, 0] > half
+    assert right.sum() > 8 * left.sum() > 0   # (16/4)^2 = 16 times denser on the right
+    assert set(np.unique(s.radius[left])) == {8.0}
+    assert set(np.unique(s.radius[right])) == {2.0}
 
 
 def test_color_shift_and_jitter():

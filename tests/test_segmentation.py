@@ -6,12 +6,19 @@ from painter.imageio import resize_to_max, to_float
 from painter.regions import RegionError, RegionMap
 from painter.segmentation import (METHODS, felzenszwalb, felzenszwalb_parameters, mean_shift,
                                   mean_shift_parameters, segment, slic, slic_parameters)
+from painter_synth import ODD_SHAPES, shape_id
 
 GRANULARITIES = (0.0, 0.25, 0.5, 0.75, 1.0)
+#: (H, W) of the flat-halves image: even, then odd and non-square.
+HALVES_SHAPES = pytest.mark.parametrize("shape", [(48, 64), (47, 65), (65, 47)], ids=shape_id)
 
 
-@pytest.fixture(scope="module")
-def photos():
+@pytest.fixture(scope="module", params=["160", "odd"])
+def photos(request, photo_at):
+    """coffee and astronaut at most 160 px (160 x 107, 160 x 160), or at 151 x 100 and 111 x 173."""
+    if request.param == "odd":
+        wide, tall = ODD_SHAPES
+        return {"coffee": photo_at(wide, "coffee"), "astronaut": photo_at(tall, "astronaut")}
     return {name: resize_to_max(to_float(getattr(data, name)()), 160)
             for name in ("coffee", "astronaut")}
 
@@ -50,26 +57,30 @@ def test_region_count_is_monotone_in_granularity(method, photos):
         assert counts[-1] >= 10 * counts[0], (name, counts)
 
 
+@HALVES_SHAPES
 @pytest.mark.parametrize("method", METHODS)
-def test_two_flat_halves_give_two_regions(method):
-    image = _halves()
+def test_two_flat_halves_give_two_regions(method, shape):
+    image = _halves(*shape)
+    half = shape[1] // 2
     result = segment(image, method=method, granularity=0.5)
     assert result.count == 2
-    assert (result.labels[:, :32] == 0).all() and (result.labels[:, 32:] == 1).all()
+    assert (result.labels[:, :half] == 0).all() and (result.labels[:, half:] == 1).all()
     noisy = np.clip(image + np.random.default_rng(3).normal(0, 0.01, image.shape), 0, 1)
     assert segment(noisy.astype(np.float32), method=method, granularity=0.5).count == 2
 
 
-def test_mean_shift_merges_salt_specks():
-    image = _halves()
+@HALVES_SHAPES
+def test_mean_shift_merges_salt_specks(shape):
+    image = _halves(*shape)
+    half = shape[1] // 2
     rng = np.random.default_rng(7)
     salt = rng.random(image.shape[:2]) < 0.02
     image[salt] = rng.random((int(salt.sum()), 3))
     for g in (0.5, 1.0):
         result = mean_shift(image, granularity=g)
         assert result.count == 2
-        assert (result.labels[:, :30] == 0).mean() > 0.99
-        assert (result.labels[:, 34:] == 1).mean() > 0.99
+        assert (result.labels[:, :half - 2] == 0).mean() > 0.99
+        assert (result.labels[:, half + 2:] == 1).mean() > 0.99
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -85,7 +96,7 @@ def test_deterministic_and_input_untouched(method, photos):
 
 @pytest.mark.parametrize("method", METHODS)
 def test_downscaled_computation_is_scaled_back(method, photos):
-    image = photos["coffee"]                      # 107 x 160
+    image = photos["coffee"]                      # 160 x 107 or 151 x 100
     result = segment(image, method=method, granularity=0.5, max_size=64)
     _check_cover(result, image.shape[:2])
     small = {"mean_shift": mean_shift, "slic": slic,

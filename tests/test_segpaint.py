@@ -16,17 +16,20 @@ from painter.segpaint import (MAX_RINGS, PARAMETER_NAMES, SUBDIVISIONS, Segmenta
                               _cut, mood_offsets, mood_transform, paint_candidates,
                               paint_segmented, plan_segmented, prepare)
 from painter.spline import sample_strokes
+from painter_synth import ODD_SHAPES, shape_id
 
 P = SegmentationParams
 
 
-@pytest.fixture(scope="module")
-def astronaut():
-    return prepare(resize_to_max(to_float(data.astronaut()), 160), max_size=160)
+@pytest.fixture(scope="module", params=[(160, 160), ODD_SHAPES[1]], ids=shape_id)
+def astronaut(request, photo_at):
+    """Prepared astronaut at 160 x 160, then at an odd, non-square 111 x 173."""
+    return prepare(photo_at(request.param, "astronaut"), max_size=max(request.param))
 
 
 @pytest.fixture(scope="module")
 def coffee():
+    """Prepared coffee at 128 x 85 (odd and non-square)."""
     return prepare(resize_to_max(to_float(data.coffee()), 128), max_size=128)
 
 
@@ -83,7 +86,7 @@ def test_params_bad_containers():
 def test_prepare_region_properties(astronaut):
     prep = astronaut
     labels = prep.regions.labels
-    assert prep.image.shape == (160, 160, 3) and labels.shape == (160, 160)
+    assert prep.image.shape == prep.shape + (3,) and labels.shape == prep.shape
     k = prep.regions.count
     for arr, shape in ((prep.area, (k,)), (prep.mean_color, (k, 3)), (prep.centroid, (k, 2)),
                        (prep.angle, (k,)), (prep.radius, (k,))):
@@ -190,16 +193,22 @@ def test_max_bend_fragments_fewer_strokes_when_larger(astronaut):
 # ------------------------------------------------------------ turbulence
 def test_turbulence_adds_boundary_strokes_on_shrunk_regions(astronaut):
     pls = [plan(astronaut, turbulence=t) for t in (0.0, 0.5, 1.0)]
+    # More shrunk levels paint more boundary: their rings add knots.  (The
+    # stroke count need not grow with the last levels, which hold few short
+    # rings, while the random ring starts and caps cut the others anew.)
     n = [int(p.boundary.sum()) for p in pls]
-    assert n[0] < n[1] < n[2]
+    knots = [int(np.diff(p.knot_offsets)[p.boundary].sum()) for p in pls]
+    assert n[0] < n[1] and n[0] < n[2]
+    assert knots[0] < knots[1] < knots[2]
     assert pls[0].level.max() == 0
     assert pls[1].level.max() == 4
     assert pls[2].level.max() > 4
     # Deeper levels lie deeper inside their regions.
     p = pls[2]
     sid = stroke_ids(p.knot_offsets)
-    depth = astronaut.depth[np.clip(np.rint(p.placed[:, 1]).astype(int), 0, 159),
-                            np.clip(np.rint(p.placed[:, 0]).astype(int), 0, 159)]
+    h, w = astronaut.shape
+    depth = astronaut.depth[np.clip(np.rint(p.placed[:, 1]).astype(int), 0, h - 1),
+                            np.clip(np.rint(p.placed[:, 0]).astype(int), 0, w - 1)]
     lev = p.level[sid]
     means = [depth[lev == k].mean() for k in range(3)]
     assert means[0] < means[1] < means[2]
