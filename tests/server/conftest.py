@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from painter_synth import SHAPES, shape_id
 from serverkit import Backend, base_config, png_bytes, worker_for
 
 
@@ -103,3 +104,28 @@ def astronaut_png():
 
     image = Image.fromarray(data.astronaut()).resize((96, 96), Image.LANCZOS)
     return png_bytes(np.asarray(image))
+
+
+@pytest.fixture(scope="session", params=SHAPES, ids=shape_id)
+def astronaut_png_any(request):
+    """``(png, (H, W))``: the astronaut as a PNG on each test canvas (square, then odd)."""
+    from skimage import data
+
+    height, width = request.param
+    image = Image.fromarray(data.astronaut()).resize((width, height), Image.LANCZOS)
+    return png_bytes(np.asarray(image)), (height, width)
+
+
+@pytest.fixture(scope="session")
+def photo_png_at():
+    """Factory ``photo_png_at((H, W), name="chelsea")``: a skimage photo as a PNG of that size."""
+    from skimage import data
+
+    def make(shape, name="chelsea"):
+        height, width = shape
+        image = Image.fromarray(getattr(data, name)())
+        if image.size != (width, height):
+            image = image.resize((width, height), Image.LANCZOS)
+        return png_bytes(np.asarray(image))
+
+    return make

@@ -109,10 +109,14 @@ def _result_kinds(app, job_id):
         return sorted(session.scalars(select(Result.kind).where(Result.job_id == job_id)))
 
 
-def test_paint_end_to_end(app, client, astronaut_png):
+def test_paint_end_to_end(app, client, astronaut_png_any):
     from painter.strokes import StrokeSet
 
-    image = upload_ok(client, astronaut_png)
+    photo_png, (height, width) = astronaut_png_any
+    # Painted with the longest side at 64 and the aspect ratio kept.
+    factor = 64 / max(height, width)
+    size = (round(width * factor), round(height * factor))
+    image = upload_ok(client, photo_png)
     response = client.post("/api/v1/paintings",
                            json={"image_id": image["id"], "preset": "impressionist",
                                  "seed": 7, "max_size": 64, "style": {"opacity": 0.9}})
@@ -131,13 +135,13 @@ def test_paint_end_to_end(app, client, astronaut_png):
     params = done["parameters"]
     assert params["seed"] == 7 and params["max_size"] == 64 and params["ordering"] == "random"
     assert params["style"]["opacity"] == 0.9 and params["style"]["stroke_size"] == 16
-    assert (done["width"], done["height"]) == (64, 64)
+    assert (done["width"], done["height"]) == size
     # Done means the PNG and the stroke set are stored; SVG and JSON follow
     # on their first download and are kept.
     assert _result_kinds(app, done["id"]) == ["png", "strokeset"]
     png = client.get(done["links"]["png"])
     assert png.status_code == 200 and png.mimetype == "image/png"
-    assert _png_size(png.data) == (64, 64)
+    assert _png_size(png.data) == size
     svg = client.get(done["links"]["svg"])
     assert svg.status_code == 200 and svg.mimetype == "image/svg+xml"
     assert b"<svg" in svg.data[:500]
@@ -145,7 +149,7 @@ def test_paint_end_to_end(app, client, astronaut_png):
     assert strokes.status_code == 200 and strokes.mimetype == "application/json"
     stroke_set = StrokeSet.from_json(strokes.data)
     assert len(stroke_set) == done["stroke_count"] > 0
-    assert (stroke_set.width, stroke_set.height) == (64, 64)
+    assert (stroke_set.width, stroke_set.height) == size
     assert _result_kinds(app, done["id"]) == ["png", "strokes", "strokeset", "svg"]
     again = client.get(done["links"]["svg"])
     assert again.data == svg.data and again.headers["ETag"] == svg.headers["ETag"]
@@ -278,12 +282,12 @@ def test_upload_error_is_reported(client):
     assert error["field"] == "file"
 
 
-def test_server_paints_exactly_what_the_engine_paints(client, astronaut_png):
+def test_server_paints_exactly_what_the_engine_paints(client, astronaut_png_any):
     from painter.imageio import load_image, resize_to_max
     from painter.painting import paint
     from painter.style import Style
 
-    image = upload_ok(client, astronaut_png)
+    image = upload_ok(client, astronaut_png_any[0])
     painting = start_painting(client, image["id"], preset="expressionist", seed=21,
                               max_size=48, ordering="hsv:S(max)H(warm)V(min)@30",
                               style={"jitter_value": 0.2})

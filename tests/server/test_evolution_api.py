@@ -58,7 +58,15 @@ def image_id(client, astronaut_png):
     return upload_ok(client, astronaut_png)["id"]
 
 
-def test_create_renders_nine_candidates_as_pngs(client, image_id):
+@pytest.fixture
+def any_image(client, astronaut_png_any):
+    """``(id, (H, W))`` of the astronaut uploaded on each test canvas (square, then odd)."""
+    png, shape = astronaut_png_any
+    return upload_ok(client, png)["id"], shape
+
+
+def test_create_renders_nine_candidates_as_pngs(client, any_image):
+    image_id, (height, width) = any_image
     evo = _create(client, image_id, space="segmentation", seed=7)
     assert evo["generation"] == 0 and evo["space"] == "segmentation" and evo["seed"] == 7
     assert len(evo["candidates"]) == 9
@@ -74,6 +82,7 @@ def test_create_renders_nine_candidates_as_pngs(client, image_id):
         assert response.status_code == 200 and response.mimetype == "image/png"
         picture = Image.open(io.BytesIO(response.data))
         assert max(picture.size) == PREVIEW
+        assert picture.size[0] / picture.size[1] == pytest.approx(width / height, rel=0.05)
         pngs.add(response.data)
         assert client.get(cand["image_url"],
                           headers={"If-None-Match": response.headers["ETag"]}).status_code == 304
@@ -229,20 +238,21 @@ def test_same_seed_and_ratings_give_the_same_genomes(client, image_id):
 
 
 @pytest.mark.parametrize("space", ["segmentation", "impressionist"])
-def test_finish_paints_at_full_size(client, image_id, space):
+def test_finish_paints_at_full_size(client, any_image, space):
+    image_id, (height, width) = any_image
     evo = _wait_ready(client, _create(client, image_id, space=space, seed=2)["id"])
     evo = _rate(client, evo["id"], evo["candidates"][1]["id"], 0.9).get_json()
     chosen = evo["candidates"][3]
     response = client.post(f"/api/v1/evolutions/{evo['id']}/finish",
-                           json={"candidate_id": chosen["id"], "max_size": 128})
+                           json={"candidate_id": chosen["id"], "max_size": 256})
     assert response.status_code == 202, response.get_data(as_text=True)
     job = response.get_json()
     assert response.headers["Location"].endswith(job["id"])
     done = wait_for(client, job["id"])
     assert done["status"] == "done", done
-    assert (done["width"], done["height"]) == (96, 96)      # the photo is never enlarged
+    assert (done["width"], done["height"]) == (width, height)   # never enlarged
     png = client.get(done["links"]["png"])
-    assert png.status_code == 200 and Image.open(io.BytesIO(png.data)).size == (96, 96)
+    assert png.status_code == 200 and Image.open(io.BytesIO(png.data)).size == (width, height)
     assert done["parameters"]["seed"] == 2
     if space == "segmentation":
         assert done["parameters"]["preset"] == "segmentation"

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from painter_synth import ODD_FULL_SHAPES, shape_id
 from serverkit import assert_json_error, png_bytes, start_painting, upload_ok, wait_for
 
 METHODS = ("mean_shift", "slic", "felzenszwalb")
@@ -58,12 +59,20 @@ def photo(client, astronaut_png):
     return upload_ok(client, astronaut_png)
 
 
-def _halves():
-    """96x96: a saturated red/green texture left, saturated blue/yellow texture right."""
-    yy, xx = np.mgrid[0:96, 0:96]
+def _fit(shape, max_size):
+    """(H, W) of ``shape`` with its longest side shrunk to ``max_size`` (never grown)."""
+    height, width = shape
+    factor = min(1.0, max_size / max(height, width))
+    return max(1, round(height * factor)), max(1, round(width * factor))
+
+
+def _halves(shape=(96, 96)):
+    """A saturated red/green texture left, saturated blue/yellow texture right."""
+    height, width = shape
+    yy, xx = np.mgrid[0:height, 0:width]
     pattern = ((xx // 6 + yy // 6) % 2).astype(bool)
-    image = np.zeros((96, 96, 3), np.uint8)
-    left, right = xx < 48, xx >= 48
+    image = np.zeros((height, width, 3), np.uint8)
+    left, right = xx < width // 2, xx >= width // 2
     image[left & pattern] = (220, 30, 30)
     image[left & ~pattern] = (30, 200, 40)
     image[right & pattern] = (30, 40, 220)
@@ -73,22 +82,24 @@ def _halves():
 
 # -------------------------------------------------------- segmentations
 @pytest.mark.parametrize("method", METHODS)
-def test_segmentation_by_each_method_covers_the_image(client, photo, method):
+def test_segmentation_by_each_method_covers_the_image(client, astronaut_png_any, method):
+    png, (height, width) = astronaut_png_any
+    photo = upload_ok(client, png)
     seg = _create(client, photo["id"], method=method, granularity=0.5)
     assert seg["method"] == method and seg["granularity"] == 0.5
-    assert (seg["width"], seg["height"]) == (96, 96) and seg["image_id"] == photo["id"]
+    assert (seg["width"], seg["height"]) == (width, height) and seg["image_id"] == photo["id"]
     regions = seg["regions"]
     assert [r["id"] for r in regions] == list(range(len(regions))) and len(regions) >= 2
-    assert sum(r["area"] for r in regions) == 96 * 96
+    assert sum(r["area"] for r in regions) == width * height
     assert all(len(r["color"]) == 3 and r["name"] for r in regions)
     labels = _read_labels(client, seg)
-    assert labels.shape == (96, 96)
+    assert labels.shape == (height, width)
     assert np.bincount(labels.ravel()).tolist() == [r["area"] for r in regions]
     assert client.get(seg["url"]).get_json() == seg
     overlay = client.get(seg["overlay_url"])
     assert overlay.status_code == 200 and overlay.mimetype == "image/png"
     with Image.open(io.BytesIO(overlay.data)) as im:
-        assert im.mode == "RGBA" and im.size == (96, 96)
+        assert im.mode == "RGBA" and im.size == (width, height)
         alpha = np.asarray(im)[..., 3]
     assert set(np.unique(alpha).tolist()) == {115, 255}
 
@@ -248,14 +259,17 @@ def test_bad_design_inputs_in_a_painting_request(client, photo):
                       "zero_field_regions[0]")
 
 
-def test_multi_style_painting_desaturates_only_the_background(client):
-    image = upload_ok(client, png_bytes(_halves()))
+@pytest.mark.parametrize("shape", [(96, 96), (101, 151), (173, 111)], ids=shape_id)
+def test_multi_style_painting_desaturates_only_the_background(client, shape):
+    height, width = shape
+    half = width // 2
+    image = upload_ok(client, png_bytes(_halves(shape)))
     # Region 1 = the left half (foreground), region 0 = the right half (background).
     seg = _create(client, image["id"], shapes=[
-        {"type": "polygon", "points": [[-0.5, -0.5], [47, -0.5], [47, 95.5], [-0.5, 95.5]],
-         "name": "foreground"}])
-    assert [r["area"] for r in seg["regions"]] == [48 * 96, 48 * 96]
-    common = dict(preset="kagaya-pointillism", seed=11, max_size=96, lighting=False)
+        {"type": "polygon", "name": "foreground", "points": [
+            [-0.5, -0.5], [half - 1, -0.5], [half - 1, height - 0.5], [-0.5, height - 0.5]]}])
+    assert [r["area"] for r in seg["regions"]] == [(width - half) * height, half * height]
+    common = dict(preset="kagaya-pointillism", seed=11, max_size=max(shape), lighting=False)
     single = start_painting(client, image["id"], **common)
     multi = start_painting(client, image["id"], **common, regions={
         "segmentation_id": seg["id"],
@@ -268,7 +282,7 @@ def test_multi_style_painting_desaturates_only_the_background(client):
         assert body["status"] == "done", body
         results[name] = _saturation(_png_array(client.get(body["links"]["png"]).data))
     # Leave out a margin of a few pixels along the boundary (anti-aliasing).
-    fg, bg = np.s_[:, 4:43], np.s_[:, 53:92]
+    fg, bg = np.s_[:, 4:half - 5], np.s_[:, half + 5:width - 4]
     fg_change = abs(results["multi"][fg].mean() - results["single"][fg].mean())
     bg_change = results["single"][bg].mean() - results["multi"][bg].mean()
     assert bg_change > 0.15, (bg_change, fg_change)
@@ -276,7 +290,9 @@ def test_multi_style_painting_desaturates_only_the_background(client):
     assert bg_change > 5 * fg_change
 
 
-def test_style_map_preview(client, photo):
+def test_style_map_preview(client, astronaut_png_any):
+    png, shape = astronaut_png_any
+    photo = upload_ok(client, png)
     seg = _create(client, photo["id"], shapes=[
         {"type": "polygon", "points": [[10, 10], [60, 10], [60, 60], [10, 60]]}])
     url = f"/api/v1/images/{photo['id']}/style-map"
@@ -288,10 +304,10 @@ def test_style_map_preview(client, photo):
     assert float(response.headers["X-Range-Min"]) == 4.0
     assert float(response.headers["X-Range-Max"]) == 20.0
     preview = _png_array(response.data)
-    assert preview.shape == (96, 96, 3)
+    assert preview.shape == shape + (3,)
     assert not np.allclose(preview[30, 30], preview[80, 80])
     small = client.post(url, json={**body, "max_size": 32})
-    assert _png_array(small.data).shape == (32, 32, 3)
+    assert _png_array(small.data).shape == _fit(shape, 32) + (3,)
     assert_json_error(client.post(url, json={**body, "param": "colour"}), 422,
                       "invalid_value", "param")
     assert_json_error(client.post(url, json={**body, "styles": {"4": {}}}), 422,
@@ -301,33 +317,85 @@ def test_style_map_preview(client, photo):
         "segmentation_id": seg["id"], "styles": body["styles"]})
     response = client.get(f"/api/v1/paintings/{job['id']}/style-map?param=stroke_size")
     assert response.status_code == 200 and response.mimetype == "image/png"
-    assert _png_array(response.data).shape == (48, 48, 3)
+    assert _png_array(response.data).shape == _fit(shape, 48) + (3,)
     assert float(response.headers["X-Range-Max"]) == 20.0
     assert_json_error(client.get(f"/api/v1/paintings/{job['id']}/style-map"), 400,
                       "invalid_request", "param")
     assert wait_for(client, job["id"])["status"] == "done"
 
 
+@pytest.mark.parametrize("shape", ODD_FULL_SHAPES, ids=shape_id)
+def test_two_presets_in_two_regions_on_an_odd_sized_photo(client, photo_png_at, shape):
+    # Issue 9: 451 x 300 and 333 x 517 photos halve inexactly in the style
+    # pyramid, where two presets differ in more parameters than OpenCV
+    # resamples at once; the preview and the painting ended in a 500.
+    from painter.style import get_preset
+
+    height, width = shape
+    image = upload_ok(client, photo_png_at(shape))
+    assert (image["width"], image["height"]) == (width, height)
+    left = width * 2 // 5
+    seg = _create(client, image["id"], shapes=[{"type": "polygon", "name": "left", "points": [
+        [-0.5, -0.5], [left - 1, -0.5], [left - 1, height - 0.5], [-0.5, height - 0.5]]}])
+    assert [r["area"] for r in seg["regions"]] == [(width - left) * height, left * height]
+    presets = {"0": "kagaya-pointillism", "1": "impressionist"}
+    styles = {rid: {"preset": name} for rid, name in presets.items()}
+    a, b = (get_preset(name).style for name in presets.values())
+    differ = [k for k, v in a.to_dict().items() if b.to_dict()[k] != v]
+    assert len(differ) > 4
+    url = f"/api/v1/images/{image['id']}/style-map"
+    for param in ("stroke_size", "jitter_position"):
+        response = client.post(url, json={"segmentation_id": seg["id"], "styles": styles,
+                                          "param": param, "max_size": max(shape)})
+        assert response.status_code == 200, response.get_data(as_text=True)
+        assert _png_array(response.data).shape == (height, width, 3)
+        lo, hi = sorted((getattr(a, param), getattr(b, param)))
+        assert float(response.headers["X-Range-Min"]) == pytest.approx(lo)
+        assert float(response.headers["X-Range-Max"]) == pytest.approx(hi)
+    job = start_painting(client, image["id"], seed=5, max_size=max(shape), lighting=False,
+                         regions={"segmentation_id": seg["id"], "styles": styles})
+    body = wait_for(client, job["id"])
+    assert body["status"] == "done", body
+    assert (body["width"], body["height"]) == (width, height)
+    painting = _png_array(client.get(body["links"]["png"]).data)
+    assert painting.shape == (height, width, 3)
+    response = client.get(f"/api/v1/paintings/{job['id']}/style-map?param=jitter_position")
+    assert response.status_code == 200, response.get_data(as_text=True)
+    assert _png_array(response.data).shape == (height, width, 3)
+    # Dabs only where the pointillist region seeds them (region 0, the right part).
+    strokes = client.get(body["links"]["strokes"]).get_json()["strokes"]
+    seeds_x = np.array([s["points"][0][0] for s in strokes])
+    lengths = np.array([len(s["points"]) for s in strokes])
+    assert (lengths[seeds_x > left + 8] == 1).all()
+    assert lengths[seeds_x < left - 8].max() > 4
+
+
 # ---------------------------------------------------------- field design
-def test_field_preview_finds_placed_singularities(client):
-    flat = upload_ok(client, png_bytes(np.full((96, 128, 3), 128, np.uint8)))
+@pytest.mark.parametrize("shape", [(96, 128), (101, 151), (173, 111)], ids=shape_id)
+def test_field_preview_finds_placed_singularities(client, shape):
+    height, width = shape
+    flat = upload_ok(client, png_bytes(np.full(shape + (3,), 128, np.uint8)))
+    # At the same place relative to the photo on every canvas.
+    wedge = (30 * width / 128, 40 * height / 96)
+    tri = (95 * width / 128, 50 * height / 96)
     response = client.post(f"/api/v1/images/{flat['id']}/field-preview", json={
-        "elements": [{"kind": "wedge", "x": 30, "y": 40, "radius": 20},
-                     {"kind": "trisector", "x": 95, "y": 50, "radius": 20}],
+        "elements": [{"kind": "wedge", "x": wedge[0], "y": wedge[1], "radius": 20},
+                     {"kind": "trisector", "x": tri[0], "y": tri[1], "radius": 20}],
         "zero_field_regions": [0], "max_size": 64})
     assert response.status_code == 200, response.get_data(as_text=True)
     body = response.get_json()
-    assert (body["width"], body["height"]) == (64, 48)
+    small = _fit(shape, 64)
+    assert (body["height"], body["width"]) == small
     assert body["preview_url"].startswith("data:image/png;base64,")
     png = base64.b64decode(body["preview_url"].split(",", 1)[1])
-    assert _png_array(png).shape == (48, 64, 3)
+    assert _png_array(png).shape == small + (3,)
     points = body["singularities"]
 
     def near(kind, x, y):
         return any(p["kind"] == kind and math.hypot(p["x"] - x, p["y"] - y) < 5
                    for p in points)
 
-    assert near("wedge", 30, 40) and near("trisector", 95, 50), points
+    assert near("wedge", *wedge) and near("trisector", *tri), points
     url = f"/api/v1/images/{flat['id']}/field-preview"
     assert_json_error(client.post(url, json={"elements": [{"kind": "node", "x": 10,
                                                             "y": 200}]}),
