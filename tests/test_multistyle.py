@@ -5,7 +5,7 @@ import pytest
 from painter import get_preset, paint
 from painter.color import rgb_to_hsv
 from painter.propagation import propagate_styles
-from painter_synth import ODD_SHAPES, shape_id
+from painter_synth import ODD_FULL_SHAPES, ODD_SHAPES, shape_id
 
 
 @pytest.fixture(params=((120, 160),) + ODD_SHAPES, ids=shape_id)
@@ -90,3 +90,48 @@ def test_regions_with_their_own_light_direction(coffee_any):
     result = paint(img, smap, seed=0, regions=labels)
     assert not np.array_equal(result.canvas, result.unlit)
     assert isinstance(smap.values["light_azimuth"], np.ndarray)
+
+
+def _stroke_statistics(painting, mask):
+    """Seed density, mean radius and mean length of the strokes seeded in ``mask``."""
+    s = painting.strokes
+    seeds = np.rint(s.points[s.offsets[:-1]]).astype(int)
+    inside = mask[seeds[:, 1], seeds[:, 0]]
+    assert inside.sum() >= 10
+    return {"density": inside.sum() / mask.sum(), "radius": float(s.radius[inside].mean()),
+            "length": float(s.lengths[inside].mean())}
+
+
+@pytest.mark.parametrize("names", [("impressionist", "kagaya-pointillism"),
+                                   ("colorist-wash", "van-gogh")], ids="+".join)
+@pytest.mark.parametrize("shape, photo", [(ODD_SHAPES[0], "coffee"), (ODD_SHAPES[1], "astronaut"),
+                                          (ODD_FULL_SHAPES[0], "chelsea"),
+                                          (ODD_FULL_SHAPES[1], "coffee")],
+                         ids=lambda v: shape_id(v) if isinstance(v, tuple) else v)
+def test_each_region_looks_like_its_own_presets_painting(photo_at, shape, photo, names):
+    # Two presets in two regions of an odd-sized photo: inside each region,
+    # away from the border, the strokes are those of that region's preset
+    # painted alone, not those of the other preset.
+    img = photo_at(shape, photo)
+    height, width = shape
+    labels = np.zeros(shape, np.int32)
+    labels[:, :width * 2 // 5] = 1
+    styles = {1: get_preset(names[0]).style, 0: get_preset(names[1]).style}
+    multi = paint(img, propagate_styles(labels, styles), seed=1, lighting=False, regions=labels)
+    single = {rid: paint(img, style, seed=1, lighting=False, regions=labels)
+              for rid, style in styles.items()}
+    margin = int(max(style.stroke_size for style in styles.values())) + 1
+    for rid, other in ((1, 0), (0, 1)):
+        interior = cv2.erode((labels == rid).astype(np.uint8),
+                             np.ones((margin, margin), np.uint8)).astype(bool)
+        got = _stroke_statistics(multi, interior)
+        own = _stroke_statistics(single[rid], interior)
+        theirs = _stroke_statistics(single[other], interior)
+        compared = 0
+        for key in got:
+            if abs(own[key] - theirs[key]) < 0.1 * max(own[key], theirs[key]):
+                continue     # the presets hardly differ here: no evidence either way
+            compared += 1
+            assert abs(got[key] - own[key]) < abs(got[key] - theirs[key]), (rid, key, got, own,
+                                                                            theirs)
+        assert compared >= 2, (rid, own, theirs)
