@@ -105,7 +105,7 @@ def test_two_presets_propagate_every_differing_parameter(shape):
         if name not in varying:
             assert smap.values[name] == getattr(a, name)
             continue
-        va, vb = getattr(a, name), getattr(b, name)
+        va, vb = np.float32(getattr(a, name)), np.float32(getattr(b, name))   # maps are float32
         assert np.all(field[labels == 2] == va) and np.all(field[labels == 1] == vb), name
         assert min(va, vb) <= field[free].min() and field[free].max() <= max(va, vb), name
         assert field[free].std() > 0, name
