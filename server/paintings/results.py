@@ -52,9 +52,8 @@ def _strokeset_bytes(strokes, ground=None):
 
 def _load_strokeset(data):
     """The stored StrokeSet and what it was painted on (the engine's background)."""
-    from painter.painters import CANVAS_COLOR
-
     from painter.imageio import load_image
+    from painter.painters import CANVAS_COLOR
     from painter.strokes import StrokeSet
 
     with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
