@@ -1,4 +1,8 @@
-"""Command line of the painting engine: ``painterly paint`` and ``painterly presets``.
+"""Command line of the painting engine: ``painterly paint``, ``painters`` and ``presets``.
+
+``painterly paint --painter NAME`` paints with any registered painter
+(:mod:`painter.painters.registry`; ``layered`` by default), its parameters
+given by ``--preset``, ``--params FILE.json`` and ``--set KEY=VALUE``.
 
 Every failure the user can cause (a missing or bad file, an unknown preset, a
 bad value) prints one line on stderr and exits with status 2.
@@ -27,12 +31,16 @@ def build_parser(prog="painterly"):
     p = sub.add_parser("paint", help="paint an image")
     p.add_argument("input", help="photo to paint (PNG, JPEG, WebP, BMP, TIFF or GIF)")
     p.add_argument("-o", "--output", required=True, help="where to write the painting (PNG)")
+    p.add_argument("--painter", default="layered",
+                   help="painting algorithm (see `painterly painters`; default layered)")
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--preset", default=None, help="preset name (see `painterly presets`)")
-    group.add_argument("--style", default=None, metavar="FILE.json",
-                       help="style JSON file (full or partial, over the impressionist preset)")
+    group.add_argument("--preset", default=None,
+                       help="the painter's preset to start from (see `painterly presets`)")
+    group.add_argument("--params", "--style", dest="params", default=None, metavar="FILE.json",
+                       help="parameters as JSON (full or partial; for the layered painter "
+                            "over the impressionist preset)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override one style field (repeatable)")
+                   help="override one parameter (repeatable)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--max-size", type=int, default=None, metavar="PX",
                    help="shrink the photo so its longest side is at most PX")
@@ -42,7 +50,9 @@ def build_parser(prog="painterly"):
     p.add_argument("--strokes", default=None, metavar="F", help="also write the stroke JSON")
     p.add_argument("--no-lighting", action="store_true", help="skip the lighting post-process")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    sub.add_parser("presets", help="list the presets")
+    sub.add_parser("presets", help="list the presets of every painter")
+    q = sub.add_parser("painters", help="list the painters and their parameters")
+    q.add_argument("--json", action="store_true", help="as JSON (what GET /api/v1/painters gives)")
     return parser
 
 
@@ -53,28 +63,37 @@ def _parse_value(text):
         return text
 
 
-def _style_from_args(args):
-    from .style.parameters import Style
-    from .style.presets import PRESETS, get_preset
-
-    if args.style:
+def _params_from_args(args, spec):
+    """The painter's validated parameters from --preset, --params and --set."""
+    if args.params:
         try:
-            with open(args.style, encoding="utf-8") as fh:
+            with open(args.params, encoding="utf-8") as fh:
                 data = json.load(fh)
         except OSError as exc:
-            raise _UsageError(f"cannot read style file {args.style!r}: {exc.strerror}") from None
+            raise _UsageError(f"cannot read parameter file {args.params!r}: "
+                              f"{exc.strerror}") from None
         except ValueError as exc:
-            raise _UsageError(f"style file {args.style!r} is not valid JSON: {exc}") from None
-        style = Style.from_dict(data, base=PRESETS["impressionist"].style)
+            raise _UsageError(f"parameter file {args.params!r} is not valid JSON: "
+                              f"{exc}") from None
+        base = spec.make_params(preset="impressionist" if spec.name == "layered" else None)
+        params = spec.make_params({**base.to_dict(), **_as_object(data, args.params)})
     else:
-        style = get_preset(args.preset or "impressionist").style
+        preset = args.preset or ("impressionist" if spec.name == "layered" else None)
+        params = spec.make_params(preset=preset)
     changes = {}
     for item in args.set:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise _UsageError(f"--set expects KEY=VALUE, got {item!r}")
         changes[key.strip()] = _parse_value(value.strip())
-    return Style.from_dict(changes, base=style) if changes else style
+    return spec.make_params({**params.to_dict(), **changes}) if changes else params
+
+
+def _as_object(data, path):
+    if not isinstance(data, dict):
+        raise _UsageError(f"parameter file {path!r} must hold a JSON object, got "
+                          f"{type(data).__name__}")
+    return data
 
 
 class _UsageError(Exception):
@@ -104,10 +123,11 @@ class _Bar:
 def _paint(args):
     from . import imageio
     from .errors import PainterError
-    from .painters.layered.painter import paint
+    from .painters.registry import get_painter
     from .rng import check_seed
 
-    style = _style_from_args(args)
+    spec = get_painter(args.painter)
+    params = _params_from_args(args, spec)
     t0 = time.perf_counter()
     try:
         image = imageio.load_image(args.input)
@@ -120,8 +140,9 @@ def _paint(args):
     check_seed(args.seed, name="--seed")
     bar = _Bar(not args.quiet and sys.stderr.isatty())
     try:
-        result = paint(image, style, seed=args.seed, ordering=args.ordering,
-                       lighting=not args.no_lighting, progress=bar)
+        options = {"ordering": args.ordering, "lighting": not args.no_lighting}
+        result = spec.paint(image, params, seed=args.seed, progress=bar,
+                            **{k: v for k, v in options.items() if k in spec.options})
     finally:
         bar.close()
     outputs = [(args.output, result.to_png())]
@@ -137,18 +158,41 @@ def _paint(args):
             raise _UsageError(f"cannot write {path!r}: {exc.strerror}") from None
     h, w = result.canvas.shape[:2]
     if not args.quiet:
-        print(f"painted {w}x{h} with {len(result.strokes)} strokes in "
+        n = 0 if result.strokes is None else len(result.strokes)
+        print(f"painted {w}x{h} with {spec.name}, {n} strokes in "
               f"{result.timings['total']:.2f} s (process {time.perf_counter() - t0:.2f} s) "
               f"-> {args.output}", file=sys.stderr)
     return 0
 
 
 def _presets():
-    from .style.presets import PRESETS
+    from .painters.registry import available_painters
 
-    width = max(len(n) for n in PRESETS)
-    for p in PRESETS.values():
-        print(f"{p.name:<{width}}  {p.label}: {p.description} [{p.source}]")
+    for spec in available_painters().values():
+        if not spec.presets:
+            continue
+        width = max(len(n) for n in spec.presets)
+        print(f"{spec.name}:")
+        for p in spec.presets.values():
+            print(f"  {p.name:<{width}}  {p.label}: {p.description} [{p.source}]")
+    return 0
+
+
+def _painters(args):
+    from .painters.registry import available_painters
+
+    painters = available_painters()
+    if args.json:
+        print(json.dumps({"painters": [s.to_dict() for s in painters.values()]}, indent=2))
+        return 0
+    for spec in painters.values():
+        print(f"{spec.name}  {spec.label}: {spec.description} [{spec.source}]")
+        for p in spec.parameters:
+            kind = ("|".join(p.choices) if p.choices else
+                    f"{'int' if p.integer else 'number'} {p.min:g}..{p.max:g}")
+            print(f"    {p.name:<18} {kind:<20} default {p.default!s:<6} {p.label}")
+        if spec.options:
+            print(f"    options: {', '.join(sorted(spec.options))}")
     return 0
 
 
@@ -160,6 +204,8 @@ def main(argv=None):
     try:
         if args.command == "paint":
             return _paint(args)
+        if args.command == "painters":
+            return _painters(args)
         return _presets()
     except (PainterError, _UsageError) as exc:
         print(f"painterly: error: {exc}", file=sys.stderr)
@@ -167,6 +213,10 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("painterly: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:            # e.g. `painterly painters | head`
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

@@ -84,3 +84,49 @@ def test_console_script_runs_as_a_process(photo, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "server.commands", "paint", str(photo),
                            "-o", str(out), "--seed", "x"], capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
+
+
+def test_every_registered_painter_paints_from_the_command_line(tmp_path, photo_any):
+    from painter.painters.registry import available_painters
+    photo, (height, width) = photo_any
+    for name, spec in available_painters().items():
+        out, js = tmp_path / f"{name}.png", tmp_path / f"{name}.json"
+        p = spec.parameters[0]
+        value = p.max if p.default != p.max else p.min
+        assert main(["paint", str(photo), "-o", str(out), "--painter", name, "--seed", "2",
+                     "--set", f"{p.name}={value}", "--strokes", str(js), "--quiet"]) == 0
+        assert painter.load_image(out.read_bytes()).shape[:2] == (height, width)
+        assert json.loads(js.read_text())["width"] == width
+
+
+def test_segmentation_painter_with_chosen_parameters(tmp_path, photo):
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    params = tmp_path / "p.json"
+    params.write_text(json.dumps({"pleasure": 0.95, "arousal": 0.1, "jaggedness": 1}))
+    assert main(["paint", str(photo), "-o", str(a), "--painter", "segmentation",
+                 "--params", str(params), "--quiet"]) == 0
+    assert main(["paint", str(photo), "-o", str(b), "--painter", "segmentation",
+                 "--quiet"]) == 0
+    assert a.read_bytes() != b.read_bytes()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--painter", "cubist"], "unknown painter 'cubist'"),
+    (["--painter", "segmentation", "--set", "wobble=1"], "unknown segmentation parameter"),
+    (["--painter", "segmentation", "--set", "pleasure=2"], "'pleasure' must lie in"),
+    (["--painter", "segmentation", "--preset", "van-gogh"], "unknown preset 'van-gogh'"),
+])
+def test_painter_errors_are_one_line_exit_2(argv, needle, photo, tmp_path, capsys):
+    assert main(["paint", str(photo), "-o", str(tmp_path / "x.png"), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and len(err.splitlines()) == 1
+
+
+def test_painters_lists_parameters_and_json(capsys):
+    assert main(["painters"]) == 0
+    out = capsys.readouterr().out
+    assert "layered" in out and "segmentation" in out and "direction_source" in out
+    assert main(["painters", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    names = [p["name"] for p in doc["painters"]]
+    assert names[:1] == ["layered"] and "segmentation" in names

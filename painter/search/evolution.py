@@ -80,11 +80,11 @@ import math
 import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
-from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
 from ..errors import PainterError, StyleError
+from ..parameters import ParameterSet, parameters_of
 from ..rng import check_random_state, check_seed
 from ..style.parameters import Style
 
@@ -126,14 +126,16 @@ class StaleCandidate(PainterError, ValueError):
 class ParameterSpace:
     """A map between genomes, shape ``(D,)`` float64 in [0, 1], and parameters.
 
-    Build one with :meth:`segmentation` or :meth:`for_style`; the search only
+    Build one with :meth:`for_painter` (or :meth:`segmentation`,
+    :meth:`for_style`); the search only
     uses :attr:`names` (the genome's length and meaning), :meth:`encode` and
     :meth:`decode`.
 
     Attributes
     ----------
-    kind : {'segmentation', 'style'}
-        Which painter the parameters belong to.
+    kind : str
+        Which painter the parameters belong to: ``'style'`` (the layered
+        painter), ``'segmentation'``, or another registered painter's name.
     names : tuple of str
         Parameter names, one per gene.
     low, high : tuple of float
@@ -142,8 +144,9 @@ class ParameterSpace:
         Whether each parameter is rounded to an integer on decode.
     bounds : tuple of (float, float)
         Valid range of each parameter; decoded values are clipped to it.
-    base : Style or None
-        For ``kind='style'``, the style supplying every field not evolved.
+    base : ParameterSet or None
+        The parameters supplying every field not evolved (None for the
+        segmentation space, which evolves all eight).
     """
 
     kind: str
@@ -209,34 +212,69 @@ class ParameterSpace:
         """
         if not isinstance(base, Style):
             raise StyleError(f"base must be a Style, got {type(base).__name__}")
-        meta = {f.name: f.metadata for f in dataclass_fields(Style)}
+        return cls._over(Style, base, names, kind="style", excluded=_STYLE_EXCLUDED)
+
+    @classmethod
+    def for_painter(cls, painter, *, base=None, names=None):
+        """The space of a registered painter's parameters, over their GA ranges.
+
+        Parameters
+        ----------
+        painter : str or PainterSpec
+            A painter of :mod:`painter.painters.registry`.
+        base : ParameterSet, optional
+            Its parameters to start from (a preset's); default its defaults.
+        names : sequence of str, optional
+            Parameters to evolve; default every one with a search range.
+
+        Returns
+        -------
+        ParameterSpace
+            ``segmentation()`` and ``for_style()`` for the two painters whose
+            sessions predate the registry (their stored form is unchanged);
+            for any other painter, a space whose :meth:`decode` returns an
+            instance of the painter's parameter class.
+        """
+        from ..painters.registry import get_painter
+
+        spec = get_painter(painter)
+        base = spec.make_params(base)
+        if spec.name == "layered":
+            return cls.for_style(base, names=names)
+        if spec.name == "segmentation" and names is None and base == spec.params():
+            return cls.segmentation()
+        return cls._over(spec.params, base, names, kind=spec.name)
+
+    @classmethod
+    def _over(cls, params_cls, base, names, *, kind, excluded=()):
+        meta = {p.name: p for p in parameters_of(params_cls)}
         if names is None:
-            names = tuple(n for n, m in meta.items()
-                          if m["ga_range"][0] < m["ga_range"][1] and n not in _STYLE_EXCLUDED)
+            names = tuple(n for n, p in meta.items()
+                          if p.ga_min < p.ga_max and n not in excluded)
         else:
             if isinstance(names, str):
                 raise StyleError(f"names must be a sequence of field names, got {names!r}")
             names = tuple(names)
             if not names:
-                raise StyleError("names must name at least one style field")
+                raise StyleError("names must name at least one parameter")
         low, high, integer, bounds = [], [], [], []
         for name in names:
             if name not in meta:
-                raise StyleError(f"unknown style field {name!r}", field=name)
+                raise StyleError(f"unknown {params_cls.kind} {name!r}", field=name)
             if names.count(name) > 1:
-                raise StyleError(f"style field {name!r} is named twice", field=name)
-            m = meta[name]
+                raise StyleError(f"{params_cls.kind} {name!r} is named twice", field=name)
+            p = meta[name]
             value = getattr(base, name)
-            lo = min(float(m["ga_range"][0]), float(value))
-            hi = max(float(m["ga_range"][1]), float(value))
+            lo = min(float(p.ga_min), float(value))
+            hi = max(float(p.ga_max), float(value))
             if not lo < hi:
-                raise StyleError(f"style field {name!r} has an empty search range "
+                raise StyleError(f"{params_cls.kind} {name!r} has an empty search range "
                                  f"[{lo}, {hi}]", field=name)
             low.append(lo)
             high.append(hi)
-            integer.append(bool(m["integer"]))
-            bounds.append((float(m["range"][0]), float(m["range"][1])))
-        return cls(kind="style", names=names, low=tuple(low), high=tuple(high),
+            integer.append(bool(p.integer))
+            bounds.append((float(p.min), float(p.max)))
+        return cls(kind=kind, names=names, low=tuple(low), high=tuple(high),
                    integer=tuple(integer), bounds=tuple(bounds), base=base)
 
     # ------------------------------------------------------------- API
@@ -275,9 +313,11 @@ class ParameterSpace:
                                              self.bounds):
             v = min(max(v, lo), hi)
             values[name] = int(round(v)) if is_int else float(v)
-        if self.kind != "style":
+        if self.base is None:          # the full segmentation space: plain values
             return values
-        return self.base.replace(**self._repair(values))
+        if self.kind == "style":
+            return self.base.replace(**self._repair(values))
+        return self.base.replace(**values)
 
     def encode(self, params):
         """Map parameters to a genome.
@@ -299,16 +339,17 @@ class ParameterSpace:
         ValueError
             If a parameter is missing, unknown or not a finite number.
         """
-        if isinstance(params, Style):
+        if isinstance(params, ParameterSet):
             params = params.to_dict()
         if not isinstance(params, dict):
             raise ValueError(f"parameters must be a dict or a Style, got "
                              f"{type(params).__name__}")
-        if self.kind == "style":
-            known = {f.name for f in dataclass_fields(Style)}
+        if self.base is not None:
+            known = set(self.base.to_dict())
             unknown = sorted(set(params) - known)
             if unknown:
-                raise StyleError(f"unknown style field {unknown[0]!r}", field=unknown[0])
+                raise StyleError(f"unknown {self.base.kind} {unknown[0]!r}",
+                                 field=unknown[0])
             params = {**self.base.to_dict(), **params}
         else:
             unknown = sorted(set(params) - set(self.names))
@@ -356,9 +397,9 @@ class ParameterSpace:
 
     def to_dict(self):
         """JSON-compatible description, inverse of :meth:`from_dict`."""
-        if self.kind == "segmentation":
+        if self.base is None:
             return {"kind": "segmentation"}
-        return {"kind": "style", "base": self.base.to_dict(), "names": list(self.names)}
+        return {"kind": self.kind, "base": self.base.to_dict(), "names": list(self.names)}
 
     @classmethod
     def from_dict(cls, data):
@@ -369,11 +410,20 @@ class ParameterSpace:
         ValueError
             If ``data`` does not describe a space.
         """
-        if not isinstance(data, dict) or data.get("kind") not in ("segmentation", "style"):
+        if not isinstance(data, dict) or not isinstance(data.get("kind"), str):
             raise ValueError(f"not a parameter space description: {data!r}")
-        if data["kind"] == "segmentation":
+        if data["kind"] == "segmentation" and "base" not in data:
             return cls.segmentation()
-        return cls.for_style(Style.from_dict(data["base"]), names=data["names"])
+        if data["kind"] == "style":
+            return cls.for_style(Style.from_dict(data["base"]), names=data["names"])
+        from ..painters.registry import get_painter
+
+        try:
+            spec = get_painter(data["kind"])
+            return cls._over(spec.params, spec.params.from_dict(data["base"]),
+                             data["names"], kind=spec.name)
+        except (KeyError, StyleError) as exc:
+            raise ValueError(f"not a parameter space description: {exc}") from None
 
     # --------------------------------------------------------- helpers
     def _check_genome(self, genome):

@@ -26,6 +26,11 @@ class Preset:
     source: str
     style: Style
 
+    @property
+    def params(self):
+        """The preset's parameters (its :attr:`style`), as the registry reads them."""
+        return self.style
+
     def to_dict(self):
         return {"name": self.name, "label": self.label, "description": self.description,
                 "source": self.source, "style": self.style.to_dict()}

@@ -99,9 +99,15 @@ def test_api_conforms_to_its_schema(app, worker, owner, method, path, mode):
         # The body is replaced by a real photo (bytes), which schemathesis
         # cannot match against "string, format binary" and so counts as invalid.
         excluded = [negative_data_rejection]
+    if mode is GenerationMode.NEGATIVE and (method, path) == ("POST", "/api/v1/images"):
+        # A negative multipart body (a missing or extra part) can serialise to
+        # a well-formed upload of one file part, which the API rightly accepts:
+        # schemathesis then reports "negative data accepted" for a valid request.
+        excluded = [negative_data_rejection]
 
     @given(case=strategy)
-    @settings(max_examples=25, deadline=None, database=None,
+    # derandomize: the same examples on every run, so CI is reproducible.
+    @settings(max_examples=25, deadline=None, database=None, derandomize=True,
               suppress_health_check=list(HealthCheck))
     def check(case):
         case.call_and_validate(headers=owner["headers"], excluded_checks=excluded)

@@ -1,5 +1,28 @@
-"""Hertzmann's multi-layer curved-stroke painter with Kagaya's style maps."""
+"""Hertzmann's multi-layer curved-stroke painter with Kagaya's style maps.
 
+Registered as ``layered``: its parameters are the fields of
+:class:`~painter.style.Style`, its presets Hertzmann's four and Kagaya's five.
+"""
+
+from ...style.parameters import Style
+from ...style.presets import PRESETS
+from ..registry import PainterSpec
 from .painter import paint
 
-__all__ = ['paint']
+__all__ = ["paint", "PAINTER"]
+
+
+def _run(image, style, *, seed, progress=None, style_map=None, **options):
+    return paint(image, style if style_map is None else style_map, seed=seed,
+                 progress=progress, **options)
+
+
+PAINTER = PainterSpec(
+    name="layered", label="Layered strokes",
+    description="Long curved strokes in layers from the largest brush to the finest, "
+                "each layer repainting where the painting still differs from a "
+                "blurred reference; strokes follow the image gradient or the tensor "
+                "edge field, with styles that can change per region.",
+    source="Hertzmann 1998; Kagaya thesis ch. 5",
+    params=Style, run=_run, presets=PRESETS,
+    options=frozenset({"ordering", "lighting", "regions", "field", "style_map"}), rank=0)

@@ -96,6 +96,7 @@ import numpy as np
 from ...errors import ImageError, StyleError
 from ...imageio import check_image, resize_to_max
 from ...order.rules import Ordering, order_within_layers, parse_ordering
+from ...parameters import ParameterSet, param
 from ...regions.maps import RegionMap
 from ...regions.segmentation import mean_shift
 from ...render.lighting import apply_lighting
@@ -137,12 +138,12 @@ _BRISTLE, _TEXTURE_SCALE, _BRUSH_HEIGHT, _STROKE_HEIGHT, _AZIMUTH = 0.6, 1.0, 0.
 
 # ============================================================== parameters
 @dataclass(frozen=True)
-class SegmentationParams:
+class SegmentationParams(ParameterSet):
     """The eight parameters p1..p8 of the segmentation-based painter.
 
     Every field is a number in [0, 1]; see the module docstring for what each
-    one does.  Field order is the genome order of
-    :meth:`painter.search.evolution.ParameterSpace.segmentation`.
+    one does.  Field order is the genome order of the painter's search space
+    (:meth:`painter.search.ParameterSpace.segmentation`).
 
     Raises
     ------
@@ -151,43 +152,32 @@ class SegmentationParams:
         [0, 1] (booleans are refused).
     """
 
-    colour_jitter: float = 0.1
-    max_bend: float = 0.5
-    turbulence: float = 0.25
-    pleasure: float = 0.5
-    arousal: float = 0.5
-    jaggedness: float = 0.0
-    undulation: float = 0.0
-    dampening: float = 0.5
+    kind = "segmentation parameter"
 
-    def __post_init__(self):
-        for name in PARAMETER_NAMES:
-            value = getattr(self, name)
-            if (isinstance(value, bool) or not isinstance(value, numbers.Real)
-                    or not math.isfinite(value) or not 0.0 <= value <= 1.0):
-                raise StyleError(f"{name} must be a number in [0, 1], got {value!r}", field=name)
-            object.__setattr__(self, name, float(value))
-
-    def to_dict(self):
-        """``{name: value}`` for the eight parameters, in genome order."""
-        return {name: getattr(self, name) for name in PARAMETER_NAMES}
-
-    @classmethod
-    def from_dict(cls, data):
-        """Build from a mapping; missing fields take their defaults.
-
-        Raises
-        ------
-        StyleError
-            For a non-mapping, an unknown key (named in ``field``) or a bad value.
-        """
-        if not isinstance(data, dict):
-            raise StyleError(f"segmentation parameters must be an object, got "
-                             f"{type(data).__name__}")
-        for key in data:
-            if key not in PARAMETER_NAMES:
-                raise StyleError(f"unknown segmentation parameter {key!r}", field=str(key))
-        return cls(**data)
+    colour_jitter: float = param(0.1, 0.0, 1.0, "colour", "Colour jitter",
+                                 "p1: each stroke's colour moves by a random RGB "
+                                 "offset of up to 0.3 p1.")
+    max_bend: float = param(0.5, 0.0, 1.0, "strokes", "Maximum bend",
+                            "p2: how far a stroke may turn before it is broken: "
+                            "10° + 110° p2.")
+    turbulence: float = param(0.25, 0.0, 1.0, "strokes", "Turbulence",
+                              "p3: boundary strokes are repeated on up to eight "
+                              "successively shrunk copies of each region.")
+    pleasure: float = param(0.5, 0.0, 1.0, "colour", "Pleasure",
+                            "p4: colour mood on Russell's pleasure axis (0.5 "
+                            "keeps the photo's colours).")
+    arousal: float = param(0.5, 0.0, 1.0, "colour", "Arousal",
+                           "p5: colour mood on Russell's arousal axis (0.5 keeps "
+                           "the photo's colours).")
+    jaggedness: float = param(0.0, 0.0, 1.0, "strokes", "Jaggedness",
+                              "p6: smooth Catmull-Rom curves at 0, straight "
+                              "segments between control points at 1.")
+    undulation: float = param(0.0, 0.0, 1.0, "strokes", "Undulation",
+                              "p7: a sinusoidal wave across each stroke, up to "
+                              "1.5 brush radii.")
+    dampening: float = param(0.5, 0.0, 1.0, "strokes", "Dampening",
+                             "p8: how the undulation is shared: on interior "
+                             "strokes at 0, on boundary strokes at 1.")
 
     def to_genome(self):
         """(8,) float64 ndarray of the values in genome order."""

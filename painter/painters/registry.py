@@ -1,0 +1,230 @@
+"""The painter registry: every painting algorithm behind one entry point.
+
+A painting algorithm lives in its own subpackage of :mod:`painter.painters`
+and declares itself there as ``PAINTER = PainterSpec(...)``: its name, what
+it looks like, its parameters (a :class:`~painter.parameters.ParameterSet`
+dataclass, declared once), its named presets, the keyword options it
+understands and the function that paints.  The registry finds every such
+subpackage by itself, so a new painter needs no edit anywhere else: the CLI
+(``painterly paint --painter NAME``), the HTTP API (``"painter": NAME``,
+``GET /api/v1/painters``), the studio's style panel and the interactive
+search's parameter spaces all read this registry.
+
+Every painter paints through :meth:`PainterSpec.paint` (or
+:func:`paint_with`) with a ``seed``, an optional ``progress(fraction,
+stage)`` callback (raising from it cancels the painting) and returns a
+:class:`~painter.painters.result.Painting`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+from ..errors import StyleError
+from ..parameters import ParameterSet, parameters_of
+
+__all__ = ["PainterSpec", "get_painter", "painter_names", "available_painters", "paint_with",
+           "OPTIONS"]
+
+#: Keyword options a painter may accept besides its parameters, and what they are.
+OPTIONS = {
+    "ordering": "stroke order within a layer or group (painter.order.parse_ordering)",
+    "lighting": "apply the lighting post-process (bool)",
+    "regions": "(H, W) int region labels or a RegionMap that strokes stay inside",
+    "field": "a designed EdgeField that strokes follow",
+    "style_map": "per-pixel parameters (painter.style.StyleMap), e.g. one style per region",
+}
+
+
+@dataclass(frozen=True)
+class PainterSpec:
+    """One painting algorithm as the registry knows it.
+
+    Attributes
+    ----------
+    name : str
+        Identifier used by the CLI, the API and saved sessions.
+    label, description, source : str
+        For people: a short name, the look it gives, where it comes from.
+    params : type
+        Its :class:`~painter.parameters.ParameterSet` dataclass.
+    run : callable
+        ``run(image, params, *, seed, progress, **options) -> Painting`` with
+        ``params`` an instance of ``params`` (already validated).
+    presets : mapping of str to preset
+        Named parameter sets; each has ``name``, ``label``, ``description``,
+        ``source`` and ``params`` (an instance of ``params``).
+    options : frozenset of str
+        The keys of :data:`OPTIONS` that ``run`` accepts.
+    rank : int
+        Position in listings (lower first).
+    """
+
+    name: str
+    label: str
+    description: str
+    source: str
+    params: type
+    run: Callable = field(repr=False)
+    presets: Mapping = field(default_factory=dict)
+    options: frozenset = frozenset()
+    rank: int = 100
+
+    def __post_init__(self):
+        if not (isinstance(self.params, type) and issubclass(self.params, ParameterSet)):
+            raise TypeError(f"painter {self.name!r}: params must be a ParameterSet class")
+        unknown = set(self.options) - set(OPTIONS)
+        if unknown:
+            raise ValueError(f"painter {self.name!r}: unknown options {sorted(unknown)}")
+
+    @property
+    def parameters(self):
+        """tuple of :class:`~painter.parameters.Parameter`, in declaration order."""
+        return parameters_of(self.params)
+
+    def make_params(self, values=None, *, preset=None):
+        """Validated parameters from a preset and/or a (partial) dict.
+
+        Parameters
+        ----------
+        values : dict or instance of ``params``, optional
+            Values overriding the preset's (or the defaults).
+        preset : str, optional
+            Name of one of :attr:`presets` to start from.
+
+        Raises
+        ------
+        StyleError
+            For an unknown preset or a bad parameter, naming it.
+        """
+        base = self.get_preset(preset).params if preset is not None else self.params()
+        if values is None:
+            return base
+        if isinstance(values, self.params):
+            return values
+        return self.params.from_dict(values, base=base)
+
+    def get_preset(self, name):
+        """The preset called ``name``; a :class:`StyleError` lists the known ones."""
+        try:
+            return self.presets[name]
+        except (KeyError, TypeError):
+            known = ", ".join(self.presets) or "none"
+            raise StyleError(f"unknown preset {name!r} for painter {self.name!r}; known "
+                             f"presets: {known}", field="preset") from None
+
+    def paint(self, image, params=None, *, seed, progress=None, preset=None, **options):
+        """Paint ``image``; see :func:`paint_with`."""
+        unknown = sorted(set(options) - set(self.options))
+        if unknown:
+            raise StyleError(f"painter {self.name!r} does not take the option "
+                             f"{unknown[0]!r} (it takes: {', '.join(sorted(self.options)) or 'none'})",
+                             field=unknown[0])
+        params = self.make_params(params, preset=preset)
+        result = self.run(image, params, seed=seed, progress=progress, **options)
+        result.painter = self.name
+        return result
+
+    def to_dict(self):
+        """JSON description: parameters with their schema, presets, options."""
+        return {
+            "name": self.name, "label": self.label, "description": self.description,
+            "source": self.source,
+            "parameters": [p.to_dict() for p in self.parameters],
+            "schema": self.params.schema(),
+            "defaults": self.params().to_dict(),
+            "presets": [{"name": p.name, "label": p.label, "description": p.description,
+                         "source": p.source, "params": p.params.to_dict()}
+                        for p in self.presets.values()],
+            "options": sorted(self.options),
+        }
+
+
+def _discover():
+    from .. import painters
+    found = {}
+    for info in pkgutil.iter_modules(painters.__path__):
+        if not info.ispkg:
+            continue
+        module = importlib.import_module(f"{painters.__name__}.{info.name}")
+        spec = getattr(module, "PAINTER", None)
+        if isinstance(spec, PainterSpec):
+            if spec.name in found:
+                raise RuntimeError(f"two painters are called {spec.name!r}")
+            found[spec.name] = spec
+    return dict(sorted(found.items(), key=lambda kv: (kv[1].rank, kv[0])))
+
+
+def available_painters():
+    """Every registered painter, in listing order.
+
+    The subpackages of :mod:`painter.painters` are listed anew on each call
+    (cheap: modules import once), so nothing is cached at module level.
+
+    Returns
+    -------
+    dict of str to PainterSpec
+    """
+    return _discover()
+
+
+def painter_names():
+    """Names of the registered painters, in listing order."""
+    return tuple(available_painters())
+
+
+def get_painter(name):
+    """The :class:`PainterSpec` called ``name``.
+
+    Raises
+    ------
+    StyleError
+        If there is no such painter; the message lists the known names.
+    """
+    if isinstance(name, PainterSpec):
+        return name
+    painters = available_painters()
+    try:
+        return painters[name]
+    except (KeyError, TypeError):
+        raise StyleError(f"unknown painter {name!r}; known painters: "
+                         f"{', '.join(painters)}", field="painter") from None
+
+
+def paint_with(painter, image, params=None, *, seed, progress=None, preset=None, **options):
+    """Paint ``image`` with a registered painter.
+
+    Parameters
+    ----------
+    painter : str or PainterSpec
+        Which algorithm (see :func:`painter_names`).
+    image : (H, W, 3) float32 ndarray
+        RGB photo in [0, 1], indexed ``[row, col]``.  Not modified.
+    params : dict or ParameterSet, optional
+        The painter's parameters, full or partial (over ``preset`` or the
+        defaults).
+    seed : int, numpy.random.Generator or None
+        Every random choice; the same seed and inputs give the same bytes.
+    progress : callable, optional
+        ``progress(fraction, stage)``; raising from it cancels.
+    preset : str, optional
+        One of the painter's presets to start from.
+    **options
+        The painter's keyword options (:attr:`PainterSpec.options`).
+
+    Returns
+    -------
+    Painting
+
+    Raises
+    ------
+    StyleError
+        For an unknown painter, preset, parameter or option.
+    PaintingCancelled
+        If ``progress`` raised.
+    """
+    return get_painter(painter).paint(image, params, seed=seed, progress=progress,
+                                      preset=preset, **options)
