@@ -78,6 +78,9 @@ PRESETS = {p.name: p for p in [
                  max_length=0, jitter_value=1.0, jitter_hue=0.3, direction_source=1,
                  bristle=0.2, brush_height=0.0, stroke_height=0.3)),
     # Kagaya's five presets; the thesis names their traits, values are ours.
+    # The thresholds of the two layered ones were 60 on a mean-error scale;
+    # 120 and 135 on Hertzmann's summed cell error give the same distance to
+    # the photo and the same look.
     Preset("van-gogh", "Van Gogh",
            "Short opaque strokes in a single layer with moderate position and "
            "colour jitter; both stroke edges and bristle texture are lit.", _KAGAYA,
@@ -88,14 +91,14 @@ PRESETS = {p.name: p for p in [
     Preset("kagaya-colorist-wash", "Colorist Wash (Kagaya)",
            "Long semi-translucent strokes in three layers with moderate "
            "jitter; only stroke edges are lit.", _KAGAYA,
-           Style(stroke_size=20, layers=3, threshold=60, curvature_filter=1.0,
+           Style(stroke_size=20, layers=3, threshold=135, curvature_filter=1.0,
                  blur_factor=0.5, opacity=0.55, grid_factor=1.0, min_length=6,
                  max_length=24, jitter_position=0.4, jitter_rgb=0.05, bristle=0.3,
                  brush_height=0.0, stroke_height=0.8)),
     Preset("kagaya-impressionism", "Impressionism (Kagaya)",
            "Long opaque strokes in three layers with moderate jitter; edges "
            "and bristle texture are lit.", _KAGAYA,
-           Style(stroke_size=16, layers=3, threshold=60, curvature_filter=1.0,
+           Style(stroke_size=16, layers=3, threshold=120, curvature_filter=1.0,
                  blur_factor=0.5, opacity=1.0, grid_factor=1.0, min_length=6,
                  max_length=20, jitter_position=0.4, jitter_rgb=0.05, bristle=0.6,
                  brush_height=0.6, stroke_height=0.6)),
