@@ -92,6 +92,8 @@ def check_style_shape(style, name="style"):
         if key not in info:
             raise bad_request(f"Unknown style field {key!r}; known fields: "
                               f"{', '.join(info)}.", field)
+        if info[key]["choices"] and isinstance(value, str):
+            continue                  # a choice by name; the engine checks the name
         if not is_number(value):
             kind = "an integer" if info[key]["integer"] else "a number"
             raise bad_request(f"'{field}' must be {kind}, not {type_name(value)}.", field)

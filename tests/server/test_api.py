@@ -308,3 +308,18 @@ def test_server_paints_exactly_what_the_engine_paints(client, astronaut_png_any)
     assert client.get(done["links"]["svg"]).data.decode() == expected.to_svg()
     served = load_image(client.get(done["links"]["png"]).data)
     assert np.array_equal(served, load_image(expected.to_png()))
+
+
+def test_choice_parameters_accept_their_names(client, astronaut_png):
+    image = upload_ok(client, astronaut_png)
+    ok = client.post("/api/v1/paintings", json={
+        "image_id": image["id"], "preset": "van-gogh", "max_size": 48,
+        "style": {"direction_source": "gradient"}})
+    assert ok.status_code == 202, ok.get_data(as_text=True)
+    done = wait_for(client, ok.get_json()["id"])
+    assert done["status"] == "done" and done["parameters"]["style"]["direction_source"] == 1
+    bad = client.post("/api/v1/paintings", json={
+        "image_id": image["id"], "style": {"direction_source": "sideways"}})
+    assert bad.status_code == 422
+    error = bad.get_json()["error"]
+    assert "direction_source" in error["message"] and "gradient" in error["message"]
