@@ -51,6 +51,7 @@ __all__ = [
     "to_uint8",
     "to_float",
     "resize_to_max",
+    "resized_shape",
     "resize_area",
 ]
 
@@ -352,6 +353,48 @@ def to_float(image):
     raise ValueError(f"image dtype must be float, bool, uint8 or uint16, got {image.dtype}.")
 
 
+def resized_shape(shape, max_size):
+    """The ``(H, W)`` that :func:`resize_to_max` gives an image of ``shape``.
+
+    The longest side becomes ``max_size`` and the other is rounded to keep
+    the aspect ratio (at least 1); a shape already small enough is kept.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of the image, positive.
+    max_size : int
+        Largest allowed height or width, in pixels; must be positive.
+
+    Returns
+    -------
+    (int, int)
+
+    Raises
+    ------
+    ValueError
+        Naming ``max_size`` or ``shape``.
+
+    Examples
+    --------
+    >>> resized_shape((300, 451), 200)
+    (133, 200)
+    """
+    max_size = _check_positive_int(max_size, "max_size")
+    try:
+        height, width = shape
+    except (TypeError, ValueError):
+        raise ValueError(f"shape must be (height, width), got {shape!r}.") from None
+    height = _check_positive_int(height, "shape height")
+    width = _check_positive_int(width, "shape width")
+    longest = max(height, width)
+    if longest <= max_size:
+        return height, width
+    scale = max_size / longest
+    return (max(1, min(max_size, round(height * scale))),
+            max(1, min(max_size, round(width * scale))))
+
+
 def resize_to_max(image, max_size):
     """Shrink an image so that its longest side is at most ``max_size``.
 
@@ -365,21 +408,18 @@ def resize_to_max(image, max_size):
     Returns
     -------
     out : ndarray, shape (H', W') or (H', W', C), same dtype
-        A new array, resampled with area averaging (``cv2.INTER_AREA``) and
-        the aspect ratio kept; a copy when the image is already small enough
-        (never upscaled).  Float values stay within the input's range.
+        A new array of :func:`resized_shape`, resampled with area averaging
+        (``cv2.INTER_AREA``) and the aspect ratio kept; a copy when the image
+        is already small enough (never upscaled).  Float values stay within
+        the input's range.
     """
     max_size = _check_positive_int(max_size, "max_size")
     image = np.asarray(image)
     if image.ndim not in (2, 3) or image.size == 0:
         raise ValueError(f"image must have shape (H, W) or (H, W, C), got {image.shape}.")
-    height, width = image.shape[:2]
-    longest = max(height, width)
-    if longest <= max_size:
+    new_height, new_width = resized_shape(image.shape[:2], max_size)
+    if (new_height, new_width) == image.shape[:2]:
         return image.copy()
-    scale = max_size / longest
-    new_width = max(1, min(max_size, round(width * scale)))
-    new_height = max(1, min(max_size, round(height * scale)))
     out = resize_area(image, (new_width, new_height))
     if np.issubdtype(out.dtype, np.floating):
         # Area averages lie within the input's range, but OpenCV's float

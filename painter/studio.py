@@ -8,7 +8,7 @@ input is taken to the working size here, by one set of rules that a preview
 and a painting of the same size share:
 
 * the working size is the one :func:`painter.imageio.resize_to_max` gives
-  (:func:`work_shape`);
+  (:func:`work_shape`, which is :func:`painter.imageio.resized_shape`);
 * region labels are resampled by :meth:`painter.regions.maps.RegionMap.resized`;
   a region too small to survive is dropped together with its style, its
   elements and its zero-field flag, and the others are renumbered;
@@ -43,7 +43,7 @@ import numpy as np
 
 from .fields.design import DesignElement, DesignError, degenerate_points, design_field
 from .fields.lic import field_preview as lic_preview
-from .imageio import check_image, resize_to_max
+from .imageio import check_image, resize_to_max, resized_shape
 from .painters.layered.painter import paint
 from .regions.maps import Region, RegionMap
 from .style.parameters import Style
@@ -53,30 +53,9 @@ __all__ = ["work_shape", "scale_elements", "ResampledDesign", "resample_design",
            "painting_style", "style_map_preview", "field_preview", "paint_designed"]
 
 
-def work_shape(shape, max_size):
-    """The ``(H, W)`` an image of ``shape`` has after ``resize_to_max(image, max_size)``.
-
-    Parameters
-    ----------
-    shape : (int, int)
-        ``(H, W)`` of the image.
-    max_size : int
-        Longest side allowed; the image is never enlarged.
-
-    Returns
-    -------
-    (int, int)
-    """
-    height, width = _shape(shape, "shape")
-    if isinstance(max_size, bool) or not isinstance(max_size, numbers.Integral) \
-            or max_size < 1:
-        raise ValueError(f"max_size must be a positive integer, got {max_size!r}")
-    longest = max(height, width)
-    if longest <= max_size:
-        return height, width
-    scale = max_size / longest
-    return (max(1, min(max_size, round(height * scale))),
-            max(1, min(max_size, round(width * scale))))
+#: The ``(H, W)`` an image of ``shape`` is painted or previewed at for a
+#: ``max_size``: what :func:`painter.imageio.resize_to_max` gives it.
+work_shape = resized_shape
 
 
 def scale_elements(elements, source_shape, shape):

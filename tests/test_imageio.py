@@ -29,6 +29,7 @@ from painter.imageio import (
     normalize_upload,
     resize_area,
     resize_to_max,
+    resized_shape,
     to_float,
     to_uint8,
 )
@@ -497,6 +498,27 @@ def test_resize_to_max_keeps_floats_within_their_range(shape, size):
 def test_resize_to_max_rejects_bad_max_size(bad):
     with pytest.raises(ValueError, match="max_size"):
         resize_to_max(np.zeros((4, 4, 3), np.float32), bad)
+
+
+@pytest.mark.parametrize("shape", [(300, 451), (517, 333), (61, 90), (1000, 1), (7, 7)])
+@pytest.mark.parametrize("max_size", [1, 16, 64, 200, 1000])
+def test_resized_shape_is_the_shape_resize_to_max_gives(shape, max_size):
+    """Issue 10: the studio's working size, the field previews and resize_to_max
+    each rounded the reduced shape themselves; they now share resized_shape."""
+    image = np.zeros(shape + (3,), np.float32)
+    got = resized_shape(shape, max_size)
+    assert got == resize_to_max(image, max_size).shape[:2]
+    assert max(got) == min(max_size, max(shape)) and min(got) >= 1
+    assert all(isinstance(side, int) for side in got)
+
+
+@pytest.mark.parametrize("shape, max_size, name", [
+    ((4, 4), 0, "max_size"), ((4, 4), 2.5, "max_size"), ((0, 4), 8, "shape height"),
+    ((4, -1), 8, "shape width"), ((4,), 8, "shape"), (None, 8, "shape"),
+    ((4.0, 4), 8, "shape height")])
+def test_resized_shape_names_a_bad_value(shape, max_size, name):
+    with pytest.raises(ValueError, match=name):
+        resized_shape(shape, max_size)
 
 
 # ------------------------------------------------------- one image check

@@ -32,13 +32,6 @@ def _three_regions(shape):
 
 
 @pytest.mark.parametrize("shape", SIZES)
-@pytest.mark.parametrize("max_size", [16, 64, 200, 1000])
-def test_work_shape_is_the_shape_resize_to_max_gives(shape, max_size):
-    image = np.zeros(shape + (3,), np.float32)
-    assert studio.work_shape(shape, max_size) == resize_to_max(image, max_size).shape[:2]
-
-
-@pytest.mark.parametrize("shape", SIZES)
 def test_scaled_elements_keep_their_place_and_stay_inside(shape):
     height, width = shape
     small = studio.work_shape(shape, 64)

@@ -23,7 +23,7 @@ import cv2
 import numba
 import numpy as np
 
-from ..imageio import check_image
+from ..imageio import check_image, resized_shape
 from ..rng import check_random_state, check_seed
 from .tensor import EdgeField
 
@@ -233,10 +233,9 @@ def field_preview(image, field, *, max_size=512, alpha=0.6, length=15, seed=0):
     alpha = float(alpha)
     if not 0.0 <= alpha <= 1.0:
         raise ValueError(f"alpha must lie in [0, 1], got {alpha!r}")
-    h, w = image.shape[:2]
-    if max(h, w) > max_size:
-        factor = max_size / max(h, w)
-        size = (max(1, min(max_size, round(w * factor))), max(1, min(max_size, round(h * factor))))
+    small_h, small_w = resized_shape(image.shape[:2], max_size)
+    if (small_h, small_w) != image.shape[:2]:
+        size = (small_w, small_h)
         image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
         tensor = cv2.resize(tensor, size, interpolation=cv2.INTER_AREA)
     lic = line_integral_convolution(tensor, length=length, seed=seed)

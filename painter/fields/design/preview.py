@@ -16,7 +16,7 @@ from dataclasses import replace
 import cv2
 import numpy as np
 
-from ...imageio import check_image
+from ...imageio import check_image, resized_shape
 from ..lic import field_preview
 from ..tensor import EdgeField, edge_field
 from .compose import compose_field
@@ -30,10 +30,7 @@ def _preview_size(shape, max_size):
     if isinstance(max_size, bool) or not isinstance(max_size, numbers.Integral) or max_size < 1:
         raise DesignError(f"max_size must be a positive integer, got {max_size!r}",
                           field="max_size")
-    height, width = shape
-    factor = min(1.0, max_size / max(height, width))
-    return (max(1, min(max_size, round(height * factor))),
-            max(1, min(max_size, round(width * factor))))
+    return resized_shape(shape, max_size)
 
 
 def _scaled_edge_kwargs(edge_field_kwargs, scale):
