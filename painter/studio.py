@@ -45,7 +45,7 @@ from .fields.design import DesignElement, DesignError, degenerate_points, design
 from .fields.lic import field_preview as lic_preview
 from .imageio import check_image, resize_to_max, resized_shape
 from .painters.layered.painter import paint
-from .regions.maps import Region, RegionMap
+from .regions.maps import RegionMap
 from .style.parameters import Style
 from .style.propagation import StyleMap, propagate_styles
 
@@ -185,29 +185,13 @@ def resample_design(source_shape, shape, *, regions=None, region_styles=None, el
     scaled = scale_elements(elements, source_shape, shape)
     if regions is None:
         return ResampledDesign(shape, None, styles, tuple(scaled), tuple(zero))
-    labels, new_id = _resampled_labels(regions, shape)
+    resized, new_id = regions.resized(shape, return_ids=True)
     return ResampledDesign(
-        shape, labels,
+        shape, resized.labels,
         {int(new_id[rid]): s for rid, s in sorted(styles.items()) if new_id[rid] >= 0},
         tuple(replace(e, region=int(new_id[e.region])) for e in scaled
               if new_id[e.region] >= 0),
         tuple(int(new_id[rid]) for rid in zero if new_id[rid] >= 0))
-
-
-def _resampled_labels(regions, shape):
-    """Labels of ``regions`` at ``shape`` by :meth:`RegionMap.resized`, and for every
-    old id its new one (-1 for a region that vanished)."""
-    if tuple(regions.shape) == tuple(shape):
-        return regions.labels, np.arange(regions.count)
-    # resized() renumbers the surviving regions keeping their names: name
-    # each region by its id first, to read which ids survived.
-    tagged = RegionMap(regions.labels, tuple(Region(r.id, str(r.id), r.color)
-                                             for r in regions.regions))
-    small = tagged.resized(shape)
-    new_id = np.full(regions.count, -1)
-    for region in small.regions:
-        new_id[int(region.name)] = region.id
-    return small.labels, new_id
 
 
 def painting_style(design, style):

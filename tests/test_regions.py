@@ -5,7 +5,14 @@ import pytest
 from PIL import Image
 
 from painter.errors import ImageError, PainterError, UnsupportedImageFormat
-from painter.regions import MAX_REGIONS, Region, RegionError, RegionMap, region_palette
+from painter.regions import (
+    MAX_REGIONS,
+    Region,
+    RegionError,
+    RegionMap,
+    region_palette,
+    resize_labels,
+)
 
 
 def _png(array, mode=None):
@@ -343,3 +350,48 @@ def test_resized_nearest_neighbour():
     assert down.count == 2 and [r.name for r in down.regions] == ["a", "b"]
     assert down.labels.tolist() == [[0, 1], [0, 1]]
     assert MAX_REGIONS == 65536
+
+
+@pytest.mark.parametrize("shape", [(43, 64), (64, 43), (300, 451), (7, 5)])
+def test_resized_says_which_ids_survive(shape):
+    """Issue 10: resized() renumbers the regions that survive; return_ids says how,
+    so callers need not rename regions to find out."""
+    rng = np.random.default_rng(4)
+    labels = np.repeat(np.repeat(rng.integers(0, 5, (5, 7)), 20, 0), 21, 1)[:97, :131]
+    labels[3, 4] = 5                       # one pixel: gone at any reduction
+    labels[90, 120] = 6
+    rm = RegionMap.from_labels(labels, names=[f"r{i}" for i in range(7)])
+    before = rm.labels.copy()
+    small, new_ids = rm.resized(shape, return_ids=True)
+    assert np.array_equal(rm.labels, before)
+    assert new_ids.shape == (rm.count,)
+    nearest = resize_labels(rm.labels, shape)
+    for old in range(rm.count):
+        if new_ids[old] < 0:
+            assert not (nearest == old).any()
+        else:
+            assert np.array_equal(small.labels == new_ids[old], nearest == old)
+            assert small.regions[new_ids[old]].name == rm.regions[old].name
+    kept = new_ids[new_ids >= 0]
+    assert kept.tolist() == list(range(small.count))         # renumbered in order
+    if max(shape) < 20:
+        assert new_ids[5] == -1
+    same, ids = rm.resized(rm.shape, return_ids=True)
+    assert same == rm and ids.tolist() == list(range(rm.count))
+    assert rm.resized(shape) == small
+
+
+def test_resize_labels_keeps_ids_and_maps_pixel_centres():
+    labels = np.array([[0, 0, 3], [7, 7, 3]], np.int32)
+    up = resize_labels(labels, (4, 6))
+    assert up.dtype == labels.dtype and up.shape == (4, 6)
+    assert up.tolist() == [[0, 0, 0, 0, 3, 3], [0, 0, 0, 0, 3, 3],
+                           [7, 7, 7, 7, 3, 3], [7, 7, 7, 7, 3, 3]]
+    assert set(np.unique(resize_labels(labels, (1, 1)))) <= {0, 3, 7}
+    same = resize_labels(labels, labels.shape)
+    assert np.array_equal(same, labels) and same is not labels
+    for bad in (np.zeros((2, 2), np.float32), np.zeros(4, np.int32), np.zeros((0, 3), np.int32)):
+        with pytest.raises(RegionError, match="labels"):
+            resize_labels(bad, (2, 2))
+    with pytest.raises(RegionError, match="shape"):
+        resize_labels(labels, (0, 2))

@@ -8,6 +8,7 @@ from .maps import (
     RegionError,
     RegionMap,
     region_palette,
+    resize_labels,
 )
 from .segmentation import (
     METHODS,
@@ -20,4 +21,4 @@ from .segmentation import (
     slic_parameters,
 )
 
-__all__ = ['Region', 'RegionMap', 'RegionError', 'region_palette', 'MAX_REGIONS', 'SHAPE_TYPES', 'segment', 'mean_shift', 'slic', 'felzenszwalb', 'METHODS', 'mean_shift_parameters', 'slic_parameters', 'felzenszwalb_parameters']
+__all__ = ['Region', 'RegionMap', 'RegionError', 'region_palette', 'resize_labels', 'MAX_REGIONS', 'SHAPE_TYPES', 'segment', 'mean_shift', 'slic', 'felzenszwalb', 'METHODS', 'mean_shift_parameters', 'slic_parameters', 'felzenszwalb_parameters']

@@ -49,7 +49,8 @@ from PIL import Image
 from ..errors import PainterError, UnsupportedImageFormat
 from ..imageio import DEFAULT_MAX_PIXELS, _decode, _open
 
-__all__ = ["Region", "RegionMap", "RegionError", "region_palette", "MAX_REGIONS", "SHAPE_TYPES"]
+__all__ = ["Region", "RegionMap", "RegionError", "region_palette", "resize_labels",
+           "MAX_REGIONS", "SHAPE_TYPES"]
 
 #: Largest number of regions in a map: ids must fit the 16-bit label PNG.
 MAX_REGIONS = 65536
@@ -539,36 +540,80 @@ class RegionMap:
                         for r in self.regions if keep[r.id])
         return RegionMap(mapping[self.labels], regions)
 
-    def resized(self, shape):
+    def resized(self, shape, *, return_ids=False):
         """Resample the labels to another size with nearest-neighbour lookup.
 
-        Pixel centres are mapped onto the source grid, so an upscaled map
-        keeps every region; a region that vanishes when downscaling is
-        dropped and the ids renumbered in order (names and colours kept).
+        Pixel centres are mapped onto the source grid (:func:`resize_labels`),
+        so an upscaled map keeps every region; a region that vanishes when
+        downscaling is dropped and the others are renumbered in order (names
+        and colours kept).
 
         Parameters
         ----------
         shape : (int, int)
             New ``(H, W)``.
+        return_ids : bool, optional
+            Also return, for every id of this map, its id in the resized map.
 
         Returns
         -------
         region_map : RegionMap
+        new_ids : (K,) int64 ndarray
+            Only with ``return_ids``: ``new_ids[old_id]`` is the region's id
+            in ``region_map``, or -1 for a region that vanished; increasing
+            over the regions that survive.
         """
         height, width = _check_shape(shape)
-        src_h, src_w = self.shape
-        if (height, width) == (src_h, src_w):
-            return self
-        rows = np.minimum(((np.arange(height) + 0.5) * src_h / height).astype(np.int64), src_h - 1)
-        cols = np.minimum(((np.arange(width) + 0.5) * src_w / width).astype(np.int64), src_w - 1)
-        labels = self.labels[rows[:, None], cols[None, :]]
+        if (height, width) == self.shape:
+            return (self, np.arange(self.count)) if return_ids else self
+        labels = resize_labels(self.labels, (height, width))
         present = np.bincount(labels.ravel(), minlength=self.count) > 0
         if present.all():
-            return RegionMap(labels, self.regions)
-        new_ids = (np.cumsum(present) - 1).astype(np.int32)
-        regions = tuple(Region(int(new_ids[r.id]), r.name, r.color)
-                        for r in self.regions if present[r.id])
-        return RegionMap(new_ids[labels], regions)
+            resized, new_ids = RegionMap(labels, self.regions), np.arange(self.count)
+        else:
+            renumber = (np.cumsum(present) - 1).astype(np.int32)
+            regions = tuple(Region(int(renumber[r.id]), r.name, r.color)
+                            for r in self.regions if present[r.id])
+            resized = RegionMap(renumber[labels], regions)
+            new_ids = np.where(present, renumber, -1).astype(np.int64)
+        return (resized, new_ids) if return_ids else resized
+
+
+def resize_labels(labels, shape):
+    """Nearest-neighbour resampling of a label image, ids kept as they are.
+
+    Each output pixel takes the label under its centre mapped onto the
+    source grid (``row = floor((r + 0.5) H / H')``, likewise columns), the
+    rule of :meth:`RegionMap.resized`.  Ids that no pixel keeps are simply
+    absent (nothing is renumbered).
+
+    Parameters
+    ----------
+    labels : (H, W) int ndarray
+        Not modified.
+    shape : (int, int)
+        New ``(H', W')``.
+
+    Returns
+    -------
+    (H', W') ndarray
+        Of ``labels``' dtype; a copy when the shape is unchanged.
+
+    Raises
+    ------
+    RegionError
+        If ``labels`` is not a non-empty 2-D integer array or ``shape`` is
+        not two positive integers.
+    """
+    labels = np.asarray(labels)
+    if labels.ndim != 2 or labels.size == 0 or not np.issubdtype(labels.dtype, np.integer):
+        raise RegionError(f"labels must be a non-empty (H, W) integer array, got "
+                          f"{labels.dtype} array of shape {labels.shape}")
+    height, width = _check_shape(shape)
+    src_h, src_w = labels.shape
+    rows = np.minimum(((np.arange(height) + 0.5) * src_h / height).astype(np.int64), src_h - 1)
+    cols = np.minimum(((np.arange(width) + 0.5) * src_w / width).astype(np.int64), src_w - 1)
+    return labels[rows[:, None], cols[None, :]]
 
 
 def _size_message(got_wh, expected_hw):
