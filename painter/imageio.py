@@ -44,6 +44,7 @@ from .errors import ImageDecodeError, ImageError, ImageTooLarge, UnsupportedImag
 __all__ = [
     "ImageInfo",
     "check_image",
+    "check_shape",
     "load_image",
     "inspect_image",
     "normalize_upload",
@@ -353,6 +354,28 @@ def to_float(image):
     raise ValueError(f"image dtype must be float, bool, uint8 or uint16, got {image.dtype}.")
 
 
+def check_shape(shape, name="shape"):
+    """An image size ``(H, W)`` as two Python ints, or a ValueError naming ``name``.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        Height and width, positive integers (numpy integers too; not bools).
+    name : str, optional
+        What the message calls the value (``"source_shape"``).
+
+    Returns
+    -------
+    (int, int)
+    """
+    try:
+        height, width = shape
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (height, width), got {shape!r}.") from None
+    return (_check_positive_int(height, f"{name} height"),
+            _check_positive_int(width, f"{name} width"))
+
+
 def resized_shape(shape, max_size):
     """The ``(H, W)`` that :func:`resize_to_max` gives an image of ``shape``.
 
@@ -373,7 +396,7 @@ def resized_shape(shape, max_size):
     Raises
     ------
     ValueError
-        Naming ``max_size`` or ``shape``.
+        Naming ``max_size`` or ``shape`` (:func:`check_shape`).
 
     Examples
     --------
@@ -381,12 +404,7 @@ def resized_shape(shape, max_size):
     (133, 200)
     """
     max_size = _check_positive_int(max_size, "max_size")
-    try:
-        height, width = shape
-    except (TypeError, ValueError):
-        raise ValueError(f"shape must be (height, width), got {shape!r}.") from None
-    height = _check_positive_int(height, "shape height")
-    width = _check_positive_int(width, "shape width")
+    height, width = check_shape(shape)
     longest = max(height, width)
     if longest <= max_size:
         return height, width

@@ -12,11 +12,13 @@ and a painting of the same size share:
 * region labels are resampled by :meth:`painter.regions.maps.RegionMap.resized`;
   a region too small to survive is dropped together with its style, its
   elements and its zero-field flag, and the others are renumbered;
-* design elements are scaled by :func:`scale_elements`.
+* design elements are scaled, and singularities found at the working size
+  mapped back, by :func:`painter.fields.design.scale_elements` and
+  :func:`~painter.fields.design.points_to_source` (which
+  :func:`painter.fields.design.design_preview` uses too).
 
 =======================  ===============================================
 :func:`work_shape`       the size an image is painted or previewed at
-:func:`scale_elements`   design elements on a resized image
 :func:`resample_design`  regions, region styles, elements at a size
 :func:`painting_style`   the style (or propagated style map) to paint with
 :func:`style_map_preview`  one propagated parameter as a colour map
@@ -26,12 +28,8 @@ and a painting of the same size share:
 
 Example
 -------
->>> from painter.fields.design import DesignElement
 >>> work_shape((300, 451), 200)
 (133, 200)
->>> [(round(e.x, 3), round(e.y, 3)) for e in scale_elements(
-...     [DesignElement("wedge", 99.5, 10.0)], (300, 451), (133, 200))]
-[(43.846, 4.155)]
 """
 
 from __future__ import annotations
@@ -41,63 +39,28 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .fields.design import DesignElement, DesignError, degenerate_points, design_field
+from .fields.design import (
+    DesignError,
+    as_elements,
+    degenerate_points,
+    design_field,
+    points_to_source,
+    scale_elements,
+)
 from .fields.lic import field_preview as lic_preview
-from .imageio import check_image, resize_to_max, resized_shape
+from .imageio import check_image, check_shape, resize_to_max, resized_shape
 from .painters.layered.painter import paint
 from .regions.maps import RegionMap
 from .style.parameters import Style
 from .style.propagation import StyleMap, propagate_styles
 
-__all__ = ["work_shape", "scale_elements", "ResampledDesign", "resample_design",
+__all__ = ["work_shape", "ResampledDesign", "resample_design",
            "painting_style", "style_map_preview", "field_preview", "paint_designed"]
 
 
 #: The ``(H, W)`` an image of ``shape`` is painted or previewed at for a
 #: ``max_size``: what :func:`painter.imageio.resize_to_max` gives it.
 work_shape = resized_shape
-
-
-def scale_elements(elements, source_shape, shape):
-    """Design elements placed on an image of ``source_shape``, on it resized to ``shape``.
-
-    Positions map pixel centres along each axis, as the resize does
-    (``x' = (x + 0.5) W'/W - 0.5``, ``y' = (y + 0.5) H'/H - 0.5``, kept inside
-    the image); the radius scales by the geometric mean of the two factors
-    (``decay' = decay / (W'/W · H'/H)``).  Both factors are the same up to the
-    rounding of the short side, so an element keeps its place and size on
-    any non-square image.
-
-    Parameters
-    ----------
-    elements : sequence of DesignElement or dict
-    source_shape, shape : (int, int)
-        ``(H, W)`` before and after the resize.
-
-    Returns
-    -------
-    list of DesignElement
-    """
-    (h0, w0), (h1, w1) = _shape(source_shape, "source_shape"), _shape(shape, "shape")
-    elements = _elements(elements)
-    if (h0, w0) == (h1, w1):
-        return elements
-    fx, fy = w1 / w0, h1 / h0
-    return [replace(e, x=min(max((e.x + 0.5) * fx - 0.5, -0.5), w1 - 0.5),
-                    y=min(max((e.y + 0.5) * fy - 0.5, -0.5), h1 - 0.5),
-                    decay=e.decay / (fx * fy))
-            for e in elements]
-
-
-def _to_source(points, source_shape, shape):
-    """Positions of ``points`` (dicts with x, y at ``shape``) at ``source_shape``;
-    the inverse of :func:`scale_elements`' position mapping."""
-    (h0, w0), (h1, w1) = source_shape, shape
-    fx, fy = w1 / w0, h1 / h0
-    for p in points:
-        p["x"] = round((p["x"] + 0.5) / fx - 0.5, 3)
-        p["y"] = round((p["y"] + 0.5) / fy - 0.5, 3)
-    return points
 
 
 @dataclass(frozen=True)
@@ -159,9 +122,9 @@ def resample_design(source_shape, shape, *, regions=None, region_styles=None, el
         (a ValueError) naming the field: an element outside the image,
         unknown region ids, a region map of another size.
     """
-    source_shape = _shape(source_shape, "source_shape")
-    shape = _shape(shape, "shape")
-    elements = _elements(elements)
+    source_shape = check_shape(source_shape, "source_shape")
+    shape = check_shape(shape, "shape")
+    elements = as_elements(elements)
     count = 1
     if regions is not None:
         if not isinstance(regions, RegionMap):
@@ -237,7 +200,7 @@ def style_map_preview(style, param, shape, *, regions=None, region_styles=None):
     lo, hi : float
         The range shown.
     """
-    shape = _shape(shape, "shape")
+    shape = check_shape(shape, "shape")
     source = shape if regions is None else tuple(regions.shape)
     design = resample_design(source, shape, regions=regions, region_styles=region_styles)
     chosen = painting_style(design, style)
@@ -283,7 +246,7 @@ def field_preview(image, *, max_size=512, regions=None, elements=(), zero_field_
     field = _field(small, design)
     preview = lic_preview(small, field, max_size=max_size)
     points = degenerate_points(field, min_separation=3)
-    return preview, _to_source(points, image.shape[:2], small.shape[:2])
+    return preview, points_to_source(points, image.shape[:2], small.shape[:2])
 
 
 def paint_designed(image, style, *, seed, max_size=None, regions=None, region_styles=None,
@@ -318,7 +281,7 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
     """
     image = check_image(image)
     pixels = image if max_size is None else resize_to_max(image, max_size)
-    elements = _elements(elements)
+    elements = as_elements(elements)
     zero_field_regions = tuple(zero_field_regions)
     design = resample_design(image.shape[:2], pixels.shape[:2], regions=regions,
                              region_styles=region_styles, elements=elements,
@@ -333,26 +296,6 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
 
 
 # -- helpers --------------------------------------------------------------------
-
-
-def _shape(shape, name):
-    try:
-        height, width = shape
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be (height, width), got {shape!r}") from None
-    for value in (height, width):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-            raise ValueError(f"{name} must be two positive integers, got {shape!r}")
-    return int(height), int(width)
-
-
-def _elements(elements):
-    if isinstance(elements, (str, bytes, dict)) or not hasattr(elements, "__iter__"):
-        raise DesignError(f"elements must be a sequence, got {type(elements).__name__}",
-                          field="elements")
-    return [e if isinstance(e, DesignElement)
-            else DesignElement.from_dict(e, prefix=f"elements[{i}].")
-            for i, e in enumerate(elements)]
 
 
 def _checked(element, shape, index):

@@ -21,7 +21,9 @@ from painter.fields.design import (
     element_tensor,
     elements_from_json,
     elements_to_json,
+    points_to_source,
     preview_base,
+    scale_elements,
 )
 from painter.regions import RegionMap
 
@@ -460,10 +462,31 @@ def test_json_round_trip_and_errors():
     assert info.value.field == "elements[0].y"
 
 
-def test_scaled_element():
-    e = DesignElement.from_radius("wedge", 9.5, 19.5, 10.0)
-    s = e.scaled(0.5)
+def test_scaled_element_at_one_factor():
+    e = DesignElement.from_radius("wedge", 9.5, 19.5, 10.0, rotation=30.0, strength=2.0,
+                                  region=1)
+    (s,) = scale_elements([e], (40, 20), (20, 10))
     assert (s.x, s.y, s.radius) == pytest.approx((4.5, 9.5, 5.0))
+    assert (s.kind, s.rotation, s.strength, s.region) == ("wedge", 30.0, 2.0, 1)
+    assert e.x == 9.5                                         # the input is kept
+    with pytest.raises(ValueError, match="source_shape"):
+        scale_elements([e], (40, 0), (20, 10))
+    with pytest.raises(DesignError, match=r"elements\[0\]\.kind"):
+        scale_elements([{"kind": "spiral", "x": 1, "y": 1}], (40, 20), (20, 10))
+
+
+@pytest.mark.parametrize("shape", ODD_FULL_SHAPES, ids=shape_id)
+def test_points_to_source_inverts_scale_elements(shape):
+    small = (shape[0] // 3, shape[1] // 3 + 1)
+    elements = [DesignElement("node", x, y) for x, y in
+                ((0.0, 0.0), (shape[1] - 0.5, shape[0] - 0.5), (17.25, 40.5))]
+    scaled = scale_elements(elements, shape, small)
+    points = [{"x": e.x, "y": e.y, "kind": "other", "index": 1.0} for e in scaled]
+    back = points_to_source(points, shape, small)
+    for p, e in zip(back, elements):
+        assert (p["x"], p["y"]) == pytest.approx((e.x, e.y), abs=1e-3)
+    assert all(p["kind"] == "other" for p in back)
+    assert points[0]["x"] == scaled[0].x                      # the input is kept
 
 
 # -- LIC and preview -----------------------------------------------------------

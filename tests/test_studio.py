@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from painter import studio
-from painter.fields.design import DesignElement, DesignError
+from painter.fields.design import DesignElement, DesignError, design_preview, scale_elements
 from painter.imageio import resize_to_max
 from painter.painters.layered import paint
 from painter.regions import RegionMap
@@ -37,7 +37,7 @@ def test_scaled_elements_keep_their_place_and_stay_inside(shape):
     small = studio.work_shape(shape, 64)
     corner = DesignElement("node", width - 0.5, height - 0.5)
     middle = DesignElement.from_radius("wedge", (width - 1) / 2, (height - 1) / 2, 30.0)
-    out_corner, out_middle = studio.scale_elements([corner, middle], shape, small)
+    out_corner, out_middle = scale_elements([corner, middle], shape, small)
     out_corner.validate(small)                      # inside the working image
     assert out_corner.x == pytest.approx(small[1] - 0.5)
     assert out_corner.y == pytest.approx(small[0] - 0.5)
@@ -45,7 +45,7 @@ def test_scaled_elements_keep_their_place_and_stay_inside(shape):
     assert out_middle.y == pytest.approx((small[0] - 1) / 2)
     factor = math.sqrt(small[0] / height * small[1] / width)
     assert out_middle.radius == pytest.approx(30.0 * factor)
-    assert studio.scale_elements([middle.to_dict()], shape, shape) == [middle]
+    assert scale_elements([middle.to_dict()], shape, shape) == [middle]
 
 
 def test_resampling_drops_a_vanished_region_with_its_style_elements_and_flag():
@@ -96,6 +96,41 @@ def test_preview_and_painting_use_identical_element_geometry(monkeypatch, shape)
     wedges = [p for p in points if p["kind"] == "wedge"]
     assert any(math.hypot(p["x"] - width * 0.3, p["y"] - height * 0.6) < 2.5 * width / 48
                for p in wedges), points
+
+
+@pytest.mark.parametrize("shape", SIZES)
+def test_design_preview_takes_a_design_to_its_size_as_paintings_do(monkeypatch, shape):
+    """Issue 10: design_preview scaled elements and resized labels with code of its
+    own; on the zero field (no image field, whose blur the preview keeps in
+    full-size pixels) it now composes the very field a designed painting does."""
+    from painter.fields.design import preview as preview_module
+
+    fields = []
+
+    def spy(real):
+        def wrapped(*args, **kwargs):
+            fields.append(real(*args, **kwargs))
+            return fields[-1]
+        return wrapped
+
+    monkeypatch.setattr(studio, "design_field", spy(studio.design_field))
+    monkeypatch.setattr(preview_module, "compose_field", spy(preview_module.compose_field))
+    height, width = shape
+    yy, xx = np.mgrid[0:height, 0:width]
+    regions = RegionMap.from_labels((xx + 0.6 * yy > 0.55 * width).astype(np.int32))
+    elements = [DesignElement.from_radius("wedge", width * 0.2, height * 0.3, 0.2 * width),
+                DesignElement.from_radius("center", width * 0.8, height * 0.7, 0.25 * width,
+                                          rotation=20.0)]
+    image = _photo(shape)
+    _, painted_points = studio.field_preview(image, max_size=48, regions=regions,
+                                             elements=elements, zero_field_regions=[0, 1])
+    _, preview_points = design_preview(image, max_size=48, regions=regions, elements=elements,
+                                       zero_field_regions=[0, 1])
+    painted, previewed = fields
+    assert painted.shape == previewed.shape == studio.work_shape(shape, 48)
+    assert np.array_equal(painted.tensor, previewed.tensor)
+    assert np.array_equal(painted.strong, previewed.strong)
+    assert painted_points == preview_points
 
 
 def test_style_map_preview_of_two_regions_at_an_odd_size():

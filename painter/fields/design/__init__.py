@@ -30,6 +30,8 @@ Modules
                    regions composed with the image field
 ``singularities``  :func:`degenerate_points`: where the field's singularities
                    lie and their index
+``scaling``        :func:`scale_elements`: a design on a resized image, and
+                   found points back in the source's pixels
 ``preview``        :func:`design_preview`, :func:`preview_base`: the field at
                    preview size for live editing
 =================  ==========================================================
@@ -42,13 +44,16 @@ from .elements import (
     SINGULAR_KINDS,
     DesignElement,
     DesignError,
+    as_elements,
     elements_from_json,
     elements_to_json,
 )
 from .preview import design_preview, preview_base
+from .scaling import points_to_source, scale_elements
 from .singularities import degenerate_points
 from .tensors import element_tensor
 
 __all__ = ["DEFAULT_RADIUS", "KINDS", "SINGULAR_KINDS", "DesignElement", "DesignError",
-           "degenerate_points", "design_field", "design_preview", "element_tensor",
-           "elements_from_json", "elements_to_json", "preview_base"]
+           "as_elements", "degenerate_points", "design_field", "design_preview",
+           "element_tensor", "elements_from_json", "elements_to_json", "points_to_source",
+           "preview_base", "scale_elements"]

@@ -25,7 +25,8 @@ element) and either ``decay`` or ``radius`` (pixels; default radius
 
 The other modules of :mod:`painter.fields.design` share :func:`check_number`,
 :func:`region_labels`, :func:`as_element` and :func:`resolve_elements` (not
-re-exported by the package).
+re-exported by the package).  An element on a resized image is
+:func:`painter.fields.design.scale_elements`.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -41,7 +42,7 @@ from ...errors import PainterError
 from ...regions.maps import MAX_REGIONS, RegionMap
 
 __all__ = ["DEFAULT_RADIUS", "KINDS", "SINGULAR_KINDS", "DesignElement", "DesignError",
-           "elements_from_json", "elements_to_json"]
+           "as_elements", "elements_from_json", "elements_to_json"]
 
 #: Design element types, in the thesis' order (Fig 4.4).
 KINDS = ("wedge", "trisector", "node", "center", "saddle", "regular")
@@ -154,18 +155,6 @@ class DesignElement:
             raise DesignError(f"radius must be > 0, got {radius!r}", field="radius")
         return cls(kind, x, y, rotation=rotation, decay=1.0 / radius ** 2, strength=strength,
                    region=region)
-
-    def scaled(self, factor):
-        """The element on an image resized by ``factor`` (position, radius scale).
-
-        Pixel centres map as ``x' = (x + 0.5) factor - 0.5``; the radius is
-        multiplied by ``factor`` (decay divided by ``factor²``).
-        """
-        factor = check_number(factor, "factor")
-        if factor <= 0:
-            raise DesignError(f"factor must be > 0, got {factor!r}", field="factor")
-        return replace(self, x=(self.x + 0.5) * factor - 0.5, y=(self.y + 0.5) * factor - 0.5,
-                       decay=self.decay / factor ** 2)
 
     # -- validation against an image ----------------------------------------
 
@@ -346,14 +335,39 @@ def as_element(item, index):
                       f"{type(item).__name__}", field=f"elements[{index}]")
 
 
+def as_elements(elements):
+    """A sequence of design elements or their dicts, as a list of DesignElement.
+
+    Parameters
+    ----------
+    elements : sequence of DesignElement or dict
+        Dicts are parsed with :meth:`DesignElement.from_dict` (not checked
+        against an image).
+
+    Returns
+    -------
+    list of DesignElement
+
+    Raises
+    ------
+    DesignError
+        Naming ``elements`` (not a sequence) or the element
+        (``elements[2].decay``).
+    """
+    return list(_parsed(elements))
+
+
 def resolve_elements(elements, shape, labels, count):
     """``[(element, region id), ...]`` of ``elements`` checked against an image
-    of ``shape`` with ``labels`` (:func:`region_labels`)."""
+    of ``shape`` with ``labels`` (:func:`region_labels`), one after the other."""
+    return [(element, element._resolve(shape, labels, count, f"elements[{i}]."))
+            for i, element in enumerate(_parsed(elements))]
+
+
+def _parsed(elements):
+    """The elements parsed one by one as they are iterated (after checking that
+    ``elements`` is a sequence)."""
     if isinstance(elements, (str, bytes, Mapping)) or not hasattr(elements, "__iter__"):
         raise DesignError(f"elements must be a sequence, got {type(elements).__name__}",
                           field="elements")
-    resolved = []
-    for i, item in enumerate(elements):
-        element = as_element(item, i)
-        resolved.append((element, element._resolve(shape, labels, count, f"elements[{i}].")))
-    return resolved
+    return (as_element(item, i) for i, item in enumerate(elements))

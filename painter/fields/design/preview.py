@@ -11,16 +11,17 @@ from __future__ import annotations
 import inspect
 import math
 import numbers
-from dataclasses import replace
 
 import cv2
 import numpy as np
 
 from ...imageio import check_image, resized_shape
+from ...regions.maps import resize_labels
 from ..lic import field_preview
 from ..tensor import EdgeField, edge_field
 from .compose import compose_field
 from .elements import DesignError, region_labels, resolve_elements
+from .scaling import points_to_source, scale_elements
 from .singularities import degenerate_points
 
 __all__ = ["preview_base", "design_preview"]
@@ -33,8 +34,10 @@ def _preview_size(shape, max_size):
     return resized_shape(shape, max_size)
 
 
-def _scaled_edge_kwargs(edge_field_kwargs, scale):
-    # As edge_field(scale=...): blur and threshold stay in full-size units.
+def _scaled_edge_kwargs(edge_field_kwargs, shape, small_shape):
+    # As edge_field(scale=...): blur and threshold stay in full-size units,
+    # scaled as a radius is (the geometric mean of the two axes' factors).
+    scale = math.sqrt((small_shape[1] / shape[1]) * (small_shape[0] / shape[0]))
     defaults = inspect.signature(edge_field).parameters
     out = dict(edge_field_kwargs)
     for name, power in (("sigma", 1.0), ("min_strength", -1.0)):
@@ -66,9 +69,9 @@ def preview_base(image, *, max_size=512, **edge_field_kwargs):
     small_h, small_w = _preview_size(image.shape[:2], max_size)
     if (small_h, small_w) == image.shape[:2]:
         return edge_field(image, **edge_field_kwargs)
-    scale = math.sqrt(small_w / image.shape[1] * small_h / image.shape[0])
     small = cv2.resize(image, (small_w, small_h), interpolation=cv2.INTER_AREA)
-    return edge_field(small, **_scaled_edge_kwargs(edge_field_kwargs, scale))
+    return edge_field(small, **_scaled_edge_kwargs(edge_field_kwargs, image.shape[:2],
+                                                   (small_h, small_w)))
 
 
 def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), base=None,
@@ -78,12 +81,12 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
     """Field preview for live editing: the designed field at preview size.
 
     The elements are validated against the full image (and their regions
-    resolved there), then the image, region labels (nearest neighbour) and
-    elements (position and radius, as
-    :meth:`~painter.fields.design.DesignElement.scaled`) are reduced so the
-    longest side is at most ``max_size``;
-    :func:`~painter.fields.design.design_field` runs at that size and the
-    result is drawn with :func:`painter.fields.lic.field_preview`.  For
+    resolved there), then the image (area averaging), region labels
+    (:func:`painter.regions.resize_labels`, ids kept) and elements
+    (:func:`~painter.fields.design.scale_elements`) are reduced so the
+    longest side is at most ``max_size``, by the rules :mod:`painter.studio`
+    takes a design to a working size with; :func:`~painter.fields.design.design_field` runs at that size and
+    the result is drawn with :func:`painter.fields.lic.field_preview`.  For
     repeated previews of one image, pass
     ``base=preview_base(image, max_size=...)`` to skip recomputing the image
     field (about a quarter of the time).
@@ -116,32 +119,27 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
     shape = image.shape[:2]
     labels, count = region_labels(regions, shape)
     resolved = resolve_elements(elements, shape, labels, count)
-    small_h, small_w = _preview_size(shape, max_size)
-    height, width = shape
+    small_shape = _preview_size(shape, max_size)
+    small_h, small_w = small_shape
     if base is not None and not isinstance(base, EdgeField):
         raise DesignError(f"base must be an EdgeField, got {type(base).__name__}", field="base")
-    if (small_h, small_w) != (height, width):
-        fx, fy = small_w / width, small_h / height
+    small = image
+    if small_shape != shape:
         small = cv2.resize(image, (small_w, small_h), interpolation=cv2.INTER_AREA)
         if labels is not None:
-            labels = cv2.resize(np.ascontiguousarray(labels, np.int32), (small_w, small_h),
-                                interpolation=cv2.INTER_NEAREST)
-        scale = math.sqrt(fx * fy)
-        resolved = [(replace(e, x=(e.x + 0.5) * fx - 0.5, y=(e.y + 0.5) * fy - 0.5,
-                             decay=e.decay / scale ** 2), rid) for e, rid in resolved]
+            labels = resize_labels(labels, small_shape)
+        scaled = scale_elements([e for e, _ in resolved], shape, small_shape)
+        resolved = [(e, rid) for e, (_, rid) in zip(scaled, resolved)]
         if base is not None and tuple(base.shape) == tuple(shape):
             base = EdgeField(
                 tensor=cv2.resize(base.tensor, (small_w, small_h), interpolation=cv2.INTER_AREA),
                 strong=cv2.resize(base.strong.astype(np.uint8), (small_w, small_h),
                                   interpolation=cv2.INTER_NEAREST).astype(bool))
         elif base is None:
-            edge_field_kwargs = _scaled_edge_kwargs(edge_field_kwargs, scale)
-    else:
-        fx = fy = 1.0
-        small = image
-    if base is not None and tuple(base.shape) != (small_h, small_w):
+            edge_field_kwargs = _scaled_edge_kwargs(edge_field_kwargs, shape, small_shape)
+    if base is not None and tuple(base.shape) != small_shape:
         raise DesignError(f"base field has shape {tuple(base.shape)}; expected the image's "
-                          f"{tuple(shape)} or the preview's {(small_h, small_w)}", field="base")
+                          f"{tuple(shape)} or the preview's {small_shape}", field="base")
     field = compose_field(small, resolved, labels, count,
                           zero_field_regions=zero_field_regions, base=base,
                           image_weight=image_weight, keep_image_field=keep_image_field,
@@ -150,7 +148,4 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
     preview = field_preview(small, field, max_size=max_size, alpha=alpha, length=length,
                             seed=seed)
     points = degenerate_points(field, min_separation=min_separation)
-    for p in points:
-        p["x"] = round((p["x"] + 0.5) / fx - 0.5, 3)
-        p["y"] = round((p["y"] + 0.5) / fy - 0.5, 3)
-    return preview, points
+    return preview, points_to_source(points, shape, small_shape)
