@@ -574,6 +574,21 @@ def test_preview_base_gives_the_same_preview(astronaut_any):
     assert info.value.field == "base"
 
 
+@pytest.mark.parametrize("shape", ODD_FULL_SHAPES, ids=shape_id)
+def test_design_preview_of_a_white_photo(shape):
+    """The preview reduced the photo with cv2.resize, whose area average of an
+    all-ones image is 1.0000002 in OpenCV 5, and the LIC preview's image check
+    then refused it; it now reduces with resize_to_max, as paintings do."""
+    white = np.ones(shape + (3,), np.float32)
+    e = DesignElement.from_radius("center", shape[1] / 2, shape[0] / 2, shape[0] / 4)
+    preview, _ = design_preview(white, elements=[e], max_size=100)
+    assert max(preview.shape[:2]) == 100
+    assert preview.min() >= 0 and preview.max() <= 1
+    base = preview_base(white, max_size=100)
+    again, _ = design_preview(white, elements=[e], max_size=100, base=base)
+    assert np.array_equal(preview, again)
+
+
 def test_painting_curves_around_a_center_on_a_flat_area():
     import painter
 

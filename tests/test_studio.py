@@ -122,10 +122,11 @@ def test_design_preview_takes_a_design_to_its_size_as_paintings_do(monkeypatch, 
                 DesignElement.from_radius("center", width * 0.8, height * 0.7, 0.25 * width,
                                           rotation=20.0)]
     image = _photo(shape)
-    _, painted_points = studio.field_preview(image, max_size=48, regions=regions,
-                                             elements=elements, zero_field_regions=[0, 1])
-    _, preview_points = design_preview(image, max_size=48, regions=regions, elements=elements,
-                                       zero_field_regions=[0, 1])
+    painted_lic, painted_points = studio.field_preview(
+        image, max_size=48, regions=regions, elements=elements, zero_field_regions=[0, 1])
+    preview_lic, preview_points = design_preview(
+        image, max_size=48, regions=regions, elements=elements, zero_field_regions=[0, 1])
+    assert np.array_equal(painted_lic, preview_lic)
     painted, previewed = fields
     assert painted.shape == previewed.shape == studio.work_shape(shape, 48)
     assert np.array_equal(painted.tensor, previewed.tensor)

@@ -15,7 +15,7 @@ import numbers
 import cv2
 import numpy as np
 
-from ...imageio import check_image, resized_shape
+from ...imageio import check_image, resize_to_max, resized_shape
 from ...regions.maps import resize_labels
 from ..lic import field_preview
 from ..tensor import EdgeField, edge_field
@@ -49,9 +49,9 @@ def preview_base(image, *, max_size=512, **edge_field_kwargs):
     """The image-derived field at preview size, to cache across preview edits.
 
     Equivalent to what :func:`design_preview` computes when no ``base`` is
-    given: :func:`painter.fields.tensor.edge_field` of the image reduced (area
-    averaging) to the preview size, with ``sigma`` and ``min_strength``
-    given in full-size pixels.
+    given: :func:`painter.fields.tensor.edge_field` of the image reduced
+    (:func:`painter.imageio.resize_to_max`) to the preview size, with
+    ``sigma`` and ``min_strength`` given in full-size pixels.
 
     Parameters
     ----------
@@ -66,12 +66,12 @@ def preview_base(image, *, max_size=512, **edge_field_kwargs):
         Of shape ``(h, w)``, the preview size.
     """
     image = check_image(image)
-    small_h, small_w = _preview_size(image.shape[:2], max_size)
-    if (small_h, small_w) == image.shape[:2]:
+    small_shape = _preview_size(image.shape[:2], max_size)
+    if small_shape == image.shape[:2]:
         return edge_field(image, **edge_field_kwargs)
-    small = cv2.resize(image, (small_w, small_h), interpolation=cv2.INTER_AREA)
+    small = resize_to_max(image, max_size)
     return edge_field(small, **_scaled_edge_kwargs(edge_field_kwargs, image.shape[:2],
-                                                   (small_h, small_w)))
+                                                   small_shape))
 
 
 def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), base=None,
@@ -81,12 +81,13 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
     """Field preview for live editing: the designed field at preview size.
 
     The elements are validated against the full image (and their regions
-    resolved there), then the image (area averaging), region labels
-    (:func:`painter.regions.resize_labels`, ids kept) and elements
-    (:func:`~painter.fields.design.scale_elements`) are reduced so the
-    longest side is at most ``max_size``, by the rules :mod:`painter.studio`
-    takes a design to a working size with; :func:`~painter.fields.design.design_field` runs at that size and
-    the result is drawn with :func:`painter.fields.lic.field_preview`.  For
+    resolved there), then the image (:func:`painter.imageio.resize_to_max`),
+    the region labels (:func:`painter.regions.resize_labels`, ids kept) and
+    the elements (:func:`~painter.fields.design.scale_elements`) are reduced
+    so the longest side is at most ``max_size``, by the rules
+    :mod:`painter.studio` takes a design to a working size with;
+    :func:`~painter.fields.design.design_field` runs at that size and the
+    result is drawn with :func:`painter.fields.lic.field_preview`.  For
     repeated previews of one image, pass
     ``base=preview_base(image, max_size=...)`` to skip recomputing the image
     field (about a quarter of the time).
@@ -125,7 +126,7 @@ def design_preview(image, *, elements=(), regions=None, zero_field_regions=(), b
         raise DesignError(f"base must be an EdgeField, got {type(base).__name__}", field="base")
     small = image
     if small_shape != shape:
-        small = cv2.resize(image, (small_w, small_h), interpolation=cv2.INTER_AREA)
+        small = resize_to_max(image, max_size)
         if labels is not None:
             labels = resize_labels(labels, small_shape)
         scaled = scale_elements([e for e, _ in resolved], shape, small_shape)
