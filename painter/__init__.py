@@ -14,7 +14,7 @@ The pipeline, one package per stage (see ARCHITECTURE.md):
 ``painter.render``          textured stroke rasteriser, lighting, SVG
 ``painter.painters``        the painting algorithms, one subpackage each,
                             behind one registry; :class:`Painting` results
-``painter.search``          parameter spaces and the interactive GA
+``painter.search``          parameter spaces, GA operators, sessions
 ==========================  =================================================
 
 Example

@@ -24,7 +24,7 @@ def candidate_resource(evo, cand, space):
 
 def evolution_resource(evo):
     """The JSON form of a session and its current candidates."""
-    from painter.search import evolution
+    from painter.search import operators
 
     space = load_space(evo)
     candidates = current_candidates(evo)
@@ -32,7 +32,7 @@ def evolution_resource(evo):
     status = ("failed" if "failed" in statuses else
               "ready" if statuses <= {"done"} else "rendering")
     # The engine's stopping rule, on the statistics stored at every step.
-    converged = evolution.has_converged(evo.history)
+    converged = operators.has_converged(evo.history)
 
     def link(endpoint):
         return url_for(f"api.evolutions.{endpoint}", evolution_id=evo.id)

@@ -320,5 +320,5 @@ def test_converged_is_the_engines_rule(app, client, image_id, monkeypatch):
             assert response.status_code == 200, response.get_data(as_text=True)
             evo = response.get_json()
     assert said == [False] * 5 + [True] * 2
-    monkeypatch.setattr("painter.search.evolution.has_converged", lambda history, **kw: False)
+    monkeypatch.setattr("painter.search.operators.has_converged", lambda history, **kw: False)
     assert client.get(f"/api/v1/evolutions/{evo['id']}").get_json()["converged"] is False

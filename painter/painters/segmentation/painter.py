@@ -215,7 +215,7 @@ class SegmentationParams(ParameterSet):
 
 #: The eight parameters p1..p8 in genome order: the fields of
 #: :class:`SegmentationParams` (and the genes of
-#: :meth:`painter.search.evolution.ParameterSpace.segmentation`).
+#: :meth:`painter.search.spaces.ParameterSpace.segmentation`).
 PARAMETER_NAMES = tuple(f.name for f in fields(SegmentationParams))
 
 

@@ -1,0 +1,482 @@
+"""An interactive search session: :class:`InteractiveGA` and what it hands out.
+
+A session shows candidates, takes the user's ratings and breeds the next
+generation with :mod:`painter.search.operators` over a
+:class:`~painter.search.spaces.ParameterSpace`; its state is the seed and
+the ratings, so :meth:`InteractiveGA.to_dict` / :meth:`InteractiveGA.from_dict`
+continue it identically.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import PainterError
+from ..rng import check_seed
+from ..style.parameters import Style
+from .checks import check_count, check_real
+from .operators import (
+    CONVERGENCE_THRESHOLD,
+    CONVERGENCE_WINDOW,
+    SIGMA,
+    fitness,
+    has_converged,
+    next_generation,
+    select_display,
+)
+from .spaces import ParameterSpace
+
+__all__ = ["InteractiveGA", "Candidate", "Rating", "GenerationStats", "StaleCandidate"]
+
+_FORMAT_VERSION = 1
+
+
+class StaleCandidate(PainterError, ValueError):
+    """A rating names a candidate that is not in the current generation.
+
+    Raised when the candidate belongs to an earlier (or later) generation, as
+    happens when two ratings of one generation race, or when the id is not a
+    candidate id at all.
+    """
+
+
+@dataclass(frozen=True, eq=False)
+class Candidate:
+    """One of the genomes shown to the user.
+
+    Attributes
+    ----------
+    id : str
+        ``f"g{generation}c{index}"``, stable for the session.
+    genome : (D,) ndarray of float64
+        Read-only.
+    fitness : float
+        Its fitness under the model when it was shown.
+    """
+
+    id: str
+    genome: np.ndarray
+    fitness: float
+
+    def to_dict(self):
+        return {"id": self.id, "genome": self.genome.tolist(), "fitness": self.fitness}
+
+
+@dataclass(frozen=True, eq=False)
+class Rating:
+    """A user's rating: which candidate, its genome, the score, the generation."""
+
+    candidate_id: str
+    genome: np.ndarray
+    score: float
+    generation: int
+
+    def to_dict(self):
+        return {"candidate_id": self.candidate_id, "genome": self.genome.tolist(),
+                "score": self.score, "generation": self.generation}
+
+
+@dataclass(frozen=True)
+class GenerationStats:
+    """Population statistics of one generation (like seed 000 Fig. 10).
+
+    Attributes
+    ----------
+    generation : int
+    mean, best : float
+        Mean and largest fitness of the population under the model at the
+        time the generation was bred.
+    diversity : float
+        Standard deviation of that fitness over the population.
+    spread : float
+        Mean over genes of the population's standard deviation (genome
+        spread; 0.29 for a uniform population).
+    """
+
+    generation: int
+    mean: float
+    best: float
+    diversity: float
+    spread: float
+
+    def to_dict(self):
+        return {"generation": self.generation, "mean": self.mean, "best": self.best,
+                "diversity": self.diversity, "spread": self.spread}
+
+
+@dataclass
+class _Generation:
+    population: np.ndarray        # (P, D) float64
+    shown: np.ndarray             # (k,) int64 indices into population
+    fitness: np.ndarray           # (k,) fitness of the shown individuals
+    stats: GenerationStats
+
+
+class InteractiveGA:
+    """An interactive genetic search session (seed 000 §3.2).
+
+    Generation 0 is a random population (or a cloud around ``around``); the
+    user sees :attr:`candidates`, rates one with :meth:`rate`, and the next
+    generation is bred under the updated model.  Everything is determined by
+    the session seed and the sequence of ratings: generation ``g`` is bred
+    with ``numpy.random.default_rng(SeedSequence([seed, g]))``.
+
+    Parameters
+    ----------
+    space : ParameterSpace
+        What the genomes mean.
+    seed : int
+        Session seed, >= 0 (a :class:`~painter.errors.SeedError` otherwise).
+    population_size : int
+        Individuals per generation (seed 000: 1000).
+    around : (D,) array_like, or dict or Style, optional
+        Seed the population as a Gaussian cloud around this genome (or
+        parameters, encoded with ``space``); the centre itself is
+        individual 0, so it is among the first candidates.  Default:
+        uniform random.
+    spread : float
+        Per-gene sd of that cloud.
+    sigma : float, optional
+        Width of each rating's Gaussian in the model, Euclidean (see
+        :func:`~painter.search.operators.fitness`).  Default ``0.1 * sqrt(D)``:
+        the paper's 0.1 read per gene (see :mod:`painter.search`); pass 0.1
+        for the literal value.
+    display_size : int
+        Candidates per generation (seed 000: 9).
+    min_distance : float
+        Smallest per-gene RMS distance between two candidates, and between
+        a candidate and a rated genome.
+    mutation_sd : float
+        Mutation sd (seed 000: 0.1).
+    selection : {'rank', 'fitness'}
+        Roulette on linear ranks of M (default) or on M itself (the paper's
+        literal reading); see
+        :func:`~painter.search.operators.next_generation` and
+        :mod:`painter.search`.
+    pressure : float
+        Ranking pressure, in [1, 2].
+
+    Notes
+    -----
+    State: :meth:`to_dict` stores the seed, the options and the rating
+    history (each rating with the genome it rated), plus the current
+    generation's candidates for checking; the populations are *not* stored
+    but regenerated by :meth:`from_dict`, which replays the ratings (a few
+    ms per generation) and fails if the replay does not reproduce the stored
+    genomes.
+
+    The defaults differ from the paper in the ways listed in
+    :mod:`painter.search`.  With them, a simulated user (rating, each generation, the
+    candidate it feels most strongly about, with a score falling linearly
+    with distance to a hidden target) is shown a candidate within 0.15
+    per-gene RMS of the target after a median of 3 ratings (20 of 20 random
+    8-D targets within 25), and within 0.10 after a median of 8.
+    """
+
+    def __init__(self, space, *, seed, population_size=1000, around=None, spread=0.15,
+                 sigma=None, display_size=9, min_distance=0.05, mutation_sd=0.1,
+                 selection="rank", pressure=1.5):
+        if not isinstance(space, ParameterSpace):
+            raise ValueError(f"space must be a ParameterSpace, got {type(space).__name__}")
+        self._space = space
+        self._seed = check_seed(seed)
+        self._size = check_count(population_size, "population_size")
+        self._display = check_count(display_size, "display_size")
+        if self._display > self._size:
+            raise ValueError(f"display_size {display_size} exceeds population_size "
+                             f"{population_size}")
+        if isinstance(around, (dict, Style)):
+            around = space.encode(around)
+        self._around = None if around is None else space._check_genome(around)
+        if sigma is None:
+            sigma = SIGMA * math.sqrt(space.dim)
+        for name, value in (("spread", spread), ("sigma", sigma),
+                            ("min_distance", min_distance), ("mutation_sd", mutation_sd)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) \
+                    or not math.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if sigma == 0:
+            raise ValueError("sigma must be > 0, got 0")
+        if selection not in ("rank", "fitness"):
+            raise ValueError(f"selection must be 'rank' or 'fitness', got {selection!r}")
+        if not (check_real(pressure, "pressure") and 1.0 <= pressure <= 2.0):
+            raise ValueError(f"pressure must lie in [1, 2], got {pressure!r}")
+        self._selection = selection
+        self._pressure = float(pressure)
+        self._spread = float(spread)
+        self._sigma = float(sigma)
+        self._min_distance = float(min_distance)
+        self._mutation_sd = float(mutation_sd)
+        self._ratings = []
+        self._generations = [self._first_generation()]
+
+    # ------------------------------------------------------------ state
+    @property
+    def space(self):
+        """The :class:`ParameterSpace` searched."""
+        return self._space
+
+    @property
+    def seed(self):
+        """The session seed."""
+        return self._seed
+
+    @property
+    def generation(self):
+        """Number of the current generation (0 before the first rating)."""
+        return len(self._generations) - 1
+
+    @property
+    def population(self):
+        """The current population, (P, D) float64 (a copy)."""
+        return self._generations[-1].population.copy()
+
+    @property
+    def candidates(self):
+        """The current generation's candidates, fittest first.
+
+        Returns
+        -------
+        tuple of Candidate
+            ``display_size`` of them, ids ``f"g{generation}c{i}"``.
+        """
+        gen = self._generations[-1]
+        g = self.generation
+        return tuple(
+            Candidate(id=f"g{g}c{i}", genome=_frozen(gen.population[j]),
+                      fitness=float(f))
+            for i, (j, f) in enumerate(zip(gen.shown.tolist(), gen.fitness.tolist())))
+
+    @property
+    def ratings(self):
+        """Every rating so far, oldest first (tuple of :class:`Rating`)."""
+        return tuple(self._ratings)
+
+    @property
+    def fitness_history(self):
+        """Statistics per generation, oldest first (tuple of :class:`GenerationStats`)."""
+        return tuple(gen.stats for gen in self._generations)
+
+    def model(self, genomes):
+        """Fitness of ``genomes``, (M, D), under the current ratings; (M,) float64."""
+        genomes = np.atleast_2d(np.asarray(genomes, dtype=np.float64))
+        if genomes.ndim != 2 or genomes.shape[1] != self._space.dim:
+            raise ValueError(f"genomes must have shape (M, {self._space.dim}), "
+                             f"got {genomes.shape}")
+        rated, scores = self._rated()
+        return fitness(genomes, rated, scores, sigma=self._sigma)
+
+    # ---------------------------------------------------------- actions
+    def rate(self, candidate_id, score):
+        """Record the user's score for a current candidate and evolve.
+
+        Parameters
+        ----------
+        candidate_id : str
+            Id of one of :attr:`candidates`.
+        score : float
+            The user's rating, finite, in [-1, 1].
+
+        Returns
+        -------
+        tuple of Candidate
+            The new generation's candidates.
+
+        Raises
+        ------
+        ValueError
+            If ``score`` is not a finite number in [-1, 1].
+        StaleCandidate
+            If ``candidate_id`` is not a candidate of the current generation.
+        """
+        if isinstance(score, bool) or not isinstance(score, numbers.Real) \
+                or not math.isfinite(score) or not -1.0 <= score <= 1.0:
+            raise ValueError(f"score must be a finite number in [-1, 1], got {score!r}")
+        genome = self._lookup(candidate_id)
+        self._ratings.append(Rating(candidate_id=candidate_id, genome=_frozen(genome),
+                                    score=float(score), generation=self.generation))
+        self._generations.append(self._breed())
+        return self.candidates
+
+    def undo(self):
+        """Revert the last rating, restoring the previous generation exactly.
+
+        Returns
+        -------
+        tuple of Candidate
+            The restored candidates.
+
+        Raises
+        ------
+        ValueError
+            If nothing has been rated.
+        """
+        if not self._ratings:
+            raise ValueError("there is no rating to undo")
+        self._ratings.pop()
+        self._generations.pop()
+        return self.candidates
+
+    def best(self):
+        """The genome the model rates highest, (D,) float64.
+
+        Searched over the current population and every rated genome.
+        """
+        pool = self._generations[-1].population
+        if self._ratings:
+            pool = np.concatenate([np.stack([r.genome for r in self._ratings]), pool])
+        return pool[int(np.argmax(self.model(pool)))].copy()
+
+    def converged(self, window=CONVERGENCE_WINDOW, threshold=CONVERGENCE_THRESHOLD):
+        """Whether the search has stopped improving (seed 000 §2.2.3, §3.2).
+
+        True when, over the last ``window`` generations, both the mean and
+        the best fitness of the population changed by less than
+        ``threshold`` (range of each over the ``window + 1`` most recent
+        generations).
+
+        Parameters
+        ----------
+        window : int
+            Generations in the sliding window, >= 1.
+        threshold : float
+            Largest change counted as no improvement.
+
+        Returns
+        -------
+        bool
+            False while fewer than ``window + 1`` generations exist.
+
+        Notes
+        -----
+        The best fitness moves by a few hundredths from one generation to
+        the next even late in a session (the model changes with each
+        rating), so the threshold is set above that noise.  With the
+        defaults, the simulated user of the tests (20 random 8-D targets)
+        is told to stop after a median of 26 ratings (14 to 48 for 19 of
+        them), when :meth:`best` lies a median 0.07 RMS from the target;
+        seed 000 reports 20 to 25 iterations.
+        """
+        return has_converged(self.fitness_history, window=window, threshold=threshold)
+
+    # ---------------------------------------------------- serialisation
+    def to_dict(self):
+        """JSON-compatible state; :meth:`from_dict` continues identically.
+
+        Returns
+        -------
+        dict
+            ``format``, ``space``, ``seed``, ``options``, ``ratings`` (each
+            with the genome it rated), ``generation`` and ``candidates``.
+            Populations are regenerated from the seed and the ratings.
+        """
+        return {
+            "format": _FORMAT_VERSION,
+            "space": self._space.to_dict(),
+            "seed": self._seed,
+            "options": {
+                "population_size": self._size,
+                "around": None if self._around is None else self._around.tolist(),
+                "spread": self._spread, "sigma": self._sigma,
+                "display_size": self._display, "min_distance": self._min_distance,
+                "mutation_sd": self._mutation_sd, "selection": self._selection,
+                "pressure": self._pressure,
+            },
+            "ratings": [r.to_dict() for r in self._ratings],
+            "generation": self.generation,
+            "candidates": [c.to_dict() for c in self.candidates],
+        }
+
+    @classmethod
+    def from_dict(cls, data):
+        """Rebuild a session from :meth:`to_dict` by replaying its ratings.
+
+        Raises
+        ------
+        ValueError
+            If ``data`` is malformed, or the replay does not reproduce the
+            stored genomes (e.g. state written by an incompatible version).
+        """
+        if not isinstance(data, dict) or data.get("format") != _FORMAT_VERSION:
+            raise ValueError(f"not an evolution state of format {_FORMAT_VERSION}")
+        try:
+            space = ParameterSpace.from_dict(data["space"])
+            ga = cls(space, seed=data["seed"], **data["options"])
+            ratings = list(data["ratings"])
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"malformed evolution state: {exc}") from None
+        for i, r in enumerate(ratings):
+            try:
+                cid, stored, score = r["candidate_id"], r["genome"], r["score"]
+            except (KeyError, TypeError):
+                raise ValueError(f"malformed rating {i}: {r!r}") from None
+            try:
+                genome = ga._lookup(cid)
+            except StaleCandidate:
+                raise ValueError(f"rating {i} ({cid!r}) does not replay") from None
+            if not np.array_equal(genome, np.asarray(stored, dtype=np.float64)):
+                raise ValueError(f"rating {i} ({cid!r}) does not replay: the genome differs")
+            ga.rate(cid, score)
+        if "generation" in data and data["generation"] != ga.generation:
+            raise ValueError(f"state says generation {data['generation']}, replay gives "
+                             f"{ga.generation}")
+        if "candidates" in data:
+            stored = [c["genome"] for c in data["candidates"]]
+            if stored != [c.genome.tolist() for c in ga.candidates]:
+                raise ValueError("the replayed candidates differ from the stored ones")
+        return ga
+
+    # ---------------------------------------------------------- helpers
+    def _rng(self, generation):
+        return np.random.default_rng(np.random.SeedSequence([self._seed, generation]))
+
+    def _rated(self):
+        if not self._ratings:
+            return np.empty((0, self._space.dim)), np.empty(0)
+        return (np.stack([r.genome for r in self._ratings]),
+                np.array([r.score for r in self._ratings]))
+
+    def _first_generation(self):
+        pop = self._space.seed_population(self._rng(0), self._size, around=self._around,
+                                          spread=self._spread)
+        if self._around is not None:
+            pop[0] = self._around
+        return self._finish(pop, 0)
+
+    def _breed(self):
+        rated, scores = self._rated()
+        current = self._generations[-1].population
+        fit = fitness(current, rated, scores, sigma=self._sigma)
+        pop = next_generation(current, fit, rng=self._rng(self.generation + 1),
+                              mutation_sd=self._mutation_sd, selection=self._selection,
+                              pressure=self._pressure)
+        return self._finish(pop, self.generation + 1)
+
+    def _finish(self, pop, generation):
+        rated, scores = self._rated()
+        fit = fitness(pop, rated, scores, sigma=self._sigma)
+        shown = select_display(pop, fit, k=self._display, min_distance=self._min_distance,
+                               exclude=rated if len(rated) else None)
+        stats = GenerationStats(generation=generation, mean=float(fit.mean()),
+                                best=float(fit.max()), diversity=float(fit.std()),
+                                spread=float(pop.std(axis=0).mean()))
+        return _Generation(population=pop, shown=shown, fitness=fit[shown], stats=stats)
+
+    def _lookup(self, candidate_id):
+        ids = [f"g{self.generation}c{i}" for i in range(self._display)]
+        if candidate_id not in ids:
+            raise StaleCandidate(
+                f"candidate {candidate_id!r} is not in the current generation "
+                f"{self.generation} (candidates g{self.generation}c0..c{self._display - 1})")
+        gen = self._generations[-1]
+        return gen.population[gen.shown[ids.index(candidate_id)]]
+
+
+def _frozen(genome):
+    out = np.array(genome, dtype=np.float64)
+    out.flags.writeable = False
+    return out
