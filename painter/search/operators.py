@@ -114,11 +114,7 @@ def select_display(population, fitness, *, k=9, min_distance=0.05, exclude=None)
     (k,) ndarray of int64
         Indices into ``population``, fittest first.
     """
-    pop = np.asarray(population, dtype=np.float64)
-    fit = np.asarray(fitness, dtype=np.float64)
-    if pop.ndim != 2 or fit.shape != (pop.shape[0],):
-        raise ValueError(f"population (P, D) and fitness (P,) do not match: "
-                         f"{pop.shape} and {fit.shape}")
+    pop, fit = _population_and_fitness(population, fitness)
     k = check_count(k, "k")
     if k > pop.shape[0]:
         raise ValueError(f"cannot show k={k} of a population of {pop.shape[0]}")
@@ -201,11 +197,7 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1, selection="fit
     >>> next_generation(np.full((4, 2), 0.5), np.ones(4), rng=rng, mutation_sd=0).tolist()
     [[0.5, 0.5], [0.5, 0.5], [0.5, 0.5], [0.5, 0.5]]
     """
-    pop = np.asarray(population, dtype=np.float64)
-    fit = np.asarray(fitness, dtype=np.float64)
-    if pop.ndim != 2 or fit.shape != (pop.shape[0],):
-        raise ValueError(f"population (P, D) and fitness (P,) do not match: "
-                         f"{pop.shape} and {fit.shape}")
+    pop, fit = _population_and_fitness(population, fitness)
     if not (np.all(np.isfinite(fit)) and np.all(fit >= 0)):
         raise ValueError("fitness must be finite and >= 0")
     check_real(mutation_sd, "mutation_sd")
@@ -230,6 +222,16 @@ def next_generation(population, fitness, *, rng, mutation_sd=0.1, selection="fit
     children = np.where(from_first, pop[parents[0]], pop[parents[1]])
     children += rng.normal(0.0, float(mutation_sd), size=(p, d))
     return np.clip(children, 0.0, 1.0, out=children)
+
+
+def _population_and_fitness(population, fitness):
+    """``(P, D)`` and ``(P,)`` float64 arrays of a population and its fitness."""
+    pop = np.asarray(population, dtype=np.float64)
+    fit = np.asarray(fitness, dtype=np.float64)
+    if pop.ndim != 2 or fit.shape != (pop.shape[0],):
+        raise ValueError(f"population (P, D) and fitness (P,) do not match: "
+                         f"{pop.shape} and {fit.shape}")
+    return pop, fit
 
 
 def _mean_ranks(values):

@@ -196,9 +196,7 @@ class InteractiveGA:
             sigma = SIGMA * math.sqrt(space.dim)
         for name, value in (("spread", spread), ("sigma", sigma),
                             ("min_distance", min_distance), ("mutation_sd", mutation_sd)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) \
-                    or not math.isfinite(value) or value < 0:
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+            check_real(value, name)
         if sigma == 0:
             raise ValueError("sigma must be > 0, got 0")
         if selection not in ("rank", "fitness"):
