@@ -34,7 +34,6 @@ Example
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -47,6 +46,7 @@ from .fields.design import (
     points_to_source,
     scale_elements,
 )
+from .fields.design.elements import check_region_id
 from .fields.lic import field_preview as lic_preview
 from .imageio import check_image, check_shape, resize_to_max, resized_shape
 from .painters.layered.painter import paint
@@ -138,13 +138,13 @@ def resample_design(source_shape, shape, *, regions=None, region_styles=None, el
     elements = [replace(e, region=e.validate(source_shape, regions, prefix=f"elements[{i}]."))
                 if regions is not None else _checked(e, source_shape, i)
                 for i, e in enumerate(elements)]
-    styles = {_region_id(k, count, "region_styles"): s
+    styles = {check_region_id(k, count, "region_styles"): s
               for k, s in dict(region_styles or {}).items()}
     for rid, style in styles.items():
         if not isinstance(style, Style):
             raise DesignError(f"region_styles[{rid}] must be a Style, got "
                               f"{type(style).__name__}", field=f"region_styles.{rid}")
-    zero = sorted({_region_id(rid, count, "zero_field_regions") for rid in zero_field_regions})
+    zero = sorted({check_region_id(rid, count, "zero_field_regions") for rid in zero_field_regions})
     scaled = scale_elements(elements, source_shape, shape)
     if regions is None:
         return ResampledDesign(shape, None, styles, tuple(scaled), tuple(zero))
@@ -301,11 +301,3 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
 def _checked(element, shape, index):
     element.validate(shape, prefix=f"elements[{index}].")
     return element
-
-
-def _region_id(value, count, name):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
-            or not 0 <= value < count:
-        raise DesignError(f"{name}: unknown region id {value!r}; ids are 0 .. {count - 1}",
-                          field=name)
-    return int(value)

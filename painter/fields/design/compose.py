@@ -19,7 +19,13 @@ import numpy as np
 from ...imageio import check_image
 from ..diffusion import diffuse
 from ..tensor import EdgeField, edge_field
-from .elements import DesignError, check_number, region_labels, resolve_elements
+from .elements import (
+    DesignError,
+    check_number,
+    check_region_id,
+    region_labels,
+    resolve_elements,
+)
 from .tensors import add_elements
 
 __all__ = ["design_field"]
@@ -180,13 +186,7 @@ def design_field(image, *, elements=(), regions=None, zero_field_regions=(), bas
 def _region_set(ids, count, name):
     if isinstance(ids, (str, bytes)) or not hasattr(ids, "__iter__"):
         raise DesignError(f"{name} must be a collection of region ids", field=name)
-    out = set()
-    for rid in ids:
-        if isinstance(rid, bool) or not isinstance(rid, numbers.Integral) or not 0 <= rid < count:
-            raise DesignError(f"{name}: unknown region id {rid!r}; ids are 0 .. {count - 1}",
-                              field=name)
-        out.add(int(rid))
-    return out
+    return {check_region_id(rid, count, name) for rid in ids}
 
 
 def compose_field(image, resolved, labels, count, *, zero_field_regions, base, image_weight,

@@ -23,9 +23,10 @@ A design is a JSON list of objects::
 element) and either ``decay`` or ``radius`` (pixels; default radius
 :data:`DEFAULT_RADIUS`) are optional.
 
-The other modules of :mod:`painter.fields.design` share :func:`check_number`,
-:func:`region_labels`, :func:`as_element` and :func:`resolve_elements` (not
-re-exported by the package).  An element on a resized image is
+The other modules of :mod:`painter.fields.design` and :mod:`painter.studio`
+share :func:`check_number`, :func:`check_region_id`, :func:`region_labels`,
+:func:`as_element` and :func:`resolve_elements` (not re-exported by the
+package).  An element on a resized image is
 :func:`painter.fields.design.scale_elements`.
 """
 
@@ -81,6 +82,15 @@ def check_number(value, name, prefix=""):
     if not math.isfinite(value):
         raise DesignError(f"{field} must be finite, got {value!r}", field=field)
     return value
+
+
+def check_region_id(value, count, name):
+    """``value`` as a region id ``0 .. count - 1``, or a DesignError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
+            or not 0 <= value < count:
+        raise DesignError(f"{name}: unknown region id {value!r}; ids are 0 .. {count - 1}",
+                          field=name)
+    return int(value)
 
 
 @dataclass(frozen=True)
@@ -194,11 +204,7 @@ class DesignElement:
                 raise DesignError(f"{field} = {value!r} is outside the image "
                                   f"(-0.5 .. {size - 0.5})", field=field)
         if self.region is not None:
-            if self.region >= count:
-                field = _prefixed(prefix, "region")
-                raise DesignError(f"{field}: unknown region id {self.region}; ids are "
-                                  f"0 .. {count - 1}", field=field)
-            return self.region
+            return check_region_id(self.region, count, _prefixed(prefix, "region"))
         if labels is None:
             return 0
         col = min(max(math.floor(self.x + 0.5), 0), width - 1)
