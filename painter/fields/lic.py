@@ -228,12 +228,10 @@ def field_preview(image, field, *, max_size=512, alpha=0.6, length=15, seed=0):
     tensor = _tensor(field)
     if tensor.shape[:2] != image.shape[:2]:
         raise ValueError(f"field has shape {tensor.shape[:2]}, image {image.shape[:2]}")
-    if isinstance(max_size, bool) or not isinstance(max_size, numbers.Integral) or max_size < 1:
-        raise ValueError(f"max_size must be a positive integer, got {max_size!r}")
+    small_h, small_w = resized_shape(image.shape[:2], max_size)
     alpha = float(alpha)
     if not 0.0 <= alpha <= 1.0:
         raise ValueError(f"alpha must lie in [0, 1], got {alpha!r}")
-    small_h, small_w = resized_shape(image.shape[:2], max_size)
     if (small_h, small_w) != image.shape[:2]:
         size = (small_w, small_h)
         image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
