@@ -21,7 +21,9 @@ from painter.fields.design import (
     element_tensor,
     elements_from_json,
     elements_to_json,
+    points_to_source,
     preview_base,
+    scale_elements,
 )
 from painter.regions import RegionMap
 
@@ -460,10 +462,31 @@ def test_json_round_trip_and_errors():
     assert info.value.field == "elements[0].y"
 
 
-def test_scaled_element():
-    e = DesignElement.from_radius("wedge", 9.5, 19.5, 10.0)
-    s = e.scaled(0.5)
+def test_scaled_element_at_one_factor():
+    e = DesignElement.from_radius("wedge", 9.5, 19.5, 10.0, rotation=30.0, strength=2.0,
+                                  region=1)
+    (s,) = scale_elements([e], (40, 20), (20, 10))
     assert (s.x, s.y, s.radius) == pytest.approx((4.5, 9.5, 5.0))
+    assert (s.kind, s.rotation, s.strength, s.region) == ("wedge", 30.0, 2.0, 1)
+    assert e.x == 9.5                                         # the input is kept
+    with pytest.raises(ValueError, match="source_shape"):
+        scale_elements([e], (40, 0), (20, 10))
+    with pytest.raises(DesignError, match=r"elements\[0\]\.kind"):
+        scale_elements([{"kind": "spiral", "x": 1, "y": 1}], (40, 20), (20, 10))
+
+
+@pytest.mark.parametrize("shape", ODD_FULL_SHAPES, ids=shape_id)
+def test_points_to_source_inverts_scale_elements(shape):
+    small = (shape[0] // 3, shape[1] // 3 + 1)
+    elements = [DesignElement("node", x, y) for x, y in
+                ((0.0, 0.0), (shape[1] - 0.5, shape[0] - 0.5), (17.25, 40.5))]
+    scaled = scale_elements(elements, shape, small)
+    points = [{"x": e.x, "y": e.y, "kind": "other", "index": 1.0} for e in scaled]
+    back = points_to_source(points, shape, small)
+    for p, e in zip(back, elements):
+        assert (p["x"], p["y"]) == pytest.approx((e.x, e.y), abs=1e-3)
+    assert all(p["kind"] == "other" for p in back)
+    assert points[0]["x"] == scaled[0].x                      # the input is kept
 
 
 # -- LIC and preview -----------------------------------------------------------
@@ -549,6 +572,21 @@ def test_preview_base_gives_the_same_preview(astronaut_any):
     with pytest.raises(DesignError) as info:
         design_preview(img, elements=els, max_size=144, base=preview_base(img, max_size=100))
     assert info.value.field == "base"
+
+
+@pytest.mark.parametrize("shape", ODD_FULL_SHAPES, ids=shape_id)
+def test_design_preview_of_a_white_photo(shape):
+    """The preview reduced the photo with cv2.resize, whose area average of an
+    all-ones image is 1.0000002 in OpenCV 5, and the LIC preview's image check
+    then refused it; it now reduces with resize_to_max, as paintings do."""
+    white = np.ones(shape + (3,), np.float32)
+    e = DesignElement.from_radius("center", shape[1] / 2, shape[0] / 2, shape[0] / 4)
+    preview, _ = design_preview(white, elements=[e], max_size=100)
+    assert max(preview.shape[:2]) == 100
+    assert preview.min() >= 0 and preview.max() <= 1
+    base = preview_base(white, max_size=100)
+    again, _ = design_preview(white, elements=[e], max_size=100, base=base)
+    assert np.array_equal(preview, again)
 
 
 def test_painting_curves_around_a_center_on_a_flat_area():
