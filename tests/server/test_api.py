@@ -131,8 +131,11 @@ def test_paint_end_to_end(app, client, astronaut_png_any):
     assert response.headers["Location"] == queued["links"]["self"]
     assert queued["status"] in ("queued", "running")
     for kind in ("png", "svg", "strokes"):
-        if queued["status"] != "done":
-            assert_json_error(client.get(queued["links"][kind]), 409, "not_ready")
+        response = client.get(queued["links"][kind])
+        if response.status_code == 200:       # the worker was quicker than this request
+            assert client.get(queued["links"]["self"]).get_json()["status"] == "done"
+        else:
+            assert_json_error(response, 409, "not_ready")
     done = wait_for(client, queued["id"])
     assert done["status"] == "done", done
     assert done["progress"] == 1.0 and done["error"] is None
