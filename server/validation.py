@@ -14,10 +14,10 @@ from flask import current_app, request
 
 from .http import ApiError, bad_request, bad_value
 
-__all__ = ["read_json_object", "type_name", "as_int", "is_number", "check_style_shape",
-           "check_fields", "preset_and_style", "seed_field", "max_size_field",
-           "preview_size_field", "SEED_MAX", "MAX_SIZE_RANGE", "PREVIEW_MAX_SIZE",
-           "PREVIEW_SIZE_RANGE"]
+__all__ = ["read_json_object", "type_name", "as_int", "is_number", "check_params_shape",
+           "check_style_shape", "check_fields", "preset_and_style", "seed_field",
+           "max_size_field", "preview_size_field", "SEED_MAX", "MAX_SIZE_RANGE",
+           "PREVIEW_MAX_SIZE", "PREVIEW_SIZE_RANGE"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
 MAX_SIZE_RANGE = (16, 4096)
@@ -79,25 +79,50 @@ def is_number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
+def check_params_shape(params_cls, values, name="params"):
+    """400 for unknown fields and values of the wrong JSON type in a parameter object.
+
+    Parameters
+    ----------
+    params_cls : type
+        A :class:`painter.parameters.ParameterSet` class (a painter's parameters).
+    values : object
+        The request's (full or partial) parameters.
+    name : str
+        The field's path in the request, for messages and ``field``.
+
+    Ranges are not checked here: :meth:`ParameterSet.from_dict` answers those
+    (422).  A choice field takes an integer or one of its names.
+    """
+    from painter.parameters import parameters_of
+
+    info = {p.name: p for p in parameters_of(params_cls)}
+    if not isinstance(values, dict):
+        raise bad_request(f"'{name}' must be an object of {params_cls.kind}s, not "
+                          f"{type_name(values)}.", name)
+    for key, value in values.items():
+        field = f"{name}.{key}"
+        if key not in info:
+            raise bad_request(f"Unknown {params_cls.kind} {key!r}; known fields: "
+                              f"{', '.join(info)}.", field)
+        p = info[key]
+        if p.choices and isinstance(value, str):
+            continue                      # a name: checked against the choices (422)
+        if not is_number(value):
+            kind = "an integer" if p.integer else "a number"
+            names = f" or one of {', '.join(p.choices)}" if p.choices else ""
+            raise bad_request(f"'{field}' must be {kind}{names}, not {type_name(value)}.",
+                              field)
+        if p.integer and isinstance(value, float) and not (
+                math.isfinite(value) and value.is_integer()):
+            raise bad_request(f"'{field}' must be an integer, got {value!r}.", field)
+
+
 def check_style_shape(style, name="style"):
     """400 for unknown style fields and non-number values (``name``: the field's path)."""
     from painter.style import Style
 
-    info = {p["name"]: p for p in Style.parameter_info()}
-    if not isinstance(style, dict):
-        raise bad_request(f"'{name}' must be an object of style fields, not "
-                          f"{type_name(style)}.", name)
-    for key, value in style.items():
-        field = f"{name}.{key}"
-        if key not in info:
-            raise bad_request(f"Unknown style field {key!r}; known fields: "
-                              f"{', '.join(info)}.", field)
-        if not is_number(value):
-            kind = "an integer" if info[key]["integer"] else "a number"
-            raise bad_request(f"'{field}' must be {kind}, not {type_name(value)}.", field)
-        if info[key]["integer"] and isinstance(value, float) and not (
-                math.isfinite(value) and value.is_integer()):
-            raise bad_request(f"'{field}' must be an integer, got {value!r}.", field)
+    check_params_shape(Style, style, name)
 
 
 def check_fields(body, allowed, *, where=None):

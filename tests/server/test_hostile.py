@@ -166,6 +166,8 @@ def test_deeply_nested_json_is_400(client):
     ('{"image_id": "%s", "preset": "no-such-preset"}', "preset"),
     ('{"image_id": "%s", "ordering": "hsv:H(min)"}', "ordering"),
     ('{"image_id": "%s", "ordering": "../../etc"}', "ordering"),
+    ('{"image_id": "%s", "style": {"direction_source": "sideways"}}', "style.direction_source"),
+    ('{"image_id": "%s", "style": {"direction_source": 2}}', "style.direction_source"),
 ])
 def test_bad_values_are_422_naming_the_field(bare_client, astronaut_png, text, field):
     image = upload_ok(bare_client, astronaut_png)
@@ -191,6 +193,7 @@ def test_bad_values_are_422_naming_the_field(bare_client, astronaut_png, text, f
     ('{"image_id": "%s", "preset": ["impressionist"]}', "preset"),
     ('{"image_id": 12345, "x": "%s"}', "x"),
     ('{"image_ids": "%s"}', "image_ids"),
+    ('{"image_id": "%s", "style": {"direction_source": true}}', "style.direction_source"),
 ])
 def test_unknown_fields_and_wrong_types_are_400_naming_the_field(bare_client, astronaut_png,
                                                                  text, field):
@@ -198,6 +201,16 @@ def test_unknown_fields_and_wrong_types_are_400_naming_the_field(bare_client, as
     response = bare_client.post("/api/v1/paintings", data=text % image["id"],
                                 content_type="application/json")
     assert_json_error(response, 400, "invalid_request", field)
+
+
+@pytest.mark.parametrize("given, stored", [("gradient", 1), ("field", 0), (1, 1)])
+def test_a_choice_field_takes_its_name_or_its_number(bare_client, astronaut_png, given,
+                                                     stored):
+    image = upload_ok(bare_client, astronaut_png)
+    response = bare_client.post("/api/v1/paintings", json={
+        "image_id": image["id"], "preset": "van-gogh", "style": {"direction_source": given}})
+    assert response.status_code == 202, response.get_data(as_text=True)
+    assert response.get_json()["parameters"]["style"]["direction_source"] == stored
 
 
 def test_missing_image_id_and_non_object_bodies(bare_client):
