@@ -27,6 +27,7 @@ storage, never views; no module imports another's private names; the engine
 ``server.tokens``       ``POST /api/v1/tokens``
 ``server.images``       uploads and their pixels
 ``server.presets``      presets and their thumbnails
+``server.painters``     the painter registry: every painter, its parameters and schemas
 ``server.paintings``    painting jobs: views, service, worker, recovery, results, task
 ``server.regions``      segmentations, region styles, style-map previews
 ``server.field``        design elements and the field preview

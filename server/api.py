@@ -13,6 +13,7 @@ from flask import Blueprint, jsonify
 from .evolutions import views as evolutions
 from .field import views as field
 from .images import views as images
+from .painters import views as painters
 from .paintings import views as paintings
 from .presets import views as presets
 from .regions import views as regions
@@ -21,7 +22,7 @@ from .tokens import views as tokens
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
-for _feature in (tokens, images, presets, paintings, regions, field, evolutions):
+for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions):
     bp.register_blueprint(_feature.bp)
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from .evolutions import openapi as evolutions
 from .field import openapi as field
 from .images import openapi as images
+from .painters import openapi as painters
 from .paintings import openapi as paintings
 from .presets import openapi as presets
 from .regions import openapi as regions
@@ -20,7 +21,7 @@ from .tokens import openapi as tokens
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
-FEATURES = (tokens, images, presets, paintings, regions, field, evolutions)
+FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions)
 
 
 def _schemas():
@@ -63,7 +64,11 @@ def openapi_document():
     paths, schemas = {}, dict(_schemas())
     for feature in FEATURES:
         paths.update(feature.paths())
-        schemas.update(feature.schemas())
+        theirs = feature.schemas()
+        clash = sorted(set(theirs) & set(schemas))
+        if clash:       # e.g. a new painter whose schema names another's
+            raise RuntimeError(f"{feature.__name__} redefines the schemas {clash}")
+        schemas.update(theirs)
     paths.update(_paths())
     return {
         "openapi": "3.1.0",

@@ -6,10 +6,12 @@ features' ``schemas()`` and ``paths()``, which are written with these.
 
 from __future__ import annotations
 
+import re
+
 from .http import ID_PATTERN
 
 __all__ = ["ID", "NULLABLE_TIME", "BINARY", "LOCATION", "ERROR_TEXT", "ref", "json_content",
-           "errors", "ok", "file_response", "id_param"]
+           "errors", "ok", "file_response", "id_param", "painter_schema_name"]
 
 ID = {"type": "string", "pattern": ID_PATTERN,
       "description": "Random 128-bit id, 32 lowercase hex digits."}
@@ -60,6 +62,13 @@ def file_response(description, media_type):
     """A file download: 200 with the bytes, 304 when the ETag matched."""
     return {"200": {"description": description, "content": {media_type: {"schema": BINARY}}},
             "304": {"description": "Not modified (ETag matched)."}}
+
+
+def painter_schema_name(painter, suffix):
+    """The name of a component schema of the registered painter ``painter``:
+    ``painter_schema_name("segmentation", "Params") == "SegmentationParams"``."""
+    camel = "".join(part[:1].upper() + part[1:] for part in re.split(r"[^A-Za-z0-9]+", painter))
+    return f"{camel}{suffix}"
 
 
 def id_param(name, description):

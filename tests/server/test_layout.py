@@ -99,7 +99,7 @@ def test_the_engine_never_imports_the_server():
 
 
 def test_every_feature_reads_views_service_openapi():
-    for feature in ("tokens", "images", "presets", "paintings", "regions", "field",
+    for feature in ("tokens", "images", "presets", "painters", "paintings", "regions", "field",
                     "evolutions"):
         assert f"server.{feature}.views" in SERVER
         assert f"server.{feature}.openapi" in SERVER
