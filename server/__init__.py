@@ -15,7 +15,7 @@ storage, never views; no module imports another's private names; the engine
 
 ``server.config``       default settings, the instance secret key
 ``server.models``       database tables
-``server.db``           the database resource, ids, blobs
+``server.db``           the database resource, ids, blobs, the schema upgrade at startup
 ``server.identity``     session owners and API tokens
 ``server.errors``       the JSON error format and its handlers
 ``server.http``         what every view shares: ownership, errors, timestamps, files

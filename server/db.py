@@ -4,24 +4,33 @@ application context (Flask's ``get_x()`` / ``init_app(app)`` pattern).
 SQLite in the instance folder is the default; ``DATABASE_URL`` (environment
 ``PAINTERLY_DATABASE_URL``) selects another database, e.g.
 ``postgresql://user@host/db`` (driven by psycopg 3).
+
+Users keep their database between versions, so starting an app also brings an
+older database up to the models (:func:`upgrade_schema`): missing tables are
+created and missing columns added, nothing else is ever changed.
 """
 
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import re
 import secrets
 
 from flask import current_app, g
-from sqlalchemy import create_engine, event, select
+from sqlalchemy import create_engine, event, inspect, select
 from sqlalchemy.engine import make_url
+from sqlalchemy.exc import DatabaseError
 from sqlalchemy.orm import sessionmaker
+from sqlalchemy.schema import CreateColumn
 
 from .models import Base, Blob
 
 __all__ = ["Database", "init_app", "get_db", "database", "new_id", "is_id", "ID_RE",
-           "store_blob", "read_blob"]
+           "store_blob", "read_blob", "upgrade_schema"]
+
+log = logging.getLogger(__name__)
 
 #: Resource ids: 32 lowercase hex digits.
 ID_RE = re.compile(r"[0-9a-f]{32}")
@@ -77,13 +86,63 @@ class Database:
         self.sessionmaker = sessionmaker(self.engine, expire_on_commit=False)
 
     def create_all(self):
+        """Create the missing tables and add the missing columns (idempotent)."""
         Base.metadata.create_all(self.engine)
+        upgrade_schema(self.engine)
 
     def session(self):
         return self.sessionmaker()
 
     def dispose(self, *, close=True):
         self.engine.dispose(close=close)
+
+
+def _missing_columns(engine, table):
+    present = {c["name"] for c in inspect(engine).get_columns(table.name)}
+    return [column for column in table.columns if column.name not in present]
+
+
+def upgrade_schema(engine, metadata=Base.metadata):
+    """Add the columns of ``metadata``'s tables that the database lacks.
+
+    ``metadata.create_all`` creates missing tables but leaves existing ones
+    alone; a database made by an older version lacks the columns added since
+    (e.g. ``jobs.painter`` and ``jobs.params``).  Each is added with
+    ``ALTER TABLE ... ADD COLUMN`` as the model declares it (type, server
+    default, NOT NULL), which SQLite and PostgreSQL both do in place.
+    Idempotent, and safe when several processes start at once: a column
+    another process added meanwhile is no error.
+
+    Returns
+    -------
+    list of str
+        ``"table.column"`` of every column added.
+
+    Raises
+    ------
+    RuntimeError
+        For a missing NOT NULL column without a server default, which no
+        existing row could fill.
+    """
+    added = []
+    for table in metadata.sorted_tables:
+        for column in _missing_columns(engine, table):
+            if not column.nullable and column.server_default is None:
+                raise RuntimeError(f"cannot add column {table.name}.{column.name} to an "
+                                   "existing database: it is NOT NULL without a server "
+                                   "default")
+            spec = CreateColumn(column).compile(dialect=engine.dialect)
+            name = engine.dialect.identifier_preparer.format_table(table)
+            try:
+                with engine.begin() as conn:
+                    conn.exec_driver_sql(f"ALTER TABLE {name} ADD COLUMN {spec}")
+            except DatabaseError:
+                if column.name in {c.name for c in _missing_columns(engine, table)}:
+                    raise
+                continue                  # another process added it first
+            log.warning("database upgraded: added column %s.%s", table.name, column.name)
+            added.append(f"{table.name}.{column.name}")
+    return added
 
 
 def init_app(app):

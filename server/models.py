@@ -15,8 +15,8 @@ nothing but a database URL and a broker URL in common:
     An uploaded photo: its owner, size and the blob holding the PNG.
 ``jobs``
     A painting job and the source of truth about it: status, progress, stage,
-    error, timestamps, the full parameters and the seed, the attempt counter
-    and the current attempt's ``claim``.
+    error, timestamps, the painter and its full parameters, the seed, the
+    attempt counter and the current attempt's ``claim``.
 ``results``
     The blobs a finished job produced, one per ``(job_id, kind)``; the
     primary key makes writing a result idempotent.
@@ -165,7 +165,13 @@ class Job(Base):
     attempts: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
     claim: Mapped[str | None] = mapped_column(String(ID_LENGTH))
     worker: Mapped[str | None] = mapped_column(String(255))
-    # Full parameters: the style is stored complete, not as overrides.
+    # The painter (painter.painters.registry) and its full parameters, not overrides;
+    # see server.paintings.stored for rows from before the registry (params null).
+    painter: Mapped[str] = mapped_column(String(64), nullable=False, default="layered",
+                                         server_default="layered")
+    params: Mapped[dict | None] = mapped_column(JSON)
+    # The preset the parameters started from ('' for none), and for the layered painter
+    # its full style (the same as params; {} for other painters).
     preset: Mapped[str] = mapped_column(String(64), nullable=False)
     style: Mapped[dict] = mapped_column(JSON, nullable=False)
     seed: Mapped[int] = mapped_column(BigInteger, nullable=False)
@@ -175,8 +181,9 @@ class Job(Base):
     # Region styles and field design: {"regions", "elements", "zero_field_regions"}
     # (validated, styles complete), or null for a single-style painting.
     design: Mapped[dict | None] = mapped_column(JSON)
-    # The eight parameters of the segmentation-based painter (painter.painters.segmentation)
-    # for a painting finished from an evolution, or null (``style`` is unused then).
+    # Before the registry: the eight parameters of the segmentation-based painter for a
+    # painting finished from an evolution, or null.  Read for old rows only; new jobs
+    # say painter='segmentation' and params.
     segmentation: Mapped[dict | None] = mapped_column(JSON)
     # Filled in when the job is done.
     timings: Mapped[dict | None] = mapped_column(JSON)

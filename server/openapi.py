@@ -74,9 +74,10 @@ def openapi_document():
         "openapi": "3.1.0",
         "info": {
             "title": "Painterly API", "version": "1.0.0",
-            "description": "Turn photos into stroke-based paintings. Upload an image, start "
-                           "a painting with a preset and optional style overrides, poll it, "
-                           "download PNG, SVG or the stroke list. Every error is "
+            "description": "Turn photos into stroke-based paintings. Upload an image, pick "
+                           "a painter (GET /api/v1/painters), start a painting with one of "
+                           "its presets and optional parameters, poll it, download PNG, SVG "
+                           "or the stroke list. Every error is "
                            "{\"error\": {\"code\", \"message\"}}.",
         },
         "security": [{}, {"bearerAuth": []}, {"sessionCookie": []}],

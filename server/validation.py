@@ -15,8 +15,8 @@ from flask import current_app, request
 from .http import ApiError, bad_request, bad_value
 
 __all__ = ["read_json_object", "type_name", "as_int", "is_number", "check_params_shape",
-           "check_style_shape", "check_fields", "preset_and_style", "seed_field",
-           "max_size_field", "preview_size_field", "SEED_MAX", "MAX_SIZE_RANGE",
+           "check_style_shape", "check_fields", "preset_and_style", "painter_field",
+           "seed_field", "max_size_field", "preview_size_field", "SEED_MAX", "MAX_SIZE_RANGE",
            "PREVIEW_MAX_SIZE", "PREVIEW_SIZE_RANGE"]
 
 SEED_MAX = 2**53 - 1          # the largest integer a JavaScript client keeps exactly
@@ -135,8 +135,15 @@ def check_fields(body, allowed, *, where=None):
                               f"{', '.join(allowed)}.", field)
 
 
-def preset_and_style(body):
-    """The ``preset`` (default impressionist) and ``style`` overrides of a body.
+def preset_and_style(body, field="style"):
+    """The ``preset`` (default impressionist) and the style overrides of a body.
+
+    Parameters
+    ----------
+    body : dict
+    field : str
+        The field holding the overrides (``style``, or ``params`` for a
+        layered painting).
 
     Returns
     -------
@@ -154,14 +161,29 @@ def preset_and_style(body):
         preset = get_preset(preset_name)
     except StyleError as exc:
         raise bad_value(str(exc), "preset") from None
-    overrides = body.get("style", {})
-    check_style_shape(overrides)
+    overrides = body.get(field, {})
+    check_style_shape(overrides, field)
     try:
         style = Style.from_dict(overrides, base=preset.style)
     except StyleError as exc:
-        field = f"style.{exc.field}" if exc.field else "style"
-        raise bad_value(str(exc), field) from None
+        where = f"{field}.{exc.field}" if exc.field else field
+        raise bad_value(str(exc), where) from None
     return preset, style
+
+
+def painter_field(body, *, default):
+    """The :class:`~painter.painters.registry.PainterSpec` named by ``body["painter"]``
+    (``default`` when absent): 400 for a non-string, 422 listing the known ones."""
+    from painter.painters.registry import available_painters
+
+    name = body.get("painter", default)
+    if not isinstance(name, str):
+        raise bad_request(f"'painter' must be a string, not {type_name(name)}.", "painter")
+    painters = available_painters()
+    if name not in painters:
+        raise bad_value(f"Unknown painter {name[:80]!r}; known painters: "
+                        f"{', '.join(painters)}.", "painter")
+    return painters[name]
 
 
 def seed_field(body):

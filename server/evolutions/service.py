@@ -18,7 +18,7 @@ from ..http import conflict, iso, queue_unavailable
 from ..identity import ensure_owner
 from ..models import Evolution, EvolutionCandidate, utcnow
 from ..paintings import service as paintings
-from .ga import SEGMENTATION_SPACE, history, load_ga, load_space, new_ga
+from .ga import history, load_ga, load_space, new_ga
 from .tasks import EVOLVE_TASK
 
 __all__ = ["start", "rate", "undo", "finish", "current_candidates", "publish"]
@@ -103,26 +103,25 @@ def undo(evo):
 
 
 def finish(evo, genome, max_size):
-    """Paint ``genome`` (or, for None, the GA's best) at full size as a painting job.
+    """Paint ``genome`` (or, for None, the GA's best) at full size as a painting job
+    of the session's painter, with the parameters the genome stands for.
 
     Returns
     -------
     Job
         Queued and handed to the workers (503 if the broker refused it).
     """
-    from painter.style import Style
-
     space = load_space(evo)
     if genome is None:
         genome = load_ga(evo).best().tolist()
     decoded = space.decode(genome)
     if space.kind == "segmentation":
-        preset, style, segmentation = SEGMENTATION_SPACE, Style().to_dict(), decoded
+        painter, params, preset = "segmentation", decoded, None
     else:
-        preset, style, segmentation = evo.space, decoded.to_dict(), None
-    job = paintings.create_job(evo.owner_id, evo.image_id, preset=preset, style=style,
-                               seed=evo.seed, max_size=max_size, ordering="random",
-                               lighting=True, segmentation=segmentation)
+        painter, params, preset = "layered", decoded.to_dict(), evo.space
+    job = paintings.create_job(evo.owner_id, evo.image_id, painter=painter, params=params,
+                               preset=preset, seed=evo.seed, max_size=max_size,
+                               ordering="random", lighting=True)
     db = get_db()
     db.execute(update(Evolution).where(Evolution.id == evo.id)
                .values(painting_id=job.id, updated_at=utcnow()))

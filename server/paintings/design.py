@@ -95,7 +95,9 @@ def design_parameters(design, *, shape, region_map, preset, base_style):
 
 
 def painting_design(params, image):
-    """Check a painting request's design inputs against its image (404 / 422).
+    """Check a (layered) painting request's design inputs against its image (404 / 422).
+
+    ``params`` is :func:`server.paintings.validation.painting_parameters`' answer.
 
     Returns
     -------
@@ -116,7 +118,7 @@ def painting_design(params, image):
                                  field="regions.segmentation_id")
         region_map = load_region_map(get_db(), seg)
     out = design_parameters(design, shape=(image.height, image.width), region_map=region_map,
-                            preset=params["preset"], base_style=Style.from_dict(params["style"]))
+                            preset=params["preset"], base_style=Style.from_dict(params["params"]))
     if not (out["regions"] or out["elements"] or out["zero_field_regions"]):
         return None
     out["labels_blob_id"] = None if seg is None else seg.blob_id

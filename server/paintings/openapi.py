@@ -3,6 +3,7 @@ painting request (schemas of the regions and field features, by reference)."""
 
 from __future__ import annotations
 
+from ..painters.openapi import overrides_ref, params_ref
 from ..schema import (
     ID,
     LOCATION,
@@ -12,44 +13,26 @@ from ..schema import (
     id_param,
     json_content,
     ok,
+    painter_schema_name,
     ref,
 )
+from .stored import LAYERED
 
 __all__ = ["schemas", "paths"]
 
 
 def schemas():
-    from painter.style import PRESETS
+    from painter.painters.registry import available_painters
 
-    from ..validation import MAX_SIZE_RANGE, SEED_MAX
-    from .validation import ORDERING_PATTERN
-
-    preset_names = list(PRESETS)
-    return {
+    painters = available_painters()
+    out = {
         "PaintingRequest": {
-            "type": "object", "required": ["image_id"], "additionalProperties": False,
-            "properties": {
-                "image_id": ID,
-                "preset": {"type": "string", "enum": preset_names, "default": "impressionist"},
-                "style": {**ref("StyleOverrides"),
-                          "description": "Overrides of the preset's style. Also needed: "
-                                         "min_length <= max_length, and stroke_size / "
-                                         "2^layers >= 0.5 (else 422)."},
-                "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
-                         "description": "Random when omitted; the same seed and parameters "
-                                        "give the same painting."},
-                "max_size": {"type": "integer", "minimum": MAX_SIZE_RANGE[0],
-                             "maximum": MAX_SIZE_RANGE[1], "default": 1024,
-                             "description": "Longest side of the painting in pixels (the "
-                                            "photo is never enlarged)."},
-                "ordering": {"type": "string", "default": "random",
-                             "pattern": ORDERING_PATTERN,
-                             "description": "random, rgb-min, rgb-max or "
-                                            "hsv:H(min|max|warm|cool)S(min|max)V(min|max) "
-                                            "in any letter order, optional @<hue cut deg>."},
-                "lighting": {"type": "boolean", "default": True},
-                **_design_request_properties(),
-            }},
+            "oneOf": [ref(painter_schema_name(name, "PaintingRequest")) for name in painters],
+            "description": "A painting of one of the registered painters (GET "
+                           "/api/v1/painters), by 'painter' (default 'layered'): its "
+                           "'params' (full or partial) over its 'preset' or its defaults, "
+                           "and the options it takes; a field it does not take is a 400 "
+                           "naming it."},
         "Painting": {
             "type": "object",
             "required": ["id", "status", "progress", "stage", "error", "created_at",
@@ -71,15 +54,24 @@ def schemas():
                                            "(decode + engine) and server_encode."},
                 "parameters": {
                     "type": "object",
-                    "required": ["image_id", "preset", "style", "seed", "max_size",
-                                 "ordering", "lighting"],
-                    "properties": {"image_id": ID, "preset": {"type": "string"},
-                                   "style": ref("Style"),
-                                   "seed": {"type": "integer", "minimum": 0},
-                                   "max_size": {"type": "integer"},
-                                   "ordering": {"type": "string"},
-                                   "lighting": {"type": "boolean"},
-                                   **_design_parameter_properties()}},
+                    "required": ["image_id", "painter", "params", "preset", "style", "seed",
+                                 "max_size", "ordering", "lighting"],
+                    "properties": {
+                        "image_id": ID, "painter": ref("PainterName"),
+                        "params": {"anyOf": [params_ref(name) for name in painters],
+                                   "description": "The painter's full parameters."},
+                        "preset": {"type": ["string", "null"],
+                                   "description": "The preset they started from."},
+                        "style": {"oneOf": [{"type": "null"}, ref("Style")],
+                                  "description": "The layered painter's params (the same "
+                                                 "object); null for other painters."},
+                        "seed": {"type": "integer", "minimum": 0},
+                        "max_size": {"type": "integer"},
+                        "ordering": {"type": ["string", "null"],
+                                     "description": "Null for a painter that takes none."},
+                        "lighting": {"type": ["boolean", "null"],
+                                     "description": "Null for a painter that takes none."},
+                        **_design_parameter_properties()}},
                 "stroke_count": {"type": ["integer", "null"], "minimum": 0},
                 "width": {"type": ["integer", "null"], "minimum": 1},
                 "height": {"type": ["integer", "null"], "minimum": 1},
@@ -93,6 +85,56 @@ def schemas():
                          "properties": {"paintings": {"type": "array",
                                                       "items": ref("Painting")}}},
     }
+    for name, spec in painters.items():
+        out[painter_schema_name(name, "PaintingRequest")] = _request(spec)
+    return out
+
+
+def _request(spec):
+    """The painting request of one painter: only the fields it takes."""
+    from ..validation import MAX_SIZE_RANGE, SEED_MAX
+    from .validation import OPTION_FIELDS, ORDERING_PATTERN, takes
+
+    layered = spec.name == LAYERED
+    props = {"image_id": ID,
+             "painter": {"type": "string", "enum": [spec.name],
+                         **({"default": LAYERED} if layered else {})}}
+    if spec.presets:
+        props["preset"] = {"type": "string", "enum": list(spec.presets),
+                           **({"default": "impressionist"} if layered else {}),
+                           "description": "The painter's preset that 'params' override."}
+    rules = (" Also needed: min_length <= max_length, and stroke_size / 2^layers >= 0.5 "
+             "(else 422)." if layered else "")
+    props["params"] = {**overrides_ref(spec.name),
+                       "description": "The painter's parameters, full or partial, over its "
+                                      f"preset (or its defaults).{rules}"}
+    if layered:
+        props["style"] = {**ref("StyleOverrides"),
+                          "description": "The layered painter's parameters under their older "
+                                         f"name: the same as 'params' (not both).{rules}"}
+    props["seed"] = {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
+                     "description": "Random when omitted; the same seed and parameters give "
+                                    "the same painting."}
+    props["max_size"] = {"type": "integer", "minimum": MAX_SIZE_RANGE[0],
+                         "maximum": MAX_SIZE_RANGE[1], "default": 1024,
+                         "description": "Longest side of the painting in pixels (the photo "
+                                        "is never enlarged)."}
+    options = {
+        "ordering": {"type": "string", "default": "random", "pattern": ORDERING_PATTERN,
+                     "description": "random, rgb-min, rgb-max or "
+                                    "hsv:H(min|max|warm|cool)S(min|max)V(min|max) in any "
+                                    "letter order, optional @<hue cut deg>."},
+        "lighting": {"type": "boolean", "default": True},
+        **_design_request_properties(),
+    }
+    props.update({field: options[field] for field in OPTION_FIELDS if takes(spec, field)})
+    request = {"type": "object", "additionalProperties": False,
+               "required": ["image_id"] if layered else ["image_id", "painter"],
+               "description": f"A painting by the painter {spec.name!r} ({spec.label}).",
+               "properties": props}
+    if layered:
+        request["not"] = {"required": ["style", "params"]}
+    return request
 
 
 def paths():

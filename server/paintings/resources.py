@@ -6,8 +6,27 @@ from flask import jsonify, url_for
 
 from ..http import iso
 from .design import public_design
+from .stored import LAYERED, stored_painting
 
 __all__ = ["painting_resource", "accepted"]
+
+
+def _parameters(job):
+    """What the job paints with: painter, params, preset (and, for the layered painter,
+    ``style``, the same as ``params``); ``ordering`` and ``lighting`` are null for a
+    painter that does not take them."""
+    from painter.painters.registry import available_painters
+
+    stored = stored_painting(job)
+    spec = available_painters().get(stored.painter)
+    options = spec.options if spec is not None else {"ordering", "lighting"}
+    return {"image_id": job.image_id, "painter": stored.painter, "params": stored.params,
+            "preset": stored.preset,
+            "style": stored.params if stored.painter == LAYERED else None,
+            "seed": job.seed, "max_size": job.max_size,
+            "ordering": job.ordering if "ordering" in options else None,
+            "lighting": job.lighting if "lighting" in options else None,
+            **public_design(job.design)}
 
 
 def painting_resource(job):
@@ -27,9 +46,7 @@ def painting_resource(job):
         "started_at": iso(job.started_at),
         "finished_at": iso(job.finished_at),
         "timings": job.timings,
-        "parameters": {"image_id": job.image_id, "preset": job.preset, "style": job.style,
-                       "seed": job.seed, "max_size": job.max_size, "ordering": job.ordering,
-                       "lighting": job.lighting, **public_design(job.design)},
+        "parameters": _parameters(job),
         "stroke_count": job.stroke_count,
         "width": job.width,
         "height": job.height,

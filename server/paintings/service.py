@@ -15,6 +15,7 @@ from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import get_db, new_id
 from ..http import queue_unavailable
 from ..models import ACTIVE_STATUSES, Blob, Job, Result, utcnow
+from .stored import columns
 from .tasks import PAINT_TASK
 
 __all__ = ["create_job", "enqueue", "submit", "fail_unqueued", "cancel_job", "delete_job"]
@@ -22,21 +23,33 @@ __all__ = ["create_job", "enqueue", "submit", "fail_unqueued", "cancel_job", "de
 log = logging.getLogger(__name__)
 
 
-def create_job(owner_id, image_id, *, preset, style, seed, max_size, ordering, lighting,
-               design=None, segmentation=None):
+def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, ordering,
+               lighting, design=None):
     """Insert a queued job (committed) and return it; call :func:`submit` next.
 
-    ``design``: the checked region styles and field design
-    (:func:`server.paintings.design.painting_design`), or None.
-    ``segmentation``: the eight parameters of the segmentation-based painter
-    (a painting finished from an evolution), or None.
+    Parameters
+    ----------
+    owner_id, image_id : str
+    painter : str
+        A registered painter's name.
+    params : dict
+        Its full parameters (validated).
+    preset : str or None
+        The preset they started from.
+    seed, max_size : int
+    ordering : str
+    lighting : bool
+        Stored for every painter; the worker passes them to those that take them.
+    design : dict, optional
+        The checked region styles and field design of a layered painting
+        (:func:`server.paintings.design.painting_design`).
     """
     db = get_db()
     now = utcnow()
     job = Job(id=new_id(), owner_id=owner_id, image_id=image_id, status="queued",
-              progress=0.0, created_at=now, queued_at=now, preset=preset, style=style,
-              seed=seed, max_size=max_size, ordering=ordering, lighting=lighting,
-              design=design, segmentation=segmentation)
+              progress=0.0, created_at=now, queued_at=now, seed=seed, max_size=max_size,
+              ordering=ordering, lighting=lighting, design=design,
+              **columns(painter, params, preset))
     db.add(job)
     db.commit()
     return job

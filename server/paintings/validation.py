@@ -9,17 +9,75 @@ import re
 from ..http import bad_request, bad_value
 from ..validation import (
     check_fields,
+    check_params_shape,
     max_size_field,
+    painter_field,
     preset_and_style,
     seed_field,
     type_name,
 )
 from .design import check_design_shape
+from .stored import LAYERED
 
-__all__ = ["painting_parameters", "ORDERING_PATTERN", "PAINTING_FIELDS"]
+__all__ = ["painting_parameters", "painter_params", "takes",
+           "ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
 
-PAINTING_FIELDS = ("image_id", "preset", "style", "seed", "max_size", "ordering", "lighting",
-                   "regions", "elements", "zero_field_regions")
+PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
+                   "ordering", "lighting", "regions", "elements", "zero_field_regions")
+
+#: Request fields that are painter options, and the registry options each needs
+#: (:data:`painter.painters.registry.OPTIONS`).
+OPTION_FIELDS = {"ordering": ("ordering",), "lighting": ("lighting",),
+                 "regions": ("regions", "style_map"), "elements": ("field",),
+                 "zero_field_regions": ("field",)}
+#: The design inputs: region styles and the designed field are the layered
+#: painter's (:func:`painter.studio.paint_designed` paints them).
+DESIGN_FIELDS = ("regions", "elements", "zero_field_regions")
+
+
+def takes(spec, field):
+    """Whether the painter ``spec`` (a PainterSpec) takes the request field ``field``."""
+    if field in DESIGN_FIELDS and spec.name != LAYERED:
+        return False
+    return all(option in spec.options for option in OPTION_FIELDS[field])
+
+
+def painter_params(body, spec):
+    """The preset and full parameters a body gives the painter ``spec``.
+
+    ``params`` (full or partial) override the painter's ``preset`` or its
+    defaults.  For the layered painter the preset defaults to impressionist
+    and ``style`` is another name of ``params`` (giving both is a 400);
+    other painters take no ``style``.
+
+    Returns
+    -------
+    (str or None, dict)
+        The preset's name and the full parameters as JSON.
+    """
+    from painter.errors import StyleError
+
+    if spec.name == LAYERED:
+        if "style" in body and "params" in body:
+            raise bad_request("Give the layered painter's parameters as 'params' or as "
+                              "'style', not both.", "params")
+        preset, style = preset_and_style(body, "params" if "params" in body else "style")
+        return preset.name, style.to_dict()
+    if "style" in body:
+        raise bad_request(f"'style' holds the layered painter's parameters; painter "
+                          f"{spec.name!r} takes 'params'.", "style")
+    preset = body.get("preset")
+    if preset is not None and not isinstance(preset, str):
+        raise bad_request(f"'preset' must be a string, not {type_name(preset)}.", "preset")
+    overrides = body.get("params", {})
+    check_params_shape(spec.params, overrides, "params")
+    try:
+        params = spec.make_params(overrides, preset=preset)
+    except StyleError as exc:
+        field = ("preset" if exc.field == "preset" else
+                 f"params.{exc.field}" if exc.field else "params")
+        raise bad_value(str(exc), field) from None
+    return preset, params.to_dict()
 
 
 def _ordering_pattern():
@@ -42,12 +100,11 @@ def painting_parameters(body):
     Returns
     -------
     dict
-        ``image_id``, ``preset`` (name), ``style`` (the full style as a dict),
-        ``seed`` (int or None), ``max_size``, ``ordering`` (canonical text) and
-        ``lighting``.
+        ``image_id``, ``painter`` (name), ``preset`` (name or None),
+        ``params`` (the painter's full parameters as a dict), ``seed`` (int or
+        None), ``max_size``, ``ordering`` (canonical text), ``lighting`` and
+        ``design`` (the design inputs' shape, or None).
     """
-    from painter.order import parse_ordering
-
     check_fields(body, PAINTING_FIELDS)
     if "image_id" not in body:
         raise bad_request("'image_id' is required.", "image_id")
@@ -55,13 +112,30 @@ def painting_parameters(body):
     if not isinstance(image_id, str):
         raise bad_request(f"'image_id' must be a string, not {type_name(image_id)}.",
                           "image_id")
-
-    preset, style = preset_and_style(body)
+    spec = painter_field(body, default=LAYERED)
+    for field in OPTION_FIELDS:
+        if field in body and not takes(spec, field):
+            takes_now = [f for f in OPTION_FIELDS if takes(spec, f)]
+            raise bad_request(f"painter {spec.name!r} does not take {field} (it takes: "
+                              f"{', '.join(takes_now) or 'none of the options'}).", field)
+    preset, params = painter_params(body, spec)
     seed = seed_field(body)
-
     max_size = max_size_field(body)
+    ordering = _ordering(body.get("ordering", "random"))
+    lighting = body.get("lighting", True)
+    if not isinstance(lighting, bool):
+        raise bad_request(f"'lighting' must be a boolean, not {type_name(lighting)}.",
+                          "lighting")
+    design = check_design_shape(body)
+    return {"image_id": image_id, "painter": spec.name, "preset": preset, "params": params,
+            "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting,
+            "design": design}
 
-    ordering = body.get("ordering", "random")
+
+def _ordering(ordering):
+    """The canonical text of a request's ``ordering`` (400 / 422)."""
+    from painter.order import parse_ordering
+
     if not isinstance(ordering, str):
         raise bad_request(f"'ordering' must be a string, not {type_name(ordering)}.",
                           "ordering")
@@ -71,15 +145,6 @@ def painting_parameters(body):
                         "V(min|max) in any order, with an optional @<hue cut in [0, 360)>.",
                         "ordering")
     try:
-        ordering = parse_ordering(ordering).to_string()
+        return parse_ordering(ordering).to_string()
     except ValueError as exc:
         raise bad_value(f"Invalid 'ordering': {exc}", "ordering") from None
-
-    lighting = body.get("lighting", True)
-    if not isinstance(lighting, bool):
-        raise bad_request(f"'lighting' must be a boolean, not {type_name(lighting)}.",
-                          "lighting")
-    design = check_design_shape(body)
-    return {"image_id": image_id, "preset": preset.name, "style": style.to_dict(),
-            "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting,
-            "design": design}

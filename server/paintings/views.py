@@ -31,10 +31,10 @@ def post_painting():
     image = owned(Image, params["image_id"], "image", field="image_id")
     seed = params["seed"] if params["seed"] is not None else secrets.randbits(32)
     design = painting_design(params, image)
-    job = service.create_job(owner_id, image.id, preset=params["preset"],
-                             style=params["style"], seed=seed, max_size=params["max_size"],
-                             ordering=params["ordering"], lighting=params["lighting"],
-                             design=design)
+    job = service.create_job(owner_id, image.id, painter=params["painter"],
+                             params=params["params"], preset=params["preset"], seed=seed,
+                             max_size=params["max_size"], ordering=params["ordering"],
+                             lighting=params["lighting"], design=design)
     service.submit(job)
     return accepted(job)
 

@@ -35,6 +35,7 @@ from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
 from ..regions.service import stored_region_map
 from .results import encode_painting, store_results
+from .stored import LAYERED, stored_painting
 
 __all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
 
@@ -188,31 +189,32 @@ class Heartbeat:
 
 
 def _paint(job, reporter):
-    """Decode the job's image and run the engine; returns the Painting."""
+    """Decode the job's image and run its painter; returns the Painting.
+
+    The layered painter paints through :func:`painter.studio.paint_designed`
+    (region styles, designed field); every other painter through the
+    registry, on the photo reduced to ``max_size``.
+    """
     from painter.imageio import resize_to_max
+    from painter.painters.registry import get_painter, paint_with
     from painter.studio import paint_designed
     from painter.style import Style
 
     db = get_db()
     image = db.get(Image, job.image_id)
+    stored = stored_painting(job)
+    spec = get_painter(stored.painter)
     reporter(0.0, "loading")
     pixels = image_pixels(image)
-    if job.segmentation is not None:      # finished from an evolution (issue 6)
-        from painter.painters.segmentation import (
-            SegmentationParams,
-            paint_segmented,
-            prepare,
-        )
-
-        reporter(0.05, "segmentation")
-        return paint_segmented(prepare(resize_to_max(pixels, job.max_size),
-                                       max_size=job.max_size),
-                               SegmentationParams.from_dict(job.segmentation), seed=job.seed,
-                               ordering=job.ordering, lighting=job.lighting,
-                               progress=reporter)
-    return paint_designed(pixels, Style.from_dict(job.style), seed=job.seed,
-                          max_size=job.max_size, ordering=job.ordering, lighting=job.lighting,
-                          progress=reporter, **_design_inputs(db, job.design, image))
+    if spec.name == LAYERED:
+        return paint_designed(pixels, Style.from_dict(stored.params), seed=job.seed,
+                              max_size=job.max_size, ordering=job.ordering,
+                              lighting=job.lighting, progress=reporter,
+                              **_design_inputs(db, job.design, image))
+    options = {"ordering": job.ordering, "lighting": job.lighting}
+    return paint_with(spec, resize_to_max(pixels, job.max_size), stored.params, seed=job.seed,
+                      progress=reporter,
+                      **{k: v for k, v in options.items() if k in spec.options})
 
 
 def _design_inputs(db, design, image):

@@ -10,6 +10,7 @@ from flask import Blueprint, current_app, jsonify, request, url_for
 from ..db import get_db, new_id, read_blob
 from ..http import ApiError, bad_request, bad_value, blob_response, iso, owned
 from ..models import Image, Job, Segmentation, utcnow
+from ..paintings.stored import LAYERED, stored_painting
 from ..validation import (
     check_fields,
     preset_and_style,
@@ -224,9 +225,10 @@ def get_painting_style_map(painting_id):
     if "param" not in request.args:
         raise bad_request("The query parameter 'param' is required.", "param")
     param = style_param(request.args["param"])
-    if job.segmentation is not None:
-        raise ApiError(404, "not_found", "This painting was made by the segmentation-based "
-                       "painter (from an evolution); it has no style map.")
+    stored = stored_painting(job)
+    if stored.painter != LAYERED:
+        raise ApiError(404, "not_found", f"This painting was made by the {stored.painter!r} "
+                       "painter; only the layered painter's paintings have a style map.")
     design = job.design or {}
     regions = design.get("regions")
     image = get_db().get(Image, job.image_id)
@@ -234,7 +236,7 @@ def get_painting_style_map(painting_id):
         shape = (job.height, job.width)
     else:
         shape = work_shape((image.height, image.width), job.max_size)
-    style = Style.from_dict(job.style)
+    style = Style.from_dict(stored.params)
     if not regions or not design.get("labels_blob_id"):
         return _style_map_png(style, param, shape)
     region_map = service.stored_region_map(get_db(), design["labels_blob_id"],

@@ -253,8 +253,10 @@ def test_finish_paints_at_full_size(client, any_image, space):
     png = client.get(done["links"]["png"])
     assert png.status_code == 200 and Image.open(io.BytesIO(png.data)).size == (width, height)
     assert done["parameters"]["seed"] == 2
+    assert done["parameters"]["params"] == chosen["params"]
     if space == "segmentation":
-        assert done["parameters"]["preset"] == "segmentation"
+        assert done["parameters"]["painter"] == "segmentation"
+        assert done["parameters"]["preset"] is None and done["parameters"]["style"] is None
         # The served files are the engine's, SVG ground included.
         from painter.imageio import load_image
         from painter.painters.segmentation import (
@@ -269,6 +271,8 @@ def test_finish_paints_at_full_size(client, any_image, space):
         assert client.get(done["links"]["svg"]).data.decode() == expected.to_svg()
         assert np.array_equal(load_image(png.data), load_image(expected.to_png()))
     else:
+        assert done["parameters"]["painter"] == "layered"
+        assert done["parameters"]["preset"] == space
         assert done["parameters"]["style"] == chosen["params"]
     after = client.get(f"/api/v1/evolutions/{evo['id']}").get_json()
     assert after["painting_id"] == job["id"]

@@ -48,13 +48,14 @@ def owner(app, astronaut_png):
 
 
 def _style_is_consistent(body):
-    """The cross-field style rules the schema states in words only."""
+    """The cross-field parameter rules the schema states in words only."""
     from painter.errors import StyleError
-    from painter.style import Style, get_preset
+    from painter.painters.registry import get_painter
 
+    spec = get_painter(body.get("painter", "layered"))
+    preset = body.get("preset", "impressionist" if spec.name == "layered" else None)
     try:
-        Style.from_dict(body.get("style", {}),
-                        base=get_preset(body.get("preset", "impressionist")).style)
+        spec.make_params(body.get("params", body.get("style", {})), preset=preset)
     except StyleError:
         return False
     return True

@@ -1,12 +1,38 @@
-"""The painter registry through the HTTP API (issue 10): ``GET /api/v1/painters``."""
+"""The painter registry through the HTTP API (issue 10): ``GET /api/v1/painters``,
+and paintings by any registered painter with its own parameters."""
 
 from __future__ import annotations
 
+import io
 import json
 
 import jsonschema
+import numpy as np
 import pytest
-from serverkit import assert_json_error
+from painter_synth import ODD_SHAPES, shape_id
+from PIL import Image
+from serverkit import assert_json_error, start_painting, upload_ok, wait_for
+
+#: Chosen p1..p8, each far from its default.
+CHOSEN = {"colour_jitter": 0.6, "max_bend": 0.1, "turbulence": 1.0, "pleasure": 0.9,
+          "arousal": 0.15, "jaggedness": 1.0, "undulation": 0.8, "dampening": 0.0}
+
+
+def _photo(client, content_url):
+    from painter.imageio import load_image
+
+    return load_image(client.get(content_url).data)
+
+
+def _png_pixels(data):
+    from painter.imageio import load_image
+
+    return load_image(data)
+
+
+def _size(data):
+    with Image.open(io.BytesIO(data)) as im:
+        return im.size
 
 
 # ------------------------------------------------------------- the listing
@@ -41,3 +67,98 @@ def test_painters_are_the_registry_and_cacheable(client):
 def test_an_unknown_painter_is_a_json_404(client):
     error = assert_json_error(client.get("/api/v1/painters/cubism"), 404, "not_found")
     assert "cubism" in error["message"] and "segmentation" in error["message"]
+
+
+# ------------------------------------------------------------- paintings
+@pytest.fixture(params=ODD_SHAPES, ids=shape_id)
+def odd_image(request, client, photo_png_at):
+    """``(image resource, (H, W))`` of a photo on an odd, non-square canvas."""
+    shape = request.param
+    return upload_ok(client, photo_png_at(shape)), shape
+
+
+def test_segmentation_painting_with_chosen_parameters(client, odd_image):
+    from painter.painters.registry import paint_with
+
+    image, (height, width) = odd_image
+    default = start_painting(client, image["id"], painter="segmentation", seed=5,
+                             max_size=512)
+    chosen = start_painting(client, image["id"], painter="segmentation", seed=5,
+                            max_size=512, params=CHOSEN)
+    pngs = []
+    for job, params in ((default, {}), (chosen, CHOSEN)):
+        done = wait_for(client, job["id"])
+        assert done["status"] == "done", done
+        parameters = done["parameters"]
+        assert parameters["painter"] == "segmentation"
+        assert parameters["params"] == {**client.get("/api/v1/painters/segmentation")
+                                        .get_json()["defaults"], **params}
+        assert parameters["preset"] is None and parameters["style"] is None
+        assert (done["width"], done["height"]) == (width, height)
+        assert done["stroke_count"] > 0
+        png = client.get(done["links"]["png"]).data
+        assert _size(png) == (width, height)
+        pngs.append(png)
+        # The served painting is the registry's painting of these parameters.
+        expected = paint_with("segmentation", _photo(client, image["content_url"]),
+                              parameters["params"], seed=5)
+        assert np.array_equal(_png_pixels(png), _png_pixels(expected.to_png()))
+        svg = client.get(done["links"]["svg"])
+        assert svg.status_code == 200 and svg.data.decode() == expected.to_svg()
+    assert not np.array_equal(_png_pixels(pngs[0]), _png_pixels(pngs[1]))
+
+
+def test_layered_params_and_style_are_one_thing(client, odd_image):
+    image, _ = odd_image
+    overrides = {"stroke_size": 9, "layers": 2, "opacity": 0.8, "direction_source": "gradient"}
+    jobs = [start_painting(client, image["id"], preset="pointillist", style=overrides, seed=3),
+            start_painting(client, image["id"], preset="pointillist", params=overrides,
+                           seed=3),
+            start_painting(client, image["id"], painter="layered", preset="pointillist",
+                           params=overrides, seed=3)]
+    done = [wait_for(client, job["id"]) for job in jobs]
+    assert [d["status"] for d in done] == ["done"] * 3
+    first = done[0]["parameters"]
+    assert first["painter"] == "layered" and first["preset"] == "pointillist"
+    assert first["style"] == first["params"]
+    assert first["params"]["direction_source"] == 1        # the choice's number
+    assert first["params"]["stroke_size"] == 9 and first["params"]["layers"] == 2
+    assert all(d["parameters"] == first for d in done)
+    pngs = {client.get(d["links"]["png"]).data for d in done}
+    assert len(pngs) == 1
+
+
+@pytest.mark.parametrize("body, status, field", [
+    ({"painter": 3}, 400, "painter"),
+    ({"painter": None}, 400, "painter"),
+    ({"painter": "cubism"}, 422, "painter"),
+    ({"painter": "segmentation", "params": []}, 400, "params"),
+    ({"painter": "segmentation", "params": {"pleasure": "high"}}, 400, "params.pleasure"),
+    ({"painter": "segmentation", "params": {"pleasure": True}}, 400, "params.pleasure"),
+    ({"painter": "segmentation", "params": {"p9": 0.5}}, 400, "params.p9"),
+    ({"painter": "segmentation", "params": {"stroke_size": 4}}, 400, "params.stroke_size"),
+    ({"painter": "segmentation", "params": {"pleasure": 1.5}}, 422, "params.pleasure"),
+    ({"painter": "segmentation", "params": {"arousal": -0.01}}, 422, "params.arousal"),
+    ({"painter": "segmentation", "preset": "impressionist"}, 422, "preset"),
+    ({"painter": "segmentation", "preset": 7}, 400, "preset"),
+    ({"painter": "segmentation", "style": {"opacity": 0.5}}, 400, "style"),
+    ({"painter": "segmentation", "regions": {"segmentation_id": "0" * 32, "styles": {}}},
+     400, "regions"),
+    ({"painter": "segmentation", "elements": []}, 400, "elements"),
+    ({"painter": "segmentation", "zero_field_regions": [0]}, 400, "zero_field_regions"),
+    ({"style": {"opacity": 0.5}, "params": {"opacity": 0.5}}, 400, "params"),
+    ({"params": {"opacity": 2}}, 422, "params.opacity"),
+    ({"params": {"direction_source": "sideways"}}, 422, "params.direction_source"),
+    ({"params": {"pleasure": 0.5}}, 400, "params.pleasure"),
+    ({"painter": "layered", "preset": "segmentation"}, 422, "preset"),
+])
+def test_bad_painters_parameters_and_options_name_the_field(bare_client, astronaut_png, body,
+                                                            status, field):
+    image = upload_ok(bare_client, astronaut_png)["id"]
+    response = bare_client.post("/api/v1/paintings", json={"image_id": image, **body})
+    error = assert_json_error(response, status, field=field)
+    if field == "painter" and status == 422:
+        assert "layered" in error["message"] and "segmentation" in error["message"]
+    if field in ("regions", "elements", "zero_field_regions"):
+        assert error["message"].startswith(f"painter 'segmentation' does not take {field}")
+    assert bare_client.get("/api/v1/paintings").get_json()["paintings"] == []
