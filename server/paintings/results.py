@@ -6,7 +6,9 @@ arrays, milliseconds to write, with the painting's ground as a PNG when it
 was not painted on the plain canvas).  The SVG and the stroke JSON, which take far
 longer to encode than the PNG (seconds for large paintings), are derived from
 the stroke set on their first download and kept; so a job is ``done`` as soon
-as its picture exists, and nobody pays for an SVG nobody asked for.
+as its picture exists, and nobody pays for an SVG nobody asked for.  A
+raster-only painting (a painter that paints pixels, not strokes) stores its
+PNG, its SVG (the PNG embedded) and its empty stroke list at once.
 
 Every result row is keyed by ``(job_id, kind)``: whoever writes second,
 a duplicate delivery or a concurrent download, finds the row there and keeps
@@ -34,7 +36,7 @@ RESULT_KINDS = {
 }
 _STROKESET = "strokeset"
 _NPZ = "application/x-npz"
-#: Kinds written when the job is done; the others are derived on demand.
+#: Kinds written when a job of strokes is done; the others are derived on demand.
 STORED_KINDS = ("png", _STROKESET)
 _ARRAYS = ("points", "offsets", "radius", "color", "layer", "texture")
 
@@ -74,8 +76,19 @@ def _fast_png(canvas):
 
 
 def encode_painting(painting):
-    """The blobs stored when a job is done: kind -> (bytes, media type)."""
-    return {"png": (_fast_png(painting.canvas), RESULT_KINDS["png"][0]),
+    """The blobs stored when a job is done: kind -> (bytes, media type).
+
+    A raster-only painting (``strokes`` None: a painter that paints pixels)
+    has no stroke set to derive files from; its SVG (the PNG, embedded) and
+    its empty stroke list are stored at once instead.
+    """
+    png = (_fast_png(painting.canvas), RESULT_KINDS["png"][0])
+    if painting.strokes is None:
+        return {"png": png,
+                "svg": (painting.to_svg().encode("utf-8"), RESULT_KINDS["svg"][0]),
+                "strokes": (painting.strokes_json().encode("utf-8"),
+                            RESULT_KINDS["strokes"][0])}
+    return {"png": png,
             _STROKESET: (_strokeset_bytes(painting.strokes, painting.ground), _NPZ)}
 
 

@@ -1,10 +1,13 @@
 """The painter registry through the HTTP API (issue 10): ``GET /api/v1/painters``,
-and paintings by any registered painter with its own parameters."""
+paintings by any registered painter with its own parameters, and a painter the
+server has never heard of (registered by this test) listed, documented and
+painted with no edit in the server."""
 
 from __future__ import annotations
 
 import io
 import json
+from dataclasses import dataclass
 
 import jsonschema
 import numpy as np
@@ -12,6 +15,10 @@ import pytest
 from painter_synth import ODD_SHAPES, shape_id
 from PIL import Image
 from serverkit import assert_json_error, start_painting, upload_ok, wait_for
+
+from painter.imageio import encode_png
+from painter.parameters import ParameterSet, param
+from painter.painters.result import Painting, Progress
 
 #: Chosen p1..p8, each far from its default.
 CHOSEN = {"colour_jitter": 0.6, "max_bend": 0.1, "turbulence": 1.0, "pleasure": 0.9,
@@ -162,3 +169,93 @@ def test_bad_painters_parameters_and_options_name_the_field(bare_client, astrona
     if field in ("regions", "elements", "zero_field_regions"):
         assert error["message"].startswith(f"painter 'segmentation' does not take {field}")
     assert bare_client.get("/api/v1/paintings").get_json()["paintings"] == []
+
+
+# ------------------------------------------- a painter the server never saw
+@dataclass(frozen=True)
+class FlatParams(ParameterSet):
+    """Test painter: the photo washed toward grey, a raster with no strokes."""
+
+    kind = "flat parameter"
+    wash: float = param(0.5, 0.0, 1.0, "colour", "Wash", "How far toward grey.",
+                        ga=(0.1, 0.9))
+
+
+@dataclass(frozen=True)
+class _Preset:
+    name: str
+    label: str
+    description: str
+    source: str
+    params: FlatParams
+
+
+def _run_flat(image, params, *, seed, progress=None):
+    report = Progress(progress, 2)
+    report("washing", 1)
+    canvas = (image * (1 - params.wash) + 0.5 * params.wash).astype(np.float32)
+    report("done", 1)
+    return Painting(canvas=canvas, unlit=canvas, height=None, strokes=None,
+                    timings={"total": 0.0}, style=params, seed=seed, ordering=None)
+
+
+def _flat(image, wash):
+    return (image * (1 - wash) + 0.5 * wash).astype(np.float32)
+
+
+@pytest.fixture
+def flat_painter(monkeypatch):
+    """A painter ``flat`` (no options, one preset, raster results) in the registry."""
+    from painter.painters import registry
+
+    spec = registry.PainterSpec(
+        name="flat", label="Flat wash", description="The photo washed toward grey.",
+        source="this test", params=FlatParams, run=_run_flat,
+        presets={"strong": _Preset("strong", "Strong", "A strong wash.", "this test",
+                                   FlatParams(wash=0.8))}, rank=50)
+    known = registry.available_painters
+
+    monkeypatch.setattr(registry, "available_painters", lambda: {**known(), "flat": spec})
+    return spec
+
+
+def test_a_new_painter_needs_no_server_edit(client, flat_painter, odd_image):
+    image, (height, width) = odd_image
+    listed = client.get("/api/v1/painters").get_json()["painters"]
+    assert [p["name"] for p in listed][-1] == "flat"
+    assert client.get("/api/v1/painters/flat").get_json() == flat_painter.to_dict()
+    document = client.get("/api/v1/openapi.json").get_json()
+    schemas = document["components"]["schemas"]
+    assert "flat" in schemas["PainterName"]["enum"]
+    assert schemas["FlatParams"]["required"] == ["wash"]
+    flat_request = schemas["FlatPaintingRequest"]["properties"]
+    assert set(flat_request) == {"image_id", "painter", "preset", "params", "seed",
+                                 "max_size"}
+
+    job = start_painting(client, image["id"], painter="flat", preset="strong",
+                         params={"wash": 0.3}, seed=1, max_size=512)
+    done = wait_for(client, job["id"])
+    assert done["status"] == "done", done
+    parameters = done["parameters"]
+    assert parameters["painter"] == "flat" and parameters["params"] == {"wash": 0.3}
+    assert parameters["preset"] == "strong"
+    assert parameters["ordering"] is None and parameters["lighting"] is None
+    assert done["stroke_count"] == 0 and (done["width"], done["height"]) == (width, height)
+    png = client.get(done["links"]["png"]).data
+    expected = _flat(_photo(client, image["content_url"]), 0.3)
+    assert np.array_equal(_png_pixels(png), _png_pixels(encode_png(expected)))
+    svg = client.get(done["links"]["svg"])
+    assert svg.status_code == 200 and svg.mimetype == "image/svg+xml"
+    assert f'width="{width}" height="{height}"' in svg.data.decode()
+    strokes = client.get(done["links"]["strokes"])
+    assert strokes.status_code == 200 and json.loads(strokes.data)["strokes"] == []
+
+    # Options it does not take are refused, naming them.
+    for field, value in (("ordering", "random"), ("lighting", False)):
+        response = client.post("/api/v1/paintings", json={"image_id": image["id"],
+                                                           "painter": "flat", field: value})
+        error = assert_json_error(response, 400, field=field)
+        assert error["message"].startswith(f"painter 'flat' does not take {field}")
+    assert_json_error(client.post("/api/v1/paintings",
+                                  json={"image_id": image["id"], "painter": "flat",
+                                        "params": {"wash": 1.5}}), 422, field="params.wash")
