@@ -7,8 +7,12 @@ each rendered at preview size (``EVOLVE_PREVIEW_SIZE``, 384 px) by a Celery
 task of its own; the nine tasks of a generation are published as one Celery
 ``group``, so several workers share a generation.
 
-* ``POST /api/v1/evolutions`` ``{image_id, space, seed?}`` -> 201, the first
-  candidates (queued; poll ``GET`` until they are ``done``);
+* ``POST /api/v1/evolutions`` ``{image_id, painter, preset?, seed?}`` (or the
+  older ``{image_id, space?, seed?}``: ``"segmentation"`` or a layered preset)
+  -> 201, the first candidates (queued; poll ``GET`` until they are
+  ``done``), each with the ``painter`` and ``params`` it stands for.  The
+  space is the registry's (:meth:`painter.search.ParameterSpace.for_painter`)
+  over the painter's preset or defaults;
 * ``POST .../ratings`` ``{candidate_id, score}`` -> 200, the next generation;
   a candidate not of the current generation -> 409 ``stale_candidate``; a
   score outside [-1, 1] or NaN -> 422; of two racing ratings (or undos) one
@@ -18,15 +22,13 @@ task of its own; the nine tasks of a generation are published as one Celery
   again, renderings included); 409 ``nothing_to_undo``;
 * ``POST .../finish`` ``{candidate_id?, max_size?}`` -> 202, a painting job of
   the existing paintings machinery at full size: the chosen candidate (or the
-  GA's best genome) painted by the preset's painter, or by
-  :func:`painter.painters.segmentation.painter.paint_segmented` for the ``segmentation`` space
-  (the job's ``segmentation`` column; :mod:`server.paintings.worker` reads it);
+  GA's best genome) as ``painter`` + ``params``, what the candidate says;
 * ``GET .../candidates/{candidate_id}.png`` -> the preview (409 until done).
 
 The render task is thin and idempotent: it loads the candidate by id, skips it
-when done, renders, and stores the PNG blob with an update conditional on the
-candidate not being done yet.  The work every candidate of an image shares
-(the decoded preview-size photo and, for the segmentation space, its
+when done, renders through the registry, and stores the PNG blob with an update
+conditional on the candidate not being done yet.  The work every candidate of an
+image shares (the decoded preview-size photo and, for the segmentation painter, its
 :func:`painter.painters.segmentation.painter.prepare` result) is kept in a small per-process LRU
 cache on the app (``app.extensions["painterly.evolve_cache"]``).
 

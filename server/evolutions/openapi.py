@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from ..http import ID_PATTERN
+from ..painters.openapi import params_ref
 from ..schema import errors as schema_errors
-from ..schema import json_content, ref
+from ..schema import json_content, painter_schema_name, ref
 
 __all__ = ["schemas", "paths"]
 
@@ -20,8 +21,18 @@ def schemas():
 
     id_ = _ID
     number = {"type": "number"}
+    seed = {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
+            "description": "Random when omitted; the same seed and ratings give the same "
+                           "candidates."}
+    searchable = _searchable()
     return {
         "EvolutionRequest": {
+            "oneOf": [ref("EvolutionSpaceRequest"),
+                      *(ref(painter_schema_name(name, "EvolutionRequest"))
+                        for name in searchable)],
+            "description": "A search over one painter's parameters: 'painter' with an "
+                           "optional 'preset' of it, or 'space'."},
+        "EvolutionSpaceRequest": {
             "type": "object", "required": ["image_id"], "additionalProperties": False,
             "properties": {
                 "image_id": id_,
@@ -30,9 +41,20 @@ def schemas():
                           "description": "'segmentation': the 8 parameters of the "
                                          "segmentation-based painter; a preset name: that "
                                          "preset's style fields, seeded around it."},
-                "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
-                         "description": "Random when omitted; the same seed and ratings give "
-                                        "the same candidates."}}},
+                "seed": seed}},
+        **{painter_schema_name(name, "EvolutionRequest"): {
+            "type": "object", "required": ["image_id", "painter"],
+            "additionalProperties": False,
+            "description": f"A search over the parameters of the painter {name!r}.",
+            "properties": {
+                "image_id": id_, "painter": {"type": "string", "enum": [name]},
+                **({"preset": {"type": "string", "enum": list(spec.presets),
+                               "description": "Start from this preset: the parameters not "
+                                              "searched keep its values and the first "
+                                              "population is seeded around it (default: "
+                                              "the defaults, uniform)."}}
+                   if spec.presets else {}),
+                "seed": seed}} for name, spec in searchable.items()},
         "RatingRequest": {
             "type": "object", "required": ["candidate_id", "score"],
             "additionalProperties": False,
@@ -49,14 +71,17 @@ def schemas():
                                         "maximum": MAX_SIZE_RANGE[1]}}},
         "EvolutionCandidate": {
             "type": "object",
-            "required": ["id", "generation", "position", "genome", "params", "fitness",
-                         "status", "error", "render_seconds", "image_url"],
+            "required": ["id", "generation", "position", "genome", "painter", "params",
+                         "fitness", "status", "error", "render_seconds", "image_url"],
             "properties": {
                 "id": id_, "generation": {"type": "integer", "minimum": 0},
                 "position": {"type": "integer", "minimum": 0},
                 "genome": {"type": "array", "items": {**number, "minimum": 0, "maximum": 1}},
-                "params": {"type": "object", "description": "The decoded parameters: the 8 "
-                           "segmentation values, or the full style."},
+                "painter": ref("PainterName"),
+                "params": {"anyOf": [params_ref(name) for name in searchable],
+                           "description": "Every parameter of the painter the genome "
+                                          "stands for: with 'painter', a painting request "
+                                          "that paints this candidate."},
                 "fitness": number,
                 "status": {"type": "string", "enum": list(CANDIDATE_STATUSES)},
                 "error": {"type": ["string", "null"]},
@@ -64,12 +89,19 @@ def schemas():
                 "image_url": {"type": "string"}}},
         "Evolution": {
             "type": "object",
-            "required": ["id", "image_id", "space", "seed", "generation", "status",
+            "required": ["id", "image_id", "space", "painter", "preset", "seed",
+                         "generation", "status",
                          "converged", "preview_size", "parameter_names", "candidates",
                          "ratings", "fitness_history", "painting_id", "created_at",
                          "updated_at", "links"],
             "properties": {
-                "id": id_, "image_id": id_, "space": {"type": "string"},
+                "id": id_, "image_id": id_,
+                "space": {"type": "string",
+                          "description": "'segmentation', a layered preset's name, or "
+                                         "'<painter>' / '<painter>:<preset>'."},
+                "painter": ref("PainterName"),
+                "preset": {"type": ["string", "null"],
+                           "description": "The painter's preset the search started from."},
                 "seed": {"type": "integer", "minimum": 0},
                 "generation": {"type": "integer", "minimum": 0},
                 "status": {"type": "string", "enum": ["rendering", "ready", "failed"]},
@@ -97,17 +129,35 @@ def schemas():
     }
 
 
+def _searchable():
+    """The painters whose parameters a session can search, by name."""
+    from painter.errors import StyleError
+    from painter.painters.registry import available_painters
+
+    from .ga import space_for
+
+    out = {}
+    for name, spec in available_painters().items():
+        try:
+            space_for(name)
+        except StyleError:
+            continue
+        out[name] = spec
+    return out
+
+
 def paths():
     texts = {
-        400: "Malformed request: unknown field, wrong type or invalid JSON (names the field).",
+        400: "Malformed request: unknown field, wrong type or invalid JSON, 'space' with "
+             "'painter', 'preset' without it (names the field).",
         401: "The bearer token is malformed or unknown.",
         404: "No such evolution, image or candidate for this owner.",
         409: "stale_candidate (not in the current generation), conflict (a racing rating "
              "or undo won), nothing_to_undo, or not_ready (preview not rendered yet).",
         413: "The request body is too large.",
         415: "The request body is not JSON.",
-        422: "A bad value: score outside [-1, 1] or NaN, unknown space, seed or max_size "
-             "out of range.",
+        422: "A bad value: score outside [-1, 1] or NaN, unknown space, painter or preset, "
+             "seed or max_size out of range.",
         503: "The database or the broker is unavailable.",
     }
 

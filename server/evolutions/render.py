@@ -12,9 +12,12 @@ from ..db import get_db, store_blob
 from ..images.service import image_pixels
 from ..models import Evolution, EvolutionCandidate, Image
 from .cache import preview_cache
-from .ga import load_space
+from .ga import decoded, load_space, space_painter
 
-__all__ = ["render_candidate"]
+__all__ = ["render_candidate", "SEGMENTATION"]
+
+#: The painter whose candidates share the image's cached segmentation.
+SEGMENTATION = "segmentation"
 
 
 def _preview_pixels(image, size):
@@ -34,18 +37,25 @@ def _prepared(image, size):
 
 
 def _render(evo, image, genome):
-    """PNG bytes of one candidate at preview size."""
+    """PNG bytes of one candidate at preview size, painted by the session's painter.
+
+    The segmentation painter paints from the image's cached segmentation
+    (:func:`_prepared`; the same painting :func:`painter.painters.registry.paint_with`
+    gives, without segmenting the photo again for every candidate); every other
+    painter through the registry.
+    """
     from painter.imageio import encode_png
-    from painter.painters.layered import paint
-    from painter.painters.segmentation import SegmentationParams, paint_segmented
+    from painter.painters.registry import paint_with
 
     space = load_space(evo)
-    if space.kind == "segmentation":
-        params = SegmentationParams.from_dict(space.decode(genome))
+    painter, params = space_painter(space), decoded(space, genome)
+    if painter == SEGMENTATION:
+        from painter.painters.segmentation import paint_segmented
+
         painting = paint_segmented(_prepared(image, evo.preview_size), params, seed=evo.seed)
     else:
-        painting = paint(_preview_pixels(image, evo.preview_size), space.decode(genome),
-                         seed=evo.seed)
+        painting = paint_with(painter, _preview_pixels(image, evo.preview_size), params,
+                              seed=evo.seed)
     return encode_png(painting.canvas)
 
 

@@ -5,16 +5,18 @@ from __future__ import annotations
 from flask import url_for
 
 from ..http import iso
-from .ga import decoded_params, load_space
+from .ga import decoded_params, load_space, parse_space, space_painter
 from .service import current_candidates
 
 __all__ = ["evolution_resource", "candidate_resource"]
 
 
 def candidate_resource(evo, cand, space):
-    """The JSON form of a candidate."""
+    """The JSON form of a candidate: ``painter`` and ``params`` are what a painting of
+    it takes (``POST /api/v1/paintings``, and what finishing on it paints)."""
     return {"id": cand.id, "generation": cand.generation, "position": cand.position,
-            "genome": cand.genome, "params": decoded_params(space, cand.genome),
+            "genome": cand.genome, "painter": space_painter(space),
+            "params": decoded_params(space, cand.genome),
             "fitness": cand.fitness, "status": cand.status,
             "error": cand.error_message if cand.status == "failed" else None,
             "render_seconds": cand.render_seconds,
@@ -38,7 +40,8 @@ def evolution_resource(evo):
         return url_for(f"api.evolutions.{endpoint}", evolution_id=evo.id)
 
     return {
-        "id": evo.id, "image_id": evo.image_id, "space": evo.space, "seed": evo.seed,
+        "id": evo.id, "image_id": evo.image_id, "space": evo.space,
+        "painter": space_painter(space), "preset": parse_space(evo.space)[1], "seed": evo.seed,
         "generation": evo.generation, "status": status, "converged": converged,
         "preview_size": evo.preview_size, "parameter_names": list(space.names),
         "candidates": [candidate_resource(evo, c, space) for c in candidates],

@@ -18,7 +18,16 @@ from ..http import conflict, iso, queue_unavailable
 from ..identity import ensure_owner
 from ..models import Evolution, EvolutionCandidate, utcnow
 from ..paintings import service as paintings
-from .ga import history, load_ga, load_space, new_ga
+from .ga import (
+    decoded_params,
+    history,
+    load_ga,
+    load_space,
+    new_ga,
+    parse_space,
+    space_name,
+    space_painter,
+)
 from .tasks import EVOLVE_TASK
 
 __all__ = ["start", "rate", "undo", "finish", "current_candidates", "publish"]
@@ -26,13 +35,15 @@ __all__ = ["start", "rate", "undo", "finish", "current_candidates", "publish"]
 log = logging.getLogger(__name__)
 
 
-def start(owner_id, image, space, seed):
-    """A new session on ``image`` (committed), its first candidates queued and published."""
+def start(owner_id, image, painter, preset, seed):
+    """A new session on ``image`` searching ``painter``'s parameters from ``preset`` (or
+    its defaults), committed, its first candidates queued and published."""
     ensure_owner(owner_id)
-    ga = new_ga(space, seed)
+    ga = new_ga(painter, preset, seed)
     db = get_db()
     now = utcnow()
-    evo = Evolution(id=new_id(), owner_id=owner_id, image_id=image.id, space=space, seed=seed,
+    evo = Evolution(id=new_id(), owner_id=owner_id, image_id=image.id,
+                    space=space_name(painter, preset), seed=seed,
                     generation=0, revision=0,
                     preview_size=int(current_app.config["EVOLVE_PREVIEW_SIZE"]),
                     state=ga.to_dict(), ratings=[], history=history(ga), sets=[0],
@@ -103,8 +114,8 @@ def undo(evo):
 
 
 def finish(evo, genome, max_size):
-    """Paint ``genome`` (or, for None, the GA's best) at full size as a painting job
-    of the session's painter, with the parameters the genome stands for.
+    """Paint ``genome`` (or, for None, the GA's best) at full size as a painting job of
+    the session's painter, with the parameters the genome stands for.
 
     Returns
     -------
@@ -114,14 +125,11 @@ def finish(evo, genome, max_size):
     space = load_space(evo)
     if genome is None:
         genome = load_ga(evo).best().tolist()
-    decoded = space.decode(genome)
-    if space.kind == "segmentation":
-        painter, params, preset = "segmentation", decoded, None
-    else:
-        painter, params, preset = "layered", decoded.to_dict(), evo.space
-    job = paintings.create_job(evo.owner_id, evo.image_id, painter=painter, params=params,
-                               preset=preset, seed=evo.seed, max_size=max_size,
-                               ordering="random", lighting=True)
+    _, preset = parse_space(evo.space)
+    job = paintings.create_job(evo.owner_id, evo.image_id, painter=space_painter(space),
+                               params=decoded_params(space, genome), preset=preset,
+                               seed=evo.seed, max_size=max_size, ordering="random",
+                               lighting=True)
     db = get_db()
     db.execute(update(Evolution).where(Evolution.id == evo.id)
                .values(painting_id=job.id, updated_at=utcnow()))

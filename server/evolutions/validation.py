@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from ..http import bad_request, bad_value
-from ..validation import check_fields, max_size_field, seed_field
+from ..validation import check_fields, max_size_field, painter_field, seed_field
 
 __all__ = ["start_request", "rating_request", "finish_request", "undo_request"]
 
@@ -22,18 +22,40 @@ def _string(body, name, *, required=True):
 
 
 def start_request(body):
-    """``(image_id, space, seed or None)`` of ``POST /evolutions``."""
+    """``(image_id, painter, preset or None, seed or None)`` of ``POST /evolutions``.
+
+    Either ``painter`` (a registered painter) with an optional ``preset`` of
+    it, or ``space``: ``"segmentation"`` (the default) or a preset of the
+    layered painter.
+    """
+    from painter.errors import StyleError
     from painter.style import PRESETS
 
-    from .ga import SEGMENTATION_SPACE
+    from .ga import SEGMENTATION_SPACE, parse_space, space_for
 
-    check_fields(body, ("image_id", "space", "seed"))
+    check_fields(body, ("image_id", "space", "painter", "preset", "seed"))
     image_id = _string(body, "image_id")
+    if "painter" in body:
+        if "space" in body:
+            raise bad_request("Give 'painter' (with an optional 'preset') or 'space', not "
+                              "both.", "space")
+        spec = painter_field(body, default=None)
+        preset = _string(body, "preset", required=False)
+        try:
+            space_for(spec.name, preset)
+        except StyleError as exc:
+            field = "preset" if exc.field == "preset" else "painter"
+            raise bad_value(str(exc), field) from None
+        return image_id, spec.name, preset, seed_field(body)
+    if "preset" in body:
+        raise bad_request("'preset' is a preset of the 'painter' searched: give 'painter' "
+                          "too, or a layered preset as 'space'.", "preset")
     space = _string(body, "space", required=False) or SEGMENTATION_SPACE
     if space != SEGMENTATION_SPACE and space not in PRESETS:
         raise bad_value(f"Unknown space {space[:80]!r}: use 'segmentation' or a preset "
                         f"name ({', '.join(PRESETS)}).", "space")
-    return image_id, space, seed_field(body)
+    painter, preset = parse_space(space)
+    return image_id, painter, preset, seed_field(body)
 
 
 def rating_request(body):

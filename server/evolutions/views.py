@@ -32,11 +32,11 @@ def _candidate(evo, candidate_id, kind, field=None):
 @bp.post("/evolutions")
 def post_evolution():
     owner_id = current_owner_id()
-    image_id, space, seed = start_request(read_json_object())
+    image_id, painter, preset, seed = start_request(read_json_object())
     if seed is None:
         seed = secrets.randbits(32)
     image = owned(Image, image_id, "image", field="image_id")
-    evo = service.start(owner_id, image, space, seed)
+    evo = service.start(owner_id, image, painter, preset, seed)
     response = jsonify(evolution_resource(evo))
     response.status_code = 201
     response.headers["Location"] = url_for("api.evolutions.get_evolution",

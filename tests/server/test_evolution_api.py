@@ -138,11 +138,85 @@ def test_bad_scores_are_refused(bare_client, astronaut_png, raw, status, field):
     assert again["generation"] == 0 and again["ratings"] == []
 
 
+def test_a_search_of_a_painter_by_name(client, any_image):
+    """``painter`` names the painter searched: the same session as its legacy
+    ``space``, candidates that say their painter and parameters, previews that
+    are the registry's paintings of them, and a finish that paints them."""
+    from painter.imageio import load_image, resize_to_max
+    from painter.painters.registry import paint_with
+    from painter.studio import work_shape
+
+    image_id, (height, width) = any_image
+    evo = _create(client, image_id, painter="segmentation", seed=7)
+    assert (evo["space"], evo["painter"], evo["preset"]) == ("segmentation", "segmentation",
+                                                             None)
+    legacy = _create(client, image_id, space="segmentation", seed=7)
+    assert [c["genome"] for c in legacy["candidates"]] == \
+        [c["genome"] for c in evo["candidates"]]
+    names = [p["name"] for p in client.get("/api/v1/painters/segmentation")
+             .get_json()["parameters"]]
+    assert evo["parameter_names"] == names
+    for cand in evo["candidates"]:
+        assert cand["painter"] == "segmentation" and list(cand["params"]) == names
+    ready = _wait_ready(client, evo["id"])
+    photo = resize_to_max(load_image(client.get(f"/api/v1/images/{image_id}/content").data),
+                          PREVIEW)
+    for cand in ready["candidates"][:3]:
+        preview = load_image(client.get(cand["image_url"]).data)
+        expected = paint_with(cand["painter"], photo, cand["params"], seed=7)
+        assert np.array_equal(preview, load_image(expected.to_png()))
+    chosen = ready["candidates"][4]
+    response = client.post(f"/api/v1/evolutions/{evo['id']}/finish",
+                           json={"candidate_id": chosen["id"], "max_size": 128})
+    assert response.status_code == 202, response.get_data(as_text=True)
+    done = wait_for(client, response.get_json()["id"])
+    assert done["status"] == "done", done
+    assert done["parameters"]["painter"] == "segmentation"
+    assert done["parameters"]["params"] == chosen["params"]
+    # The same painting through POST /paintings, from what the candidate says.
+    again = client.post("/api/v1/paintings", json={
+        "image_id": image_id, "painter": chosen["painter"], "params": chosen["params"],
+        "seed": done["parameters"]["seed"], "max_size": 128})
+    assert again.status_code == 202, again.get_data(as_text=True)
+    again = wait_for(client, again.get_json()["id"])
+    assert client.get(again["links"]["png"]).data == client.get(done["links"]["png"]).data
+    assert (done["height"], done["width"]) == work_shape((height, width), 128)
+
+
+def test_a_layered_preset_by_painter_is_its_space(client, image_id):
+    by_painter = _create(client, image_id, painter="layered", preset="van-gogh", seed=3)
+    legacy = _create(client, image_id, space="van-gogh", seed=3)
+    assert (by_painter["space"], by_painter["painter"], by_painter["preset"]) == \
+        ("van-gogh", "layered", "van-gogh")
+    assert by_painter["parameter_names"] == legacy["parameter_names"]
+    assert [c["genome"] for c in by_painter["candidates"]] == \
+        [c["genome"] for c in legacy["candidates"]]
+    assert all(c["painter"] == "layered" for c in legacy["candidates"])
+    # Without a preset: the painter's defaults, searched from a uniform population.
+    plain = _create(client, image_id, painter="layered", seed=3)
+    assert (plain["space"], plain["preset"]) == ("layered", None)
+    assert {c["params"]["light_azimuth"] for c in plain["candidates"]} == {135.0}
+
+
 def test_bad_create_requests(bare_client, astronaut_png):
     image = upload_ok(bare_client, astronaut_png)["id"]
     post = lambda body: bare_client.post("/api/v1/evolutions", json=body)  # noqa: E731
     assert_json_error(post({"image_id": image, "space": "cubism"}), 422, "invalid_value",
                       "space")
+    assert_json_error(post({"image_id": image, "painter": "cubism"}), 422, "invalid_value",
+                      "painter")
+    assert_json_error(post({"image_id": image, "painter": 5}), 400, "invalid_request",
+                      "painter")
+    assert_json_error(post({"image_id": image, "painter": "segmentation",
+                            "space": "segmentation"}), 400, "invalid_request", "space")
+    assert_json_error(post({"image_id": image, "preset": "van-gogh"}), 400, "invalid_request",
+                      "preset")
+    assert_json_error(post({"image_id": image, "painter": "segmentation",
+                            "preset": "van-gogh"}), 422, "invalid_value", "preset")
+    assert_json_error(post({"image_id": image, "painter": "layered", "preset": "cubism"}),
+                      422, "invalid_value", "preset")
+    assert_json_error(post({"image_id": image, "painter": "layered", "preset": 1}), 400,
+                      "invalid_request", "preset")
     assert_json_error(post({"image_id": image, "seed": -1}), 422, "invalid_value", "seed")
     assert_json_error(post({"image_id": image, "seed": "x"}), 400, "invalid_request", "seed")
     assert_json_error(post({"image_id": image, "colour": 1}), 400, "invalid_request", "colour")
@@ -253,6 +327,8 @@ def test_finish_paints_at_full_size(client, any_image, space):
     png = client.get(done["links"]["png"])
     assert png.status_code == 200 and Image.open(io.BytesIO(png.data)).size == (width, height)
     assert done["parameters"]["seed"] == 2
+    # What "Use these settings" loads: the candidate's painter and parameters.
+    assert done["parameters"]["painter"] == chosen["painter"] == evo["painter"]
     assert done["parameters"]["params"] == chosen["params"]
     if space == "segmentation":
         assert done["parameters"]["painter"] == "segmentation"

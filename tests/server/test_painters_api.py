@@ -1,7 +1,7 @@
 """The painter registry through the HTTP API (issue 10): ``GET /api/v1/painters``,
 paintings by any registered painter with its own parameters, and a painter the
-server has never heard of (registered by this test) listed, documented and
-painted with no edit in the server."""
+server has never heard of (registered by this test) listed, documented, painted
+and searched with no edit in the server."""
 
 from __future__ import annotations
 
@@ -259,3 +259,40 @@ def test_a_new_painter_needs_no_server_edit(client, flat_painter, odd_image):
     assert_json_error(client.post("/api/v1/paintings",
                                   json={"image_id": image["id"], "painter": "flat",
                                         "params": {"wash": 1.5}}), 422, field="params.wash")
+
+
+def test_a_new_painter_can_be_searched_and_finished(client, flat_painter, astronaut_png):
+    image = upload_ok(client, astronaut_png)
+    response = client.post("/api/v1/evolutions", json={"image_id": image["id"],
+                                                       "painter": "flat", "preset": "strong",
+                                                       "seed": 4})
+    assert response.status_code == 201, response.get_data(as_text=True)
+    evo = response.get_json()
+    assert (evo["painter"], evo["preset"], evo["space"]) == ("flat", "strong", "flat:strong")
+    assert evo["parameter_names"] == ["wash"]
+    washes = [c["params"]["wash"] for c in evo["candidates"]]
+    assert all(c["painter"] == "flat" for c in evo["candidates"])
+    assert min(abs(w - 0.8) for w in washes) < 1e-9     # seeded around the preset
+    assert all(0.1 <= w <= 0.9 for w in washes) and len(set(washes)) == len(washes)
+    import time
+
+    deadline = time.monotonic() + 120
+    while evo["status"] == "rendering" and time.monotonic() < deadline:
+        time.sleep(0.05)
+        evo = client.get(f"/api/v1/evolutions/{evo['id']}").get_json()
+    assert evo["status"] == "ready", evo
+    photo = _photo(client, image["content_url"])
+    for cand in evo["candidates"][:2]:
+        preview = _png_pixels(client.get(cand["image_url"]).data)
+        assert preview.shape == photo.shape             # 96 px: never enlarged
+        assert np.array_equal(preview,
+                              _png_pixels(encode_png(_flat(photo, cand["params"]["wash"]))))
+    chosen = evo["candidates"][2]
+    finish = client.post(f"/api/v1/evolutions/{evo['id']}/finish",
+                         json={"candidate_id": chosen["id"]})
+    assert finish.status_code == 202, finish.get_data(as_text=True)
+    done = wait_for(client, finish.get_json()["id"])
+    assert done["status"] == "done", done
+    assert done["parameters"]["painter"] == "flat"
+    assert done["parameters"]["params"] == chosen["params"]
+    assert done["parameters"]["preset"] == "strong"
