@@ -67,7 +67,7 @@ def painter_params(body, spec):
         raise bad_request(f"'style' holds the layered painter's parameters; painter "
                           f"{spec.name!r} takes 'params'.", "style")
     preset = body.get("preset")
-    if preset is not None and not isinstance(preset, str):
+    if "preset" in body and not isinstance(preset, str):
         raise bad_request(f"'preset' must be a string, not {type_name(preset)}.", "preset")
     overrides = body.get("params", {})
     check_params_shape(spec.params, overrides, "params")

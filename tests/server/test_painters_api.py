@@ -148,6 +148,7 @@ def test_layered_params_and_style_are_one_thing(client, odd_image):
     ({"painter": "segmentation", "params": {"arousal": -0.01}}, 422, "params.arousal"),
     ({"painter": "segmentation", "preset": "impressionist"}, 422, "preset"),
     ({"painter": "segmentation", "preset": 7}, 400, "preset"),
+    ({"painter": "segmentation", "preset": None}, 400, "preset"),
     ({"painter": "segmentation", "style": {"opacity": 0.5}}, 400, "style"),
     ({"painter": "segmentation", "regions": {"segmentation_id": "0" * 32, "styles": {}}},
      400, "regions"),
