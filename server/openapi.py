@@ -11,6 +11,7 @@ from __future__ import annotations
 from .evolutions import openapi as evolutions
 from .field import openapi as field
 from .images import openapi as images
+from .painters import openapi as painters
 from .paintings import openapi as paintings
 from .presets import openapi as presets
 from .regions import openapi as regions
@@ -20,7 +21,7 @@ from .tokens import openapi as tokens
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
-FEATURES = (tokens, images, presets, paintings, regions, field, evolutions)
+FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions)
 
 
 def _schemas():
@@ -63,15 +64,20 @@ def openapi_document():
     paths, schemas = {}, dict(_schemas())
     for feature in FEATURES:
         paths.update(feature.paths())
-        schemas.update(feature.schemas())
+        theirs = feature.schemas()
+        clash = sorted(set(theirs) & set(schemas))
+        if clash:       # e.g. a new painter whose schema names another's
+            raise RuntimeError(f"{feature.__name__} redefines the schemas {clash}")
+        schemas.update(theirs)
     paths.update(_paths())
     return {
         "openapi": "3.1.0",
         "info": {
             "title": "Painterly API", "version": "1.0.0",
-            "description": "Turn photos into stroke-based paintings. Upload an image, start "
-                           "a painting with a preset and optional style overrides, poll it, "
-                           "download PNG, SVG or the stroke list. Every error is "
+            "description": "Turn photos into stroke-based paintings. Upload an image, pick "
+                           "a painter (GET /api/v1/painters), start a painting with one of "
+                           "its presets and optional parameters, poll it, download PNG, SVG "
+                           "or the stroke list. Every error is "
                            "{\"error\": {\"code\", \"message\"}}.",
         },
         "security": [{}, {"bearerAuth": []}, {"sessionCookie": []}],
