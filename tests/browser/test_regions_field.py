@@ -51,12 +51,14 @@ def _open_photo(page, astronaut_png):
     expect(page.locator("#regions-segment")).to_be_enabled()
 
 
-def _screen(page, x, y):
-    """Page coordinates of image pixel (x, y) in the fitted view (geometry.fitView, margin 16)."""
+def _screen(page, x, y, size=(PHOTO, PHOTO)):
+    """Page coordinates of image pixel (x, y) in the fitted view (geometry.fitView, margin 16) of a photo
+    `size` = (width, height) pixels."""
+    width, height = size
     box = page.locator("#stage").bounding_box()
-    scale = min(1.0, (box["width"] - 32) / PHOTO, (box["height"] - 32) / PHOTO)
-    offset_x = (box["width"] - PHOTO * scale) / 2
-    offset_y = (box["height"] - PHOTO * scale) / 2
+    scale = min(1.0, (box["width"] - 32) / width, (box["height"] - 32) / height)
+    offset_x = (box["width"] - width * scale) / 2
+    offset_y = (box["height"] - height * scale) / 2
     return box["x"] + offset_x + x * scale, box["y"] + offset_y + y * scale
 
 
@@ -316,11 +318,11 @@ def test_auto_segment_merge_map_and_a_refused_region_style(page, console, astron
     expect(page.locator("[data-name=min_length] .param-message")).to_contain_text("length")
 
 
-def _drag(page, points):
-    page.mouse.move(*_screen(page, *points[0]))
+def _drag(page, points, size=(PHOTO, PHOTO)):
+    page.mouse.move(*_screen(page, *points[0], size))
     page.mouse.down()
     for point in points[1:]:
-        page.mouse.move(*_screen(page, *point), steps=3)
+        page.mouse.move(*_screen(page, *point, size), steps=3)
     page.mouse.up()
 
 
@@ -428,3 +430,101 @@ def test_style_cleared_map_parameter_backspace_and_remove_all(page, astronaut_pn
     areas = _areas_after(page, lambda: page.keyboard.press("Enter"))
     assert set(areas) == {"background", "Region 1"}
     assert abs(areas["Region 1"] - 200 * 200 / 2) < 0.1 * 200 * 200 / 2, areas
+
+
+def _circle(cx, cy, r):
+    return [(cx + r * np.cos(t), cy + r * np.sin(t)) for t in np.linspace(0, 2 * np.pi, 24)]
+
+
+@pytest.fixture(scope="module")
+def coffee_png(tmp_path_factory):
+    """A second photo, small, odd and not square (151 x 100)."""
+    from painter_synth import ODD_SHAPES
+    from skimage import data
+
+    height, width = ODD_SHAPES[0]
+    path = tmp_path_factory.mktemp("photos") / "coffee.png"
+    Image.fromarray(data.coffee()).resize((width, height)).save(path)
+    return path
+
+
+class _Held:
+    """Segmentation requests (POST or PUT) held back while `on`, to answer them late with `release`."""
+
+    def __init__(self, page):
+        self.on = False
+        self.routes = []
+        page.route("**/segmentations**", self._handle)
+
+    def _handle(self, route):
+        if self.on and route.request.method in ("POST", "PUT"):
+            self.routes.append(route)
+        else:
+            route.continue_()
+
+    def release(self, page):
+        """Let the one held request through and wait for its answer to reach the page."""
+        (route,) = self.routes
+        self.routes.clear()
+        self.on = False
+        with page.expect_response(lambda r: r.request.url == route.request.url
+                                  and r.request.method == route.request.method) as info:
+            route.continue_()
+        assert info.value.status in (200, 201), info.value.text()
+
+
+@pytest.mark.parametrize("reset", ["new-photo", "remove-regions"])
+def test_a_late_region_answer_does_not_land_after_a_reset(page, astronaut_png, coffee_png, reset):
+    """A region answer that arrives after the panel was reset (a new photo, or Remove regions) is dropped:
+    no old regions are drawn, and the next shape starts a new segmentation (a POST, answered 201) instead
+    of being sent to the old one and refused."""
+    expect = _expect()
+    _open_photo(page, astronaut_png)
+    stage = page.locator("#stage")
+    held = _Held(page)
+    page.get_by_role("button", name="Lasso", exact=True).click()
+    size = (PHOTO, PHOTO)
+
+    new_id = None
+
+    def sent_late(draw):
+        held.on = True
+        with page.expect_request(lambda r: "/segmentations" in r.url and r.method in ("POST", "PUT")):
+            draw()
+
+    if reset == "new-photo":
+        sent_late(lambda: _drag(page, _circle(150, 150, 50)))
+        with page.expect_response(lambda r: r.url.endswith("/api/v1/images")
+                                  and r.request.method == "POST") as upload:
+            page.set_input_files("#file-input", coffee_png)
+        new_id = upload.value.json()["id"]
+        size = Image.open(coffee_png).size
+        expect(page.locator("#photo-info")).to_contain_text(f"{size[0]} × {size[1]}", timeout=SERVER_TIMEOUT_MS)
+        expect(stage).to_have_attribute("data-photo", "loaded")
+    else:
+        first = _areas_after(page, lambda: _drag(page, _circle(150, 150, 50)))
+        assert set(first) == {"background", "Region 1"}
+        expect(stage).to_have_attribute("data-regions", "2")
+        sent_late(lambda: _drag(page, _circle(350, 350, 50)))
+        page.get_by_role("button", name="Remove regions").click()
+    expect(page.locator(".region-item")).to_have_count(0)
+    assert held.routes, "the shape drawn before the reset was not sent"
+    held.release(page)
+
+    # The late answer changed nothing once the panel has handled it (it is busy until then): no regions,
+    # and the next shape is a new segmentation of this photo.
+    expect(page.locator("#regions")).not_to_have_class(re.compile(r"\bis-busy\b"), timeout=SERVER_TIMEOUT_MS)
+    expect(page.locator(".region-item")).to_have_count(0)
+    expect(stage).not_to_have_attribute("data-regions", re.compile(".*"))
+    with page.expect_response(lambda r: "/segmentations" in r.url
+                              and r.request.method in ("POST", "PUT")) as info:
+        _drag(page, _circle(size[0] // 2, size[1] // 2, min(size) // 4), size)
+    response = info.value
+    assert (response.request.method, response.status) == ("POST", 201), response.text()
+    if new_id:
+        assert f"/images/{new_id}/segmentations" in response.url
+    names = {r["name"] for r in response.json()["regions"]}
+    assert len(names) == 2 and "background" in names
+    expect(stage).to_have_attribute("data-segmentation", response.json()["id"], timeout=SERVER_TIMEOUT_MS)
+    expect(page.locator(".region-item")).to_have_count(2)
+    expect(page.locator("#notice")).not_to_have_attribute("data-kind", "error")

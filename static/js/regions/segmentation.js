@@ -4,7 +4,10 @@
  *
  * Requests run one after the other (`enqueue`), with a refusal shown in the notice. The 16-bit label PNG
  * is decoded, and the dimming mask of a selection built, in labels-worker.js; both images come through
- * api.js. A load stamps a ticket, and answers for an older ticket are dropped.
+ * api.js. Two guards drop answers that are no longer wanted: a load stamps a ticket, and answers for an
+ * older ticket are dropped (a load replaced by a newer one); and every piece of work stamps the panel's
+ * reset count (`state.resets`, counted by `removeAll`, which a new photo also calls), so that nothing asked
+ * for before the last reset lands on the new photo or the emptied panel.
  */
 
 import { adopt, idOf, shownStyle } from './state.js';
@@ -64,7 +67,14 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
     overlay.redraw();
   }
 
-  async function load(resource) {
+  /**
+   * Show a segmentation resource: its label map and region picture.
+   *
+   * @param {object} resource
+   * @param {() => boolean} [stale] true once the panel was reset since this work was asked for
+   */
+  async function load(resource, stale = () => false) {
+    if (stale()) return;
     const wanted = ++ticket;
     adopt(state, resource);
     const [labels, picture] = await Promise.all([
@@ -72,7 +82,7 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
         .then((buffer) => worker.ask({ type: 'load', buffer }, [buffer])),
       api.fetchBlob(resource.overlay_url).then(({ blob }) => createImageBitmap(blob)),
     ]);
-    if (wanted !== ticket) return;
+    if (wanted !== ticket || stale()) return;
     state.labels = labels;
     pictures.overlay = picture;
     stage.dataset.regions = String(resource.regions.length);
@@ -82,10 +92,19 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
     onSelect(shownStyle(state));
   }
 
-  /** Run server work one after the other, with the refusal shown in the notice. */
+  /**
+   * Run server work one after the other, with the refusal shown in the notice. Work asked for before the
+   * panel's last reset is not started, and its answers and refusals are dropped: `work` is given `stale()`,
+   * true once the panel was reset since, to ask after every answer before it changes the state.
+   *
+   * @param {string} what the start of the refusal's message
+   * @param {(stale: () => boolean) => Promise<void>} work
+   */
   function enqueue(what, work) {
-    queue = queue.then(work).catch((err) => {
-      notice.error(`${what}: ${err.message}`);
+    const asked = state.resets;
+    const stale = () => asked !== state.resets;
+    queue = queue.then(() => (stale() ? undefined : work(stale))).catch((err) => {
+      if (!stale()) notice.error(`${what}: ${err.message}`);
     }).finally(() => {
       container.classList.remove('is-busy');
     });
@@ -93,13 +112,15 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
     return queue;
   }
 
-  async function replayMerges() {
+  /** The current segmentation with the merges made on it replayed; null once the panel was reset. */
+  async function replayMerges(stale) {
     let resource = state.segmentation;
     for (const group of state.merges) {
       const ids = group.map((name) => resource.regions.find((r) => r.name === name)?.id).filter((id) => id !== undefined);
       if (ids.length < 2) continue;
       resource = (await api.request('POST', `${imagePath()}/${encodeURIComponent(resource.id)}/merge`,
         { json: { regions: ids } })).body;
+      if (stale()) return null;
     }
     return resource;
   }
@@ -122,7 +143,7 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
 
   /** Send the shapes drawn (the whole list) and load the map the server replays from them. */
   function submitShapes() {
-    return enqueue('The regions could not be drawn', async () => {
+    return enqueue('The regions could not be drawn', async (stale) => {
       const sent = [...state.shapes];
       try {
         let resource;
@@ -133,18 +154,21 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
           clearDisplay();
           return;
         }
-        if (state.mode === 'shapes' && state.segmentation) {
+        const replace = state.mode === 'shapes' && state.segmentation;
+        if (replace) {
           resource = (await api.request('PUT', `${imagePath()}/${encodeURIComponent(state.segmentation.id)}`,
             { json: { shapes: sent } })).body;
         } else {
           resource = (await api.request('POST', imagePath(), { json: { shapes: sent } })).body;
-          state.mode = 'shapes';
         }
+        if (stale()) return;
+        if (!replace) state.mode = 'shapes';
         state.segmentation = resource;
-        await load(await replayMerges());
+        const merged = await replayMerges(stale);
+        if (merged) await load(merged, stale);
       } catch (err) {
         // The refused shape is dropped so the list matches the server's map again.
-        state.shapes = state.shapes.filter((shape) => !(sent.includes(shape) && state.pending.includes(shape)));
+        if (!stale()) state.shapes = state.shapes.filter((shape) => !(sent.includes(shape) && state.pending.includes(shape)));
         throw err;
       } finally {
         state.pending = state.pending.filter((shape) => !sent.includes(shape));
@@ -173,15 +197,16 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
    */
   function autoSegment(body) {
     if (!state.image) return;
-    enqueue('The photo could not be segmented', async () => {
+    enqueue('The photo could not be segmented', async (stale) => {
       const resource = (await api.request('POST', imagePath(), { json: body })).body;
+      if (stale()) return;
       state.mode = 'auto';
       state.shapes = [];
       state.merges = [];
       state.styles.clear();
       state.selected = [];
-      await load(resource);
-      notice.info(`The photo is divided into ${resource.regions.length} regions.`);
+      await load(resource, stale);
+      if (!stale()) notice.info(`The photo is divided into ${resource.regions.length} regions.`);
     });
   }
 
@@ -190,18 +215,21 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
     const chosen = [...state.selected];
     const ids = chosen.map((name) => idOf(state, name)).filter((id) => id !== undefined);
     if (ids.length < 2) return;
-    enqueue('The regions could not be merged', async () => {
+    enqueue('The regions could not be merged', async (stale) => {
       const resource = (await api.request('POST', `${imagePath()}/${encodeURIComponent(state.segmentation.id)}/merge`,
         { json: { regions: ids } })).body;
+      if (stale()) return;
       if (state.mode === 'shapes') state.merges.push(chosen);
       const survivor = resource.regions.find((r) => chosen.includes(r.name));
       state.selected = survivor ? [survivor.name] : [];
-      await load(resource);
+      await load(resource, stale);
     });
   }
 
-  /** Forget the segmentation and every shape. */
+  /** Forget the segmentation and every shape; anything still asked of the server for them is dropped. */
   function removeAll() {
+    state.resets += 1;
+    state.pending = [];
     state.segmentation = null;
     state.mode = null;
     state.shapes = [];

@@ -29,6 +29,10 @@ export function createState() {
     showRegions: true,
     showMap: false,
     nextName: 1,
+    // How many times the panel was reset (a new photo, "Remove regions"). Server work stamps it when it is
+    // asked for, and an answer stamped before the last reset is dropped: it belongs to a photo or a set of
+    // regions that is gone.
+    resets: 0,
   };
 }
 

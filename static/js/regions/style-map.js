@@ -25,13 +25,15 @@ export function createStyleMap(state, { api, pictures, ui, stage, overlay, notic
     const styles = stylesById(state);
     if (!state.segmentation || !Object.keys(styles).length || !state.showMap) return;
     const wanted = ++ticket;
+    const asked = state.resets; // a reset (new photo, regions removed) since makes the answer moot
+    const current = () => wanted === ticket && asked === state.resets;
     const param = ui.mapParam.value;
     try {
       const { blob, response } = await api.requestBlob('POST', `/images/${encodeURIComponent(state.image.id)}/style-map`, {
         json: { ...baseStyle(), segmentation_id: state.segmentation.id, styles, param, max_size: 512 },
       });
       const bitmap = await createImageBitmap(blob);
-      if (wanted !== ticket || !state.showMap) return;
+      if (!current() || !state.showMap) return;
       pictures.map = bitmap;
       const low = Number(response.headers.get('X-Range-Min'));
       const high = Number(response.headers.get('X-Range-Max'));
@@ -41,7 +43,7 @@ export function createStyleMap(state, { api, pictures, ui, stage, overlay, notic
       stage.dataset.styleMap = param;
       overlay.redraw();
     } catch (err) {
-      if (wanted === ticket) notice.error(`The map of ${param} could not be shown: ${err.message}`);
+      if (current()) notice.error(`The map of ${param} could not be shown: ${err.message}`);
     }
   }
 
