@@ -571,6 +571,10 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   return {
     /** A new photo: the design of the previous one is dropped and the image's own field is previewed. */
     setImage(image) {
+      // A preview of the previous photo still on its way is dropped.
+      window.clearTimeout(timer);
+      inflight?.abort();
+      previewTicket += 1;
       state.image = image ? { id: image.id, width: image.width, height: image.height } : null;
       state.elements = [];
       state.selected = null;
