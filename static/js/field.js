@@ -417,6 +417,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       const singularities = Array.isArray(answer.singularities) ? answer.singularities : [];
       state.preview = { img, singularities, width: answer.width, height: answer.height };
       previewImage.src = answer.preview_url;
+      previewInfo.classList.remove('is-error');
       const wedges = singularities.filter((s) => s.kind === 'wedge').length;
       const trisectors = singularities.filter((s) => s.kind === 'trisector').length;
       previewInfo.textContent = `${singularities.length} degenerate ${singularities.length === 1 ? 'point' : 'points'}`
@@ -424,8 +425,11 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       overlay.redraw();
     } catch (err) {
       if (err.name === 'AbortError' || wanted !== previewTicket) return;
-      previewInfo.textContent = 'No preview.';
-      notice.error(`The field preview could not be made: ${err.message}`);
+      // Shown by the preview itself; in the notice only when no error about the painting is there (minor).
+      const message = `The field preview could not be made: ${err.message}`;
+      previewInfo.classList.add('is-error');
+      previewInfo.textContent = message;
+      notice.error(message, { minor: true });
     } finally {
       if (inflight === controller) inflight = null;
     }
@@ -581,6 +585,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       state.preview = null;
       previewImage.removeAttribute('src');
       previewInfo.textContent = '';
+      previewInfo.classList.remove('is-error');
       arm(null);
       changed();
     },

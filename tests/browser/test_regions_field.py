@@ -316,6 +316,18 @@ def test_auto_segment_merge_map_and_a_refused_region_style(page, console, astron
     expect(page.locator("#notice-text")).to_contain_text("length")
     expect(buttons.nth(1)).to_have_attribute("aria-pressed", "true")
     expect(page.locator("[data-name=min_length] .param-message")).to_contain_text("length")
+    refusal = page.locator("#notice-text").inner_text()
+
+    # The map of the same refused style fails again after the painting's refusal: the map says so by
+    # itself, and the painting's refusal (which names the parameter) stays in the notice.
+    with page.expect_response(lambda r: r.url.endswith("/style-map")) as answer:
+        page.get_by_label("Parameter shown on the map").select_option("min_length")
+    assert answer.value.status == 422, answer.value.text()
+    legend = page.locator("#regions-map-legend")
+    expect(legend).to_contain_text("The map of min_length could not be shown")
+    expect(legend).to_have_class(re.compile(r"\bis-error\b"))
+    expect(page.locator("#notice-text")).to_have_text(refusal)
+    expect(notice).to_have_attribute("data-kind", "error")
 
 
 def _drag(page, points, size=(PHOTO, PHOTO)):

@@ -38,12 +38,18 @@ export function createStyleMap(state, { api, pictures, ui, stage, overlay, notic
       const low = Number(response.headers.get('X-Range-Min'));
       const high = Number(response.headers.get('X-Range-Max'));
       const label = ui.mapParam.selectedOptions[0]?.textContent ?? param;
+      ui.mapLegend.classList.remove('is-error');
       ui.mapLegend.textContent = Number.isFinite(low) && Number.isFinite(high)
         ? `${label}: dark ${+low.toFixed(3)} to bright ${+high.toFixed(3)}.` : label;
       stage.dataset.styleMap = param;
       overlay.redraw();
     } catch (err) {
-      if (current()) notice.error(`The map of ${param} could not be shown: ${err.message}`);
+      if (!current()) return;
+      // Shown by the map itself; in the notice only when no error about the painting is there (minor).
+      const message = `The map of ${param} could not be shown: ${err.message}`;
+      ui.mapLegend.classList.add('is-error');
+      ui.mapLegend.textContent = message;
+      notice.error(message, { minor: true });
     }
   }
 
@@ -60,6 +66,7 @@ export function createStyleMap(state, { api, pictures, ui, stage, overlay, notic
     if (on) schedule();
     else {
       pictures.map = null;
+      ui.mapLegend.classList.remove('is-error');
       ui.mapLegend.textContent = '';
       overlay.redraw();
     }
