@@ -1,9 +1,14 @@
 /**
- * The chosen preset's parameters as labelled sliders with exact number inputs, grouped by kind.
+ * A painter's parameters as labelled controls, grouped by their `group`.
  *
- * Built from the `parameters` list of GET /api/v1/presets (name, group, label, help, min, max, integer,
- * unit, default). Data first: `values` holds the numbers and the inputs only show them. Only values that
- * differ from the preset's are handed out by `overrides()`, as the painting request's "style".
+ * Built from a painter's `parameters` as GET /api/v1/painters describes them (name, group, label, help,
+ * min, max, integer, unit, choices, scale, default); nothing here knows a parameter by name. A parameter
+ * with `choices` is a select of its named values (it is sent as the integer `min + index`); any other is a
+ * slider with an exact number input beside it, in integer steps for `integer`, logarithmic along the
+ * slider for `scale: "log"` (a size from 1 to 256 px spends as much of the slider on 1-16 as on 16-256),
+ * with its `unit` shown and its `help` under it and as its tooltip. Data first: `values` holds the numbers
+ * and the inputs only show them. Only values that differ from the base (the preset's, or the painter's
+ * defaults) are handed out by `overrides()`, as the painting request's "style" or "params".
  */
 
 import { el } from './dom.js';
@@ -11,7 +16,16 @@ import { listen, combine } from './events.js';
 
 /** Known groups in display order; any other group the server sends follows them. */
 const GROUP_TITLES = { strokes: 'Strokes', colour: 'Colour', layers: 'Layers', lighting: 'Lighting' };
+/** Groups shown open; a painter with none of them has its first group open. */
 const OPEN_GROUPS = new Set(['strokes']);
+/** Positions of a logarithmic slider from its minimum to its maximum. */
+export const LOG_POSITIONS = 500;
+
+/** Whether a parameter's slider is logarithmic (it needs a positive range for that). */
+export const isLog = (param) => param.scale === 'log' && param.min > 0 && param.max > param.min;
+
+/** Whether a parameter is one of a few named values. */
+export const isChoice = (param) => Array.isArray(param.choices) && param.choices.length > 0;
 
 /** Slider step: 1 for integers, otherwise about a hundredth to a thousandth of the range. */
 export function stepFor(param) {
@@ -24,11 +38,29 @@ function decimalsOf(step) {
   return Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
 }
 
-/** Round to the parameter's own precision so the numbers sent are the numbers shown. */
+/**
+ * Round to the parameter's own precision so the numbers sent are the numbers shown: integers, three
+ * significant digits along a logarithmic slider, otherwise the slider's step.
+ */
 export function roundValue(param, value) {
   if (param.integer) return Math.round(value);
+  if (isLog(param) && value > 0) {
+    const factor = 10 ** (2 - Math.floor(Math.log10(value)));
+    return Math.round(value * factor) / factor;
+  }
   const factor = 10 ** decimalsOf(stepFor(param));
   return Math.round(value * factor) / factor;
+}
+
+/** The slider position (0 .. LOG_POSITIONS) of a value of a logarithmic parameter. */
+export function logPosition(param, value) {
+  const clamped = Math.min(param.max, Math.max(param.min, value));
+  return Math.round((LOG_POSITIONS * Math.log(clamped / param.min)) / Math.log(param.max / param.min));
+}
+
+/** The value at a position of a logarithmic parameter's slider. */
+export function logValue(param, position) {
+  return param.min * (param.max / param.min) ** (position / LOG_POSITIONS);
 }
 
 function sameValue(a, b) {
@@ -36,8 +68,19 @@ function sameValue(a, b) {
 }
 
 function formatValue(param, value) {
+  if (isChoice(param)) return param.choices[Math.round(value) - param.min] ?? String(value);
   const text = param.integer ? String(Math.round(value)) : String(Math.round(value * 1e6) / 1e6);
   return param.unit ? `${text} ${param.unit}` : text;
+}
+
+/** A value as the server may give it (a number, or the name of a choice) as a number, or undefined. */
+function numberOf(param, value) {
+  if (typeof value === 'number' && Number.isFinite(value)) return value;
+  if (typeof value === 'string' && isChoice(param)) {
+    const index = param.choices.indexOf(value);
+    if (index >= 0) return param.min + index;
+  }
+  return undefined;
 }
 
 function titleOf(group) {
@@ -52,19 +95,23 @@ function titleOf(group) {
 export function createParams(container, parameters, { onChange = () => {} } = {}) {
   const base = Object.fromEntries(parameters.map((p) => [p.name, p.default]));
   const values = { ...base };
-  const rows = new Map(); // name -> {param, range, number, row, message}
+  // name -> {param, range (the slider, or the select of a choice), number (null for a choice), reset, row,
+  // message, log (whether the slider is logarithmic)}
+  const rows = new Map();
   const groups = new Map(); // group -> {details, fieldset, count}
   const removers = [];
 
   const order = [...Object.keys(GROUP_TITLES), ...new Set(parameters.map((p) => p.group))]
     .filter((group, i, all) => all.indexOf(group) === i && parameters.some((p) => p.group === group));
 
+  const anyOpen = order.some((group) => OPEN_GROUPS.has(group));
   for (const group of order) {
+    const open = OPEN_GROUPS.has(group) || (!anyOpen && group === order[0]);
     const count = el('span', { className: 'group-count' });
     const fieldset = el('fieldset', { className: 'param-fieldset' }, [
       el('legend', { className: 'visually-hidden', textContent: titleOf(group) }),
     ]);
-    const details = el('details', { className: 'param-group', dataset: { group }, open: OPEN_GROUPS.has(group) }, [
+    const details = el('details', { className: 'param-group', dataset: { group }, open }, [
       el('summary', {}, [el('span', { textContent: titleOf(group) }), count]),
       fieldset,
     ]);
@@ -74,12 +121,20 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
 
   for (const param of parameters) {
     const id = `param-${param.name}`;
-    const step = stepFor(param);
     const helpId = `${id}-help`;
-    const range = el('input', {
-      type: 'range', id, min: param.min, max: param.max, step, 'aria-describedby': helpId,
-    });
-    const number = el('input', {
+    const choice = isChoice(param);
+    const log = !choice && isLog(param);
+    const step = stepFor(param);
+    // The one input that moves the value: a select of the named values, or the slider.
+    const range = choice
+      ? el('select', { id, 'aria-describedby': helpId },
+        param.choices.map((name, i) => el('option', { value: String(param.min + i), textContent: name })))
+      : el('input', {
+        type: 'range', id, 'aria-describedby': helpId,
+        ...(log ? { min: 0, max: LOG_POSITIONS, step: 1, dataset: { scale: 'log' } }
+          : { min: param.min, max: param.max, step }),
+      });
+    const number = choice ? null : el('input', {
       type: 'number', className: 'param-number', min: param.min, max: param.max, step,
       inputmode: param.integer ? 'numeric' : 'decimal', 'aria-label': `${param.label}, exact value`,
       'aria-describedby': helpId,
@@ -89,42 +144,61 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       title: 'Back to the preset\'s value', textContent: '↺',
     });
     const message = el('span', { className: 'param-message', role: 'alert' });
-    const row = el('div', { className: 'param', dataset: { name: param.name } }, [
+    const row = el('div', {
+      className: `param${choice ? ' param-choice' : ''}`, dataset: { name: param.name },
+    }, [
       el('div', { className: 'param-head' }, [
-        el('label', { for: id, textContent: param.label }),
+        el('label', { for: id, textContent: param.label, title: param.help }),
         reset,
       ]),
       el('div', { className: 'param-inputs' }, [
         range,
-        el('span', { className: 'param-number-wrap' }, [
+        number ? el('span', { className: 'param-number-wrap' }, [
           number,
           param.unit ? el('span', { className: 'unit', 'aria-hidden': 'true', textContent: param.unit }) : null,
-        ]),
+        ]) : null,
       ]),
       el('p', { className: 'help', id: helpId, textContent: param.help }),
       message,
     ]);
     groups.get(param.group).fieldset.append(row);
-    rows.set(param.name, { param, range, number, reset, row, message });
+    rows.set(param.name, { param, range, number, reset, row, message, log });
 
-    removers.push(
-      listen(range, 'input', () => set(param.name, range.valueAsNumber)),
-      listen(number, 'input', () => {
-        const problem = check(param, number.value);
-        showProblem(param.name, problem);
-        if (!problem) set(param.name, Number(number.value), { typed: true });
-      }),
-      // On leaving the field, whatever was left typed becomes the value in force again.
-      listen(number, 'change', () => {
-        showProblem(param.name, null);
-        render(param.name);
-      }),
-      listen(reset, 'click', () => {
-        set(param.name, base[param.name]);
-        showProblem(param.name, null);
-        range.focus(); // the reset button is disabled now and would drop the focus
-      }),
-    );
+    if (choice) {
+      removers.push(listen(range, 'change', () => set(param.name, Number(range.value))));
+    } else {
+      removers.push(
+        listen(range, 'input', () => {
+          if (!log) {
+            set(param.name, range.valueAsNumber);
+            return;
+          }
+          const position = range.valueAsNumber;
+          let value = roundValue(param, logValue(param, position));
+          // A step too small to change an integer still moves it by one, in the slider's direction.
+          const before = values[param.name];
+          if (sameValue(value, before) && position !== logPosition(param, before)) {
+            value = before + (position > logPosition(param, before) ? 1 : -1) * stepFor(param);
+          }
+          set(param.name, value);
+        }),
+        listen(number, 'input', () => {
+          const problem = check(param, number.value);
+          showProblem(param.name, problem);
+          if (!problem) set(param.name, Number(number.value), { typed: true });
+        }),
+        // On leaving the field, whatever was left typed becomes the value in force again.
+        listen(number, 'change', () => {
+          showProblem(param.name, null);
+          render(param.name);
+        }),
+      );
+    }
+    removers.push(listen(reset, 'click', () => {
+      set(param.name, base[param.name]);
+      showProblem(param.name, null);
+      range.focus(); // the reset button is disabled now and would drop the focus
+    }));
   }
 
   function check(param, text) {
@@ -139,10 +213,11 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
   }
 
   function showProblem(name, problem) {
-    const { number, message } = rows.get(name);
+    const { range, number, message } = rows.get(name);
+    const input = number ?? range;
     message.textContent = problem ?? '';
-    if (problem) number.setAttribute('aria-invalid', 'true');
-    else number.removeAttribute('aria-invalid');
+    if (problem) input.setAttribute('aria-invalid', 'true');
+    else input.removeAttribute('aria-invalid');
   }
 
   /** A typed number is kept as typed (to 6 decimals); a slider position is rounded to the slider's step. */
@@ -155,11 +230,13 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
   }
 
   function render(name, { keepNumber = false } = {}) {
-    const { param, range, number, reset, row } = rows.get(name);
+    const { param, range, number, reset, row, log } = rows.get(name);
     const value = values[name];
-    range.value = String(value);
-    range.setAttribute('aria-valuetext', formatValue(param, value));
-    if (!keepNumber) number.value = String(value);
+    range.value = String(log ? logPosition(param, value) : value);
+    if (number) {
+      range.setAttribute('aria-valuetext', formatValue(param, value));
+      if (!keepNumber) number.value = String(value);
+    }
     const changed = !sameValue(value, base[name]);
     row.classList.toggle('is-changed', changed);
     reset.disabled = !changed;
@@ -195,8 +272,9 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
      * @param {Record<string, number>} style
      */
     setBase(style) {
-      for (const name of rows.keys()) {
-        if (typeof style[name] === 'number') base[name] = style[name];
+      for (const [name, { param }] of rows) {
+        const value = numberOf(param, style[name]);
+        if (value !== undefined) base[name] = value;
         values[name] = base[name];
       }
       renderAll();
@@ -209,7 +287,8 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
      */
     setValues(style) {
       for (const [name, value] of Object.entries(style)) {
-        if (rows.has(name) && typeof value === 'number') values[name] = value;
+        const number = rows.has(name) ? numberOf(rows.get(name).param, value) : undefined;
+        if (number !== undefined) values[name] = number;
       }
       renderAll();
     },
@@ -228,7 +307,7 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
     /**
      * Point at a value the server refused: open its group, show the reason by it and focus it.
      *
-     * @param {string} name style field name
+     * @param {string} name parameter name
      * @param {string} message the server's message
      * @returns {boolean} false when there is no such parameter
      */
