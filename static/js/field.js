@@ -111,6 +111,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     preview: null, // {img: HTMLImageElement, singularities, width, height}
     drag: null, // {mode: 'move'|'rotate'|'radius', id, dx, dy}
     editable: true, // false while a Regions drawing tool has the pointer
+    used: true, // false while the chosen painter takes no field: nothing is drawn, placed or sent
     markSingular: true,
     nextId: 1,
   };
@@ -310,6 +311,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   }
 
   function drawLayer(ctx, { scale, image }) {
+    if (!state.used) return;
     const px = 1 / scale;
     if (state.showPreview && state.preview) {
       ctx.globalAlpha = 0.9;
@@ -392,7 +394,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
 
   function schedulePreview() {
     window.clearTimeout(timer);
-    if (!state.image || !state.showPreview) return;
+    if (!state.image || !state.showPreview || !state.used) return;
     timer = window.setTimeout(loadPreview, PREVIEW_DEBOUNCE_MS);
   }
 
@@ -457,14 +459,14 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   const pointerHandler = {
     active: () => Boolean(state.drag),
     cursor(point) {
-      if (!state.image || !state.editable) return '';
+      if (!state.image || !state.editable || !state.used) return '';
       if (state.armed) return 'copy';
       const found = hit(point);
       if (!found) return '';
       return found.mode === 'move' ? 'move' : found.mode === 'rotate' ? 'alias' : 'nwse-resize';
     },
     down(point, event) {
-      if (!state.image || !state.editable) return false;
+      if (!state.image || !state.editable || !state.used) return false;
       if (state.armed) {
         const element = place(state.armed, point);
         if (!event.shiftKey) arm(null);
@@ -501,7 +503,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   };
 
   function tap() {
-    if (state.selected !== null) {
+    if (state.used && state.selected !== null) {
       state.selected = null;
       render();
     }
@@ -559,7 +561,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       overlay.redraw();
     }),
     listen(stage, 'keydown', (event) => {
-      if (event.defaultPrevented) return;
+      if (event.defaultPrevented || !state.used) return;
       if ((event.key === 'Delete' || event.key === 'Backspace') && selectedElement()) {
         event.preventDefault();
         removeSelected();
@@ -611,9 +613,27 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       if (!on) arm(null);
     },
 
-    /** The painting request's "elements" and "zero_field_regions" ({} when the design is empty). */
+    /**
+     * Whether the chosen painter takes the field. While it does not, the elements are neither drawn nor
+     * placed nor sent, and they are kept for painters that do.
+     */
+    setUsed(on) {
+      if (state.used === on) return;
+      state.used = on;
+      if (!on) {
+        arm(null);
+        state.drag = null;
+        inflight?.abort();
+      } else {
+        schedulePreview();
+      }
+      overlay.redraw();
+    },
+
+    /** The painting request's "elements" and "zero_field_regions" ({} when the design is empty or unused). */
     requestPart() {
       const part = {};
+      if (!state.used) return part;
       if (state.elements.length) part.elements = state.elements.map(toJSON);
       const zero = zeroIds();
       if (zero.length) part.zero_field_regions = zero;

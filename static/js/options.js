@@ -1,6 +1,7 @@
 /**
  * The painting options outside the style: seed (with a dice for a random one), max size, stroke order and
- * lighting on or off.
+ * lighting on or off. Stroke order and lighting are options a painter takes or not (its registry
+ * `options`); for a painter that does not, the control is disabled and its help says so.
  */
 
 import { el } from './dom.js';
@@ -22,6 +23,12 @@ export function randomSeed() {
  */
 export function createOptions(inputs, { onLightingChange = () => {} } = {}) {
   const { seed, dice, maxSize, ordering, lighting, lightingState } = inputs;
+  // The help under each painter option, and its own text for painters that take it.
+  const helps = Object.fromEntries(Object.entries({ ordering, lighting }).map(([name, input]) => {
+    const help = document.getElementById(input.getAttribute('aria-describedby') ?? '');
+    return [name, { input, help, text: help?.textContent ?? '' }];
+  }));
+  const UNUSED = { ordering: 'does not use a stroke order', lighting: 'does not light its paint' };
 
   function showLighting() {
     lightingState.textContent = lighting.checked ? 'On' : 'Off';
@@ -73,6 +80,22 @@ export function createOptions(inputs, { onLightingChange = () => {} } = {}) {
       }
       values.max_size = size;
       return { ok: true, values };
+    },
+
+    /**
+     * Enable the stroke order and the lighting switch for a painter that takes them; for one that does
+     * not, disable them and say so in their help.
+     *
+     * @param {{ordering: boolean, lighting: boolean}} used
+     * @param {string} painterLabel
+     */
+    setUsed(used, painterLabel) {
+      for (const [name, { input, help, text }] of Object.entries(helps)) {
+        const on = Boolean(used[name]);
+        input.disabled = !on;
+        input.closest('.switch')?.classList.toggle('is-disabled', !on);
+        if (help) help.textContent = on ? text : `${painterLabel} ${UNUSED[name]}.`;
+      }
     },
 
     /**

@@ -10,7 +10,7 @@
 
 import { listen, combine } from './events.js';
 import { regionsLayer, createPictures } from './regions/drawing.js';
-import { buildPanel, renderPanel } from './regions/panel.js';
+import { buildPanel, fillMapParameters, renderPanel } from './regions/panel.js';
 import { createSegmentation } from './regions/segmentation.js';
 import { createState, regionList, shownStyle, styledCount, stylesById, choose } from './regions/state.js';
 import { createStyleMap } from './regions/style-map.js';
@@ -116,6 +116,30 @@ export function createRegions(container, {
       segmentation.removeAll();
     },
 
+    /**
+     * Whether the chosen painter takes regions. While it does not, nothing is drawn or picked on the photo,
+     * the selection and the map are dropped, and the regions and their styles are kept for painters that do.
+     *
+     * @param {boolean} on
+     * @param {object[]} [parameters] the painter's parameters, offered on the map
+     */
+    setUsed(on, parameters) {
+      if (on && parameters) fillMapParameters(ui, parameters);
+      if (state.used === on) return;
+      if (!on) {
+        tools.setTool('select');
+        if (state.showMap) styleMap.setShown(false);
+        if (state.selected.length) select(null);
+      }
+      state.used = on;
+      overlay.redraw();
+    },
+
+    /** Select no region: the style controls show the whole picture's style again. */
+    deselect() {
+      if (state.selected.length) select(null);
+    },
+
     /** True while at least one region is selected: style edits then go to the selection. */
     hasSelection: () => state.selected.length > 0,
 
@@ -141,8 +165,9 @@ export function createRegions(container, {
       changed();
     },
 
-    /** The painting request's "regions", or null when no region has a style. */
+    /** The painting request's "regions", or null when no region has a style (or regions are not used). */
     requestPart() {
+      if (!state.used) return null;
       const styles = stylesById(state);
       if (!state.segmentation || !Object.keys(styles).length) return null;
       return { segmentation_id: state.segmentation.id, styles };
@@ -150,7 +175,7 @@ export function createRegions(container, {
 
     /** Regions for the Field panel: {segmentationId, regions: [{id, name, color}]} or null. */
     current() {
-      return state.segmentation
+      return state.segmentation && state.used
         ? { segmentationId: state.segmentation.id, regions: regionList(state).map((r) => ({ ...r })) } : null;
     },
 

@@ -71,6 +71,7 @@ function drawShape(ctx, shape, px, { hover = null, draft = false } = {}) {
  */
 export function regionsLayer(state, pictures, brushRadius) {
   return (ctx, { scale, image }) => {
+    if (!state.used) return;
     const px = 1 / scale;
     const { width, height } = image;
     ctx.imageSmoothingEnabled = false;

@@ -52,8 +52,7 @@ export function buildPanel(container, parameters) {
     list: el('ul', { className: 'region-list', id: 'region-list', 'aria-label': 'Regions' }),
     showRegions: el('input', { type: 'checkbox', id: 'regions-show', checked: true }),
     showMap: el('input', { type: 'checkbox', id: 'regions-show-map' }),
-    mapParam: el('select', { id: 'regions-map-param', 'aria-label': 'Parameter shown on the map' },
-      parameters.map((p) => el('option', { value: p.name, textContent: p.label }))),
+    mapParam: el('select', { id: 'regions-map-param', 'aria-label': 'Parameter shown on the map' }),
     mapLegend: el('p', { className: 'help', id: 'regions-map-legend', 'aria-live': 'polite' }),
   };
 
@@ -87,7 +86,23 @@ export function buildPanel(container, parameters) {
     ]),
     ui.mapLegend,
   );
+  fillMapParameters(ui, parameters);
   return ui;
+}
+
+/**
+ * Offer the parameters of the chosen painter on the map; the one shown stays chosen when it is still there.
+ *
+ * @param {ReturnType<typeof buildPanel>} ui
+ * @param {{name: string, label: string}[]} parameters
+ */
+export function fillMapParameters(ui, parameters) {
+  const chosen = ui.mapParam.value;
+  const same = ui.mapParam.options.length === parameters.length
+    && parameters.every((p, i) => ui.mapParam.options[i].value === p.name);
+  if (same) return;
+  ui.mapParam.replaceChildren(...parameters.map((p) => el('option', { value: p.name, textContent: p.label })));
+  if (parameters.some((p) => p.name === chosen)) ui.mapParam.value = chosen;
 }
 
 function describeStyle(state, name) {

@@ -22,6 +22,7 @@ export function createState() {
     labels: null, // {width, height, labels: Uint16Array} of the current segmentation
     selected: [], // region names, the first is the one whose style is shown
     styles: new Map(), // region name -> {preset, style}
+    used: true, // false while the chosen painter takes no regions: nothing is drawn or picked on the photo
     tool: 'select',
     draft: null, // the shape being drawn: {type, points, radius?}
     pending: [], // shapes sent, not answered yet

@@ -62,7 +62,7 @@ export function createTools(state, { overlay, stage, notice, ui, addShape, selec
       : { type: 'brush', points: draft.points, radius: draft.radius, region: target };
   }
 
-  const drawing = () => state.tool !== 'select' && Boolean(state.image);
+  const drawing = () => state.used && state.tool !== 'select' && Boolean(state.image);
 
   const pointerHandler = {
     active: () => drawing(),
@@ -114,7 +114,7 @@ export function createTools(state, { overlay, stage, notice, ui, addShape, selec
 
   /** A click with the select tool selects the region under it (Shift, Ctrl or Cmd: adds it). */
   function tap(point, event) {
-    if (state.tool !== 'select' || !state.labels) return false;
+    if (!state.used || state.tool !== 'select' || !state.labels) return false;
     const region = regionAt(state, point);
     select(region ? region.name : null, { add: Boolean(region) && (event.shiftKey || event.ctrlKey || event.metaKey) });
     return true;
@@ -122,6 +122,7 @@ export function createTools(state, { overlay, stage, notice, ui, addShape, selec
 
   /** Enter closes the polygon being drawn, Escape drops it (or else the selection), Backspace its last point. */
   function keydown(event) {
+    if (!state.used) return;
     if (!state.draft || state.draft.type !== 'polygon') {
       if (event.key === 'Escape' && state.selected.length) select(null);
       return;
