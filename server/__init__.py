@@ -15,7 +15,7 @@ storage, never views; no module imports another's private names; the engine
 
 ``server.config``       default settings, the instance secret key
 ``server.models``       database tables
-``server.db``           the database resource, ids, blobs
+``server.db``           the database resource, ids, blobs, the schema upgrade at startup
 ``server.identity``     session owners and API tokens
 ``server.errors``       the JSON error format and its handlers
 ``server.http``         what every view shares: ownership, errors, timestamps, files
@@ -27,6 +27,7 @@ storage, never views; no module imports another's private names; the engine
 ``server.tokens``       ``POST /api/v1/tokens``
 ``server.images``       uploads and their pixels
 ``server.presets``      presets and their thumbnails
+``server.painters``     the painter registry: every painter, its parameters and schemas
 ``server.paintings``    painting jobs: views, service, worker, recovery, results, task
 ``server.regions``      segmentations, region styles, style-map previews
 ``server.field``        design elements and the field preview
