@@ -150,9 +150,18 @@ export function createApi(root) {
     requestBlob,
     fetchBlob,
 
-    /** @returns {Promise<{presets: object[], parameters: object[]}>} */
+    /** @returns {Promise<{presets: object[], parameters: object[]}>} the layered painter's presets */
     async listPresets() {
       return (await request('GET', '/presets')).body;
+    },
+
+    /**
+     * The painter registry: every painting algorithm with its parameters, presets and options.
+     *
+     * @returns {Promise<{painters: object[]}>} an ApiError with status 404 from a server without it
+     */
+    async listPainters() {
+      return (await request('GET', '/painters')).body;
     },
 
     /**
@@ -174,7 +183,8 @@ export function createApi(root) {
     /**
      * Start a painting job.
      *
-     * @param {object} params {image_id, preset?, style?, seed?, max_size?, ordering?, lighting?}
+     * @param {object} params {image_id, painter?, preset?, params? (style? for the layered painter), seed?,
+     *   max_size?, ordering?, lighting?, regions?, elements?, zero_field_regions?}
      * @returns {Promise<object>} the painting resource (status "queued" or later)
      */
     async createPainting(params) {

@@ -15,7 +15,7 @@ function timeOf(painting) {
 /**
  * @param {{list: HTMLElement, empty: HTMLElement, refresh: HTMLButtonElement}} view
  * @param {ReturnType<import('./api.js').createApi>} api
- * @param {{labelFor: (preset: string) => string, onSelect: (painting: object) => void,
+ * @param {{labelFor: (painting: object) => string, onSelect: (painting: object) => void,
  *          onDelete: (painting: object) => void, onError: (err: Error) => void}} handlers
  */
 export function createHistory(view, api, { labelFor, onSelect, onDelete, onError }) {
@@ -24,7 +24,7 @@ export function createHistory(view, api, { labelFor, onSelect, onDelete, onError
   let itemRemovers = () => {};
 
   function item(painting) {
-    const label = labelFor(painting.parameters?.preset ?? '');
+    const label = labelFor(painting);
     const done = painting.status === 'done';
     const when = timeOf(painting);
     const thumb = done

@@ -1,6 +1,10 @@
 /**
  * The editor page: wires the modules together and holds the little state they share (the current photo,
- * the chosen preset, the running job).
+ * the chosen painter and preset, the running job).
+ *
+ * The style panel comes from the painter registry (painters.js): the painter picker, its presets
+ * (presets.js) and its parameters' controls (params.js). The painter's `options` decide which other panels
+ * apply (stroke order, lighting, regions, field) and which fields a painting request carries.
  */
 
 import { ApiError, createApi } from './api.js';
@@ -12,6 +16,9 @@ import { renderJob, startPainting } from './job.js';
 import { createNotice } from './notice.js';
 import { createOptions } from './options.js';
 import { createParams } from './params.js';
+import {
+  createPainterPicker, loadPainters, PRESETS_PAINTER, showPanelUse, styleLabel, takes,
+} from './painters.js';
 import { createPresetGallery } from './presets.js';
 import { createCompare, createResultView } from './result.js';
 import { createField } from './field.js';
@@ -21,6 +28,7 @@ import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
 import { createEvolve } from './evolve.js';
 
+/** The preset chosen at first when the first painter has it. */
 const DEFAULT_PRESET = 'impressionist';
 const STAGE_HINT = 'Wheel to zoom, drag to pan.';
 
@@ -35,19 +43,23 @@ const ui = byIds([
   'zoom-level', 'stage-hint', 'stage-wrap', 'stage', 'drop-hint', 'compare', 'compare-slider', 'job',
   'job-label', 'job-percent', 'job-progress', 'job-cancel', 'result-empty', 'result-body', 'result-image',
   'result-caption', 'result-reuse', 'download-png', 'download-svg', 'download-json', 'result-facts',
-  'history-list', 'history-empty', 'history-refresh',
+  'history-list', 'history-empty', 'history-refresh', 'painter-select', 'painter-description',
 ]);
 
-const studio = byIds(['stage-overlay', 'regions', 'field']);
+const studio = byIds(['stage-overlay', 'regions', 'field', 'regions-card', 'field-card', 'regions-unused',
+  'field-unused']);
 
 const state = {
   image: null, // {id, width, height, content_url, name}
-  presets: [],
-  presetName: DEFAULT_PRESET,
+  painters: [], // the registry (painters.js), each with its parameters, presets and options
+  registry: true, // false for a server without GET /api/v1/painters: one painter, the old request shape
+  painterName: null,
+  presets: [], // the chosen painter's
+  presetName: null, // null for a painter without presets: its defaults are the base
   // The preset and changed values of the whole picture; while a region is selected, the gallery and the
   // parameters show (and edit) that region's style instead, and these stay as they were.
   globalStyle: {},
-  shownPreset: DEFAULT_PRESET,
+  shownPreset: null,
   uploading: false,
   job: null, // the running startPainting() handle
   shown: null, // the painting resource shown in the result card
@@ -84,8 +96,9 @@ const options = createOptions({
 }, {
   onLightingChange: (on) => params?.setGroupDisabled('lighting', !on),
 });
+let picker = null;
 const history = createHistory({ list: ui.historyList, empty: ui.historyEmpty, refresh: ui.historyRefresh }, api, {
-  labelFor: presetLabel,
+  labelFor: paintingLabel,
   onSelect: showEarlier,
   onDelete: (painting) => {
     if (state.shown?.id === painting.id) clearResult();
@@ -94,13 +107,25 @@ const history = createHistory({ list: ui.historyList, empty: ui.historyEmpty, re
   onError: (err) => notice.error(`The list of earlier paintings could not be updated: ${err.message}`),
 });
 
+/** The chosen painter's description (painters.js), or undefined before the painters are loaded. */
+const currentPainter = () => state.painters.find((p) => p.name === state.painterName);
+
+/** A preset of the chosen painter by name, or undefined. */
+const presetNamed = (name) => state.presets.find((p) => p.name === name);
+
+/** What the chosen style is called: a preset of the chosen painter, or else the painter. */
 function presetLabel(name) {
-  return state.presets.find((p) => p.name === name)?.label ?? name;
+  return styleLabel(state.painters, state.painterName, name);
+}
+
+/** What a painting resource is called: its preset's label, or else its painter's. */
+function paintingLabel(painting) {
+  return styleLabel(state.painters, painting.parameters?.painter, painting.parameters?.preset);
 }
 
 function updatePaintButton() {
   let reason = '';
-  if (!state.presets.length) reason = 'Loading the styles…';
+  if (!currentPainter()) reason = 'Loading the styles…';
   else if (state.uploading) reason = 'Uploading the photo…';
   else if (!state.image) reason = 'Choose a photo first.';
   else if (state.job) reason = 'Painting…';
@@ -159,16 +184,17 @@ async function handleFile(file) {
   }
 }
 
-// --- presets and parameters -----------------------------------------------------------------------------
+// --- painter, presets and parameters --------------------------------------------------------------------
 
 function summariseParams(count) {
   const label = presetLabel(state.shownPreset);
+  const base = state.shownPreset ? label : `the defaults of ${label}`; // a painter without presets
   const region = regions?.selectedName();
   const prefix = region ? `${region}: ` : '';
   ui.paramsReset.disabled = count === 0;
   ui.paramsSummary.textContent = prefix + (count === 0
-    ? `The values of ${label}. Change any to make it your own.`
-    : `${count} ${count === 1 ? 'value differs' : 'values differ'} from ${label}; only ${count === 1 ? 'it is' : 'these are'} sent.`);
+    ? `${state.shownPreset ? `The values of ${label}` : `The defaults of ${label}`}. Change any to make it your own.`
+    : `${count} ${count === 1 ? 'value differs' : 'values differ'} from ${base}; only ${count === 1 ? 'it is' : 'these are'} sent.`);
 }
 
 /** The parameters changed: they belong to the selected regions, or else to the whole picture. */
@@ -180,26 +206,30 @@ function describeChanges(count) {
   updatePaintButton();
 }
 
+/** The full parameters a preset of the chosen painter gives (its defaults for null). */
+function baseOf(name) {
+  return presetNamed(name)?.params ?? currentPainter()?.defaults ?? {};
+}
+
 function choosePreset(name) {
-  const preset = state.presets.find((p) => p.name === name);
+  const preset = presetNamed(name);
   if (!preset) return;
   if (!regions?.hasSelection()) state.presetName = name;
   state.shownPreset = name;
-  params?.setBase(preset.style); // tells describeChanges, which keeps the choice
+  params?.setBase(preset.params); // tells describeChanges, which keeps the choice
   updatePaintButton();
 }
 
 /** Show a region's style in the gallery and the parameters (null: the whole picture's). */
 function showStyle(entry) {
   const name = entry?.preset ?? state.presetName;
-  const preset = state.presets.find((p) => p.name === name);
-  if (!preset || !params) return;
+  if (!params || (name !== null && !presetNamed(name))) return;
   const style = entry ? entry.style : state.globalStyle;
   loadingStyle = true;
   try {
     state.shownPreset = name;
-    gallery?.select(name);
-    params.setBase(preset.style);
+    if (name !== null) gallery?.select(name);
+    params.setBase(baseOf(name));
     params.setValues(style);
   } finally {
     loadingStyle = false;
@@ -207,33 +237,91 @@ function showStyle(entry) {
   summariseParams(Object.keys(params.overrides()).length);
 }
 
-async function loadPresets() {
+/**
+ * Which panels and options the chosen painter uses: the others are disabled, and say so.
+ *
+ * Region styles need both `regions` and `style_map`; the field designer needs `field`.
+ */
+function applyPainterOptions(painter) {
+  options.setUsed({ ordering: takes(painter, 'ordering'), lighting: takes(painter, 'lighting') }, painter.label);
+  const usesRegions = takes(painter, 'regions') && takes(painter, 'style_map');
+  regions?.setUsed(usesRegions, painter.parameters);
+  showPanelUse({ card: studio.regionsCard, body: studio.regions, note: studio.regionsUnused }, usesRegions,
+    `${painter.label} does not use regions or region styles: it paints the whole photo with the parameters `
+    + 'on the left. Regions drawn here are kept for the painters that use them.');
+  params?.setGroupDisabled('lighting', !takes(painter, 'lighting') || !ui.lightingInput.checked);
+  const usesField = takes(painter, 'field');
+  field.setUsed(usesField);
+  field.setRegions(regions?.current() ?? null);
+  showPanelUse({ card: studio.fieldCard, body: studio.field, note: studio.fieldUnused }, usesField,
+    `${painter.label} does not use the field designer: its strokes do not follow a designed field. `
+    + 'Elements placed here are kept for the painters that use them.');
+}
+
+/**
+ * Make `name` the painter of the whole picture: its presets in the gallery, its parameters' controls, its
+ * options. With `preset`, that preset is chosen (else the default one, or the painter's first).
+ */
+function choosePainter(name, { preset } = {}) {
+  const painter = state.painters.find((p) => p.name === name);
+  if (!painter) return false;
+  regions?.deselect(); // what follows is the whole picture's style
+  state.painterName = name;
+  state.presets = painter.presets;
+  const wanted = [preset, DEFAULT_PRESET].find((p) => p && painter.presets.some((q) => q.name === p));
+  state.presetName = wanted ?? painter.presets[0]?.name ?? null;
+  state.shownPreset = state.presetName;
+  state.globalStyle = {};
+  picker?.select(name);
+
+  loadingStyle = true;
   try {
-    const data = await api.listPresets();
-    state.presets = Array.isArray(data.presets) ? data.presets : [];
-    if (!state.presets.length) throw new Error('The server offers no presets.');
-    if (!state.presets.some((p) => p.name === state.presetName)) state.presetName = state.presets[0].name;
-    params = createParams(ui.params, data.parameters ?? [], { onChange: describeChanges });
-    params.setGroupDisabled('lighting', !ui.lightingInput.checked);
-    gallery = createPresetGallery(ui.presetGallery, state.presets, {
-      selected: state.presetName, onSelect: choosePreset,
+    params?.destroy();
+    params = createParams(ui.params, painter.parameters, { onChange: describeChanges });
+    gallery?.destroy();
+    gallery = createPresetGallery(ui.presetGallery, painter.presets, {
+      selected: state.presetName,
+      onSelect: choosePreset,
+      empty: `${painter.label} has no presets: it starts from its own defaults. Change any parameter below.`,
     });
-    choosePreset(state.presetName);
-    regions = createRegions(studio.regions, {
-      api, overlay, stage: ui.stage, notice,
-      parameters: data.parameters ?? [],
-      onSelect: showStyle,
-      onChange: () => {
-        field.setRegions(regions.current());
-        updatePaintButton();
-      },
-      onToolChange: (tool) => field.setEditable(tool === 'select'),
-      baseStyle: () => {
-        const style = regions?.hasSelection() || !params ? state.globalStyle : params.overrides();
-        return Object.keys(style).length ? { preset: state.presetName, style } : { preset: state.presetName };
-      },
+    params.setBase(baseOf(state.presetName));
+  } finally {
+    loadingStyle = false;
+  }
+  applyPainterOptions(painter);
+  summariseParams(0);
+  updatePaintButton();
+  return true;
+}
+
+function createRegionsPanel(parameters) {
+  regions = createRegions(studio.regions, {
+    api, overlay, stage: ui.stage, notice, parameters,
+    onSelect: showStyle,
+    onChange: () => {
+      field.setRegions(regions.current());
+      updatePaintButton();
+    },
+    onToolChange: (tool) => field.setEditable(tool === 'select'),
+    baseStyle: () => {
+      const style = regions?.hasSelection() || !params ? state.globalStyle : params.overrides();
+      return Object.keys(style).length ? { preset: state.presetName, style } : { preset: state.presetName };
+    },
+  });
+  if (state.image) regions.setImage(state.image);
+}
+
+async function loadStyles() {
+  try {
+    const { painters, registry } = await loadPainters(api);
+    state.painters = painters;
+    state.registry = registry;
+    picker = createPainterPicker({ select: ui.painterSelect, description: ui.painterDescription }, painters, {
+      selected: painters[0].name,
+      onSelect: (name) => choosePainter(name),
     });
-    if (state.image) regions.setImage(state.image);
+    createRegionsPanel(painters[0].parameters);
+    choosePainter(painters[0].name);
   } catch (err) {
     ui.presetGallery.textContent = '';
     notice.error(`The styles could not be loaded: ${err.message}`);
@@ -244,13 +332,43 @@ async function loadPresets() {
 // --- painting -------------------------------------------------------------------------------------------
 
 async function showResult(painting) {
-  const img = await result.show(painting, { presetLabel: presetLabel(painting.parameters?.preset) });
+  const img = await result.show(painting, { presetLabel: paintingLabel(painting) });
   state.shown = painting;
   if (state.image?.id === painting.parameters?.image_id) {
     viewer.setPainting(img);
     compare.show(true);
   }
   history.markCurrent(painting.id);
+}
+
+/**
+ * The body of POST /api/v1/paintings for the chosen painter: `painter`, `preset` and the changed `params`
+ * (a server without the registry: `preset` and `style`), and only the options the painter takes.
+ */
+function paintingRequest(values) {
+  const painter = currentPainter();
+  const changed = params && !regions?.hasSelection() ? params.overrides() : state.globalStyle;
+  const request = { image_id: state.image.id, max_size: values.max_size };
+  if (values.seed !== undefined) request.seed = values.seed;
+  if (state.registry) {
+    request.painter = painter.name;
+    if (state.presetName !== null) request.preset = state.presetName;
+    if (Object.keys(changed).length) request.params = changed;
+  } else {
+    request.preset = state.presetName;
+    if (Object.keys(changed).length) request.style = changed;
+  }
+  if (takes(painter, 'ordering')) request.ordering = values.ordering;
+  if (takes(painter, 'lighting')) request.lighting = values.lighting;
+  const design = field.requestPart(); // {} unless the painter takes the field
+  const regionPart = regions?.requestPart(); // null unless the painter takes region styles
+  if (regionPart) {
+    request.regions = regionPart;
+  } else if (design.zero_field_regions && regions?.current()) {
+    // Region ids need the segmentation; an empty entry gives region 0, and so every region, the picture's style.
+    request.regions = { segmentation_id: regions.current().segmentationId, styles: { 0: {} } };
+  }
+  return Object.assign(request, design);
 }
 
 async function paint(event) {
@@ -262,18 +380,7 @@ async function paint(event) {
     read.input.focus();
     return;
   }
-  const style = params && !regions?.hasSelection() ? params.overrides() : state.globalStyle;
-  const request = { image_id: state.image.id, preset: state.presetName, ...read.values };
-  if (Object.keys(style).length) request.style = style;
-  const design = field.requestPart();
-  const regionPart = regions?.requestPart();
-  if (regionPart) {
-    request.regions = regionPart;
-  } else if (design.zero_field_regions && regions?.current()) {
-    // Region ids need the segmentation; an empty entry gives region 0, and so every region, the picture's style.
-    request.regions = { segmentation_id: regions.current().segmentationId, styles: { 0: {} } };
-  }
-  Object.assign(request, design);
+  const request = paintingRequest(read.values);
 
   let listed = false;
   const job = startPainting(api, request, {
@@ -295,7 +402,7 @@ async function paint(event) {
     if (painting.status === 'done') {
       try {
         await showResult(painting);
-        notice.success(`Painted in the ${presetLabel(painting.parameters?.preset)} style. `
+        notice.success(`Painted in the ${paintingLabel(painting)} style. `
           + 'Move the slider over the canvas to compare it with the photo.');
       } catch (err) {
         notice.error(`The painting is finished but could not be shown: ${err.message}`);
@@ -318,12 +425,14 @@ async function paint(event) {
   }
 }
 
-/** Show the control a refused request blames ("style.opacity", "seed", ...), when there is one. */
+/** Show the control a refused request blames ("params.opacity", "style.opacity", "seed", ...), if any. */
 function pointAtField(field, message) {
   if (!field) return;
   const regionStyle = /^regions\.styles\.(\d+)\.style\.(\w+)$/.exec(field);
+  const own = /^(?:params|style)\.(\w+)$/.exec(field);
   if (regionStyle && regions?.selectRegion(Number(regionStyle[1]))) params?.flag(regionStyle[2], message);
-  else if (field.startsWith('style.')) params?.flag(field.slice('style.'.length), message);
+  else if (own) params?.flag(own[1], message);
+  else if (field === 'painter' || field === 'preset') ui.painterSelect.focus();
   else options.flag(field);
 }
 
@@ -355,23 +464,32 @@ async function showEarlier(painting) {
     }
     await showResult(painting);
     renderJob(jobView, null);
-    notice.info(`Showing the ${presetLabel(painting.parameters?.preset)} painting. Paint again to make a new one.`);
+    notice.info(`Showing the ${paintingLabel(painting)} painting. Paint again to make a new one.`);
   } catch (err) {
     notice.error(`That painting cannot be shown: ${err.message}`);
   }
 }
 
+/**
+ * "Use these settings": the shown painting's painter, preset, exact parameters and options go back into
+ * the controls (an evolved painting's are those of the candidate it was painted from).
+ */
 function reuseSettings() {
   const painting = state.shown;
-  if (!painting?.parameters) return;
-  const { preset, style } = painting.parameters;
-  if (state.presets.some((p) => p.name === preset)) {
-    gallery?.select(preset);
-    choosePreset(preset);
+  const parameters = painting?.parameters;
+  if (!parameters) return;
+  const name = parameters.painter ?? PRESETS_PAINTER; // a server without the registry paints layered only
+  if (!choosePainter(name, { preset: parameters.preset })) {
+    notice.error(`This painting was made by the painter “${name}”, which this studio does not offer.`);
+    return;
   }
-  if (style) params?.setValues(style);
-  options.setValues(painting.parameters);
-  notice.info('The controls now hold the settings of this painting.');
+  const values = parameters.params ?? parameters.style ?? {};
+  const known = parameters.preset == null || presetNamed(parameters.preset);
+  params?.setValues(values);
+  options.setValues(parameters);
+  notice.info(known
+    ? 'The controls now hold the settings of this painting.'
+    : `The controls now hold the values of this painting; its preset “${parameters.preset}” is not offered here.`);
 }
 
 // --- wiring ---------------------------------------------------------------------------------------------
@@ -456,6 +574,6 @@ listen(evolveUi.evolveToggle, 'click', () => setEvolving(evolveUi.evolve.hidden)
 api.listPresets().then((data) => evolve.setPresets(data.presets ?? []), () => {});
 
 updatePaintButton();
-loadPresets();
+loadStyles();
 history.refresh();
 root.dataset.ready = 'true';

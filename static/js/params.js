@@ -16,8 +16,12 @@ import { listen, combine } from './events.js';
 
 /** Known groups in display order; any other group the server sends follows them. */
 const GROUP_TITLES = { strokes: 'Strokes', colour: 'Colour', layers: 'Layers', lighting: 'Lighting' };
-/** Groups shown open; a painter with none of them has its first group open. */
+/**
+ * Groups shown open; a painter with none of them has its first group open, and one with few parameters
+ * (at most FEW_PARAMETERS) has them all open.
+ */
 const OPEN_GROUPS = new Set(['strokes']);
+const FEW_PARAMETERS = 12;
 /** Positions of a logarithmic slider from its minimum to its maximum. */
 export const LOG_POSITIONS = 500;
 
@@ -106,7 +110,7 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
 
   const anyOpen = order.some((group) => OPEN_GROUPS.has(group));
   for (const group of order) {
-    const open = OPEN_GROUPS.has(group) || (!anyOpen && group === order[0]);
+    const open = parameters.length <= FEW_PARAMETERS || OPEN_GROUPS.has(group) || (!anyOpen && group === order[0]);
     const count = el('span', { className: 'group-count' });
     const fieldset = el('fieldset', { className: 'param-fieldset' }, [
       el('legend', { className: 'visually-hidden', textContent: titleOf(group) }),

@@ -1,6 +1,8 @@
 /**
- * The preset gallery: one radio button per preset, shown as its thumbnail (painted by the engine from a
- * bundled sample photo) and its name; the chosen preset's description is shown under the gallery.
+ * The preset gallery of the chosen painter: one radio button per preset, shown as its thumbnail (painted by
+ * the engine from a bundled sample photo, where the server paints one; else the label's initials) and its
+ * name; the chosen preset's description is shown under the gallery. A painter without presets gets a line
+ * that says so instead.
  */
 
 import { el } from './dom.js';
@@ -14,12 +16,18 @@ function initials(label) {
  * Render the gallery.
  *
  * @param {HTMLElement} container the radiogroup element; its contents are replaced
- * @param {Array<{name: string, label: string, description: string, source?: string, thumbnail_url: string}>} presets
- * @param {{selected: string, onSelect: (name: string) => void}} options
+ * @param {Array<{name: string, label: string, description: string, source?: string,
+ *                 thumbnail_url?: string|null}>} presets
+ * @param {{selected: string|null, onSelect: (name: string) => void, empty?: string}} options
+ *   `empty`: the line shown when there are no presets
  * @returns {{select(name: string): void, destroy(): void}}
  */
-export function createPresetGallery(container, presets, { selected, onSelect }) {
+export function createPresetGallery(container, presets, { selected, onSelect, empty = 'No presets.' }) {
   const description = el('p', { className: 'preset-description', id: 'preset-description' });
+  if (!presets.length) {
+    container.replaceChildren(el('p', { className: 'hint preset-none', textContent: empty }));
+    return { select: () => {}, destroy: () => {} };
+  }
   const inputs = new Map();
   const removers = [];
 
@@ -30,11 +38,15 @@ export function createPresetGallery(container, presets, { selected, onSelect }) 
       'aria-describedby': 'preset-description',
     });
     const fallback = el('span', { className: 'preset-fallback', 'aria-hidden': 'true', textContent: initials(preset.label) });
-    const thumb = el('img', {
-      className: 'preset-thumb', src: preset.thumbnail_url, alt: '', loading: 'lazy', decoding: 'async',
-      width: 96, height: 96,
-    });
-    removers.push(listen(thumb, 'error', () => thumb.replaceWith(fallback)));
+    let thumb = fallback;
+    if (preset.thumbnail_url) {
+      const img = el('img', {
+        className: 'preset-thumb', src: preset.thumbnail_url, alt: '', loading: 'lazy', decoding: 'async',
+        width: 96, height: 96,
+      });
+      removers.push(listen(img, 'error', () => img.replaceWith(fallback)));
+      thumb = img;
+    }
     const card = el('label', { className: 'preset', title: preset.description, dataset: { preset: preset.name } }, [
       input,
       el('span', { className: 'preset-frame' }, [thumb]),

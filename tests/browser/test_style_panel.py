@@ -64,6 +64,17 @@ def _paint(page):
     return response.request.post_data_json, painting
 
 
+def _changed(sent):
+    """The changed values a painting request carries: "params" (with the registry), or "style"."""
+    return sent["params"] if "painter" in sent else sent["style"]
+
+
+def _stored(painting):
+    """The full parameters a painting resource reports."""
+    parameters = painting["parameters"]
+    return parameters["params"] if parameters.get("painter") else parameters["style"]
+
+
 def _choice_parameter(parameters):
     return next(p for p in parameters.values() if p["choices"])
 
@@ -85,8 +96,8 @@ def test_a_choice_parameter_is_a_select_of_its_names(page, photo):
     expect(page.locator(f"[data-name={choice['name']}]")).to_have_class(re.compile(r"\bis-changed\b"))
     expect(page.locator("#params-summary")).to_contain_text("1 value differs")
     sent, painting = _paint(page)
-    assert sent["style"] == {choice["name"]: other}
-    assert painting["parameters"]["style"][choice["name"]] == other
+    assert _changed(sent) == {choice["name"]: other}
+    assert _stored(painting)[choice["name"]] == other
 
 
 def test_a_log_scale_parameter_has_a_logarithmic_slider(page):
@@ -123,3 +134,105 @@ def test_a_log_scale_parameter_has_a_logarithmic_slider(page):
         label = page.locator(f"[data-name={param['name']}] label")
         expect(label).to_have_attribute("title", param["help"])
         expect(slider).to_have_accessible_description(param["help"])
+
+
+def _painters(page):
+    """The registry as the server gives it, by name."""
+    return {p["name"]: p for p in page.request.get("/api/v1/painters").json()["painters"]}
+
+
+def _shown_parameters(page):
+    return page.locator(".param").evaluate_all("rows => rows.map((r) => r.dataset.name)")
+
+
+def test_the_segmentation_painter_has_its_own_controls_and_paints_a_changed_p4(page, photo):
+    expect = _expect()
+    _open_photo(page, photo)
+    painters = _painters(page)
+    layered, segmentation = painters["layered"], painters["segmentation"]
+    picker = page.get_by_label("Painter", exact=True)
+    expect(picker.locator("option")).to_have_text([p["label"] for p in painters.values()])
+    assert _shown_parameters(page) == [p["name"] for p in layered["parameters"]]
+
+    # Its eight parameters p1..p8 and nothing of the layered painter's; its description; its presets.
+    picker.select_option(label=segmentation["label"])
+    expect(page.locator(".param")).to_have_count(len(segmentation["parameters"]))
+    shown = _shown_parameters(page)
+    assert sorted(shown) == sorted(p["name"] for p in segmentation["parameters"]) and len(shown) == 8
+    assert not set(shown) & {p["name"] for p in layered["parameters"]}
+    expect(page.locator("#painter-description")).to_contain_text(segmentation["description"][:40])
+    expect(page.locator(".preset")).to_have_count(len(segmentation["presets"]))
+    if not segmentation["presets"]:
+        expect(page.locator("#preset-gallery")).to_contain_text("has no presets")
+
+    # The panels it does not use say so and cannot be reached; the options it takes stay usable.
+    for panel in ("regions", "field"):
+        assert ("regions" if panel == "regions" else "field") not in segmentation["options"]
+        note = page.locator(f"#{panel}-unused")
+        expect(note).to_be_visible()
+        expect(note).to_contain_text(f"{segmentation['label']} does not use")
+        assert page.locator(f"#{panel}").evaluate("el => el.inert")
+    expect(page.locator("#regions-card")).to_have_class(re.compile(r"\bis-unused\b"))
+    for option, control in (("ordering", "#ordering-select"), ("lighting", "#lighting-input")):
+        if option in segmentation["options"]:
+            expect(page.locator(control)).to_be_enabled()
+        else:
+            expect(page.locator(control)).to_be_disabled()
+
+    # p4 changed: the request names the painter and that one value, and the painting reports both.
+    p4 = segmentation["parameters"][3]
+    value = round(p4["min"] + 0.8 * (p4["max"] - p4["min"]), 2)
+    assert value != p4["default"]
+    expect(page.locator(f"[data-name={p4['name']}]")).to_be_visible()  # a painter of few parameters shows all
+    page.get_by_label(f"{p4['label']}, exact value").fill(str(value))
+    page.keyboard.press("Tab")
+    expect(page.locator("#params-summary")).to_contain_text("1 value differs")
+    page.fill("#seed-input", "5")
+    sent, painting = _paint(page)
+    assert sent["painter"] == "segmentation" and sent["params"] == {p4["name"]: value}
+    assert not {"style", "regions", "elements", "zero_field_regions"} & set(sent)
+    assert painting["parameters"]["painter"] == "segmentation"
+    assert painting["parameters"]["params"][p4["name"]] == pytest.approx(value)
+    expect(page.locator("#result-image")).to_be_visible()
+    expect(page.locator(".history-item").first).to_contain_text(segmentation["label"])
+
+    # Back to the layered painter: its controls and panels return.
+    picker.select_option(label=layered["label"])
+    expect(page.locator(".param")).to_have_count(len(layered["parameters"]))
+    expect(page.locator("#regions-unused")).to_be_hidden()
+    assert not page.locator("#regions").evaluate("el => el.inert")
+    expect(page.locator("#regions-segment")).to_be_enabled()
+
+    # "Use these settings" brings back the painter and the exact value of the painting shown.
+    page.get_by_role("button", name="Use these settings").click()
+    expect(picker).to_have_value("segmentation")
+    expect(page.get_by_label(f"{p4['label']}, exact value")).to_have_value(str(value))
+    expect(page.locator("#seed-input")).to_have_value("5")
+    expect(page.locator("#params-summary")).to_contain_text("1 value differs")
+
+
+def test_without_the_registry_the_studio_offers_the_layered_painter(page, console, photo):
+    """A server without GET /api/v1/painters (404): the layered painter built from GET /api/v1/presets,
+    painted with that server's request shape (preset and style)."""
+    expect = _expect()
+    console.allow_refused("/api/v1/painters")
+    page.route("**/api/v1/painters", lambda route: route.fulfill(
+        status=404, content_type="application/json",
+        body='{"error": {"code": "not_found", "message": "Not found."}}'))
+    _open_photo(page, photo)
+    presets = page.request.get("/api/v1/presets").json()
+    expect(page.locator(".preset")).to_have_count(len(presets["presets"]))
+    expect(page.get_by_label("Painter", exact=True).locator("option")).to_have_count(1)
+    assert _shown_parameters(page) == [p["name"] for p in presets["parameters"]]
+    expect(page.locator("#regions-unused")).to_be_hidden()
+    spaces = page.locator("#evolve-space option").evaluate_all("os => os.map((o) => o.value)")
+    assert spaces[0] == "segmentation" and set(spaces[1:]) == {p["name"] for p in presets["presets"]}
+
+    choice = _choice_parameter({p["name"]: p for p in presets["parameters"]})
+    control = page.get_by_label(choice["label"], exact=True)
+    other = next(v for v in range(choice["min"], choice["max"] + 1) if v != int(control.input_value()))
+    control.select_option(str(other))
+    sent, painting = _paint(page)
+    assert "painter" not in sent and "params" not in sent
+    assert sent["preset"] and sent["style"] == {choice["name"]: other}
+    assert painting["parameters"]["style"][choice["name"]] == other
