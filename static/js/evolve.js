@@ -1,7 +1,8 @@
 /**
  * The Evolve view (issue 6): rate paintings instead of moving sliders.
  *
- * POST /api/v1/evolutions starts an interactive genetic search on the current photo; the nine candidates of a
+ * POST /api/v1/evolutions starts an interactive genetic search on the current photo, over the parameters of a
+ * painter of the registry, or of one of its presets (the space picker lists them); the nine candidates of a
  * generation render on the workers, and this view polls the evolution until they are done. Under each
  * candidate a graduated red-amber-green bar takes the rating: a click at a position sets the score in [-1, 1]
  * and sends it; with the keyboard, focus the bar, move the score with the arrow keys (Home/End for -1/+1)
@@ -96,6 +97,9 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
   let busy = false;
   let pollToken = 0;
   const cells = [];
+  // The request fields of each space offered, by the value of its option: {painter, preset?} from the
+  // registry, or {space} for a server without it (whose spaces are "segmentation" and the layered presets).
+  const spaces = new Map([...view.space.options].map((o) => [o.value, { space: o.value }]));
 
   function request(method, path, json) {
     return api.request(method, path, json === undefined ? {} : { json }).then((r) => r.body);
@@ -242,7 +246,7 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
   function start() {
     const image = getImage();
     if (!image) return;
-    const body = { image_id: image.id, space: view.space.value };
+    const body = { image_id: image.id, ...(spaces.get(view.space.value) ?? { space: view.space.value }) };
     const seed = view.seed.value.trim();
     if (seed !== '') body.seed = Number(seed);
     buildGrid();
@@ -295,12 +299,35 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
       updateControls();
       if (getImage()) view.status.textContent = 'Pick what to evolve and press Start.';
     },
-    /** Offer the presets as spaces besides "segmentation". */
-    setPresets(presets) {
-      for (const preset of presets) {
-        if ([...view.space.options].some((o) => o.value === preset.name)) continue;
-        view.space.append(el('option', { value: preset.name }, [`${preset.label} style`]));
+    /**
+     * Offer the painters as spaces, each followed by its presets ("Layered strokes · Van Gogh"); the one
+     * named by the picker's `data-default` is chosen. A server without the registry (`registry` false)
+     * keeps its "segmentation" space and gets the presets besides it.
+     *
+     * @param {object[]} painters the registry (painters.js)
+     * @param {{registry: boolean}} options
+     */
+    setSpaces(painters, { registry }) {
+      const wanted = view.space.dataset.default ?? view.space.value;
+      if (registry) {
+        spaces.clear();
+        view.space.replaceChildren();
       }
+      const add = (body, label) => {
+        const value = body.space ?? (body.preset === undefined ? body.painter : `${body.painter}/${body.preset}`);
+        if (spaces.has(value)) return;
+        spaces.set(value, body);
+        view.space.append(el('option', { value }, [label]));
+      };
+      for (const painter of painters) {
+        const count = painter.parameters.length;
+        if (registry) add({ painter: painter.name }, `${painter.label} (${count} ${count === 1 ? 'parameter' : 'parameters'})`);
+        for (const preset of painter.presets) {
+          add(registry ? { painter: painter.name, preset: preset.name } : { space: preset.name },
+            `${painter.label} · ${preset.label}`);
+        }
+      }
+      if (spaces.has(wanted)) view.space.value = wanted;
     },
     redraw() {
       drawFitness(view.plot, evolution?.fitness_history ?? []);

@@ -322,6 +322,7 @@ async function loadStyles() {
     });
     createRegionsPanel(painters[0].parameters);
     choosePainter(painters[0].name);
+    evolve.setSpaces(painters, { registry });
   } catch (err) {
     ui.presetGallery.textContent = '';
     notice.error(`The styles could not be loaded: ${err.message}`);
@@ -571,7 +572,6 @@ async function paintEvolved(begin) {
 }
 
 listen(evolveUi.evolveToggle, 'click', () => setEvolving(evolveUi.evolve.hidden));
-api.listPresets().then((data) => evolve.setPresets(data.presets ?? []), () => {});
 
 updatePaintButton();
 loadStyles();

@@ -1,6 +1,8 @@
 """The Evolve view in a real browser against the real app (issue 6): start an evolution on a photo, see 9
 candidates, rate one by clicking its bar, see generation 2 with 9 new candidates, undo, rate from the
-keyboard, and "Use this one" paints it at full size into the result card.
+keyboard, and "Use this one" paints it at full size into the result card; "Use these settings" then puts
+that candidate's painter and exact parameters into the style panel. The space picker lists the painters of
+the registry and their presets.
 
 Browser, page and helpers are those of ``test_editor`` (Debian's Chromium at /usr/bin/chromium, never a
 Playwright download); the app here is the same real ``create_app`` + embedded Celery worker + werkzeug
@@ -49,11 +51,23 @@ def test_evolve_rate_and_paint_the_chosen_one(page, photo):  # noqa: F811  (fixt
     expect(page.locator("#evolve")).to_be_visible()
     expect(page.locator("#stage")).to_be_hidden()
 
+    # Every painter of the registry is a space, and so is every preset of it.
+    painters = page.request.get("/api/v1/painters").json()["painters"]
+    spaces = page.locator("#evolve-space option").evaluate_all("os => os.map((o) => o.textContent)")
+    assert len(spaces) == len(painters) + sum(len(p["presets"]) for p in painters)
+    for painter in painters:
+        assert sum(s.startswith(painter["label"]) for s in spaces) == 1 + len(painter["presets"])
+    assert page.locator("#evolve-space").input_value() == "segmentation"
+
     page.fill("#evolve-seed", "42")
     ratings = []
     page.on("request", lambda r: ratings.append(r.post_data_json)
             if r.method == "POST" and r.url.endswith("/ratings") else None)
-    page.get_by_role("button", name="Start", exact=True).click()
+    with page.expect_response(lambda r: r.url.endswith("/api/v1/evolutions")
+                              and r.request.method == "POST") as started:
+        page.get_by_role("button", name="Start", exact=True).click()
+    assert started.value.request.post_data_json["painter"] == "segmentation"
+    evolution_url = f"/api/v1/evolutions/{started.value.json()['id']}"
     expect(page.locator("#evolve")).to_have_attribute("data-generation", "0", timeout=SERVER_TIMEOUT_MS)
     expect(page.locator(".evolve-cell")).to_have_count(9)
     _expect_all_done(expect, page)
@@ -93,6 +107,8 @@ def test_evolve_rate_and_paint_the_chosen_one(page, photo):  # noqa: F811  (fixt
     page.screenshot(path=SCREENSHOT)
 
     # "Use this one" paints it at full size (the photo's own size) and shows it as the result.
+    chosen_id = _candidate_ids(page)[2]
+    chosen = next(c for c in page.request.get(evolution_url).json()["candidates"] if c["id"] == chosen_id)
     page.locator(".evolve-cell").nth(2).get_by_role("button", name="Use this one").click()
     job = page.locator("#job")
     expect(job).to_have_attribute("data-status", "done", timeout=RENDER_TIMEOUT_MS)
@@ -101,3 +117,12 @@ def test_evolve_rate_and_paint_the_chosen_one(page, photo):  # noqa: F811  (fixt
     expect(result).to_be_visible()
     assert result.evaluate("img => img.complete && img.naturalWidth") == PHOTO_SIZE
     expect(page.locator("#stage")).to_have_attribute("data-painting", "loaded")
+
+    # "Use these settings": the candidate's painter and its exact parameters are in the style panel.
+    page.get_by_role("button", name="Use these settings").click()
+    expect(page.get_by_label("Painter", exact=True)).to_have_value(chosen["painter"])
+    painter = next(p for p in painters if p["name"] == chosen["painter"])
+    expect(page.locator(".param")).to_have_count(len(painter["parameters"]))
+    for param in painter["parameters"]:
+        shown = page.get_by_label(f"{param['label']}, exact value").input_value()
+        assert float(shown) == pytest.approx(chosen["params"][param["name"]], abs=1e-6), param["name"]
