@@ -236,3 +236,37 @@ def test_without_the_registry_the_studio_offers_the_layered_painter(page, consol
     assert "painter" not in sent and "params" not in sent
     assert sent["preset"] and sent["style"] == {choice["name"]: other}
     assert painting["parameters"]["style"][choice["name"]] == other
+
+
+def test_a_painter_without_an_option_disables_it_and_does_not_send_it(page, photo):
+    """Nothing in the studio knows which painter takes what: a painter whose registry entry takes no stroke
+    order and no lighting (here the segmentation painter with those options taken away) gets both
+    controls disabled with a note, and its paintings are requested without them."""
+    import json
+
+    expect = _expect()
+
+    def without_options(route):
+        document = route.fetch().json()
+        for painter in document["painters"]:
+            if painter["name"] == "segmentation":
+                painter["options"] = [o for o in painter["options"] if o not in ("ordering", "lighting")]
+        route.fulfill(status=200, content_type="application/json", body=json.dumps(document))
+
+    page.route("**/api/v1/painters", without_options)
+    _open_photo(page, photo)
+    segmentation = _painters(page)["segmentation"]
+    page.get_by_label("Painter", exact=True).select_option("segmentation")
+    for control, help_id, text in (("#ordering-select", "#ordering-help", "does not use a stroke order"),
+                                   ("#lighting-input", "#lighting-help", "does not light its paint")):
+        expect(page.locator(control)).to_be_disabled()
+        expect(page.locator(help_id)).to_have_text(f"{segmentation['label']} {text}.")
+    sent, _ = _paint(page)
+    assert sent["painter"] == "segmentation"
+    assert not {"ordering", "lighting"} & set(sent)
+
+    # The layered painter takes both again, with their own help.
+    page.get_by_label("Painter", exact=True).select_option("layered")
+    expect(page.locator("#ordering-select")).to_be_enabled()
+    expect(page.locator("#lighting-input")).to_be_enabled()
+    expect(page.locator("#ordering-help")).not_to_contain_text("does not")
