@@ -25,23 +25,31 @@ export function createStyleMap(state, { api, pictures, ui, stage, overlay, notic
     const styles = stylesById(state);
     if (!state.segmentation || !Object.keys(styles).length || !state.showMap) return;
     const wanted = ++ticket;
+    const asked = state.resets; // a reset (new photo, regions removed) since makes the answer moot
+    const current = () => wanted === ticket && asked === state.resets;
     const param = ui.mapParam.value;
     try {
       const { blob, response } = await api.requestBlob('POST', `/images/${encodeURIComponent(state.image.id)}/style-map`, {
         json: { ...baseStyle(), segmentation_id: state.segmentation.id, styles, param, max_size: 512 },
       });
       const bitmap = await createImageBitmap(blob);
-      if (wanted !== ticket || !state.showMap) return;
+      if (!current() || !state.showMap) return;
       pictures.map = bitmap;
       const low = Number(response.headers.get('X-Range-Min'));
       const high = Number(response.headers.get('X-Range-Max'));
       const label = ui.mapParam.selectedOptions[0]?.textContent ?? param;
+      ui.mapLegend.classList.remove('is-error');
       ui.mapLegend.textContent = Number.isFinite(low) && Number.isFinite(high)
         ? `${label}: dark ${+low.toFixed(3)} to bright ${+high.toFixed(3)}.` : label;
       stage.dataset.styleMap = param;
       overlay.redraw();
     } catch (err) {
-      if (wanted === ticket) notice.error(`The map of ${param} could not be shown: ${err.message}`);
+      if (!current()) return;
+      // Shown by the map itself; in the notice only when no error about the painting is there (minor).
+      const message = `The map of ${param} could not be shown: ${err.message}`;
+      ui.mapLegend.classList.add('is-error');
+      ui.mapLegend.textContent = message;
+      notice.error(message, { minor: true });
     }
   }
 
@@ -58,6 +66,7 @@ export function createStyleMap(state, { api, pictures, ui, stage, overlay, notic
     if (on) schedule();
     else {
       pictures.map = null;
+      ui.mapLegend.classList.remove('is-error');
       ui.mapLegend.textContent = '';
       overlay.redraw();
     }
