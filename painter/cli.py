@@ -141,6 +141,10 @@ def _paint(args):
     bar = _Bar(not args.quiet and sys.stderr.isatty())
     try:
         options = {"ordering": args.ordering, "lighting": not args.no_lighting}
+        asked = {"ordering": args.ordering != "random", "lighting": args.no_lighting}
+        for name, flag in (("ordering", "--ordering"), ("lighting", "--no-lighting")):
+            if asked[name] and name not in spec.options:
+                raise _UsageError(f"painter {spec.name!r} does not take {flag}")
         result = spec.paint(image, params, seed=args.seed, progress=bar,
                             **{k: v for k, v in options.items() if k in spec.options})
     finally:

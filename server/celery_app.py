@@ -73,6 +73,9 @@ def celery_config(app):
         "worker_redirect_stdouts": False,
     }
     if is_filesystem_broker(app):
+        # kombu's own filesystem transport can hand a consumer a half-written
+        # message, which stops the worker: ours writes them atomically.
+        config["broker_transport"] = "server.fsqueue:Transport"
         config["broker_transport_options"] = _filesystem_options(app)
         # Remote control needs a broadcast exchange; nothing here uses it.
         config["worker_enable_remote_control"] = False

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PainterError
+from ..parameters import ParameterSet
 from ..rng import check_seed
-from ..style.parameters import Style
 from .checks import check_count, check_real
 from .operators import (
     CONVERGENCE_THRESHOLD,
@@ -133,7 +133,7 @@ class InteractiveGA:
         Session seed, >= 0 (a :class:`~painter.errors.SeedError` otherwise).
     population_size : int
         Individuals per generation (seed 000: 1000).
-    around : (D,) array_like, or dict or Style, optional
+    around : (D,) array_like, or dict or ParameterSet (e.g. a Style), optional
         Seed the population as a Gaussian cloud around this genome (or
         parameters, encoded with ``space``); the centre itself is
         individual 0, so it is among the first candidates.  Default:
@@ -189,7 +189,7 @@ class InteractiveGA:
         if self._display > self._size:
             raise ValueError(f"display_size {display_size} exceeds population_size "
                              f"{population_size}")
-        if isinstance(around, (dict, Style)):
+        if isinstance(around, (dict, ParameterSet)):
             around = space.encode(around)
         self._around = None if around is None else space._check_genome(around)
         if sigma is None:

@@ -281,7 +281,9 @@ def mood_transform(rgb, pleasure, arousal):
     gv = np.float32(1.0 + _MOOD_GAIN_B * db)
     gs = np.float32(1.0 + _MOOD_GAIN_S * ds)
     value = rgb.max(axis=-1, keepdims=True)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # 1 / value where the value is positive (tiny values overflow to inf,
+    # which the minimum with gv then bounds); black pixels keep gain 1.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         gain_v = np.where(value > 0, np.minimum(gv, 1.0 / value), 1.0).astype(np.float32)
     out = rgb * gain_v
     value = out.max(axis=-1, keepdims=True)
