@@ -65,6 +65,7 @@ def _parse_value(text):
 
 def _params_from_args(args, spec):
     """The painter's validated parameters from --preset, --params and --set."""
+    default = spec.default_preset
     if args.params:
         try:
             with open(args.params, encoding="utf-8") as fh:
@@ -75,18 +76,16 @@ def _params_from_args(args, spec):
         except ValueError as exc:
             raise _UsageError(f"parameter file {args.params!r} is not valid JSON: "
                               f"{exc}") from None
-        base = spec.make_params(preset="impressionist" if spec.name == "layered" else None)
-        params = spec.make_params({**base.to_dict(), **_as_object(data, args.params)})
+        params = spec.make_params(_as_object(data, args.params), preset=default)
     else:
-        preset = args.preset or ("impressionist" if spec.name == "layered" else None)
-        params = spec.make_params(preset=preset)
+        params = spec.make_params(preset=args.preset or default)
     changes = {}
     for item in args.set:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise _UsageError(f"--set expects KEY=VALUE, got {item!r}")
         changes[key.strip()] = _parse_value(value.strip())
-    return spec.make_params({**params.to_dict(), **changes}) if changes else params
+    return spec.params.from_dict(changes, base=params) if changes else params
 
 
 def _as_object(data, path):

@@ -151,9 +151,10 @@ def preset_and_style(body, field="style"):
         The preset and the full style (its style with the overrides).
     """
     from painter.errors import StyleError
+    from painter.painters.registry import get_painter
     from painter.style import Style, get_preset
 
-    preset_name = body.get("preset", "impressionist")
+    preset_name = body.get("preset", get_painter("layered").default_preset)
     if not isinstance(preset_name, str):
         raise bad_request(f"'preset' must be a string, not {type_name(preset_name)}.",
                           "preset")

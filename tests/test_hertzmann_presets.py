@@ -93,10 +93,10 @@ def _plan(reference, canvas, style, layer, rng=0):
 
 
 def test_strokes_start_at_the_largest_error_pixel():
-    h, w = 64, 48
+    h, w = 67, 45                              # odd, non-square
     reference = np.full((h, w, 3), 0.5, np.float32)
     canvas = reference.copy()
-    hot = [(13, 9), (40, 30)]                  # (row, col)
+    hot = [(13, 9), (40, 30), (65, 43)]        # (row, col); the last in a border cell
     for r, c in hot:
         canvas[r, c] = (1.0, 0.0, 1.0)
         canvas[r, c + 1] = (0.6, 0.4, 0.6)     # a smaller error next to it
@@ -109,8 +109,10 @@ def test_strokes_start_at_the_largest_error_pixel():
 
 def test_threshold_compares_the_cell_sum_with_t_times_g_squared():
     # A cell of spacing g = 4 sums 5 x 5 pixels; a uniform error e passes
-    # T when 25 e > 16 T, i.e. for e > 0.64 T, not only for e > T.
-    h, w = 40, 40
+    # T when 25 e > 16 T, i.e. for e > 0.64 T, not only for e > T.  On an odd
+    # canvas the cut border cells count as whole ones.
+    h, w = 37, 43
+    cells = -(-h // 4) * -(-w // 4)
     reference = np.full((h, w, 3), 0.5, np.float32)
     style = Style(stroke_size=16, layers=2, threshold=100, max_length=0, min_length=0,
                   direction_source=1)          # g = f_g * R = 4 on layer 1
@@ -118,7 +120,7 @@ def test_threshold_compares_the_cell_sum_with_t_times_g_squared():
         canvas = reference.copy()
         canvas[..., 0] += e / 255.0
         strokes, _ = _plan(reference, canvas, style, layer=1)
-        assert (len(strokes) == 100) is painted and (len(strokes) == 0) is not painted
+        assert (len(strokes) == cells) is painted and (len(strokes) == 0) is not painted
 
 
 def test_rgb_jitter_is_drawn_in_plus_minus_j():

@@ -111,6 +111,11 @@ def test_a_new_painter_is_one_declaration():
         Flat(grey=2.0)
     with pytest.raises(TypeError):
         PainterSpec(name="x", label="", description="", source="", params=dict, run=run)
+    with pytest.raises(ValueError, match="default preset 'nope'"):
+        PainterSpec(name="x", label="", description="", source="", params=Flat, run=run,
+                    default_preset="nope")
+    assert get_painter("layered").default_preset == "impressionist"
+    assert get_painter("segmentation").default_preset is None
 
 
 @pytest.mark.parametrize("name", ["layered", "segmentation"])

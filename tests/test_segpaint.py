@@ -389,7 +389,7 @@ def test_painting_approximates_the_photo(astronaut, coffee):
         assert err < 0.25 * blank, (err, blank)
         assert not np.array_equal(p.canvas, p.unlit)       # bump-mapped
         assert set(p.timings) >= {"strokes", "render", "lighting", "total"}
-        assert p.style is None and p.ordering.to_string() == "random"
+        assert p.style == P() and p.ordering.to_string() == "random"
         assert len(p.strokes) > 100
 
 

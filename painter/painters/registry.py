@@ -59,6 +59,9 @@ class PainterSpec:
         ``source`` and ``params`` (an instance of ``params``).
     options : frozenset of str
         The keys of :data:`OPTIONS` that ``run`` accepts.
+    default_preset : str or None
+        The preset a painting starts from when the request names none (the
+        CLI and the API); None starts from the parameters' defaults.
     rank : int
         Position in listings (lower first).
     """
@@ -71,6 +74,7 @@ class PainterSpec:
     run: Callable = field(repr=False)
     presets: Mapping = field(default_factory=dict)
     options: frozenset = frozenset()
+    default_preset: str | None = None
     rank: int = 100
 
     def __post_init__(self):
@@ -79,6 +83,9 @@ class PainterSpec:
         unknown = set(self.options) - set(OPTIONS)
         if unknown:
             raise ValueError(f"painter {self.name!r}: unknown options {sorted(unknown)}")
+        if self.default_preset is not None and self.default_preset not in self.presets:
+            raise ValueError(f"painter {self.name!r}: default preset "
+                             f"{self.default_preset!r} is not one of its presets")
 
     @property
     def parameters(self):
@@ -140,6 +147,7 @@ class PainterSpec:
                          "source": p.source, "params": p.params.to_dict()}
                         for p in self.presets.values()],
             "options": sorted(self.options),
+            "default_preset": self.default_preset,
         }
 
 

@@ -58,6 +58,10 @@ def _painter(spec):
             "options": {"type": "array", "items": {"type": "string", "enum": list(OPTIONS)},
                         "description": "Options it takes besides its parameters: "
                                        + "; ".join(f"{k}: {v}" for k, v in OPTIONS.items())},
+            "default_preset": ({"type": "string", "enum": [spec.default_preset],
+                                "description": "The preset a painting starts from when "
+                                               "the request names none."}
+                               if spec.default_preset else {"type": "null"}),
         }}
 
 

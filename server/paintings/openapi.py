@@ -101,7 +101,7 @@ def _request(spec):
                          **({"default": LAYERED} if layered else {})}}
     if spec.presets:
         props["preset"] = {"type": "string", "enum": list(spec.presets),
-                           **({"default": "impressionist"} if layered else {}),
+                           **({"default": spec.default_preset} if spec.default_preset else {}),
                            "description": "The painter's preset that 'params' override."}
     rules = (" Also needed: min_length <= max_length, and stroke_size / 2^layers >= 0.5 "
              "(else 422)." if layered else "")

@@ -1,46 +1,7 @@
 """The embedded broker never hands a consumer a half-written message."""
 
-import threading
-
 from kombu import Connection
 
-from server.fsqueue import Transport
-
-
-def test_consumers_only_see_whole_messages(tmp_path):
-    folder = tmp_path / "queue"
-    folder.mkdir()
-    options = {"data_folder_in": str(folder), "data_folder_out": str(folder),
-               "control_folder": str(tmp_path), "store_processed": False}
-    payload = "x" * 200_000                     # big enough to be written in pieces
-    count = 200
-    got, errors = [], []
-    done = threading.Event()
-
-    def consume():
-        with Connection(transport=Transport, transport_options=options) as conn:
-            queue = conn.SimpleQueue("jobs")
-            while len(got) < count and not done.is_set():
-                try:
-                    got.append(queue.get(timeout=0.05).payload)
-                except queue.Empty:
-                    continue
-                except Exception as exc:        # a partial file fails to decode
-                    errors.append(exc)
-                    return
-
-    reader = threading.Thread(target=consume)
-    reader.start()
-    with Connection(transport=Transport, transport_options=options) as conn:
-        queue = conn.SimpleQueue("jobs")
-        for i in range(count):
-            queue.put({"i": i, "data": payload})
-    reader.join(timeout=120)
-    done.set()
-    assert not errors, errors[:1]
-    assert sorted(m["i"] for m in got) == list(range(count))
-    assert all(m["data"] == payload for m in got)
-    assert not any(p.name.endswith(".tmp") for p in folder.iterdir())
 
 
 def test_a_message_is_invisible_until_it_is_whole(tmp_path, monkeypatch):

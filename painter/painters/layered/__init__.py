@@ -25,4 +25,5 @@ PAINTER = PainterSpec(
                 "edge field, with styles that can change per region.",
     source="Hertzmann 1998; Kagaya thesis ch. 5",
     params=Style, run=_run, presets=PRESETS,
-    options=frozenset({"ordering", "lighting", "regions", "field", "style_map"}), rank=0)
+    options=frozenset({"ordering", "lighting", "regions", "field", "style_map"}),
+    default_preset="impressionist", rank=0)

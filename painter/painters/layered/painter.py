@@ -169,6 +169,8 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     canvas[:] = CANVAS_COLOR
     height = np.zeros((h, w), np.float32)
     layers = []
+    # Strokes that all follow the gradient never read the tensor field.
+    no_field = None if needs_field else np.zeros((h, w, 2), np.float32)
     for i, rng in enumerate(layer_rngs):
         tag = f"layer {i + 1}/{n_layers}"
         scale = 0.5 ** (i + 1)
@@ -179,7 +181,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         # not change another's stroke directions.
         radius = max(0.5, style_map.max("stroke_size") * scale)
         if not needs_field:
-            tensor = np.zeros((h, w, 2), np.float32)
+            tensor = no_field
         elif field is None:
             tensor = timed("field", f"{tag}: edge field", edge_field, reference, sigma=1.0,
                            scale=min(1.0, 1.0 / radius), labels=labels).tensor

@@ -44,7 +44,6 @@ def _run(image, params, *, seed, progress=None, ordering="random", lighting=True
 
     result = paint_segmented(prepared, params, seed=seed, ordering=ordering,
                              lighting=lighting, progress=rest)
-    result.style = params
     result.timings = {"segmentation": segmented, **result.timings,
                       "total": time.perf_counter() - t0}
     return result

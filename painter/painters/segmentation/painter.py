@@ -979,7 +979,7 @@ def paint_segmented(prepared, params, *, seed, ordering="random", lighting=True,
     Returns
     -------
     Painting
-        ``style`` is None, ``ordering`` the ordering used and ``ground`` the
+        ``style`` is ``params``, ``ordering`` the ordering used and ``ground`` the
         region colours the strokes were painted on (also the background of
         its SVG); timings ``strokes``, ``render``, ``lighting`` and ``total``.
 
@@ -1013,7 +1013,7 @@ def paint_segmented(prepared, params, *, seed, ordering="random", lighting=True,
     report("lighting")
     timings = {"strokes": t1 - t0, "render": t2 - t1, "lighting": t3 - t2, "total": t3 - t0}
     return Painting(canvas=canvas, unlit=unlit, height=height, strokes=plan.strokes,
-                    timings=timings, style=None, seed=seed, ordering=plan.ordering,
+                    timings=timings, style=params, seed=seed, ordering=plan.ordering,
                     ground=plan.ground)
 
 
