@@ -278,7 +278,7 @@ def paint_oil(image, params=None, *, seed=0, progress=None):
     image = check_image(image)
     params = _check_params(OilParams() if params is None else params)
     seed = check_seed(seed)
-    report = Progress(progress, 4)
+    report = Progress(progress, 3)
     report("maps", 0)
     streams = np.random.SeedSequence(seed).spawn(2)
     maps = analyse(image, params, seed=np.random.default_rng(streams[0]))
