@@ -389,3 +389,20 @@ def test_a_real_photo_is_painted_like_the_photo():
     error = np.abs(painting.canvas - image).mean()
     assert 0.01 < error < 0.12
     assert len(painting.strokes) > 100
+
+
+def test_template_matching_is_the_56_correlations(photo):
+    from painter.painters.oil.orientation import _reference_orientations
+
+    edges = analyse(photo, seed=0).edges
+    fast, slow = edge_orientations(edges), _reference_orientations(edges)
+    assert np.array_equal(np.isnan(fast), ~edges)
+    assert np.array_equal(fast[edges], slow[edges])
+
+
+def test_rows_and_columns_without_edges_are_oriented_too():
+    edges = np.zeros((30, 40), bool)
+    edges[2:5, 2:12] = True                  # a short horizontal edge, top left
+    angles = np.where(edges, 90.0, np.nan).astype(np.float32)
+    full = orientation_map(edges, angles)
+    assert np.allclose(full[20:, 20:], 90.0)  # no edge in their rows or columns

@@ -26,9 +26,11 @@ more often and recover the 16 orientations of straight edges less often,
 Matching.  The similarity of template ``T`` at an edge pixel is the number
 of the 81 window pixels where ``T`` and ``B`` agree, which is
 ``81 - |T| - |B_window| + 2 (T * B)``: ``|B_window|`` is the same for every
-template, so ranking the templates needs only ``2 (T * B) - |T|``, 56
-correlations of the binary image (``cv2.filter2D``, outside the image
-counts as background).  An edge pixel's orientation is the mean of the
+template, so ranking the templates needs only ``2 (T * B) - |T|``: 56
+correlations of the binary image (outside it counts as background), which
+one numba loop over the edge pixels computes as popcounts of 9-bit window
+rows (:func:`edge_orientations`; ``_reference_orientations`` does the same
+with 56 ``cv2.filter2D`` calls).  An edge pixel's orientation is the mean of the
 angles of the two most similar templates, on the half circle (0 and 157.5
 average to 168.75, as in the paper's Fig. 4b): one of 16 angles, multiples
 of 11.25 degrees.  Ties, frequent in a binary window, are not broken by
@@ -42,15 +44,18 @@ Pixels off the edges take the orientations of the nearest edge pixel above,
 below, left and right of them (where there is one), weighted by the inverse
 of their distance; the weighted mean is taken of the doubled angles
 (``cos 2t, sin 2t``), the mean of orientations on the half circle.  A pixel
-with no edge pixel in any of the four directions takes the orientation of
-its nearest edge pixel; an image without edges is vertical (0) everywhere.
+with no edge pixel in any of the four directions (its row and column have
+none) is weighted the same way from the nearest pixels of those four
+directions that have an orientation by then; an image without edges is
+vertical (0) everywhere.  Both passes are numba loops along the rows and
+columns.
 """
 
 from __future__ import annotations
 
 import cv2
 import numpy as np
-from scipy import ndimage
+from numba import njit
 
 __all__ = ["DIRECTIONS", "OFFSETS", "directional_templates", "edge_orientations",
            "orientation_map"]
@@ -101,8 +106,67 @@ def directional_templates():
     return out, angles, offsets
 
 
+@njit(cache=True)
+def _match(edges, rowbits, template_rows, cos2, sin2, step):
+    """Per edge pixel: the 56 similarities, the paper's pick, the rounded mean."""
+    h, w = edges.shape
+    n_t = template_rows.shape[0]
+    popcount = np.zeros(512, np.int64)
+    for i in range(512):
+        popcount[i] = popcount[i >> 1] + (i & 1)
+    sizes = np.zeros(n_t, np.int64)
+    for t in range(n_t):
+        for v in range(_SIZE):
+            sizes[t] += popcount[template_rows[t, v]]
+    out = np.full((h, w), np.nan, np.float32)
+    scores = np.zeros(n_t, np.int64)
+    for r in range(h):
+        for c in range(w):
+            if not edges[r, c]:
+                continue
+            top = -(1 << 30)
+            for t in range(n_t):
+                hits = 0
+                for v in range(_SIZE):
+                    rr = r + v - _HALF
+                    if 0 <= rr < h:
+                        hits += popcount[rowbits[rr, c] & template_rows[t, v]]
+                score = 2 * hits - sizes[t]
+                scores[t] = score
+                if score > top:
+                    top = score
+            second = -(1 << 30)
+            n_top = 0
+            for t in range(n_t):
+                if scores[t] == top:
+                    n_top += 1
+                elif scores[t] > second:
+                    second = scores[t]
+            bar = top if n_top >= 2 else second
+            sc = 0.0
+            ss = 0.0
+            for t in range(n_t):
+                if scores[t] >= bar:
+                    sc += cos2[t]
+                    ss += sin2[t]
+            mean = np.degrees(np.arctan2(ss, sc) / 2.0)
+            out[r, c] = (np.floor(mean / step + 0.5) * step) % 180.0
+    return out
+
+
+def _row_bits(edges):
+    """(H, W) int64: bit ``d + 4`` is ``B[row, col + d]`` (0 outside the image)."""
+    h, w = edges.shape
+    padded = np.zeros((h, w + 2 * _HALF), np.int64)
+    padded[:, _HALF:_HALF + w] = edges
+    bits = np.zeros((h, w), np.int64)
+    for d in range(_SIZE):
+        bits |= padded[:, d:d + w] << d
+    return bits
+
+
 def edge_orientations(edges):
-    """Orientation of every edge pixel from its two best templates.
+    """Orientation of every edge pixel from its best templates.
 
     Parameters
     ----------
@@ -113,8 +177,25 @@ def edge_orientations(edges):
     -------
     (H, W) float32 ndarray
         Degrees, multiples of 11.25 in [0, 180), on edge pixels; NaN elsewhere.
+
+    Notes
+    -----
+    The 56 correlations run in one numba loop over the edge pixels: each
+    window row of ``B`` and of a template is a 9-bit mask, and a template's
+    count of agreeing edge pixels is the sum of 9 popcounts of their ANDs.
     """
-    templates, angles, offsets = directional_templates()
+    edges = np.ascontiguousarray(edges, dtype=np.bool_)
+    templates, angles, _ = directional_templates()
+    template_rows = (templates.astype(np.int64) << np.arange(_SIZE)[None, None, :]).sum(axis=2)
+    doubled = np.radians(angles) * 2.0
+    return _match(edges, _row_bits(edges), template_rows, np.cos(doubled), np.sin(doubled),
+                  _STEP)
+
+
+def _reference_orientations(edges):
+    """The same as :func:`edge_orientations` by 56 ``cv2.filter2D`` correlations
+    (slower; the tests compare the two)."""
+    templates, angles, _ = directional_templates()
     b = edges.astype(np.float32)
     rows, cols = np.nonzero(edges)
     out = np.full(edges.shape, np.nan, np.float32)
@@ -134,21 +215,86 @@ def edge_orientations(edges):
     c = (chosen * np.cos(doubled)[:, None]).sum(axis=0)
     s = (chosen * np.sin(doubled)[:, None]).sum(axis=0)
     mean = np.degrees(np.arctan2(s, c) / 2.0)
-    out[rows, cols] = np.mod(np.rint(mean / _STEP) * _STEP, 180.0)
+    out[rows, cols] = np.mod(np.floor(mean / _STEP + 0.5) * _STEP, 180.0)
     return out
 
 
-def _nearest_along(valid, axis, reverse):
-    """Index of the nearest True at or before each pixel along ``axis`` (-1: none)."""
-    n = valid.shape[axis]
-    shape = [1, 1]
-    shape[axis] = n
-    idx = np.arange(n).reshape(shape)
-    if reverse:
-        src = np.where(np.flip(valid, axis), idx, -1)
-        found = np.maximum.accumulate(src, axis=axis)
-        return np.where(np.flip(found, axis) >= 0, n - 1 - np.flip(found, axis), -1)
-    return np.maximum.accumulate(np.where(valid, idx, -1), axis=axis)
+@njit(cache=True)
+def _accumulate(source, cos2, sin2, acc):
+    """Add the inverse-distance weighted doubled angles of the nearest
+    ``source`` pixel left, right, above and below each other pixel:
+    ``acc[..., 0:3]`` are the cosine and sine sums and the weight."""
+    h, w = source.shape
+    for r in range(h):
+        for reverse in (False, True):
+            last = -1
+            for i in range(w):
+                c = w - 1 - i if reverse else i
+                if source[r, c]:
+                    last = c
+                elif last >= 0:
+                    wgt = 1.0 / abs(c - last)
+                    acc[r, c, 0] += wgt * cos2[r, last]
+                    acc[r, c, 1] += wgt * sin2[r, last]
+                    acc[r, c, 2] += wgt
+    for c in range(w):
+        for reverse in (False, True):
+            last = -1
+            for i in range(h):
+                r = h - 1 - i if reverse else i
+                if source[r, c]:
+                    last = r
+                elif last >= 0:
+                    wgt = 1.0 / abs(r - last)
+                    acc[r, c, 0] += wgt * cos2[last, c]
+                    acc[r, c, 1] += wgt * sin2[last, c]
+                    acc[r, c, 2] += wgt
+
+
+@njit(cache=True)
+def _half_turn(y, x):
+    """The orientation in [0, 180) degrees of the doubled-angle vector (x, y),
+    kept below 180 in float32."""
+    t = (np.degrees(np.arctan2(y, x)) / 2.0) % 180.0
+    return 0.0 if t >= 179.9999 else t
+
+
+@njit(cache=True)
+def _fill(edges, edge_angles):
+    h, w = edges.shape
+    cos2 = np.zeros((h, w))
+    sin2 = np.zeros((h, w))
+    for r in range(h):
+        for c in range(w):
+            if edges[r, c]:
+                t = np.radians(edge_angles[r, c]) * 2.0
+                cos2[r, c] = np.cos(t)
+                sin2[r, c] = np.sin(t)
+    acc = np.zeros((h, w, 3))
+    _accumulate(edges, cos2, sin2, acc)
+    out = np.zeros((h, w), np.float32)
+    known = edges.copy()
+    lonely = 0
+    for r in range(h):
+        for c in range(w):
+            if edges[r, c]:
+                out[r, c] = edge_angles[r, c]
+            elif acc[r, c, 2] > 0:
+                known[r, c] = True
+                cos2[r, c] = acc[r, c, 0] / acc[r, c, 2]
+                sin2[r, c] = acc[r, c, 1] / acc[r, c, 2]
+                out[r, c] = _half_turn(acc[r, c, 1], acc[r, c, 0])
+            else:
+                lonely += 1
+    if lonely:
+        # Rows and columns without any edge: from the nearest filled pixels.
+        acc[:] = 0.0
+        _accumulate(known, cos2, sin2, acc)
+        for r in range(h):
+            for c in range(w):
+                if not known[r, c] and acc[r, c, 2] > 0:
+                    out[r, c] = _half_turn(acc[r, c, 1], acc[r, c, 0])
+    return out
 
 
 def orientation_map(edges, edge_angles=None):
@@ -167,37 +313,9 @@ def orientation_map(edges, edge_angles=None):
         the others the distance-weighted mean of the nearest edge pixels'
         above, below, left and right (see the module docstring).
     """
+    edges = np.ascontiguousarray(edges, dtype=np.bool_)
     if edge_angles is None:
         edge_angles = edge_orientations(edges)
-    h, w = edges.shape
     if not edges.any():
-        return np.zeros((h, w), np.float32)
-    doubled = np.radians(np.nan_to_num(edge_angles, nan=0.0).astype(np.float64)) * 2.0
-    cos2, sin2 = np.cos(doubled), np.sin(doubled)
-    acc_c = np.zeros((h, w))
-    acc_s = np.zeros((h, w))
-    weight = np.zeros((h, w))
-    rr, cc = np.mgrid[0:h, 0:w]
-    for axis in (0, 1):
-        for reverse in (False, True):
-            near = _nearest_along(edges, axis, reverse)
-            ok = near >= 0
-            if axis == 0:
-                src_r, src_c = np.where(ok, near, 0), cc
-                dist = np.abs(rr - near)
-            else:
-                src_r, src_c = rr, np.where(ok, near, 0)
-                dist = np.abs(cc - near)
-            wgt = np.where(ok, 1.0 / np.maximum(dist, 1), 0.0)
-            acc_c += wgt * cos2[src_r, src_c]
-            acc_s += wgt * sin2[src_r, src_c]
-            weight += wgt
-    out = np.degrees(np.arctan2(acc_s, acc_c) / 2.0) % 180.0
-    lonely = weight == 0
-    if lonely.any():
-        _, (ir, ic) = ndimage.distance_transform_edt(~edges, return_indices=True)
-        nearest = np.degrees(np.arctan2(sin2[ir, ic], cos2[ir, ic]) / 2.0) % 180.0
-        out[lonely] = nearest[lonely]
-    # Edge pixels keep their own orientation exactly.
-    out[edges] = edge_angles[edges]
-    return out.astype(np.float32)
+        return np.zeros(edges.shape, np.float32)
+    return _fill(edges, np.ascontiguousarray(edge_angles, dtype=np.float32))
