@@ -43,15 +43,18 @@ def _photo(name, shape):
 
 def bench(image, params, runs):
     paint_oil(image, params, seed=1)      # warm-up
-    totals, stages, strokes = [], {"maps": [], "strokes": [], "render": []}, 0
+    totals, cpu, stages, strokes = [], [], {"maps": [], "strokes": [], "render": []}, 0
     for r in range(runs):
+        c0 = time.process_time()
         t0 = time.perf_counter()
         painting = paint_oil(image, params, seed=1 + r)
         totals.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         for k in stages:
             stages[k].append(painting.timings[k])
         strokes = len(painting.strokes)
-    return statistics.median(totals), {k: statistics.median(v) for k, v in stages.items()}, strokes
+    return (statistics.median(totals), statistics.median(cpu),
+            {k: statistics.median(v) for k, v in stages.items()}, strokes)
 
 
 def main():
@@ -68,17 +71,18 @@ def main():
     params = OilParams(k=args.k)
     print(f"oil painter, k = {params.k:g}, median of {args.runs} warm runs")
     print(f"{'image':10s} {'W x H':>11s} {'Mpx':>6s} {'strokes':>8s} {'maps':>7s} "
-          f"{'strokes':>7s} {'render':>7s} {'total':>7s} {'s/Mpx':>7s}")
+          f"{'strokes':>7s} {'render':>7s} {'total':>7s} {'s/Mpx':>7s} {'cpu':>7s} {'cpu/Mpx':>7s}")
     worst = 0.0
     for name in args.images.split(","):
         for scale in scales:
             shape = (max(8, round(PAPER_SIZE[0] * scale)), max(8, round(PAPER_SIZE[1] * scale)))
             image = _photo(name, shape)
-            total, stages, n = bench(image, params, args.runs)
+            total, cpu, stages, n = bench(image, params, args.runs)
             mpx = shape[0] * shape[1] / 1e6
             print(f"{name:10s} {shape[1]:5d} x {shape[0]:<4d} {mpx:6.3f} {n:8d} "
                   f"{stages['maps'] * 1e3:6.0f}m {stages['strokes'] * 1e3:6.0f}m "
-                  f"{stages['render'] * 1e3:6.0f}m {total:6.3f}s {total / mpx:7.3f}")
+                  f"{stages['render'] * 1e3:6.0f}m {total:6.3f}s {total / mpx:7.3f} "
+                  f"{cpu:6.3f}s {cpu / mpx:7.3f}")
             if scale == 1.0:
                 worst = max(worst, total)
     if worst:

@@ -406,3 +406,15 @@ def test_rows_and_columns_without_edges_are_oriented_too():
     angles = np.where(edges, 90.0, np.nan).astype(np.float32)
     full = orientation_map(edges, angles)
     assert np.allclose(full[20:, 20:], 90.0)  # no edge in their rows or columns
+
+
+def test_stamping_does_not_depend_on_the_bands(photo):
+    from painter.painters.oil import stamp_strokes
+
+    s = paint_oil(photo, seed=8).stroke_data
+    args = (photo.shape[:2], s.x, s.y, np.radians(s.angle), s.width, s.height, s.colour,
+            s.density, s.kind, s.seed.astype(np.uint64), 4, 0.6)
+    one = stamp_strokes(*args, bands=1)
+    for bands in (2, 7):
+        other = stamp_strokes(*args, bands=bands)
+        assert np.array_equal(one[0], other[0]) and np.array_equal(one[1], other[1])

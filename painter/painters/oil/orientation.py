@@ -55,7 +55,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 __all__ = ["DIRECTIONS", "OFFSETS", "directional_templates", "edge_orientations",
            "orientation_map"]
@@ -106,7 +106,7 @@ def directional_templates():
     return out, angles, offsets
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, parallel=True)
 def _match(edges, rowbits, template_rows, cos2, sin2, step):
     """Per edge pixel: the 56 similarities, the paper's pick, the rounded mean."""
     h, w = edges.shape
@@ -119,8 +119,8 @@ def _match(edges, rowbits, template_rows, cos2, sin2, step):
         for v in range(_SIZE):
             sizes[t] += popcount[template_rows[t, v]]
     out = np.full((h, w), np.nan, np.float32)
-    scores = np.zeros(n_t, np.int64)
-    for r in range(h):
+    for r in prange(h):
+        scores = np.zeros(n_t, np.int64)
         for c in range(w):
             if not edges[r, c]:
                 continue
@@ -219,13 +219,13 @@ def _reference_orientations(edges):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, parallel=True)
 def _accumulate(source, cos2, sin2, acc):
     """Add the inverse-distance weighted doubled angles of the nearest
     ``source`` pixel left, right, above and below each other pixel:
     ``acc[..., 0:3]`` are the cosine and sine sums and the weight."""
     h, w = source.shape
-    for r in range(h):
+    for r in prange(h):
         for reverse in (False, True):
             last = -1
             for i in range(w):
@@ -237,7 +237,7 @@ def _accumulate(source, cos2, sin2, acc):
                     acc[r, c, 0] += wgt * cos2[r, last]
                     acc[r, c, 1] += wgt * sin2[r, last]
                     acc[r, c, 2] += wgt
-    for c in range(w):
+    for c in prange(w):
         for reverse in (False, True):
             last = -1
             for i in range(h):
@@ -259,7 +259,7 @@ def _half_turn(y, x):
     return 0.0 if t >= 179.9999 else t
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _fill(edges, edge_angles):
     h, w = edges.shape
     cos2 = np.zeros((h, w))

@@ -28,13 +28,19 @@ are averaged among themselves), else the background strokes' mean, else the
 hole-filling colour.  Strokes are stamped in the given order, one after the
 other (the cap makes the order matter); each stroke draws from a SplitMix64
 generator seeded by its ``texture``, so the same strokes give the same
-bytes.
+bytes.  The canvas is cut into bands of rows stamped in parallel, each band
+taking every stroke that reaches it in the same order (a stroke across two
+bands builds its mask in both), so a pixel sees exactly the same strokes
+whatever the number of bands; a stroke whose footprint in a band has only
+pixels that hold all their colours already is skipped there before its mask
+is built.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 __all__ = ["stamp_strokes", "compose"]
 
@@ -115,8 +121,32 @@ def _build_mask(w, h, density, state, dots, paint):
 
 
 @njit(cache=True)
+def _interval(p, q, lo, hi):
+    """The ``t`` with ``lo <= p t + q <= hi``, as ``(t0, t1)`` (empty: t0 > t1)."""
+    if abs(p) < 1e-12:
+        if lo <= q <= hi:
+            return -1e18, 1e18
+        return 1.0, -1.0
+    t0 = (lo - q) / p
+    t1 = (hi - q) / p
+    return (t0, t1) if t0 <= t1 else (t1, t0)
+
+
+@njit(cache=True)
+def _span(dy, ax, ay, h, bx, by, w):
+    """The ``dx`` of a canvas row ``dy`` off the centre inside the rectangle
+    ``|a| <= h / 2``, ``|b| <= w / 2`` (widened by a pixel by the caller)."""
+    a0, a1 = _interval(ax, dy * ay, -h / 2.0, h / 2.0)
+    b0, b1 = _interval(bx, dy * by, -w / 2.0, w / 2.0)
+    lo = max(a0, b0)
+    hi = min(a1, b1)
+    if lo > hi:
+        return 1.0, -1.0
+    return lo, hi
+
+
 def stamp_strokes(shape, cx, cy, angle, width, height, colour, density, kind, seed,
-                  max_colours, shading):
+                  max_colours, shading, *, bands=None):
     """Stamp strokes in order; return the per-kind colour sums and counts.
 
     Parameters
@@ -136,13 +166,39 @@ def stamp_strokes(shape, cx, cy, angle, width, height, colour, density, kind, se
     seed : (N,) uint64 ndarray
     max_colours : int
     shading : float
+    bands : int, optional
+        The canvas is cut into this many bands of rows, balanced by the
+        strokes' area, stamped in parallel (each band takes every stroke
+        that reaches it, in order, so the result does not depend on the
+        number of bands); default the number of numba threads.
 
     Returns
     -------
     sums : (2, H, W, 3) float32 ndarray
     counts : (2, H, W) uint8 ndarray
     """
-    hh, ww = shape
+    hh, ww = int(shape[0]), int(shape[1])
+    if bands is None:
+        bands = numba.get_num_threads()
+    bands = max(1, min(int(bands), hh))
+    reach = 0.5 * np.sqrt(width.astype(np.float64) ** 2 + height.astype(np.float64) ** 2) + 1
+    top = np.clip(np.floor(cy - reach).astype(np.int64), 0, hh - 1)
+    bottom = np.clip(np.ceil(cy + reach).astype(np.int64), 0, hh - 1)
+    # Work per row: each stroke's mask area spread over the rows it spans.
+    per_row = (width * height).astype(np.float64) / (bottom - top + 1)
+    work = np.zeros(hh + 1)
+    np.add.at(work, top, per_row)
+    np.add.at(work, bottom + 1, -per_row)
+    cumulative = np.cumsum(np.cumsum(work)[:hh] + 1e-9 * ww)
+    edges = np.searchsorted(cumulative, cumulative[-1] * np.arange(1, bands) / bands)
+    edges = np.unique(np.concatenate([[0], np.clip(edges, 1, hh - 1), [hh]])).astype(np.int64)
+    return _stamp(hh, ww, edges, cx, cy, angle, width, height, colour, density, kind, seed,
+                  max_colours, shading)
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def _stamp(hh, ww, band_edges, cx, cy, angle, width, height, colour, density, kind, seed,
+           max_colours, shading):
     sums = np.zeros((2, hh, ww, 3), np.float32)
     counts = np.zeros((2, hh, ww), np.uint8)
     n = len(cx)
@@ -150,29 +206,58 @@ def stamp_strokes(shape, cx, cy, angle, width, height, colour, density, kind, se
         return sums, counts
     mh = max(1, height.max())
     mw = max(1, width.max())
+    for band in prange(len(band_edges) - 1):
+        _stamp_band(band_edges[band], band_edges[band + 1] - 1, ww, cx, cy, angle, width,
+                    height, colour, density, kind, seed, max_colours, shading, mh, mw,
+                    sums, counts)
+    return sums, counts
+
+
+@njit(cache=True, nogil=True)
+def _stamp_band(band_top, band_bottom, ww, cx, cy, angle, width, height, colour, density,
+                kind, seed, max_colours, shading, mh, mw, sums, counts):
+    """Stamp every stroke, in order, on the rows ``band_top..band_bottom``."""
     dots = np.zeros((mh, mw), np.int32)
     paint = np.zeros((mh, mw), np.float64)
     state = np.zeros(1, np.uint64)
+    spans = np.zeros((2 * (mh + mw) + 8, 2), np.int64)
     lx, ly = _LIGHT
-    for i in range(n):
+    for i in range(len(cx)):
         w = width[i]
         h = height[i]
-        state[0] = seed[i]
-        _build_mask(w, h, density[i], state, dots, paint)
         g = kind[i]
+        reach = 0.5 * np.sqrt(w * w + h * h) + 1.0
+        y0 = max(band_top, int(np.floor(cy[i] - reach)))
+        y1 = min(band_bottom, int(np.ceil(cy[i] + reach)))
+        if y0 > y1:
+            continue
         st = np.sin(angle[i])
         ct = np.cos(angle[i])
         ax, ay = st, -ct            # along the stroke: the mask's rows
         bx, by = ct, st             # across: its columns
-        reach = 0.5 * np.sqrt(w * w + h * h) + 1.0
-        x0 = max(0, int(np.floor(cx[i] - reach)))
-        x1 = min(ww - 1, int(np.ceil(cx[i] + reach)))
-        y0 = max(0, int(np.floor(cy[i] - reach)))
-        y1 = min(hh - 1, int(np.ceil(cy[i] + reach)))
+        # Each canvas row's span of the rotated rectangle.
+        for y in range(y0, y1 + 1):
+            lo, hi = _span(y - cy[i], ax, ay, h, bx, by, w)
+            spans[y - y0, 0] = max(0, int(np.floor(cx[i] + lo)) - 1)
+            spans[y - y0, 1] = min(ww - 1, int(np.ceil(cx[i] + hi)) + 1)
+        # A stroke landing only on pixels that have all their colours
+        # would change nothing: skip it before building its mask.
+        open_pixel = False
+        for y in range(y0, y1 + 1):
+            for x in range(spans[y - y0, 0], spans[y - y0, 1] + 1):
+                if counts[g, y, x] < max_colours:
+                    open_pixel = True
+                    break
+            if open_pixel:
+                break
+        if not open_pixel:
+            continue
+        state[0] = seed[i]
+        _build_mask(w, h, density[i], state, dots, paint)
         r0, g0, b0 = colour[i, 0], colour[i, 1], colour[i, 2]
         for y in range(y0, y1 + 1):
             dy = y - cy[i]
-            for x in range(x0, x1 + 1):
+            for x in range(spans[y - y0, 0], spans[y - y0, 1] + 1):
                 if counts[g, y, x] >= max_colours:
                     continue
                 dx = x - cx[i]
@@ -195,7 +280,6 @@ def stamp_strokes(shape, cx, cy, angle, width, height, colour, density, kind, se
                 sums[g, y, x, 1] += g0 * shade
                 sums[g, y, x, 2] += b0 * shade
                 counts[g, y, x] += 1
-    return sums, counts
 
 
 def compose(sums, counts, fill):
