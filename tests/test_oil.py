@@ -418,3 +418,12 @@ def test_stamping_does_not_depend_on_the_bands(photo):
     for bands in (2, 7):
         other = stamp_strokes(*args, bands=bands)
         assert np.array_equal(one[0], other[0]) and np.array_equal(one[1], other[1])
+
+
+def test_the_registry_checks_the_fit_before_painting():
+    spec = get_painter("oil")
+    spec.check_fit({"cells": 150}, (20, 30))
+    with pytest.raises(StyleError, match="'cells'") as info:
+        spec.check_fit({"cells": 601}, (20, 30))
+    assert info.value.field == "cells"
+    get_painter("segmentation").check_fit({}, (1, 1))      # painters without a check

@@ -64,6 +64,12 @@ class PainterSpec:
         CLI and the API); None starts from the parameters' defaults.
     rank : int
         Position in listings (lower first).
+    fits : callable or None
+        ``fits(params, shape)``: raises :class:`StyleError` (naming the
+        parameter) when ``params`` cannot paint an image of ``shape``
+        ``(H, W)``, e.g. a partition of more rectangles than pixels; None
+        when every valid parameter set paints every image.  The API calls it
+        before queueing a painting (see :meth:`check_fit`).
     """
 
     name: str
@@ -76,6 +82,7 @@ class PainterSpec:
     options: frozenset = frozenset()
     default_preset: str | None = None
     rank: int = 100
+    fits: Callable | None = field(default=None, repr=False)
 
     def __post_init__(self):
         if not (isinstance(self.params, type) and issubclass(self.params, ParameterSet)):
@@ -113,6 +120,18 @@ class PainterSpec:
         if isinstance(values, self.params):
             return values
         return self.params.from_dict(values, base=base)
+
+    def check_fit(self, params, shape):
+        """Raise :class:`StyleError` if ``params`` cannot paint an image of ``shape``.
+
+        Parameters
+        ----------
+        params : dict or instance of ``params``
+        shape : (int, int)
+            ``(H, W)`` of the image as it will be painted.
+        """
+        if self.fits is not None:
+            self.fits(self.make_params(params), tuple(int(v) for v in shape[:2]))
 
     def get_preset(self, name):
         """The preset called ``name``; a :class:`StyleError` lists the known ones."""

@@ -19,7 +19,7 @@ from ..validation import (
 from .design import check_design_shape
 from .stored import LAYERED
 
-__all__ = ["painting_parameters", "painter_params", "takes",
+__all__ = ["check_fit", "painting_parameters", "painter_params", "takes",
            "ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
 
 PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
@@ -78,6 +78,23 @@ def painter_params(body, spec):
                  f"params.{exc.field}" if exc.field else "params")
         raise bad_value(str(exc), field) from None
     return preset, params.to_dict()
+
+
+def check_fit(params, image):
+    """Refuse parameters the painter cannot paint ``image`` with (a 422).
+
+    ``params`` are :func:`painting_parameters`' result; the image is the one
+    the painting is of, at the size it will be painted (``max_size``).
+    """
+    from painter.errors import StyleError
+    from painter.imageio import resized_shape
+    from painter.painters.registry import get_painter
+
+    shape = resized_shape((image.height, image.width), params["max_size"])
+    try:
+        get_painter(params["painter"]).check_fit(params["params"], shape)
+    except StyleError as exc:
+        raise bad_value(str(exc), f"params.{exc.field}" if exc.field else "params") from None
 
 
 def _ordering_pattern():

@@ -17,7 +17,7 @@ from . import service
 from .design import painting_design
 from .resources import accepted, painting_resource
 from .results import RESULT_KINDS, result_blob
-from .validation import painting_parameters
+from .validation import check_fit, painting_parameters
 
 __all__ = ["bp"]
 
@@ -29,6 +29,7 @@ def post_painting():
     owner_id = current_owner_id()
     params = painting_parameters(read_json_object())
     image = owned(Image, params["image_id"], "image", field="image_id")
+    check_fit(params, image)
     seed = params["seed"] if params["seed"] is not None else secrets.randbits(32)
     design = painting_design(params, image)
     job = service.create_job(owner_id, image.id, painter=params["painter"],

@@ -38,6 +38,11 @@ def _run(image, params, *, seed, progress=None):
     return paint_oil(image, params, seed=seed, progress=progress)
 
 
+def _fits(params, shape):
+    """The partition must not have more rectangles than the image has pixels."""
+    partition(shape, params.cells)
+
+
 PAINTER = PainterSpec(
     name="oil", label="Oil paint",
     description="Randomly generated oil-paint strokes: large ones in flat areas and "
@@ -46,4 +51,5 @@ PAINTER = PainterSpec(
                 "shading and at most four colours mixed per pixel; k sets the "
                 "abstraction.",
     source="Synthesis of Oil-Style Paintings, seed 004",
-    params=OilParams, run=_run, presets=PRESETS, default_preset="oil", rank=20)
+    params=OilParams, run=_run, presets=PRESETS, default_preset="oil", rank=20,
+    fits=_fits)
