@@ -23,6 +23,7 @@ and a painting of the same size share:
 :func:`painting_style`   the style (or propagated style map) to paint with
 :func:`style_map_preview`  one propagated parameter as a colour map
 :func:`field_preview`    the designed field over the photo, singularities
+:func:`designed_field`   the designed field at a working size, for any painter
 :func:`paint_designed`   a painting with region styles and a designed field
 =======================  ===============================================
 
@@ -55,7 +56,8 @@ from .style.parameters import Style
 from .style.propagation import StyleMap, propagate_styles
 
 __all__ = ["work_shape", "ResampledDesign", "resample_design",
-           "painting_style", "style_map_preview", "field_preview", "paint_designed"]
+           "painting_style", "style_map_preview", "field_preview", "designed_field",
+           "paint_designed"]
 
 
 #: The ``(H, W)`` an image of ``shape`` is painted or previewed at for a
@@ -247,6 +249,36 @@ def field_preview(image, *, max_size=512, regions=None, elements=(), zero_field_
     preview = lic_preview(small, field, max_size=max_size)
     points = degenerate_points(field, min_separation=3)
     return preview, points_to_source(points, image.shape[:2], small.shape[:2])
+
+
+def designed_field(pixels, source_shape, *, elements=(), zero_field_regions=()):
+    """The designed field a painter with the ``field`` option follows.
+
+    The same field :func:`field_preview` shows and :func:`paint_designed`
+    paints with (without regions: the whole picture is region 0), for the
+    painters of the registry that take a ``field`` but no regions.
+
+    Parameters
+    ----------
+    pixels : (H, W, 3) float32 ndarray
+        The photo at the working size.
+    source_shape : (int, int)
+        ``(H, W)`` of the photo the design was made on.
+    elements, zero_field_regions
+        As for :func:`resample_design`, in the pixels of the source photo.
+
+    Returns
+    -------
+    EdgeField or None
+        None when there is nothing to design (no element, no zero-field
+        region): the painter then uses its own field.
+    """
+    pixels = check_image(pixels)
+    design = resample_design(source_shape, pixels.shape[:2], elements=elements,
+                             zero_field_regions=zero_field_regions)
+    if not (design.elements or design.zero_field_regions):
+        return None
+    return _field(pixels, design)
 
 
 def paint_designed(image, style, *, seed, max_size=None, regions=None, region_styles=None,

@@ -70,8 +70,9 @@ def design_parameters(design, *, shape, region_map, preset, base_style):
     region_map : RegionMap or None
         The segmentation named by ``design["regions"]``.
     preset : str
-    base_style : Style
-        The painting's preset and full style (the default of region entries).
+    base_style : Style or None
+        The painting's preset and full style (the default of region entries;
+        only read when there are regions).
 
     Returns
     -------
@@ -95,7 +96,7 @@ def design_parameters(design, *, shape, region_map, preset, base_style):
 
 
 def painting_design(params, image):
-    """Check a (layered) painting request's design inputs against its image (404 / 422).
+    """Check a painting request's design inputs against its image (404 / 422).
 
     ``params`` is :func:`server.paintings.validation.painting_parameters`' answer.
 
@@ -117,8 +118,10 @@ def painting_design(params, image):
         seg = owned_segmentation(image, design["regions"]["segmentation_id"],
                                  field="regions.segmentation_id")
         region_map = load_region_map(get_db(), seg)
+    # Region styles (the layered painter's) start from the painting's style.
+    base_style = Style.from_dict(params["params"]) if design["regions"] is not None else None
     out = design_parameters(design, shape=(image.height, image.width), region_map=region_map,
-                            preset=params["preset"], base_style=Style.from_dict(params["params"]))
+                            preset=params["preset"], base_style=base_style)
     if not (out["regions"] or out["elements"] or out["zero_field_regions"]):
         return None
     out["labels_blob_id"] = None if seg is None else seg.blob_id

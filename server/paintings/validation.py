@@ -30,9 +30,10 @@ PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "
 OPTION_FIELDS = {"ordering": ("ordering",), "lighting": ("lighting",),
                  "regions": ("regions", "style_map"), "elements": ("field",),
                  "zero_field_regions": ("field",)}
-#: The design inputs: region styles and the designed field are the layered
-#: painter's (:func:`painter.studio.paint_designed` paints them).
-DESIGN_FIELDS = ("regions", "elements", "zero_field_regions")
+#: The design inputs only the layered painter takes: region styles are its
+#: styles (:func:`painter.studio.paint_designed` paints them).  The designed
+#: field (elements, zero-field regions) goes to every painter taking ``field``.
+DESIGN_FIELDS = ("regions",)
 
 
 def takes(spec, field):

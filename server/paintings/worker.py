@@ -193,11 +193,12 @@ def _paint(job, reporter):
 
     The layered painter paints through :func:`painter.studio.paint_designed`
     (region styles, designed field); every other painter through the
-    registry, on the photo reduced to ``max_size``.
+    registry, on the photo reduced to ``max_size``, with the designed field
+    (:func:`painter.studio.designed_field`) when it takes one.
     """
     from painter.imageio import resize_to_max
     from painter.painters.registry import get_painter, paint_with
-    from painter.studio import paint_designed
+    from painter.studio import designed_field, paint_designed
     from painter.style import Style
 
     db = get_db()
@@ -212,8 +213,15 @@ def _paint(job, reporter):
                               lighting=job.lighting, progress=reporter,
                               **_design_inputs(db, job.design, image))
     options = {"ordering": job.ordering, "lighting": job.lighting}
-    return paint_with(spec, resize_to_max(pixels, job.max_size), stored.params, seed=job.seed,
-                      progress=reporter,
+    pixels = resize_to_max(pixels, job.max_size)
+    if "field" in spec.options and job.design:
+        reporter(0.02, "field design")
+        field = designed_field(pixels, (image.height, image.width),
+                               elements=job.design.get("elements") or [],
+                               zero_field_regions=job.design.get("zero_field_regions") or [])
+        if field is not None:
+            options["field"] = field
+    return paint_with(spec, pixels, stored.params, seed=job.seed, progress=reporter,
                       **{k: v for k, v in options.items() if k in spec.options})
 
 

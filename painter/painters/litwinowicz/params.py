@@ -118,7 +118,7 @@ PRESETS = {p.name: p for p in [
            "3 px grid, perturbed by ±15/255 per channel, ×[0.85, 1.15] in intensity and "
            "±15° in angle, clipped at edges.", _PAPER, LitwinowiczParams()),
     Preset("fine", "Fine", "Thin short strokes on a dense grid: detail close to the photo.",
-           _PAPER, LitwinowiczParams(brush_radius=1.0, stroke_length=6.0, spacing=1.5,
+           _PAPER, LitwinowiczParams(brush_radius=1.25, stroke_length=6.0, spacing=2.0,
                                      angle_jitter=10.0, bristle=0.2)),
     Preset("broad", "Broad", "Long, wide strokes with strong perturbations, a sketchy "
            "impressionist surface.", _PAPER,

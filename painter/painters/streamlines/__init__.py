@@ -1,0 +1,33 @@
+"""Evenly spaced streamlines (Jobard and Lefer 1997; Hertzmann's survey, seed 001).
+
+Registered as ``streamlines``: its parameters are the fields of
+:class:`StreamlineParams`, its presets :data:`PRESETS`.  The lines follow the
+photo's tensor edge field, or the designed field of the studio's field
+designer (the ``field`` option).
+"""
+
+from ..registry import PainterSpec
+from .painter import TAPER_STEPS, line_strokes, paint_streamlines, place_streamlines
+from .params import COLOR_SOURCES, PRESETS, StreamlineParams
+from .placement import INTEGRATORS, evenly_spaced_streamlines
+
+__all__ = ["StreamlineParams", "PRESETS", "COLOR_SOURCES", "INTEGRATORS", "TAPER_STEPS",
+           "evenly_spaced_streamlines", "place_streamlines", "line_strokes",
+           "paint_streamlines", "PAINTER"]
+
+
+def _run(image, params, *, seed, progress=None, field=None, lighting=True):
+    return paint_streamlines(image, params, seed=seed, field=field, lighting=lighting,
+                             progress=progress)
+
+
+PAINTER = PainterSpec(
+    name="streamlines", label="Evenly spaced streamlines",
+    description="Long tapered lines that follow the photo's edge field (or a field "
+                "designed with Kagaya's elements), spaced evenly: each new line is "
+                "seeded at a set distance beside the lines already drawn and grows "
+                "until it comes too close to another; coloured from the photo along "
+                "the line, or in one ink colour with the width following the tone.",
+    source="Jobard and Lefer 1997, in Hertzmann's survey (seed 001)",
+    params=StreamlineParams, run=_run, presets=PRESETS,
+    options=frozenset({"field", "lighting"}), default_preset="brushed", rank=30)
