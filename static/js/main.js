@@ -252,18 +252,10 @@ function applyPainterOptions(painter) {
   params?.setGroupDisabled('lighting', !takes(painter, 'lighting') || !ui.lightingInput.checked);
   const usesField = takes(painter, 'field');
   field.setUsed(usesField);
-  field.setRegions(fieldRegions());
+  field.setRegions(regions?.current() ?? null);
   showPanelUse({ card: studio.fieldCard, body: studio.field, note: studio.fieldUnused }, usesField,
     `${painter.label} does not use the field designer: its strokes do not follow a designed field. `
     + 'Elements placed here are kept for the painters that use them.');
-}
-
-/**
- * The regions the field designer works with: the segmentation for a painter that takes regions; for one that
- * takes only the field (its design has no regions), none, so the whole picture is region 0.
- */
-function fieldRegions() {
-  return takes(currentPainter(), 'regions') ? (regions?.current() ?? null) : null;
 }
 
 /**
@@ -307,7 +299,7 @@ function createRegionsPanel(parameters) {
     api, overlay, stage: ui.stage, notice, parameters,
     onSelect: showStyle,
     onChange: () => {
-      field.setRegions(fieldRegions());
+      field.setRegions(regions.current());
       updatePaintButton();
     },
     onToolChange: (tool) => field.setEditable(tool === 'select'),
@@ -373,7 +365,7 @@ function paintingRequest(values) {
   const regionPart = regions?.requestPart(); // null unless the painter takes region styles
   if (regionPart) {
     request.regions = regionPart;
-  } else if (design.zero_field_regions && regions?.current() && takes(painter, 'regions')) {
+  } else if (design.zero_field_regions && regions?.current()) {
     // Region ids need the segmentation; an empty entry gives region 0, and so every region, the picture's style.
     request.regions = { segmentation_id: regions.current().segmentationId, styles: { 0: {} } };
   }
