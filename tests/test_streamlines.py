@@ -149,6 +149,17 @@ def test_flat_field_gives_no_lines():
     assert points.shape == (0, 2) and offsets.tolist() == [0]
 
 
+def test_a_flat_photo_is_painted_with_horizontal_lines():
+    flat = np.full((41, 67, 3), 0.3, np.float32)
+    painting = paint_streamlines(flat, P(d_sep=4.0, width=5.0, taper=0.0), seed=0,
+                                 lighting=False)
+    s = painting.strokes
+    d = s.points[s.offsets[1:] - 1] - s.points[s.offsets[:-1]]
+    assert len(s) > 5 and np.allclose(d[:, 1], 0, atol=1e-4)
+    assert np.allclose(s.color[:, :3], 0.3, atol=1e-6)
+    assert np.mean(np.all(painting.canvas == 1.0, axis=2)) < 0.2
+
+
 def test_seed_gives_the_same_lines_and_another_other_lines(photo_field):
     _, field = photo_field
     params = P(d_sep=6.0)

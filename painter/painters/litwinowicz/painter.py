@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from ...errors import StyleError
 from ...fields.gradients import blur, luminance, sobel_gradients
 from ...fields.tensor import edge_field
 from ...imageio import check_image
@@ -201,8 +202,6 @@ def paint_litwinowicz(image, params=None, *, seed, ordering="random", lighting=T
     PaintingCancelled
         If ``progress`` raised.
     """
-    from ...errors import StyleError
-
     start = time.perf_counter()
     image = check_image(image)
     if params is None:

@@ -181,7 +181,8 @@ def paint_streamlines(image, params=None, *, seed, field=None, lighting=True, pr
         The field the lines follow, e.g. a designed one
         (:func:`painter.fields.design.design_field`, as the studio's field
         designer makes it); default the photo's tensor edge field,
-        ``edge_field(image, sigma=params.field_blur)``.
+        ``edge_field(image, sigma=params.field_blur)``.  A field that vanishes
+        everywhere (a flat photo) is replaced by a horizontal one.
     lighting : bool, optional
         Apply the lighting post-process (it also needs a non-zero brush or
         stroke height).
@@ -221,6 +222,11 @@ def paint_streamlines(image, params=None, *, seed, field=None, lighting=True, pr
     t0 = time.perf_counter()
     if field is None:
         field = edge_field(image, sigma=params.field_blur)
+    if not np.any(field.tensor):
+        # No direction anywhere (a flat photo): horizontal lines, not a bare canvas.
+        flat = np.zeros((h, w, 2), np.float32)
+        flat[..., 0] = 1.0
+        field = EdgeField(tensor=flat, strong=np.zeros((h, w), bool))
     timings["field"] = time.perf_counter() - t0
     report("streamlines")
     t0 = time.perf_counter()
