@@ -41,7 +41,8 @@ def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, o
     lighting : bool
         Stored for every painter; the worker passes them to those that take them.
     design : dict, optional
-        The checked region styles and field design of a layered painting
+        The checked region styles (layered painter) and field design (any
+        painter taking ``field``) of the painting
         (:func:`server.paintings.design.painting_design`).
     """
     db = get_db()
