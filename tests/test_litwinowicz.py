@@ -163,6 +163,10 @@ def test_lighting_and_ordering_options(photo_at):
                                                                           unlit.canvas)
     flat = paint_litwinowicz(image, P(brush_height=0, stroke_height=0), seed=1)
     assert np.array_equal(flat.canvas, flat.unlit)
+    # Random order by default: not the grid's row-by-row order.
+    s = lit.strokes
+    centre_y = (s.points[s.offsets[:-1], 1] + s.points[s.offsets[1:] - 1, 1]) / 2
+    assert 0.4 < np.mean(np.diff(centre_y) >= 0) < 0.6
     dark_last = paint_litwinowicz(image, seed=1, ordering="rgb-min")
     lum = dark_last.strokes.color[:, :3].sum(1)
     assert lum[-len(lum) // 10:].mean() < lum[:len(lum) // 10].mean()
