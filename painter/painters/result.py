@@ -1,8 +1,9 @@
 """What every painter returns: :class:`Painting`, and progress reporting.
 
 A :class:`Painting` holds the canvas (lit and unlit), the paint height map,
-the strokes in drawing order, timings per stage and what made it (painter,
-parameters, seed, ordering); it exports PNG, SVG and stroke JSON.
+its marks in drawing order (brush strokes, or for painters of dots and tiles
+filled shapes), timings per stage and what made it (painter, parameters,
+seed, ordering); it exports PNG, SVG and the marks' JSON.
 :class:`Progress` wraps a caller's ``progress(fraction, stage)`` callback and
 turns an exception raised from it into :class:`~painter.errors.PaintingCancelled`.
 """
@@ -13,6 +14,7 @@ import base64
 
 from ..errors import PaintingCancelled
 from ..imageio import encode_png
+from ..render.shapes import shapes_to_svg
 from ..render.svg import strokes_to_svg
 from ..strokes.strokeset import StrokeSet
 
@@ -36,8 +38,14 @@ class Painting:
         Paint height map written by the renderer (None for painters that
         keep none).
     strokes : StrokeSet or None
-        All strokes in drawing order; None for a painter whose result is a
-        raster only (its SVG then embeds the PNG).
+        All strokes in drawing order; None for a painter whose result is
+        shapes or a raster only.
+    shapes : ShapeSet or None
+        For a painter whose marks are filled shapes (stipple dots, mosaic
+        tiles; :class:`~painter.strokes.shapeset.ShapeSet`), all of them in
+        drawing order, with what they are drawn on; its SVG and JSON are the
+        shapes'.  None otherwise.  A painting with neither strokes nor shapes
+        is a raster only (its SVG embeds the PNG).
     timings : dict of str to float
         Seconds spent per stage (for the layered painter ``reference``,
         ``field``, ``strokes``, ``order``, ``render``, ``lighting``,
@@ -58,7 +66,7 @@ class Painting:
     """
 
     def __init__(self, *, canvas, unlit, height, strokes, timings, style, seed, ordering,
-                 ground=None, painter=None):
+                 ground=None, painter=None, shapes=None):
         self.canvas = canvas
         self.unlit = unlit
         self.height = height
@@ -69,6 +77,7 @@ class Painting:
         self.ordering = ordering
         self.ground = ground
         self.painter = painter
+        self.shapes = shapes
 
     @property
     def params(self):
@@ -84,11 +93,22 @@ class Painting:
         """What the strokes were painted on: :attr:`ground`, or :data:`CANVAS_COLOR`."""
         return CANVAS_COLOR if self.ground is None else self.ground
 
+    @property
+    def stroke_count(self):
+        """How many marks it has: strokes, or shapes for a painting of shapes (0 for a raster)."""
+        if self.strokes is not None:
+            return len(self.strokes)
+        return 0 if self.shapes is None else len(self.shapes)
+
     def to_svg(self):
         """SVG text with one path per stroke (unlit colours) over :attr:`background`.
 
-        A raster-only painting (no strokes) is one embedded PNG image.
+        A painting of shapes is one ``<circle>`` or ``<polygon>`` per shape
+        (:func:`painter.render.shapes.shapes_to_svg`); a raster-only painting
+        is one embedded PNG image.
         """
+        if self.shapes is not None:
+            return shapes_to_svg(self.shapes)
         if self.strokes is None:
             h, w = self.canvas.shape[:2]
             data = base64.b64encode(self.to_png()).decode("ascii")
@@ -99,7 +119,15 @@ class Painting:
         return strokes_to_svg(self.strokes, background=self.background)
 
     def strokes_json(self):
-        """Stroke list as versioned JSON text (see :mod:`painter.strokes`)."""
+        """Its marks as versioned JSON text: the stroke list (see :mod:`painter.strokes`).
+
+        A painting of shapes gives its shape list instead (format
+        ``painterly.shapes``, :mod:`painter.strokes.shapeset`): in stroke-based
+        rendering stipples and tiles are its strokes.  The ``format`` key
+        says which document it is.
+        """
+        if self.shapes is not None:
+            return self.shapes.to_json()
         if self.strokes is None:
             h, w = self.canvas.shape[:2]
             return StrokeSet.empty(width=w, height=h).to_json()
@@ -107,8 +135,8 @@ class Painting:
 
     def __repr__(self):
         h, w = self.canvas.shape[:2]
-        n = 0 if self.strokes is None else len(self.strokes)
-        return f"Painting({w}x{h}, {n} strokes, seed={self.seed})"
+        marks = "shapes" if self.shapes is not None else "strokes"
+        return f"Painting({w}x{h}, {self.stroke_count} {marks}, seed={self.seed})"
 
 
 class Progress:

@@ -169,12 +169,15 @@ def paths():
                           **errors(404, 409)}}},
         "/api/v1/paintings/{painting_id}/painting.svg": {"get": {
             "operationId": "getPaintingSvg", "tags": ["paintings"], "parameters": [painting_id],
-            "responses": {**file_response("The strokes as SVG.", "image/svg+xml"),
+            "responses": {**file_response("The strokes as SVG (for a painter of dots or tiles its "
+                                                 "circles and polygons).", "image/svg+xml"),
                           **errors(404, 409)}}},
         "/api/v1/paintings/{painting_id}/strokes.json": {"get": {
             "operationId": "getPaintingStrokes", "tags": ["paintings"],
             "parameters": [painting_id],
             "responses": {"200": {"description": "The stroke list (format painterly.strokes, "
+                                                 "version 1); for a painter of dots or tiles "
+                                                 "its shape list (format painterly.shapes, "
                                                  "version 1).",
                                   "content": json_content({"type": "object"})},
                           "304": {"description": "Not modified (ETag matched)."},

@@ -7,8 +7,12 @@ was not painted on the plain canvas).  The SVG and the stroke JSON, which take f
 longer to encode than the PNG (seconds for large paintings), are derived from
 the stroke set on their first download and kept; so a job is ``done`` as soon
 as its picture exists, and nobody pays for an SVG nobody asked for.  A
-raster-only painting (a painter that paints pixels, not strokes) stores its
-PNG, its SVG (the PNG embedded) and its empty stroke list at once.
+painting without strokes stores its PNG, SVG and JSON at once, as the engine
+writes them: a painting of shapes (stipple dots, mosaic tiles: a
+:class:`~painter.strokes.shapeset.ShapeSet`) its vector SVG of ``<circle>`` /
+``<polygon>`` elements and its shape list (format ``painterly.shapes``) as
+the JSON download; a raster-only painting (a painter that paints pixels) its
+SVG with the PNG embedded and an empty stroke list.
 
 Every result row is keyed by ``(job_id, kind)``: whoever writes second,
 a duplicate delivery or a concurrent download, finds the row there and keeps
@@ -78,9 +82,10 @@ def _fast_png(canvas):
 def encode_painting(painting):
     """The blobs stored when a job is done: kind -> (bytes, media type).
 
-    A raster-only painting (``strokes`` None: a painter that paints pixels)
-    has no stroke set to derive files from; its SVG (the PNG, embedded) and
-    its empty stroke list are stored at once instead.
+    A painting without strokes (``strokes`` None: a painter of shapes, or one
+    that paints pixels) has no stroke set to derive files from; its SVG and
+    JSON (:meth:`Painting.to_svg`, :meth:`Painting.strokes_json`: the shapes',
+    or the PNG embedded and an empty stroke list) are stored at once instead.
     """
     png = (_fast_png(painting.canvas), RESULT_KINDS["png"][0])
     if painting.strokes is None:

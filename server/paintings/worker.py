@@ -248,8 +248,7 @@ def _store_result(job_id, claim, painting, outputs, timings):
                                               Job.status == "running")
                             .values(status="done", progress=1.0, stage="done",
                                     finished_at=utcnow(), timings=timings,
-                                    stroke_count=(0 if painting.strokes is None
-                                                  else len(painting.strokes)), width=width,
+                                    stroke_count=painting.stroke_count, width=width,
                                     height=height, claim=None))
         if result.rowcount != 1:
             db.rollback()
