@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from ..errors import StyleError
 from ..parameters import ParameterSet, parameters_of
 
-__all__ = ["PainterSpec", "get_painter", "painter_names", "available_painters", "paint_with",
+__all__ = ["PainterSpec", "PainterPreset", "get_painter", "painter_names", "available_painters", "paint_with",
            "OPTIONS"]
 
 #: Keyword options a painter may accept besides its parameters, and what they are.
@@ -36,7 +36,20 @@ OPTIONS = {
     "regions": "(H, W) int region labels or a RegionMap that strokes stay inside",
     "field": "a designed EdgeField that strokes follow",
     "style_map": "per-pixel parameters (painter.style.StyleMap), e.g. one style per region",
+    "density": "(H, W) map in [0, 1] that replaces the photo's darkness as what the marks "
+               "follow (e.g. a salience map)",
 }
+
+
+@dataclass(frozen=True)
+class PainterPreset:
+    """A named parameter set of a painter, as :attr:`PainterSpec.presets` holds them."""
+
+    name: str
+    label: str
+    description: str
+    source: str
+    params: ParameterSet
 
 
 @dataclass(frozen=True)
