@@ -35,7 +35,7 @@ def test_layered_and_segmentation_painters_are_registered():
             assert p.min <= p.default <= p.max and p.min <= p.ga_min <= p.ga_max <= p.max
 
 
-@pytest.mark.parametrize("name", ["layered", "segmentation", "stippling"])
+@pytest.mark.parametrize("name", ["layered", "segmentation", "stippling", "mosaic"])
 def test_every_painter_paints_through_one_entry_point(photo, name):
     spec = get_painter(name)
     seen = []
@@ -55,7 +55,7 @@ def test_every_painter_paints_through_one_entry_point(photo, name):
     assert spec.make_params().to_dict() == spec.params().to_dict()
 
 
-@pytest.mark.parametrize("name", ["layered", "segmentation", "stippling"])
+@pytest.mark.parametrize("name", ["layered", "segmentation", "stippling", "mosaic"])
 def test_parameters_change_the_painting(photo, name):
     spec = get_painter(name)
     p = spec.parameters[0]
