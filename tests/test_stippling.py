@@ -9,6 +9,7 @@ import pytest
 from painter.errors import StyleError
 from painter.painters.registry import get_painter, paint_with
 from painter.painters.stippling import (
+    CONVERGED,
     StipplingParams,
     jump_flood,
     stipple_density,
@@ -63,7 +64,7 @@ def test_lloyd_iterations_lower_the_displacement_and_energy(photo_at, weighted):
     density = stipple_density(photo_at((96, 128), "astronaut"))
     layout = stipple_points(density, 800, weighted=weighted, iterations=25, rng=5)
     moves = layout.displacement
-    assert len(moves) == 25 and np.all(moves >= 0)
+    assert 10 <= len(moves) <= 25 and np.all(moves >= 0)
     assert moves[-1] < moves[0] / 5
     assert np.mean(moves[-5:]) < np.mean(moves[:5]) / 3
     # The labelling and centroid steps each lower the energy (jump flooding
@@ -71,6 +72,13 @@ def test_lloyd_iterations_lower_the_displacement_and_energy(photo_at, weighted):
     energy = layout.energy
     assert np.all(np.diff(energy) <= 1e-6 * energy[0])
     assert energy[-1] < energy[0]
+
+
+def test_iterations_stop_once_converged(photo_at):
+    density = stipple_density(photo_at((60, 80), "astronaut"))
+    layout = stipple_points(density, 200, iterations=500, rng=1)
+    assert len(layout.displacement) < 500
+    assert layout.displacement[-1] < CONVERGED <= layout.displacement[:-1].min()
 
 
 def test_jump_flood_is_the_nearest_seed_labelling():

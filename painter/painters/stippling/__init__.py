@@ -17,10 +17,10 @@ from .painter import (
     stipple,
     stipple_density,
 )
-from .voronoi import StippleLayout, jump_flood, stipple_points
+from .voronoi import CONVERGED, StippleLayout, jump_flood, stipple_points
 
 __all__ = ["StipplingParams", "stipple", "stipple_density", "check_density", "METHODS",
-           "REFERENCE_SIZE", "MIN_DOT_RADIUS", "PAPER", "INK", "StippleLayout", "jump_flood",
+           "REFERENCE_SIZE", "MIN_DOT_RADIUS", "PAPER", "INK", "StippleLayout", "CONVERGED", "jump_flood",
            "stipple_points", "PRESETS", "PAINTER"]
 
 _SECORD = "Secord 2002, in Hertzmann's survey (seed 001)"

@@ -68,10 +68,11 @@ class StipplingParams(ParameterSet):
     dots: int = param(8000, 10, 100000, "placement", "Dots",
                       "How many stipples (fewer on a very small canvas: at most one per "
                       "4 pixels of the working grid).", integer=True, scale="log",
-                      ga=(1000, 12000))
+                      ga=(800, 8000))
     iterations: int = param(25, 0, 200, "placement", "Iterations",
-                            "Lloyd iterations: more spread the dots more evenly (each "
-                            "costs a Voronoi labelling).", integer=True, ga=(5, 40))
+                            "Most Lloyd iterations: more spread the dots more evenly (each "
+                            "costs a Voronoi labelling); they stop once the dots barely "
+                            "move.", integer=True, ga=(5, 30))
     gamma: float = param(1.5, 0.2, 5.0, "tone", "Gamma",
                          "Density is darkness to this power: above 1 lightens the "
                          "mid-tones and raises the contrast, below 1 darkens them.",
@@ -181,6 +182,7 @@ def stipple(image, params=None, *, seed, progress=None, density=None):
     layout = stipple_points(kappa, params.dots, weighted=METHODS[params.method] == "secord",
                             iterations=params.iterations, rng=rng,
                             progress=lambda i: report("relaxation"))
+    report("relaxation", params.iterations - len(layout.displacement))   # converged early
     t2 = time.perf_counter()
     top = float(kappa.max()) if kappa.size else 0.0
     v = params.size_variation

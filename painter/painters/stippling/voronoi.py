@@ -37,11 +37,13 @@ import numpy as np
 
 from ...rng import check_random_state
 
-__all__ = ["StippleLayout", "jump_flood", "stipple_points", "working_scale",
+__all__ = ["StippleLayout", "jump_flood", "stipple_points", "working_scale", "CONVERGED",
            "MIN_CELL_PIXELS", "MIN_POINT_PIXELS", "MAX_SCALE", "MAX_WORK_PIXELS"]
 
 #: Grid pixels an average Voronoi cell should have (the grid is enlarged up to that).
 MIN_CELL_PIXELS = 12
+#: The iterations stop once the points move less than this (image px, on average).
+CONVERGED = 0.01
 #: At most one point per this many grid pixels.
 MIN_POINT_PIXELS = 4
 #: The grid is at most this many times the image per side ...
@@ -177,9 +179,10 @@ class StippleLayout:
         Mean density over each point's final Voronoi cell.
     cell_area : (N,) float32 ndarray
         Area of each cell, in image pixels.
-    displacement : (iterations,) float64 ndarray
-        Mean distance (image pixels) the points moved at each iteration.
-    energy : (iterations,) float64 ndarray
+    displacement : (k,) float64 ndarray
+        Mean distance (image pixels) the points moved at each of the ``k``
+        iterations run (at most the ones asked for).
+    energy : (k,) float64 ndarray
         The energy ``sum kappa |p - C|^2`` (grid pixels) of each iteration's
         labelling, before its centroid update.
     labels : (h, w) int32 ndarray
@@ -225,7 +228,8 @@ def stipple_points(density, count, *, weighted=True, iterations=20, rng=None, pr
     weighted : bool, keyword-only
         True: Secord's density-weighted centroids; False: Lloyd's plain ones.
     iterations : int, keyword-only
-        Lloyd iterations (labelling + centroid update).
+        Most Lloyd iterations (labelling + centroid update); they stop
+        earlier once the points' mean move is below :data:`CONVERGED`.
     rng : int, numpy.random.Generator or None, keyword-only
         The initial sample.
     progress : callable, optional
@@ -280,6 +284,8 @@ def stipple_points(density, count, *, weighted=True, iterations=20, rng=None, pr
         labels, reach = (grid, math.ceil(far)) if far <= _WARM_REACH else (None, None)
         if progress is not None:
             progress(it)
+        if moves[-1] < CONVERGED:
+            break
     labels = jump_flood(seeds, (gh, gw), start=labels, max_step=reach)
     flat = labels.ravel()
     area = np.bincount(flat, minlength=count).astype(np.float64)
