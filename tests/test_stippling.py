@@ -44,6 +44,10 @@ def test_dot_density_follows_darkness_on_a_gradient():
     darkness = 1.0 - np.interp(centres, np.arange(image.shape[1]), image[0, :, 0])
     assert np.corrcoef(counts, darkness)[0, 1] > 0.8
     assert counts[0] < counts[-1] / 5              # the white end is nearly empty
+    # Proportional, not merely increasing: the dots' density is the darkness
+    # (the weight kappa^2 undoes the square root of a centroidal tessellation).
+    ratio = counts / darkness / (counts.sum() / darkness.sum())
+    assert np.all((ratio[darkness > 0.1] > 0.75) & (ratio[darkness > 0.1] < 1.25))
 
 
 def test_density_follows_darkness_on_a_photo(photo_at):

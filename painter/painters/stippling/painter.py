@@ -8,7 +8,9 @@ the same ``gamma``.  The points are placed by
 :func:`~painter.painters.stippling.voronoi.stipple_points`:
 
 * ``secord`` (Secord 2002): rejection-sampled start, centroids weighted by
-  ``kappa``; the tone comes from the dots' spacing.
+  the density (squared, so that the dots' density is ``kappa``: see
+  :mod:`~painter.painters.stippling.voronoi`); the tone comes from the dots'
+  spacing.
 * ``lloyd`` (Lloyd's method, as Deussen et al. 2000 use it): a uniform
   start and plain centroids, so the dots are evenly spaced; the tone then
   comes from the dots' sizes (``size_variation`` 1; dots too small to see, in
@@ -73,7 +75,7 @@ class StipplingParams(ParameterSet):
                             "Most Lloyd iterations: more spread the dots more evenly (each "
                             "costs a Voronoi labelling); they stop once the dots barely "
                             "move.", integer=True, ga=(5, 30))
-    gamma: float = param(1.5, 0.2, 5.0, "tone", "Gamma",
+    gamma: float = param(1.0, 0.2, 5.0, "tone", "Gamma",
                          "Density is darkness to this power: above 1 lightens the "
                          "mid-tones and raises the contrast, below 1 darkens them.",
                          scale="log", ga=(0.5, 2.5))

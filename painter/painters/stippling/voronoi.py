@@ -9,15 +9,20 @@ Lloyd's method alternates the two steps that each minimise it:
    here by a jump flood (Rong & Tan 2006) over the pixel grid, numba, in
    ``ceil(log2 max(H, W))`` passes of halving steps plus one pass of step 1
    (JFA+1), rows in parallel;
-2. **centroids**: ``C_i = sum_p L_pi kappa(p) p / sum_p L_pi kappa(p)``, all
+2. **centroids**: ``C_i = sum_p L_pi rho(p) p / sum_p L_pi rho(p)``, all
    at once with ``np.bincount``.
 
-With ``kappa = 1`` this is Lloyd's method (evenly spaced points, Deussen et
+With ``rho = 1`` this is Lloyd's method (evenly spaced points, Deussen et
 al.'s stippling, tone then given by dot sizes), started as the survey's
-LLOYDSMETHOD is from points uniform over the image; with ``kappa`` the
-density (Secord 2002) the points crowd where ``kappa`` is high, started as
-Secord's are from rejection sampling: uniform candidate points kept with
-probability ``kappa(p) / max kappa``.
+LLOYDSMETHOD is from points uniform over the image.  Weighted (Secord 2002),
+the points crowd where the density ``kappa`` is high, started as Secord's
+are from rejection sampling: uniform candidate points kept with probability
+``kappa(p) / max kappa``.  The weight is ``rho = kappa^2``, not Secord's
+``kappa``: the points of a centroidal Voronoi tessellation of weight ``rho``
+settle at a density proportional to ``rho^(d / (d + 2))``, the square root in
+the plane (Gersho's asymptotics; Secord notes the effect), so ``kappa^2``
+makes the dot density follow ``kappa`` itself, as the rejection-sampled
+start does, and the relaxation keeps the tone it starts with.
 
 The grid is the density map resampled so that an average cell has at least
 :data:`MIN_CELL_PIXELS` pixels (at most :data:`MAX_SCALE` times the image
@@ -183,7 +188,7 @@ class StippleLayout:
         Mean distance (image pixels) the points moved at each of the ``k``
         iterations run (at most the ones asked for).
     energy : (k,) float64 ndarray
-        The energy ``sum kappa |p - C|^2`` (grid pixels) of each iteration's
+        The energy ``sum rho |p - C|^2`` (grid pixels) of each iteration's
         labelling, before its centroid update.
     labels : (h, w) int32 ndarray
         The final labelling on the working grid.
@@ -253,9 +258,11 @@ def stipple_points(density, count, *, weighted=True, iterations=20, rng=None, pr
         empty = np.zeros(0, np.float32)
         return StippleLayout(np.zeros((0, 2), np.float32), empty, empty, np.zeros(0),
                              np.zeros(0), np.full((gh, gw), -1, np.int32), scale)
-    weight = kappa if weighted else np.ones_like(kappa)
-    seeds = _rejection_sample(weight, count, rng)
-    weight = weight.ravel()
+    seeds = _rejection_sample(kappa if weighted else np.ones_like(kappa), count, rng)
+    # A centroidal Voronoi tessellation of weight rho spaces its points at a
+    # density proportional to sqrt(rho) in the plane: weight kappa^2 puts them
+    # at a density proportional to kappa.
+    weight = (kappa * kappa if weighted else np.ones_like(kappa)).ravel()
     yy, xx = np.divmod(np.arange(gh * gw, dtype=np.float64), gw)
     wx, wy = weight * xx, weight * yy
     wsq = weight * (xx * xx + yy * yy)
