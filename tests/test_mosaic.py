@@ -183,3 +183,13 @@ def test_the_search_space_paints():
         assert isinstance(params, MosaicParams)
         painting = spec.paint(image, params, seed=0)
         assert painting.canvas.shape == (48, 64, 3) and painting.stroke_count > 0
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (2, 3), (1, 40), (7, 5)], ids=str)
+def test_tiny_canvases_paint(shape):
+    image = np.random.default_rng(0).random(shape + (3,)).astype(np.float32)
+    painting = paint_with("mosaic", image, {"region_borders": "on"}, seed=0)
+    assert painting.canvas.shape == shape + (3,)
+    ET.fromstring(painting.to_svg())
+    if painting.stroke_count:
+        assert np.median(np.diff(painting.shapes.offsets)) >= 3

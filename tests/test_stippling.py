@@ -188,3 +188,12 @@ def test_the_search_space_paints():
         assert isinstance(params, StipplingParams)
         painting = spec.paint(image, params, seed=0)
         assert painting.canvas.shape == (40, 48, 3) and painting.stroke_count > 0
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (2, 3), (1, 40), (7, 5)], ids=str)
+def test_tiny_canvases_paint(shape):
+    image = np.random.default_rng(0).random(shape + (3,)).astype(np.float32)
+    painting = paint_with("stippling", image, {"dot_radius": 12.0}, seed=0)
+    assert painting.canvas.shape == shape + (3,)
+    root = ET.fromstring(painting.to_svg())
+    assert len(root.findall(f".//{SVG}circle")) == painting.stroke_count

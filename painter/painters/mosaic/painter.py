@@ -16,7 +16,8 @@
 
 Sizes (``tile_size``, ``grout_width``, ``edge_blur``) are given for a
 painting of :data:`REFERENCE_SIZE` px on its longer side and scale with the
-painting, so that a preview looks like the full painting.  The result is a
+painting, so that a preview looks like the full painting (tiles are at
+least :data:`MIN_TILE` px).  The result is a
 :class:`~painter.strokes.shapeset.ShapeSet` of polygons over the grout
 colour, rasterised by :func:`painter.render.shapes.render_shapes` and written
 as SVG ``<polygon>`` elements.
@@ -39,10 +40,12 @@ from ..result import Painting, Progress
 from .features import feature_map, orientation_field
 from .tiles import initial_centres, relax_tiles, tile_polygons
 
-__all__ = ["MosaicParams", "MosaicPlan", "mosaic", "plan_mosaic", "REFERENCE_SIZE"]
+__all__ = ["MosaicParams", "MosaicPlan", "mosaic", "plan_mosaic", "REFERENCE_SIZE", "MIN_TILE"]
 
 #: Longer side (px) at which the sizes are given.
 REFERENCE_SIZE = 512
+#: Tiles are never smaller than this (px), however small the painting.
+MIN_TILE = 2.0
 
 
 @dataclass(frozen=True)
@@ -148,7 +151,7 @@ def plan_mosaic(image, params=None, *, seed, progress=None):
     report = progress if progress is not None else (lambda stage, advance=1: None)
     h, w = image.shape[:2]
     s = max(h, w) / REFERENCE_SIZE
-    tile = params.tile_size * s
+    tile = max(params.tile_size * s, MIN_TILE)
     grout = params.grout_width * s
     pitch = tile + grout
     features = feature_map(image, sigma=params.edge_blur * s, edges=params.edges,
