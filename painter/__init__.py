@@ -31,7 +31,7 @@ import importlib
 
 __all__ = [
     "paint", "Painting", "Style", "Preset", "PRESETS", "get_preset",
-    "Stroke", "StrokeSet", "EdgeField", "edge_field",
+    "Stroke", "StrokeSet", "ShapeSet", "EdgeField", "edge_field",
     "Ordering", "parse_ordering", "order_strokes",
     "load_image", "inspect_image", "normalize_upload", "encode_png", "resize_to_max",
     "to_float", "to_uint8",
@@ -44,7 +44,7 @@ __all__ = [
 _LOCATIONS = {
     "paint": "painters.layered", "Painting": "painters",
     "Style": "style", "Preset": "style", "PRESETS": "style", "get_preset": "style",
-    "Stroke": "strokes", "StrokeSet": "strokes",
+    "Stroke": "strokes", "StrokeSet": "strokes", "ShapeSet": "strokes",
     "EdgeField": "fields", "edge_field": "fields",
     "Ordering": "order", "parse_ordering": "order", "order_strokes": "order",
     "load_image": "imageio", "inspect_image": "imageio", "normalize_upload": "imageio",

@@ -161,8 +161,8 @@ def _paint(args):
             raise _UsageError(f"cannot write {path!r}: {exc.strerror}") from None
     h, w = result.canvas.shape[:2]
     if not args.quiet:
-        n = 0 if result.strokes is None else len(result.strokes)
-        print(f"painted {w}x{h} with {spec.name}, {n} strokes in "
+        marks = "strokes" if result.shapes is None else "shapes"
+        print(f"painted {w}x{h} with {spec.name}, {result.stroke_count} {marks} in "
               f"{result.timings['total']:.2f} s (process {time.perf_counter() - t0:.2f} s) "
               f"-> {args.output}", file=sys.stderr)
     return 0

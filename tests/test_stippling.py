@@ -197,3 +197,13 @@ def test_tiny_canvases_paint(shape):
     assert painting.canvas.shape == shape + (3,)
     root = ET.fromstring(painting.to_svg())
     assert len(root.findall(f".//{SVG}circle")) == painting.stroke_count
+
+
+def test_a_tiny_density_support_caps_the_dots():
+    image = np.random.default_rng(0).random((120, 160, 3)).astype(np.float32)
+    density = np.zeros((120, 160))
+    density[40:50, 60:70] = 1.0
+    painting = paint_with("stippling", image, {"dots": 100000}, density=density, seed=0)
+    pts = _centres(painting)
+    assert 0 < len(pts) < 100000
+    assert np.all((pts[:, 0] > 58) & (pts[:, 0] < 71) & (pts[:, 1] > 38) & (pts[:, 1] < 51))

@@ -16,8 +16,8 @@ With ``rho = 1`` this is Lloyd's method (evenly spaced points, Deussen et
 al.'s stippling, tone then given by dot sizes), started as the survey's
 LLOYDSMETHOD is from points uniform over the image.  Weighted (Secord 2002),
 the points crowd where the density ``kappa`` is high, started as Secord's
-are from rejection sampling: uniform candidate points kept with probability
-``kappa(p) / max kappa``.  The weight is ``rho = kappa^2``, not Secord's
+are from rejection sampling (uniform candidate points kept with probability
+``kappa(p) / max kappa``; drawn directly from that distribution).  The weight is ``rho = kappa^2``, not Secord's
 ``kappa``: the points of a centroidal Voronoi tessellation of weight ``rho``
 settle at a density proportional to ``rho^(d / (d + 2))``, the square root in
 the plane (Gersho's asymptotics; Secord notes the effect), so ``kappa^2``
@@ -27,7 +27,8 @@ start does, and the relaxation keeps the tone it starts with.
 The grid is the density map resampled so that an average cell has at least
 :data:`MIN_CELL_PIXELS` pixels (at most :data:`MAX_SCALE` times the image
 per side and :data:`MAX_WORK_PIXELS` pixels in all); at most one point per
-:data:`MIN_POINT_PIXELS` grid pixels is placed.  A cell that receives no
+:data:`MIN_POINT_PIXELS` grid pixels (of those with a density above 0, when
+weighted) is placed.  A cell that receives no
 weight keeps its centroid.
 """
 
@@ -206,18 +207,15 @@ class StippleLayout:
 
 
 def _rejection_sample(kappa, count, rng):
-    """``count`` grid points, uniform candidates kept with probability kappa / max."""
+    """``count`` grid points distributed as Secord's rejection sampling gives
+    them (uniform candidates kept with probability kappa / max kappa at their
+    nearest pixel), drawn directly: pixels with probability proportional to
+    kappa, then a uniform position within the pixel."""
     h, w = kappa.shape
-    top = float(kappa.max())
-    out = np.empty((0, 2))
-    while len(out) < count:
-        batch = max(1024, int(2.0 * (count - len(out)) * top * h * w / max(kappa.sum(), 1e-12)))
-        xy = rng.random((batch, 2)) * (w, h) - 0.5
-        c = np.clip(np.rint(xy[:, 0]).astype(np.int64), 0, w - 1)
-        r = np.clip(np.rint(xy[:, 1]).astype(np.int64), 0, h - 1)
-        keep = rng.random(batch) * top < kappa[r, c]
-        out = np.concatenate([out, xy[keep]])
-    return out[:count]
+    p = kappa.ravel() / kappa.sum()
+    index = rng.choice(h * w, size=count, p=p)
+    r, c = np.divmod(index, w)
+    return np.column_stack([c, r]).astype(np.float64) + rng.random((count, 2)) - 0.5
 
 
 def stipple_points(density, count, *, weighted=True, iterations=20, rng=None, progress=None):
@@ -253,7 +251,10 @@ def stipple_points(density, count, *, weighted=True, iterations=20, rng=None, pr
     kappa = density if (gh, gw) == (h, w) else cv2.resize(
         density.astype(np.float32), (gw, gh), interpolation=cv2.INTER_LINEAR).astype(np.float64)
     kappa = np.maximum(kappa, 0.0)
-    count = int(min(count, gh * gw // MIN_POINT_PIXELS))
+    # At most one point per MIN_POINT_PIXELS pixels of the grid, and of where
+    # the points may go.
+    support = gh * gw if not weighted else int(np.count_nonzero(kappa))
+    count = int(min(count, gh * gw // MIN_POINT_PIXELS, support // MIN_POINT_PIXELS))
     if count <= 0 or kappa.max() <= 0:
         empty = np.zeros(0, np.float32)
         return StippleLayout(np.zeros((0, 2), np.float32), empty, empty, np.zeros(0),
