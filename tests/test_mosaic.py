@@ -53,7 +53,8 @@ def test_tiles_near_a_straight_edge_take_its_angle(theta):
     assert np.median(np.abs(diff)) < 4.0 and np.abs(diff).max() < 12.0
     # The polygons themselves are turned so: the longest side of the tiles
     # that are nearly whole (a neighbour or the canvas may clip a corner).
-    inner = lambda t: t.min() > 0 and (t.max(axis=0) < (image.shape[1] - 1, image.shape[0] - 1)).all()
+    h, w = image.shape[:2]
+    inner = lambda t: t.min() > 0 and (t.max(axis=0) < (w - 1, h - 1)).all()
     whole = [t for t, n in zip(_tiles(plan), near)
              if n and inner(t) and _area(t) > 0.8 * plan.tile ** 2]
     assert len(whole) >= 5

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 from ..errors import StyleError
 from ..parameters import ParameterSet, parameters_of
 
-__all__ = ["PainterSpec", "PainterPreset", "get_painter", "painter_names", "available_painters", "paint_with",
-           "OPTIONS"]
+__all__ = ["PainterSpec", "PainterPreset", "get_painter", "painter_names", "available_painters",
+           "paint_with", "OPTIONS"]
 
 #: Keyword options a painter may accept besides its parameters, and what they are.
 OPTIONS = {

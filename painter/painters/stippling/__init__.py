@@ -20,8 +20,8 @@ from .painter import (
 from .voronoi import CONVERGED, StippleLayout, jump_flood, stipple_points
 
 __all__ = ["StipplingParams", "stipple", "stipple_density", "check_density", "METHODS",
-           "REFERENCE_SIZE", "MIN_DOT_RADIUS", "PAPER", "INK", "StippleLayout", "CONVERGED", "jump_flood",
-           "stipple_points", "PRESETS", "PAINTER"]
+           "REFERENCE_SIZE", "MIN_DOT_RADIUS", "PAPER", "INK", "StippleLayout", "CONVERGED",
+           "jump_flood", "stipple_points", "PRESETS", "PAINTER"]
 
 _SECORD = "Secord 2002, in Hertzmann's survey (seed 001)"
 _DEUSSEN = "Deussen et al. 2000, in Hertzmann's survey (seed 001)"

@@ -17,19 +17,19 @@ al.'s stippling, tone then given by dot sizes), started as the survey's
 LLOYDSMETHOD is from points uniform over the image.  Weighted (Secord 2002),
 the points crowd where the density ``kappa`` is high, started as Secord's
 are from rejection sampling (uniform candidate points kept with probability
-``kappa(p) / max kappa``; drawn directly from that distribution).  The weight is ``rho = kappa^2``, not Secord's
-``kappa``: the points of a centroidal Voronoi tessellation of weight ``rho``
-settle at a density proportional to ``rho^(d / (d + 2))``, the square root in
-the plane (Gersho's asymptotics; Secord notes the effect), so ``kappa^2``
-makes the dot density follow ``kappa`` itself, as the rejection-sampled
-start does, and the relaxation keeps the tone it starts with.
+``kappa(p) / max kappa``, drawn directly from that distribution).  The
+weight is ``rho = kappa^2``, not Secord's ``kappa``: the points of a
+centroidal Voronoi tessellation of weight ``rho`` settle at a density
+proportional to ``rho^(d / (d + 2))``, the square root in the plane
+(Gersho's asymptotics of optimal quantisers), so ``kappa^2`` makes the dot
+density follow ``kappa`` itself, as the start does, and the relaxation keeps
+the tone it starts with.
 
 The grid is the density map resampled so that an average cell has at least
 :data:`MIN_CELL_PIXELS` pixels (at most :data:`MAX_SCALE` times the image
 per side and :data:`MAX_WORK_PIXELS` pixels in all); at most one point per
 :data:`MIN_POINT_PIXELS` grid pixels (of those with a density above 0, when
-weighted) is placed.  A cell that receives no
-weight keeps its centroid.
+weighted) is placed.  A cell that receives no weight keeps its centroid.
 """
 
 from __future__ import annotations
