@@ -10,9 +10,17 @@ order, so that hostile data is rejected before any pixel is decompressed:
    reads nothing but the header and never tries any other plugin (SVG, PDF,
    PSD, ... are :class:`~painter.errors.UnsupportedImageFormat`).
 3. **Declared size** -- the width and height from the header are checked
-   against ``max_pixels``, then the frame count against :data:`MAX_FRAMES`
-   (Pillow itself refuses zero-size headers, reported as unsupported).  Only
-   the first frame is ever decoded.  Pillow's own decompression-bomb guard
+   against ``max_pixels``, then the frame count against ``max_frames``
+   (default :data:`MAX_FRAMES`; Pillow itself refuses zero-size headers,
+   reported as unsupported).  Frames are counted with a cap: TIFF and GIF
+   keep no count in their header and Pillow's ``n_frames`` walks (and for
+   TIFF re-checks) every frame, so :func:`count_frames` walks at most
+   ``max_frames + 1`` IFDs or image descriptors itself, reading a few bytes of
+   each; PNG, WebP and MPO declare their count.  The pieces the first frame
+   is stored in (TIFF strips or tiles) are capped by :data:`MAX_TILES`, since
+   Pillow decodes them one Python call each.  So the work before any pixel is
+   decoded is bounded by those caps, whatever the file holds.  Only the
+   first frame is ever decoded.  Pillow's own decompression-bomb guard
    stays in place as a backstop: it fires inside :func:`PIL.Image.open` for
    images above :data:`PIL.Image.MAX_IMAGE_PIXELS`, its warning is turned
    into an error for that call only, and both are reported as
@@ -54,10 +62,15 @@ __all__ = [
     "resize_to_max",
     "resized_shape",
     "resize_area",
+    "count_frames",
 ]
 
 DEFAULT_MAX_PIXELS = 25_000_000
-MAX_FRAMES = 10_000
+#: Default of ``max_frames``: more frames than this and the image is refused.
+MAX_FRAMES = 1_000
+#: Most strips or tiles the first frame may be stored in (a 25 Mpx TIFF of
+#: one row per strip has 5,000; of 256-px tiles, 400).
+MAX_TILES = 100_000
 ACCEPTED_FORMATS = ("PNG", "JPEG", "WEBP", "BMP", "TIFF", "GIF")
 
 _DECODE_ERRORS = (OSError, SyntaxError, ValueError, struct.error, EOFError, IndexError)
@@ -98,12 +111,15 @@ def _check_positive_int(value, name):
     raise ValueError(f"{name} must be a positive integer, got {value!r}.")
 
 
-def _open(source, max_pixels):
+def _open(source, max_pixels, max_frames=None, *, keep_frames=False):
     """Open ``source`` lazily and run the header checks (steps 1-3).
 
-    Returns an unloaded :class:`PIL.Image.Image`; the caller must close it.
+    Returns an unloaded :class:`PIL.Image.Image` (the caller must close it),
+    or ``(image, frames)`` when ``keep_frames``.
     """
     max_pixels = _check_positive_int(max_pixels, "max_pixels")
+    max_frames = _check_positive_int(MAX_FRAMES if max_frames is None else max_frames,
+                                     "max_frames")
     if isinstance(source, (bytes, bytearray, memoryview)):
         if len(source) == 0:
             raise UnsupportedImageFormat("The image data is empty.")
@@ -143,17 +159,131 @@ def _open(source, max_pixels):
                 f"more than the limit of {max_pixels:,} pixels."
             )
         try:
-            frames = getattr(im, "n_frames", 1)
+            frames = count_frames(im, cap=max_frames)
         except _DECODE_ERRORS as exc:
             raise ImageDecodeError(f"The image frames could not be read ({exc}).") from None
-        if frames > MAX_FRAMES:
+        if frames > max_frames:
+            counted = "declares" if im.format not in _WALKED_FORMATS else "has at least"
             raise ImageTooLarge(
-                f"The image declares {frames:,} frames, more than the limit of {MAX_FRAMES:,}."
+                f"The image {counted} {frames:,} frames, more than the limit of "
+                f"{max_frames:,}."
+            )
+        if len(im.tile) > MAX_TILES:
+            raise ImageTooLarge(
+                f"The image is stored in {len(im.tile):,} strips or tiles, more than the "
+                f"limit of {MAX_TILES:,}."
             )
     except BaseException:
         im.close()
         raise
-    return im
+    return (im, frames) if keep_frames else im
+
+
+#: Formats whose frames :func:`count_frames` walks (no count in the header).
+_WALKED_FORMATS = ("TIFF", "GIF")
+
+
+def count_frames(im, *, cap):
+    """The number of frames of an opened image, counting at most ``cap + 1``.
+
+    Parameters
+    ----------
+    im : PIL.Image.Image
+        Opened (not necessarily loaded) by :func:`PIL.Image.open`.
+    cap : int
+        The largest count of interest: a file of more frames gives
+        ``cap + 1`` after reading only ``cap + 1`` frame headers.
+
+    Returns
+    -------
+    int
+        At least 1.  For TIFF the IFD chain is followed (a loop ends it), for
+        GIF the blocks are skipped from image descriptor to image descriptor;
+        a few bytes of each frame are read and nothing is decoded.  Other
+        formats declare their count in the header (Pillow's ``n_frames``).
+        The file position is restored.
+    """
+    cap = _check_positive_int(cap, "cap")
+    if im.format not in _WALKED_FORMATS:
+        return min(int(getattr(im, "n_frames", 1)), cap + 1)
+    fp = im.fp
+    position = fp.tell()
+    try:
+        walk = _tiff_frames if im.format == "TIFF" else _gif_frames
+        return max(1, walk(fp, cap + 1))
+    finally:
+        fp.seek(position)
+
+
+def _tiff_frames(fp, limit):
+    """IFDs of a TIFF file, following the chain until its end, a loop or ``limit``."""
+    fp.seek(0)
+    head = fp.read(16)
+    if len(head) < 8 or head[:2] not in (b"II", b"MM"):
+        return 1
+    order = "<" if head[:2] == b"II" else ">"
+    big = head[2] == 43
+    count_fmt, entry_size, offset_fmt = ("Q", 20, "Q") if big else ("H", 12, "I")
+    count_fmt, offset_fmt = order + count_fmt, order + offset_fmt
+    count_len, offset_len = struct.calcsize(count_fmt), struct.calcsize(offset_fmt)
+    raw = head[8:16] if big else head[4:8]
+    if len(raw) < offset_len:
+        return 1
+    (offset,) = struct.unpack(offset_fmt, raw)
+    frames, seen = 0, set()
+    while offset and frames < limit and offset not in seen:
+        seen.add(offset)
+        fp.seek(offset)
+        raw = fp.read(count_len)
+        if len(raw) < count_len:
+            break
+        frames += 1
+        (entries,) = struct.unpack(count_fmt, raw)
+        fp.seek(offset + count_len + entries * entry_size)
+        raw = fp.read(offset_len)
+        if len(raw) < offset_len:
+            break
+        (offset,) = struct.unpack(offset_fmt, raw)
+    return frames
+
+
+def _skip_sub_blocks(fp):
+    """Skip a GIF data sub-block chain; False if the file ends inside it."""
+    while True:
+        size = fp.read(1)
+        if not size:
+            return False
+        if size == b"\x00":
+            return True
+        fp.seek(size[0], os.SEEK_CUR)
+
+
+def _gif_frames(fp, limit):
+    """Image descriptors of a GIF file, up to the trailer, bad data or ``limit``."""
+    fp.seek(0)
+    head = fp.read(13)
+    if len(head) < 13:
+        return 1
+    if head[10] & 0x80:                      # global colour table
+        fp.seek(3 << ((head[10] & 7) + 1), os.SEEK_CUR)
+    frames = 0
+    while frames < limit:
+        kind = fp.read(1)
+        if kind == b"!":                     # extension: label, then sub-blocks
+            if not fp.read(1) or not _skip_sub_blocks(fp):
+                break
+        elif kind == b",":                   # image descriptor
+            descriptor = fp.read(9)
+            if len(descriptor) < 9:
+                break
+            frames += 1
+            if descriptor[8] & 0x80:         # local colour table
+                fp.seek(3 << ((descriptor[8] & 7) + 1), os.SEEK_CUR)
+            if not fp.read(1) or not _skip_sub_blocks(fp):
+                break
+        else:                                # trailer, end of file or garbage
+            break
+    return frames
 
 
 def _decode(im):
@@ -187,7 +317,7 @@ def _decode(im):
         ) from None
 
 
-def load_image(source, *, max_pixels=DEFAULT_MAX_PIXELS):
+def load_image(source, *, max_pixels=DEFAULT_MAX_PIXELS, max_frames=None):
     """Decode an image into the engine's float RGB representation.
 
     Parameters
@@ -197,6 +327,8 @@ def load_image(source, *, max_pixels=DEFAULT_MAX_PIXELS):
         A file object is read from its start and is not closed.
     max_pixels : int, optional
         Largest accepted ``width * height``, checked before decoding.
+    max_frames : int, optional
+        Most frames accepted (default :data:`MAX_FRAMES`), counted with a cap.
 
     Returns
     -------
@@ -213,11 +345,11 @@ def load_image(source, *, max_pixels=DEFAULT_MAX_PIXELS):
     ImageDecodeError
         Missing file, unreadable header, truncated or corrupt pixel data.
     """
-    with _open(source, max_pixels) as im:
+    with _open(source, max_pixels, max_frames) as im:
         return to_float(_decode(im))
 
 
-def inspect_image(data, *, max_pixels=DEFAULT_MAX_PIXELS):
+def inspect_image(data, *, max_pixels=DEFAULT_MAX_PIXELS, max_frames=None):
     """Read an image header and run every check that needs no decoding.
 
     Parameters
@@ -226,6 +358,8 @@ def inspect_image(data, *, max_pixels=DEFAULT_MAX_PIXELS):
         Encoded image, as for :func:`load_image`.
     max_pixels : int, optional
         Largest accepted ``width * height``.
+    max_frames : int, optional
+        Most frames accepted (default :data:`MAX_FRAMES`).
 
     Returns
     -------
@@ -239,11 +373,12 @@ def inspect_image(data, *, max_pixels=DEFAULT_MAX_PIXELS):
         As :func:`load_image`, except that corrupt pixel data is only found
         when decoding.
     """
-    with _open(data, max_pixels) as im:
-        return ImageInfo(im.format, im.width, im.height, getattr(im, "n_frames", 1))
+    im, frames = _open(data, max_pixels, max_frames, keep_frames=True)
+    with im:
+        return ImageInfo(im.format, im.width, im.height, frames)
 
 
-def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS):
+def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS, max_frames=None):
     """Re-encode an uploaded image as a clean 8-bit RGB PNG.
 
     The EXIF orientation is applied, alpha is composited over white and all
@@ -255,6 +390,8 @@ def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS):
         Encoded image, as for :func:`load_image`.
     max_pixels : int, optional
         Largest accepted ``width * height``, checked before decoding.
+    max_frames : int, optional
+        Most frames accepted (default :data:`MAX_FRAMES`).
 
     Returns
     -------
@@ -268,7 +405,7 @@ def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS):
     UnsupportedImageFormat, ImageTooLarge, ImageDecodeError
         As :func:`load_image`.
     """
-    with _open(data, max_pixels) as im:
+    with _open(data, max_pixels, max_frames) as im:
         rgb = to_uint8(_decode(im))
     return encode_png(rgb), rgb.shape[1], rgb.shape[0]
 

@@ -34,6 +34,9 @@ DEFAULTS = {
     "MAX_CONTENT_LENGTH": 32 * MiB,
     "MAX_JSON_LENGTH": 256 * 1024,
     "MAX_IMAGE_PIXELS": 25_000_000,
+    # Frames of an uploaded TIFF/GIF/WebP/APNG (only the first is painted),
+    # counted with this cap: a file of more is refused after reading cap + 1.
+    "MAX_IMAGE_FRAMES": 100,
     # Jobs.
     "DEFAULT_MAX_SIZE": 1024,
     "JOB_SOFT_TIME_LIMIT": 600,

@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 import PIL
 import pytest
+from hostile_files import ReadSpy, gif_frames, tiff_pages, tiff_strips
 from PIL import Image, ImageCms, ImageFile, PngImagePlugin
 from skimage import data
 
@@ -655,3 +656,64 @@ def test_resize_area_rejects_bad_sizes(bad):
 def test_resize_area_rejects_bad_images(bad):
     with pytest.raises(ValueError, match="shape"):
         resize_area(bad, (2, 2))
+
+
+# ------------------------------------------------ frame counting with a cap
+@pytest.fixture
+def no_pillow_frame_walk(monkeypatch):
+    """Pillow's n_frames walks every TIFF/GIF frame: make it fail if used."""
+    from PIL import GifImagePlugin, TiffImagePlugin
+
+    def walk(self):
+        raise AssertionError("n_frames was read")
+
+    for cls in (TiffImagePlugin.TiffImageFile, GifImagePlugin.GifImageFile):
+        monkeypatch.setattr(cls, "n_frames", property(walk))
+
+
+@pytest.mark.parametrize("make, frame_bytes", [(tiff_pages, 106), (gif_frames, 15)])
+def test_many_frames_are_refused_after_counting_cap_plus_one(no_pillow_frame_walk, make,
+                                                             frame_bytes):
+    data = make(5_000)
+    spy = ReadSpy(data)
+    with pytest.raises(ImageTooLarge, match="at least 101 frames, more than the limit of 100"):
+        inspect_image(spy, max_frames=100)
+    # Only the headers of the first 101 frames were read, not the file.
+    assert spy.furthest <= 32 + 102 * frame_bytes < len(data) // 40
+    with pytest.raises(ImageTooLarge, match="frames"):
+        load_image(make(5_000))                     # the default cap, MAX_FRAMES
+
+
+@pytest.mark.parametrize("make", [tiff_pages, gif_frames])
+def test_frame_counts_within_the_cap_are_exact(no_pillow_frame_walk, make):
+    for n in (1, 3, 100):
+        assert inspect_image(make(n), max_frames=100).frames == n
+    assert load_image(make(100), max_frames=100).shape == (1, 1, 3)
+
+
+def test_count_frames_matches_pillow_and_stops_at_loops():
+    from painter.imageio import count_frames
+
+    frames = [Image.new("RGB", (5, 3), (i * 40, 0, 0)) for i in range(6)]
+    for fmt in ("TIFF", "GIF", "PNG", "WEBP"):
+        with Image.open(io.BytesIO(encode(frames[0], fmt, save_all=True,
+                                          append_images=frames[1:]))) as im:
+            assert count_frames(im, cap=100) == im.n_frames == 6
+            assert count_frames(im, cap=2) == 3
+    # An IFD pointing back to the first: a loop, counted once.
+    looped = bytearray(tiff_pages(2))
+    looped[-4:] = struct.pack("<I", 9)
+    assert inspect_image(bytes(looped)).frames == 2
+
+
+def test_a_tiff_of_too_many_strips_is_refused_before_decoding(monkeypatch):
+    assert load_image(tiff_strips(50)).shape == (50, 1, 3)
+    monkeypatch.setattr(imageio, "MAX_TILES", 40)
+    with pytest.raises(ImageTooLarge, match="50 strips or tiles"):
+        load_image(tiff_strips(50))
+
+
+@pytest.mark.parametrize("bad", [0, -1, 2.5, True])
+def test_max_frames_must_be_positive(bad):
+    with pytest.raises(ValueError, match="max_frames"):
+        inspect_image(gif_frames(1), max_frames=bad)

@@ -27,5 +27,6 @@ def image_pixels(image, *, max_size=None):
     from painter.imageio import load_image, resize_to_max
 
     data, _, _ = read_blob(get_db(), image.blob_id)
-    pixels = load_image(data, max_pixels=current_app.config["MAX_IMAGE_PIXELS"])
+    pixels = load_image(data, max_pixels=current_app.config["MAX_IMAGE_PIXELS"],
+                        max_frames=current_app.config["MAX_IMAGE_FRAMES"])
     return pixels if max_size is None else resize_to_max(pixels, max_size)

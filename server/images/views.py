@@ -41,7 +41,8 @@ def post_image():
     data = upload.read()
     try:
         png, width, height = normalize_upload(data,
-                                              max_pixels=current_app.config["MAX_IMAGE_PIXELS"])
+                                              max_pixels=current_app.config["MAX_IMAGE_PIXELS"],
+                                              max_frames=current_app.config["MAX_IMAGE_FRAMES"])
     except UnsupportedImageFormat as exc:
         raise ApiError(415, "unsupported_media_type", f"{exc} Upload a PNG, JPEG, WebP, BMP, "
                        "TIFF or GIF image.", field="file") from None

@@ -7,6 +7,7 @@ import struct
 import zlib
 
 import pytest
+from hostile_files import gif_frames, tiff_pages
 from PIL import Image
 from serverkit import assert_json_error, start_painting, upload, upload_ok
 
@@ -279,3 +280,25 @@ def test_unreachable_broker_is_503_and_the_job_fails(make_app, astronaut_png):
     listed = client.get("/api/v1/paintings").get_json()["paintings"]
     assert [p["status"] for p in listed] == ["failed"]
     assert listed[0]["error"]["code"] == "broker_unavailable"
+
+
+# ------------------------------------------------------- many frames
+@pytest.mark.parametrize("make", [tiff_pages, gif_frames], ids=["tiff", "gif"])
+def test_5000_page_file_is_refused_after_counting_101_frames(client, monkeypatch, make):
+    from painter import imageio
+
+    walked = []
+    count_frames = imageio.count_frames
+
+    def spy(im, *, cap):
+        frames = count_frames(im, cap=cap)
+        walked.append((cap, frames))
+        return frames
+
+    monkeypatch.setattr(imageio, "count_frames", spy)
+    data = make(5_000)
+    error = assert_json_error(upload(client, data, filename="pages.tif"), 422,
+                              "invalid_image", "file")
+    assert "at least 101 frames, more than the limit of 100" in error["message"]
+    assert walked == [(100, 101)]          # counting stopped at cap + 1
+    assert upload(client, make(3)).status_code == 201
