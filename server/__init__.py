@@ -17,6 +17,7 @@ storage, never views; no module imports another's private names; the engine
 ``server.models``       database tables
 ``server.db``           the database resource, ids, blobs, the schema upgrade at startup
 ``server.identity``     session owners and API tokens
+``server.csrf``         unsafe cookie requests only from the studio's own origin
 ``server.errors``       the JSON error format and its handlers
 ``server.http``         what every view shares: ownership, errors, timestamps, files
 ``server.validation``   request checks every feature shares
@@ -74,7 +75,7 @@ def create_app(test_config=None, *, instance_path=None):
     flask.Flask
         With ``app.extensions["celery"]`` set.
     """
-    from . import api, config, db, errors, health, pages
+    from . import api, config, csrf, db, errors, health, pages
     from .celery_app import celery_init_app as _celery_init_app
 
     # The worker tasks of every feature, so that a worker of this app knows them.
@@ -97,6 +98,7 @@ def create_app(test_config=None, *, instance_path=None):
     app.json.sort_keys = False
 
     errors.init_app(app)
+    csrf.init_app(app)
     db.init_app(app)
     _celery_init_app(app)
     app.register_blueprint(pages.bp)

@@ -30,6 +30,9 @@ DEFAULTS = {
     "SESSION_COOKIE_HTTPONLY": True,
     "SESSION_COOKIE_SAMESITE": "Lax",
     "PERMANENT_SESSION_LIFETIME": dt.timedelta(days=365),
+    # Origins besides the request's own Host whose pages may send cookie-authenticated
+    # POST/PUT/PATCH/DELETE (server.csrf), e.g. ["https://paint.example.org"].
+    "TRUSTED_ORIGINS": [],
     # Request limits: the whole body, a JSON body, the pixels of an upload.
     "MAX_CONTENT_LENGTH": 32 * MiB,
     "MAX_JSON_LENGTH": 256 * 1024,
