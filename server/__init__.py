@@ -37,6 +37,7 @@ storage, never views; no module imports another's private names; the engine
 ``server.health``       ``GET /healthz``
 ``server.watchdog``     the thread that runs the job checks
 ``server.embedded``     the in-process Celery worker of ``painterly serve``
+``server.wsgi``         the waitress server of ``painterly serve``, its own errors in JSON
 ``server.cli``          ``painterly serve`` and ``painterly worker``
 ``server.commands``     the ``painterly`` console script
 """
@@ -96,6 +97,11 @@ def create_app(test_config=None, *, instance_path=None):
     if not app.config.get("SECRET_KEY"):
         app.config["SECRET_KEY"] = config.load_secret_key(app.instance_path)
     app.json.sort_keys = False
+    # "//x" is a 404 like any unknown path, not a 308 HTML redirect to "/x"
+    # (before any route is added: a rule takes the setting when it is bound).
+    app.url_map.merge_slashes = False
+    for rule in app.url_map.iter_rules():          # the static route, added by Flask
+        rule.merge_slashes = False
 
     errors.init_app(app)
     csrf.init_app(app)
@@ -110,6 +116,8 @@ def create_app(test_config=None, *, instance_path=None):
     def _security_headers(response):
         response.headers.setdefault("X-Content-Type-Options", "nosniff")
         response.headers.setdefault("Referrer-Policy", "same-origin")
+        response.headers.setdefault("Content-Security-Policy", config.PAGE_CSP)
+        response.headers.setdefault("X-Frame-Options", "DENY")
         return response
 
     return app

@@ -74,21 +74,16 @@ def serve_command(argv):
     """Run ``painterly serve`` with the arguments after ``serve``; returns 0."""
     args = _serve_parser().parse_args(argv)
     _setup_logging(args.loglevel)
-    from waitress import create_server
-
     from . import create_app
     from .celery_app import broker_url, is_filesystem_broker
     from .embedded import EmbeddedWorker, recover_jobs, warm_up
     from .watchdog import Watchdog
+    from .wsgi import make_server
 
     app = create_app(instance_path=_instance_path(args.instance))
     worker = watchdog = None
-    # waitress answers bodies over its own limit with a plain-text page before
-    # Flask sees them; keep its limit well above MAX_CONTENT_LENGTH so that
-    # ordinary oversized uploads get the JSON 413 from Flask.
-    body_limit = max(8 * app.config["MAX_CONTENT_LENGTH"], 256 * 1024 * 1024)
-    server = create_server(app, host=args.host, port=args.port, threads=args.threads,
-                           ident="painterly", max_request_body_size=body_limit)
+    # waitress refuses bodies over MAX_CONTENT_LENGTH itself, from the headers, in JSON.
+    server = make_server(app, host=args.host, port=args.port, threads=args.threads)
     try:
         if not args.no_worker:
             if is_filesystem_broker(app):

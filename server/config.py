@@ -13,7 +13,7 @@ import datetime as dt
 import os
 import secrets
 
-__all__ = ["DEFAULTS", "load_secret_key"]
+__all__ = ["DEFAULTS", "PAGE_CSP", "DOWNLOAD_CSP", "load_secret_key"]
 
 MiB = 1024 * 1024
 
@@ -36,6 +36,8 @@ DEFAULTS = {
     # Request limits: the whole body, a JSON body, the pixels of an upload.
     "MAX_CONTENT_LENGTH": 32 * MiB,
     "MAX_JSON_LENGTH": 256 * 1024,
+    # Parts of a multipart body (an upload is one, 'file'): Flask's setting.
+    "MAX_FORM_PARTS": 16,
     "MAX_IMAGE_PIXELS": 25_000_000,
     # Frames of an uploaded TIFF/GIF/WebP/APNG (only the first is painted),
     # counted with this cap: a file of more is refused after reading cap + 1.
@@ -58,6 +60,15 @@ DEFAULTS = {
     "EVOLVE_POPULATION": 1000,
     "EVOLVE_CACHE_SIZE": 8,
 }
+
+#: The Content-Security-Policy of every answer but downloads: the studio's own
+#: scripts, styles, workers and images (plus the data:/blob: URLs it draws),
+#: never framed, forms posted only to itself.
+PAGE_CSP = ("default-src 'self'; script-src 'self'; style-src 'self'; "
+            "img-src 'self' data: blob:; worker-src 'self' blob:; connect-src 'self'; "
+            "object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'")
+#: ... and of downloads (an SVG opened on its own runs nothing, loads nothing).
+DOWNLOAD_CSP = "default-src 'none'; style-src 'unsafe-inline'; sandbox; frame-ancestors 'none'"
 
 _SECRET_FILE = "secret_key"
 

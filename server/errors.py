@@ -16,7 +16,7 @@ from flask import jsonify
 from sqlalchemy.exc import OperationalError
 from werkzeug.exceptions import HTTPException
 
-__all__ = ["ApiError", "error_response", "init_app"]
+__all__ = ["ApiError", "error_response", "http_error_code", "init_app"]
 
 log = logging.getLogger(__name__)
 
@@ -67,6 +67,11 @@ class ApiError(Exception):
         self.headers = headers or {}
 
 
+def http_error_code(status):
+    """The ``code`` of the error body for a bare HTTP status (413 -> ``too_large``)."""
+    return _HTTP_CODES.get(status, "http_error")
+
+
 def error_response(status, code, message, *, field=None, headers=None):
     body = {"code": code, "message": message}
     if field is not None:
@@ -82,10 +87,20 @@ def _strip_html(text):
     return re.sub(r"<[^>]+>", "", text or "").strip()
 
 
-def _body_limit():
+def _too_large_message():
+    """Which limit a 413 is about: the body's length, or (a body within it) the parts
+    of a multipart form."""
     from flask import has_request_context, request
 
-    return request.max_content_length if has_request_context() else None
+    limit = request.max_content_length if has_request_context() else None
+    length = request.content_length if has_request_context() else None
+    if (limit is not None and length is not None and length <= limit
+            and request.mimetype == "multipart/form-data"):
+        return (f"The multipart body has more than {request.max_form_parts:,} parts or a "
+                f"non-file field over {request.max_form_memory_size:,} bytes; an upload is "
+                "one part, 'file'.")
+    message = "The request body is larger than the server accepts"
+    return message + (f" ({limit:,} bytes at most)." if limit else ".")
 
 
 def _api_error(exc):
@@ -97,9 +112,7 @@ def _http_error(exc):
     status = exc.code or 500
     code = _HTTP_CODES.get(status, "http_error")
     if status == 413:
-        message = "The request body is larger than the server accepts"
-        limit = _body_limit()
-        message += f" ({limit:,} bytes at most)." if limit else "."
+        message = _too_large_message()
     else:
         message = _strip_html(exc.description) or exc.name
     headers = {}

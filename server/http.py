@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from flask import make_response, request
 
+from .config import DOWNLOAD_CSP
 from .db import ID_RE, get_db, is_id
 from .errors import ApiError
 from .identity import current_owner_id
@@ -83,7 +84,8 @@ def blob_response(data, media_type, *, etag=None, cache_control=IMMUTABLE, filen
         Usually the blob's SHA-256.
     cache_control : str, optional
     filename : str, optional
-        Sent as ``Content-Disposition: inline``.
+        Sent as ``Content-Disposition: attachment`` (a browser saves it, an
+        ``<img>`` still shows it); every download also gets a sandboxing CSP.
     headers : dict, optional
         Extra headers.
     """
@@ -92,8 +94,9 @@ def blob_response(data, media_type, *, etag=None, cache_control=IMMUTABLE, filen
     response.headers["Cache-Control"] = cache_control
     for key, value in (headers or {}).items():
         response.headers[key] = value
+    response.headers["Content-Security-Policy"] = DOWNLOAD_CSP
     if filename:
-        response.headers["Content-Disposition"] = f'inline; filename="{filename}"'
+        response.headers["Content-Disposition"] = f'attachment; filename="{filename}"'
     if etag is None:
         return response
     response.set_etag(etag)

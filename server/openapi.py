@@ -59,6 +59,23 @@ def _paths():
     }
 
 
+#: What any operation of a kind may answer besides its own responses.
+_UNSAFE_ERRORS = {
+    "403": "A cookie-authenticated request from another origin (server.csrf): "
+           "cross_site_request.",
+}
+
+
+def _add_shared_errors(paths):
+    """Every POST/PUT/PATCH/DELETE may answer 403 ``cross_site_request``."""
+    for operations in paths.values():
+        for method, operation in operations.items():
+            if method in ("post", "put", "patch", "delete"):
+                for status, text in _UNSAFE_ERRORS.items():
+                    operation["responses"].setdefault(
+                        status, {"description": text, "content": json_content(ref("Error"))})
+
+
 def openapi_document():
     """Return the OpenAPI 3.1 document as a dict."""
     paths, schemas = {}, dict(_schemas())
@@ -70,6 +87,7 @@ def openapi_document():
             raise RuntimeError(f"{feature.__name__} redefines the schemas {clash}")
         schemas.update(theirs)
     paths.update(_paths())
+    _add_shared_errors(paths)
     return {
         "openapi": "3.1.0",
         "info": {

@@ -202,7 +202,9 @@ def paths():
                           **errors(400, 404, 409, 413, 415)}}},
         "/api/v1/evolutions/{evolution_id}/finish": {"post": {
             "operationId": "finishEvolution", "tags": ["evolutions"], "parameters": [evo_id],
-            "summary": "Paint a candidate (or the best genome) at full size as a painting job.",
+            "summary": "Paint a candidate (or the best genome) at full size as a painting job; "
+                       "once: a repeated finish answers the same painting, and a finished "
+                       "evolution takes no more ratings or undo (409 finished).",
             "requestBody": {"required": False, "content": json_content(ref("FinishRequest"))},
             "responses": {"202": {"description": "The queued painting.",
                                   "content": json_content(ref("Painting")), "headers": location},

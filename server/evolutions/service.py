@@ -16,7 +16,7 @@ from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import get_db, is_id, new_id
 from ..http import conflict, iso, queue_unavailable
 from ..identity import ensure_owner
-from ..models import Evolution, EvolutionCandidate, utcnow
+from ..models import Evolution, EvolutionCandidate, Job, utcnow
 from ..paintings import service as paintings
 from .ga import (
     decoded_params,
@@ -66,6 +66,7 @@ def rate(evo, candidate_id, score):
         409 ``stale_candidate`` for a candidate not of the current generation,
         409 ``conflict`` when another rating or undo won the race, 503.
     """
+    _check_open(evo)
     revision, sets = evo.revision, list(evo.sets)
     db = get_db()
     cand = db.get(EvolutionCandidate, candidate_id) if is_id(candidate_id) else None
@@ -95,6 +96,7 @@ def undo(evo):
     ApiError
         409 ``nothing_to_undo``, 409 ``conflict`` (a racing request won), 503.
     """
+    _check_open(evo)
     if not evo.ratings:
         raise conflict("nothing_to_undo", "There is no rating to undo in this session.")
     revision, sets = evo.revision, list(evo.sets)
@@ -117,25 +119,49 @@ def finish(evo, genome, max_size):
     """Paint ``genome`` (or, for None, the GA's best) at full size as a painting job of
     the session's painter, with the parameters the genome stands for.
 
+    Once: the session is finished by the first call, which claims its
+    ``painting_id`` with a conditional update; a repeated (or racing) finish
+    answers that same painting and queues nothing.  Only if that painting
+    was deleted does a finish paint again.
+
     Returns
     -------
     Job
         Queued and handed to the workers (503 if the broker refused it).
     """
+    db = get_db()
+    previous = evo.painting_id
+    if previous is not None:
+        existing = db.get(Job, previous)
+        if existing is not None:
+            return existing
     space = load_space(evo)
     if genome is None:
         genome = load_ga(evo).best().tolist()
     _, preset = parse_space(evo.space)
+    job_id = new_id()
+    unclaimed = (Evolution.painting_id.is_(None) if previous is None
+                 else Evolution.painting_id == previous)
+    claimed = db.execute(update(Evolution).where(Evolution.id == evo.id, unclaimed)
+                         .values(painting_id=job_id, updated_at=utcnow()))
+    db.commit()
+    if claimed.rowcount != 1:             # another finish won the race: its painting
+        db.refresh(evo)
+        return db.get(Job, evo.painting_id) or finish(evo, genome, max_size)
     job = paintings.create_job(evo.owner_id, evo.image_id, painter=space_painter(space),
                                params=decoded_params(space, genome), preset=preset,
                                seed=evo.seed, max_size=max_size, ordering="random",
-                               lighting=True)
-    db = get_db()
-    db.execute(update(Evolution).where(Evolution.id == evo.id)
-               .values(painting_id=job.id, updated_at=utcnow()))
-    db.commit()
+                               lighting=True, job_id=job_id)
+    db.refresh(evo)
     paintings.submit(job)
     return job
+
+
+def _check_open(evo):
+    """409 ``finished`` for a session that was finished into a painting."""
+    if evo.painting_id is not None:
+        raise conflict("finished", "This evolution was finished into a painting; it takes "
+                                   "no more ratings or undo. Start a new one to go on.")
 
 
 def current_candidates(evo):
@@ -177,7 +203,8 @@ def _advance(evo, revision, ga, ratings, sets):
     """Write the session's new state if nobody changed it since ``revision``."""
     db = get_db()
     result = db.execute(update(Evolution)
-                        .where(Evolution.id == evo.id, Evolution.revision == revision)
+                        .where(Evolution.id == evo.id, Evolution.revision == revision,
+                               Evolution.painting_id.is_(None))
                         .values(revision=revision + 1, generation=ga.generation,
                                 state=ga.to_dict(), ratings=ratings, history=history(ga),
                                 sets=sets, updated_at=utcnow()))

@@ -34,6 +34,9 @@ def post_image():
     for key in list(request.form) + [k for k in request.files if k != "file"]:
         raise ApiError(400, "invalid_request",
                        f"Unknown field {key!r}: an upload takes only 'file'.", field=key)
+    if len(request.files.getlist("file")) > 1:
+        raise ApiError(400, "invalid_request", "More than one 'file' part: an upload takes "
+                       "one image.", field="file")
     upload = request.files.get("file")
     if upload is None:
         raise ApiError(400, "invalid_request", "The image file is missing: send it in the "

@@ -24,7 +24,7 @@ log = logging.getLogger(__name__)
 
 
 def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, ordering,
-               lighting, design=None):
+               lighting, design=None, job_id=None):
     """Insert a queued job (committed) and return it; call :func:`submit` next.
 
     Parameters
@@ -43,10 +43,12 @@ def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, o
     design : dict, optional
         The checked region styles and field design of a layered painting
         (:func:`server.paintings.design.painting_design`).
+    job_id : str, optional
+        The new job's id (default: a fresh one), for a caller that claimed it first.
     """
     db = get_db()
     now = utcnow()
-    job = Job(id=new_id(), owner_id=owner_id, image_id=image_id, status="queued",
+    job = Job(id=job_id or new_id(), owner_id=owner_id, image_id=image_id, status="queued",
               progress=0.0, created_at=now, queued_at=now, seed=seed, max_size=max_size,
               ordering=ordering, lighting=lighting, design=design,
               **columns(painter, params, preset))

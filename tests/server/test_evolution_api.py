@@ -352,12 +352,34 @@ def test_finish_paints_at_full_size(client, any_image, space):
         assert done["parameters"]["style"] == chosen["params"]
     after = client.get(f"/api/v1/evolutions/{evo['id']}").get_json()
     assert after["painting_id"] == job["id"]
-    # Without a candidate: the GA's best genome.
-    best = client.post(f"/api/v1/evolutions/{evo['id']}/finish", json={})
-    assert best.status_code == 202
-    assert wait_for(client, best.get_json()["id"])["status"] == "done"
     assert_json_error(client.post(f"/api/v1/evolutions/{evo['id']}/finish",
                                   json={"candidate_id": "a" * 32}), 404, field="candidate_id")
+
+
+def test_finish_is_once_and_ends_the_session(client, image_id):
+    """Issue 18: each repeated finish queued another full painting, and a finished
+    session took more ratings."""
+    evo = _create(client, image_id, seed=3)
+    # Without a candidate: the GA's best genome.
+    first = client.post(f"/api/v1/evolutions/{evo['id']}/finish")
+    assert first.status_code == 202, first.get_data(as_text=True)
+    job = first.get_json()
+    for body in ({}, {"candidate_id": evo["candidates"][2]["id"]}):
+        again = client.post(f"/api/v1/evolutions/{evo['id']}/finish", json=body)
+        assert again.status_code == 202 and again.get_json()["id"] == job["id"]
+    assert [p["id"] for p in client.get("/api/v1/paintings").get_json()["paintings"]
+            if p["id"] == job["id"]] == [job["id"]]
+    error = assert_json_error(_rate(client, evo["id"], evo["candidates"][0]["id"], 0.5), 409,
+                              "finished")
+    assert "finished" in error["message"]
+    assert_json_error(client.post(f"/api/v1/evolutions/{evo['id']}/undo"), 409, "finished")
+    after = client.get(f"/api/v1/evolutions/{evo['id']}").get_json()
+    assert after["painting_id"] == job["id"] and after["generation"] == 0
+    assert wait_for(client, job["id"])["status"] == "done"
+    # Once its painting is deleted, a finish paints again.
+    assert client.delete(job["links"]["self"]).status_code == 204
+    repainted = client.post(f"/api/v1/evolutions/{evo['id']}/finish", json={})
+    assert repainted.status_code == 202 and repainted.get_json()["id"] != job["id"]
 
 
 def test_render_task_is_idempotent(bare_app, bare_client, astronaut_png):

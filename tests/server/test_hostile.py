@@ -302,3 +302,107 @@ def test_5000_page_file_is_refused_after_counting_101_frames(client, monkeypatch
     assert "at least 101 frames, more than the limit of 100" in error["message"]
     assert walked == [(100, 101)]          # counting stopped at cap + 1
     assert upload(client, make(3)).status_code == 201
+
+
+# --------------------------------------------------- headers and error shapes
+def test_pages_have_a_csp_and_cannot_be_framed(client):
+    for path in ("/", "/api/v1/paintings", "/no/such/page"):
+        response = client.get(path)
+        csp = response.headers["Content-Security-Policy"]
+        assert "frame-ancestors 'none'" in csp and "default-src 'self'" in csp
+        assert "'unsafe-inline'" not in csp.split("script-src")[1].split(";")[0]
+        assert response.headers["X-Frame-Options"] == "DENY"
+
+
+def test_downloads_are_attachments_in_a_sandbox(client, astronaut_png):
+    image = upload_ok(client, astronaut_png)
+    response = client.get(image["content_url"])
+    assert response.status_code == 200
+    assert response.headers["Content-Disposition"].startswith("attachment;")
+    assert "sandbox" in response.headers["Content-Security-Policy"]
+    assert "default-src 'none'" in response.headers["Content-Security-Policy"]
+
+
+@pytest.mark.parametrize("path", ["/api/v1//paintings", "/api/v1/paintings//",
+                                  "/static//js/main.js", "/api//v1/openapi.json"])
+def test_double_slashes_are_json_404_not_html_redirects(client, path):
+    response = client.get("/", environ_overrides={"PATH_INFO": path})
+    assert_json_error(response, 404, "not_found")
+
+
+def test_leading_double_slash_is_the_path_itself(client):
+    # Werkzeug reads "//api/v1/paintings" as "/api/v1/paintings": no redirect either.
+    response = client.get("/", environ_overrides={"PATH_INFO": "//api/v1/paintings"})
+    assert response.status_code == 200 and response.is_json
+
+
+def _multipart(parts):
+    boundary = "b0undary"
+    body = b"".join(
+        f'--{boundary}\r\nContent-Disposition: form-data; name="{name}"'
+        f'{"; filename=" + chr(34) + "x.png" + chr(34) if data is not None else ""}\r\n\r\n'
+        .encode() + (data if data is not None else b"v") + b"\r\n"
+        for name, data in parts) + f"--{boundary}--\r\n".encode()
+    return body, f"multipart/form-data; boundary={boundary}"
+
+
+def test_too_many_multipart_parts_quote_the_parts_limit(client, astronaut_png):
+    body, content_type = _multipart([("file", astronaut_png)] + [(f"f{i}", None)
+                                                                 for i in range(1_200)])
+    error = assert_json_error(client.post("/api/v1/images", data=body,
+                                          content_type=content_type), 413, "too_large")
+    assert "more than 16 parts" in error["message"]
+    assert "bytes at most" not in error["message"]
+
+
+def test_a_second_file_part_is_refused(client, astronaut_png):
+    body, content_type = _multipart([("file", astronaut_png), ("file", astronaut_png)])
+    error = assert_json_error(client.post("/api/v1/images", data=body,
+                                          content_type=content_type), 400, "invalid_request",
+                              "file")
+    assert "more than one" in error["message"].lower()
+    assert client.get("/api/v1/paintings").get_json() == {"paintings": []}
+
+
+def test_waitress_answers_bodies_over_the_limit_in_json(make_app):
+    import http.client
+    import json
+    import threading
+
+    from server.wsgi import make_server
+
+    app = make_app(MAX_CONTENT_LENGTH=100_000)
+    server = make_server(app, host="127.0.0.1", port=0, threads=2)
+    stop = threading.Event()
+
+    def run():                       # waitress's loop, stopped and closed in its thread
+        while not stop.is_set():
+            server.asyncore.loop(timeout=0.05, map=server._map, count=1)
+        server.close()
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    try:
+        for headers, body in (({"Content-Length": "5000000"}, b"x" * 1000),
+                              ({"Transfer-Encoding": "chunked"},
+                               b"".join(b"10000\r\n" + b"x" * 0x10000 + b"\r\n"
+                                        for _ in range(3)) + b"0\r\n\r\n")):
+            conn = http.client.HTTPConnection("127.0.0.1", server.effective_port, timeout=30)
+            conn.putrequest("POST", "/api/v1/images")
+            conn.putheader("Content-Type", "multipart/form-data; boundary=x")
+            for key, value in headers.items():
+                conn.putheader(key, value)
+            conn.endheaders()
+            try:
+                conn.send(body)
+            except OSError:
+                pass                         # refused before the body was read
+            response = conn.getresponse()
+            assert response.status == 413
+            assert response.getheader("Content-Type") == "application/json"
+            error = json.loads(response.read())["error"]
+            assert error["code"] == "too_large" and "100,000 bytes at most" in error["message"]
+            conn.close()
+    finally:
+        stop.set()
+        thread.join(10)
