@@ -48,6 +48,9 @@ DEFAULTS = {
     "JOB_TIME_LIMIT": 660,
     "JOB_MAX_ATTEMPTS": 3,
     "JOB_STALE_AFTER": 60,
+    # A job or candidate render queued longer than this is published again by the
+    # watchdog (the broker may have lost its message: a Redis restarted empty).
+    "JOB_REPUBLISH_AFTER": 300,
     "PROGRESS_INTERVAL": 0.1,
     "WATCHDOG_INTERVAL": 10.0,
     "LIST_LIMIT": 100,
@@ -62,9 +65,10 @@ DEFAULTS = {
 }
 
 #: The Content-Security-Policy of every answer but downloads: the studio's own
-#: scripts, styles, workers and images (plus the data:/blob: URLs it draws),
+#: scripts, workers and images (plus the data:/blob: URLs it draws), its own
+#: style sheets and the style attributes its modules set (static/js/dom.js),
 #: never framed, forms posted only to itself.
-PAGE_CSP = ("default-src 'self'; script-src 'self'; style-src 'self'; "
+PAGE_CSP = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
             "img-src 'self' data: blob:; worker-src 'self' blob:; connect-src 'self'; "
             "object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'")
 #: ... and of downloads (an SVG opened on its own runs nothing, loads nothing).

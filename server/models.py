@@ -292,3 +292,6 @@ class EvolutionCandidate(Base):
     error_message: Mapped[str | None] = mapped_column(Text)
     render_seconds: Mapped[float | None] = mapped_column(Float)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    # When its render was last published (the watchdog publishes it again after
+    # JOB_REPUBLISH_AFTER seconds still queued); null in older rows: created_at.
+    queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)

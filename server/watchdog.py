@@ -1,4 +1,6 @@
-"""The watchdog: a thread that runs :func:`server.paintings.recovery.check_jobs` periodically.
+"""The watchdog: a thread that runs :func:`server.paintings.recovery.check_jobs` (stale
+and stranded jobs) and :func:`server.evolutions.recovery.republish_stranded_renders`
+periodically.
 
 ``painterly serve`` runs one beside its embedded worker and ``painterly
 worker`` one in each worker's main process; their checks are conditional
@@ -10,6 +12,7 @@ from __future__ import annotations
 import logging
 import threading
 
+from .evolutions.recovery import republish_stranded_renders
 from .paintings.recovery import check_jobs
 
 __all__ = ["Watchdog"]
@@ -34,11 +37,14 @@ class Watchdog:
         self._stop = threading.Event()
         self._thread = None
 
-    def check_once(self):
-        """One pass; returns what :func:`check_jobs` returned (errors are logged)."""
+    def check_once(self, *, now=None):
+        """One pass; returns what :func:`check_jobs` returned, with ``"renders"``: the
+        candidate renders published again (errors are logged, None returned)."""
         try:
             with self.app.app_context():
-                return check_jobs()
+                report = check_jobs(now=now)
+                report["renders"] = republish_stranded_renders(now=now)
+                return report
         except Exception:
             log.exception("watchdog check failed")
             return None

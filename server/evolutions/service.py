@@ -110,7 +110,7 @@ def undo(evo):
     retry = [c.id for c in current_candidates(evo) if c.status == "failed"]
     if retry:
         db.execute(update(EvolutionCandidate).where(EvolutionCandidate.id.in_(retry))
-                   .values(status="queued", error_message=None))
+                   .values(status="queued", error_message=None, queued_at=utcnow()))
         db.commit()
         publish(retry)
 
@@ -192,10 +192,11 @@ def publish(candidate_ids):
 
 
 def _candidate_rows(evo_id, set_no, ga):
+    now = utcnow()
     return [EvolutionCandidate(
         id=new_id(), evolution_id=evo_id, set_no=set_no, generation=ga.generation,
         position=position, engine_id=cand.id, genome=cand.genome.tolist(),
-        fitness=float(cand.fitness), status="queued")
+        fitness=float(cand.fitness), status="queued", created_at=now, queued_at=now)
         for position, cand in enumerate(ga.candidates)]
 
 

@@ -1,4 +1,5 @@
-"""Jobs whose worker is gone: the watchdog's checks, and republishing after a restart.
+"""Jobs whose worker is gone or whose message was lost: the watchdog's checks, and
+republishing after a restart.
 
 Every change is a conditional update on the claim seen, so any number of
 watchdogs (one per web server and worker, :mod:`server.watchdog`) can run at
@@ -11,13 +12,13 @@ import datetime as dt
 import logging
 
 from flask import current_app
-from sqlalchemy import select, update
+from sqlalchemy import and_, or_, select, update
 
 from ..db import get_db
 from ..models import Job, utcnow
 from .service import enqueue, fail_unqueued
 
-__all__ = ["check_jobs", "requeue_after_restart"]
+__all__ = ["check_jobs", "republish_stranded", "requeue_after_restart"]
 
 log = logging.getLogger(__name__)
 
@@ -32,12 +33,13 @@ def check_jobs(*, now=None):
       were made.
 
     Every change is conditional on the claim seen, so several watchdogs (one
-    per web server and worker) can run at once.
+    per web server and worker) can run at once.  Then the queued jobs whose
+    message may be lost are published again (:func:`republish_stranded`).
 
     Returns
     -------
     dict
-        ``{"failed": [...ids], "requeued": [...ids]}``.
+        ``{"failed": [...ids], "requeued": [...ids], "republished": [...ids]}``.
     """
     db = get_db()
     now = now or utcnow()
@@ -76,7 +78,50 @@ def check_jobs(*, now=None):
         _publish_or_fail(job_id)
     for job_id in failed:
         log.warning("job %s: failed by the watchdog", job_id)
-    return {"failed": failed, "requeued": requeued}
+    return {"failed": failed, "requeued": requeued, "republished": republish_stranded(now=now)}
+
+
+def republish_stranded(*, now=None):
+    """Publish again every job queued for longer than ``JOB_REPUBLISH_AFTER`` seconds.
+
+    The jobs table is the truth, the broker only carries ids: a broker that
+    lost its messages (Redis restarted empty, a queue purged) must not strand
+    a job in ``queued``, in any mode.  Each job's ``queued_at`` is moved to
+    ``now`` by a conditional update on the value seen, so of several watchdogs
+    one republishes it, once per period; the extra message a job may get is
+    harmless (a delivery of a job no longer queued does nothing).  A broker
+    still down leaves the job queued, for the next pass.
+
+    Returns
+    -------
+    list of str
+        The ids published again.
+    """
+    db = get_db()
+    now = now or utcnow()
+    cutoff = now - dt.timedelta(seconds=current_app.config["JOB_REPUBLISH_AFTER"])
+    rows = db.execute(select(Job.id, Job.queued_at).where(
+        Job.status == "queued",
+        or_(Job.queued_at < cutoff, and_(Job.queued_at.is_(None), Job.created_at < cutoff)))
+        .order_by(Job.created_at)).all()
+    republished = []
+    for job_id, queued_at in rows:
+        seen = Job.queued_at == queued_at if queued_at is not None else Job.queued_at.is_(None)
+        result = db.execute(update(Job).where(Job.id == job_id, Job.status == "queued", seen)
+                            .values(queued_at=now))
+        db.commit()
+        if result.rowcount != 1:
+            continue
+        try:
+            enqueue(job_id)
+        except Exception as exc:
+            log.error("job %s: could not be published again: %s", job_id, exc)
+            continue
+        republished.append(job_id)
+    if republished:
+        log.warning("republished %d job(s) queued longer than %s s", len(republished),
+                    current_app.config["JOB_REPUBLISH_AFTER"])
+    return republished
 
 
 def _publish_or_fail(job_id):

@@ -215,7 +215,8 @@ def test_watchdog_requeues_a_stale_job_and_it_is_redone(make_app, astronaut_png)
     _set_job(app, painting["id"], status="running", claim="d" * 32, attempts=1,
              started_at=_ago(stale), heartbeat_at=_ago(stale))
     report = Watchdog(app).check_once()
-    assert report == {"failed": [], "requeued": [painting["id"]]}
+    assert report == {"failed": [], "requeued": [painting["id"]], "republished": [],
+                      "renders": []}
     with worker_for(app, concurrency=1):
         body = wait_for(client, painting["id"])
     assert body["status"] == "done" and body["attempts"] == 2

@@ -1,0 +1,110 @@
+"""A broker that lost its messages (issue 18): queued jobs and candidate renders are
+published again by the watchdog once queued longer than ``JOB_REPUBLISH_AFTER``, in
+every mode, once per period, and then run exactly once.
+
+"Redis restarted empty" is played by deleting the test's own queue key on the
+shared Redis (the service itself is not restarted: other tests use it); the
+embedded broker loses its queue files."""
+
+from __future__ import annotations
+
+import datetime as dt
+import os
+import time
+
+import pytest
+from serverkit import REDIS_HOST, REDIS_PORT, start_painting, upload_ok, worker_for
+
+BACKENDS = pytest.mark.parametrize("backend", ["embedded", "redis"], indirect=True,
+                                   scope="module")
+
+
+def _lose_messages(app):
+    """Drop every message of the app's queue; returns how many there were."""
+    if app.config.get("BROKER_URL"):
+        import redis
+
+        client = redis.Redis(host=REDIS_HOST, port=REDIS_PORT, db=15)
+        queue = app.config["QUEUE_NAME"]
+        count = client.llen(queue)
+        client.delete(queue)
+        client.close()
+        return count
+    folder = os.path.join(app.instance_path, "broker", "queue")
+    names = os.listdir(folder)
+    for name in names:
+        os.remove(os.path.join(folder, name))
+    return len(names)
+
+
+def _rows(app, model, ids):
+    from server.db import database
+
+    with database(app).session() as session:
+        return [session.get(model, i) for i in ids]
+
+
+def _wait(app, model, ids, status="done", timeout=180):
+    deadline = time.monotonic() + timeout
+    while True:
+        rows = _rows(app, model, ids)
+        if all(r.status in (status, "failed") for r in rows):
+            return rows
+        assert time.monotonic() < deadline, [r.status for r in rows]
+        time.sleep(0.05)
+
+
+@BACKENDS
+def test_lost_messages_strand_no_job_and_no_render(make_app, astronaut_png):
+    from server.models import EvolutionCandidate, Job, utcnow
+    from server.watchdog import Watchdog
+
+    app = make_app(EVOLVE_PREVIEW_SIZE=48, EVOLVE_POPULATION=60, JOB_REPUBLISH_AFTER=30)
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)
+    ids = [start_painting(client, image["id"], max_size=32, seed=i)["id"] for i in range(2)]
+    evo = client.post("/api/v1/evolutions", json={"image_id": image["id"], "seed": 4})
+    assert evo.status_code == 201
+    cand_ids = [c["id"] for c in evo.get_json()["candidates"]]
+    assert _lose_messages(app) == len(ids) + len(cand_ids)
+
+    # Within the bound the watchdog leaves them; past it, it publishes each once.
+    watchdog = Watchdog(app)
+    report = watchdog.check_once()
+    assert report["republished"] == [] and report["renders"] == []
+    later = utcnow() + dt.timedelta(seconds=31)
+    report = watchdog.check_once(now=later)
+    assert report["republished"] == ids and sorted(report["renders"]) == sorted(cand_ids)
+    again = Watchdog(app).check_once(now=later)            # another watchdog, same moment
+    assert again["republished"] == [] and again["renders"] == []
+
+    with worker_for(app):
+        jobs = _wait(app, Job, ids)
+        assert [(j.status, j.attempts) for j in jobs] == [("done", 1)] * 2
+        cands = _wait(app, EvolutionCandidate, cand_ids)
+        assert {c.status for c in cands} == {"done"}
+    assert client.get(f"/api/v1/paintings/{ids[0]}/painting.png").status_code == 200
+
+
+@BACKENDS
+def test_a_broker_still_down_leaves_the_job_queued_for_the_next_pass(make_app, astronaut_png,
+                                                                     monkeypatch):
+    from server.models import Job, utcnow
+    from server.paintings import recovery
+    from server.watchdog import Watchdog
+
+    app = make_app(JOB_REPUBLISH_AFTER=30)
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)
+    job_id = start_painting(client, image["id"], max_size=32)["id"]
+    _lose_messages(app)
+
+    def refuse(job_id):
+        raise ConnectionError("broker down")
+
+    monkeypatch.setattr(recovery, "enqueue", refuse)
+    now = utcnow()
+    assert Watchdog(app).check_once(now=now + dt.timedelta(seconds=31))["republished"] == []
+    assert _rows(app, Job, [job_id])[0].status == "queued"          # not failed
+    monkeypatch.undo()
+    assert Watchdog(app).check_once(now=now + dt.timedelta(seconds=62))["republished"] == [job_id]
