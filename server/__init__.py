@@ -21,6 +21,8 @@ storage, never views; no module imports another's private names; the engine
 ``server.errors``       the JSON error format and its handlers
 ``server.http``         what every view shares: ownership, errors, timestamps, files
 ``server.validation``   request checks every feature shares
+``server.quotas``       per-owner limits on active jobs, renders and storage (429)
+``server.storage``      an owner's storage, deleting resources with their blobs, gc
 ``server.schema``       OpenAPI building blocks
 ``server.openapi``      the OpenAPI 3.1 document, assembled from the features'
 ``server.api``          the ``/api/v1`` blueprint holding the features'

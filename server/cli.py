@@ -1,4 +1,4 @@
-"""``painterly serve`` and ``painterly worker``.
+"""``painterly serve``, ``painterly worker`` and ``painterly gc``.
 
 ``painterly serve [--host H] [--port P] [--instance DIR]``
     The web studio (waitress WSGI server) with an embedded Celery worker
@@ -11,6 +11,12 @@
     A real Celery prefork worker with a watchdog thread, for scaling out:
     point every web server and worker at the same ``PAINTERLY_DATABASE_URL``
     and ``PAINTERLY_BROKER_URL`` (e.g. ``redis://host:6379/0``).
+
+``painterly gc [--instance DIR] [--retention-days N] [--dry-run]``
+    Delete anonymous owners (no API token) inactive for longer than
+    ``ANONYMOUS_RETENTION_DAYS`` with all they made, and blobs nothing
+    references (:func:`server.storage.collect_garbage`); prints a JSON report.
+    Run it daily (cron, a systemd timer).
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ import os
 import signal
 import sys
 
-__all__ = ["main", "serve_command", "worker_command"]
+__all__ = ["main", "serve_command", "worker_command", "gc_command"]
 
 log = logging.getLogger("painterly")
 
@@ -152,12 +158,46 @@ def worker_command(argv):
     return 0
 
 
+def _gc_parser():
+    parser = argparse.ArgumentParser(
+        prog="painterly gc", description="Delete expired anonymous owners' data and "
+                                         "unreferenced blobs.")
+    parser.add_argument("--instance", metavar="DIR", help="instance folder (default ./instance)")
+    parser.add_argument("--retention-days", type=float, default=None,
+                        help="inactivity after which an owner without an API token is "
+                             "deleted (default: ANONYMOUS_RETENTION_DAYS, 30)")
+    parser.add_argument("--dry-run", action="store_true", help="report, delete nothing")
+    return parser
+
+
+def gc_command(argv):
+    """Run ``painterly gc``; prints the report as JSON, returns 0 (2 for bad arguments)."""
+    import json
+
+    args = _gc_parser().parse_args(argv)
+    if args.retention_days is not None and not args.retention_days > 0:
+        print("painterly gc: --retention-days must be positive", file=sys.stderr)
+        return 2
+    _setup_logging("WARNING")
+    from . import create_app
+    from .db import get_db
+    from .storage import collect_garbage
+
+    app = create_app(instance_path=_instance_path(args.instance))
+    days = (args.retention_days if args.retention_days is not None
+            else app.config["ANONYMOUS_RETENTION_DAYS"])
+    with app.app_context():
+        report = collect_garbage(get_db(), retention_days=days, dry_run=args.dry_run)
+    print(json.dumps({**report, "owners": len(report["owners"]), "retention_days": days}))
+    return 0
+
+
 def main(argv=None):
-    """Dispatch ``serve ...`` or ``worker ...``; returns the exit status."""
+    """Dispatch ``serve ...``, ``worker ...`` or ``gc ...``; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = {"serve": serve_command, "worker": worker_command}
+    commands = {"serve": serve_command, "worker": worker_command, "gc": gc_command}
     if not argv or argv[0] not in commands:
-        print("usage: painterly {serve,worker} [options]  (see --help of each)",
+        print("usage: painterly {serve,worker,gc} [options]  (see --help of each)",
               file=sys.stderr)
         return 2
     return commands[argv[0]](argv[1:])

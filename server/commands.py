@@ -9,7 +9,7 @@ import sys
 
 __all__ = ["main"]
 
-_SERVER_COMMANDS = {"serve", "worker"}
+_SERVER_COMMANDS = {"serve", "worker", "gc"}
 
 
 def main(argv=None):
@@ -24,7 +24,8 @@ def main(argv=None):
     if not argv or argv[0] in ("-h", "--help"):
         painter_cli.build_parser().print_help()
         print("\nserver commands:\n  serve [--host H] [--port P] [--instance DIR]\n"
-              "  worker  (a Celery worker; needs PAINTERLY_BROKER_URL)")
+              "  worker  (a Celery worker; needs PAINTERLY_BROKER_URL)\n"
+              "  gc [--instance DIR] [--retention-days N] [--dry-run]")
         return 0 if argv else 2
     return painter_cli.main(argv)
 

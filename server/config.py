@@ -54,6 +54,15 @@ DEFAULTS = {
     "PROGRESS_INTERVAL": 0.1,
     "WATCHDOG_INTERVAL": 10.0,
     "LIST_LIMIT": 100,
+    # Per-owner quotas (server.quotas): 429 with Retry-After beyond them.
+    "MAX_ACTIVE_JOBS": 8,
+    "MAX_ACTIVE_RENDERS": 90,
+    "MAX_STORAGE_BYTES": 512 * MiB,
+    "QUOTA_RETRY_AFTER": 30,
+    "STORAGE_RETRY_AFTER": 3600,
+    # Retention (server.storage, `painterly gc`): owners without an API token
+    # inactive this long are deleted with all they made.
+    "ANONYMOUS_RETENTION_DAYS": 30,
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,

@@ -66,14 +66,28 @@ _UNSAFE_ERRORS = {
 }
 
 
+#: The operations that make jobs or store bytes, under the owner's quotas (server.quotas).
+_QUOTA_OPERATIONS = {"uploadImage", "createPainting", "createSegmentation", "createEvolution",
+                     "rateCandidate", "finishEvolution"}
+_QUOTA_ERROR = ("The owner is at a quota (too_many_jobs, too_many_renders, storage_quota); "
+                "Retry-After says when to try again.")
+
+
 def _add_shared_errors(paths):
-    """Every POST/PUT/PATCH/DELETE may answer 403 ``cross_site_request``."""
+    """Every POST/PUT/PATCH/DELETE may answer 403 ``cross_site_request``, and the
+    operations under quotas 429."""
+    def error(text):
+        return {"description": text, "content": json_content(ref("Error")),
+                "headers": {"Retry-After": {"schema": {"type": "integer"}}}}
+
     for operations in paths.values():
         for method, operation in operations.items():
             if method in ("post", "put", "patch", "delete"):
                 for status, text in _UNSAFE_ERRORS.items():
                     operation["responses"].setdefault(
                         status, {"description": text, "content": json_content(ref("Error"))})
+            if operation.get("operationId") in _QUOTA_OPERATIONS:
+                operation["responses"].setdefault("429", error(_QUOTA_ERROR))
 
 
 def openapi_document():

@@ -182,10 +182,17 @@ def paths():
             "responses": {"201": {"description": "The new evolution.",
                                   "content": json_content(ref("Evolution")), "headers": location},
                           **errors(400, 404, 413, 415, 422)}}},
-        "/api/v1/evolutions/{evolution_id}": {"get": {
-            "operationId": "getEvolution", "tags": ["evolutions"], "parameters": [evo_id],
-            "responses": {"200": {"description": "The evolution.",
-                                  "content": json_content(ref("Evolution"))}, **errors(404)}}},
+        "/api/v1/evolutions/{evolution_id}": {
+            "get": {"operationId": "getEvolution", "tags": ["evolutions"],
+                    "parameters": [evo_id],
+                    "responses": {"200": {"description": "The evolution.",
+                                          "content": json_content(ref("Evolution"))},
+                                  **errors(404)}},
+            "delete": {"operationId": "deleteEvolution", "tags": ["evolutions"],
+                       "parameters": [evo_id],
+                       "summary": "Delete the session and its previews (the painting it "
+                                  "finished into stays).",
+                       "responses": {"204": {"description": "Deleted."}, **errors(404)}}},
         "/api/v1/evolutions/{evolution_id}/ratings": {"post": {
             "operationId": "rateCandidate", "tags": ["evolutions"], "parameters": [evo_id],
             "summary": "Rate one current candidate; answers the next generation.",

@@ -18,6 +18,7 @@ from ..http import conflict, iso, queue_unavailable
 from ..identity import ensure_owner
 from ..models import Evolution, EvolutionCandidate, Job, utcnow
 from ..paintings import service as paintings
+from ..quotas import check_render_quota, check_storage_quota
 from .ga import (
     decoded_params,
     history,
@@ -40,6 +41,8 @@ def start(owner_id, image, painter, preset, seed):
     its defaults), committed, its first candidates queued and published."""
     ensure_owner(owner_id)
     ga = new_ga(painter, preset, seed)
+    check_render_quota(owner_id, len(ga.candidates))
+    check_storage_quota(owner_id)
     db = get_db()
     now = utcnow()
     evo = Evolution(id=new_id(), owner_id=owner_id, image_id=image.id,
@@ -75,6 +78,7 @@ def rate(evo, candidate_id, score):
                        f"Candidate {candidate_id[:40]!r} is not in the current generation "
                        f"{evo.generation} of this session.")
     ga = load_ga(evo)
+    check_render_quota(evo.owner_id, len(ga.candidates))
     ga.rate(cand.engine_id, float(score))
     rating = {"candidate_id": cand.id, "engine_id": cand.engine_id, "genome": cand.genome,
               "score": float(score), "generation": cand.generation,

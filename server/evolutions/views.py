@@ -12,6 +12,7 @@ from ..http import IMMUTABLE, blob_response, conflict, not_found, owned
 from ..identity import current_owner_id
 from ..models import Evolution, EvolutionCandidate, Image
 from ..paintings.resources import accepted
+from ..storage import delete_evolution
 from ..validation import read_json_object
 from . import service
 from .resources import evolution_resource
@@ -47,6 +48,13 @@ def post_evolution():
 @bp.get("/evolutions/<evolution_id>")
 def get_evolution(evolution_id):
     return jsonify(evolution_resource(owned(Evolution, evolution_id, "evolution")))
+
+
+@bp.delete("/evolutions/<evolution_id>")
+def delete_evolution_view(evolution_id):
+    """Delete the session and its candidates' previews (not the painting it finished into)."""
+    delete_evolution(get_db(), owned(Evolution, evolution_id, "evolution"))
+    return "", 204
 
 
 @bp.post("/evolutions/<evolution_id>/ratings")

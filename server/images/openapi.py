@@ -32,9 +32,14 @@ def paths():
                             "content": {"multipart/form-data": {"schema": ref("Upload")}}},
             "responses": {**ok("The stored image.", ref("Image"), 201, LOCATION),
                           **errors(400, 413, 415, 422)}}},
-        "/api/v1/images/{image_id}": {"get": {
-            "operationId": "getImage", "tags": ["images"], "parameters": [image_id],
-            "responses": {**ok("The image.", ref("Image")), **errors(404)}}},
+        "/api/v1/images/{image_id}": {
+            "get": {"operationId": "getImage", "tags": ["images"], "parameters": [image_id],
+                    "responses": {**ok("The image.", ref("Image")), **errors(404)}},
+            "delete": {"operationId": "deleteImage", "tags": ["images"],
+                       "parameters": [image_id],
+                       "summary": "Delete the image with its paintings (running ones are "
+                                  "cancelled), segmentations, evolutions and their files.",
+                       "responses": {"204": {"description": "Deleted."}, **errors(404)}}},
         "/api/v1/images/{image_id}/content": {"get": {
             "operationId": "getImageContent", "tags": ["images"], "parameters": [image_id],
             "responses": {**file_response("The image as PNG.", "image/png"), **errors(404)}}},

@@ -9,6 +9,8 @@ from ..db import get_db, new_id, read_blob, store_blob
 from ..http import ApiError, blob_response, iso, owned
 from ..identity import current_owner_id, ensure_owner
 from ..models import Image
+from ..quotas import check_storage_quota
+from ..storage import delete_image
 
 __all__ = ["bp", "image_resource"]
 
@@ -53,6 +55,7 @@ def post_image():
         raise ApiError(422, "invalid_image", str(exc), field="file") from None
     except ImageDecodeError as exc:
         raise ApiError(422, "invalid_image", str(exc), field="file") from None
+    check_storage_quota(owner_id, len(png))
     ensure_owner(owner_id)
     db = get_db()
     blob = store_blob(db, png, kind="upload", media_type="image/png")
@@ -68,6 +71,13 @@ def post_image():
 @bp.get("/images/<image_id>")
 def get_image(image_id):
     return jsonify(image_resource(owned(Image, image_id, "image")))
+
+
+@bp.delete("/images/<image_id>")
+def delete_image_view(image_id):
+    """Delete the image with its paintings, segmentations, evolutions and their files."""
+    delete_image(get_db(), owned(Image, image_id, "image"))
+    return "", 204
 
 
 @bp.get("/images/<image_id>/content")

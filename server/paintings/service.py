@@ -15,6 +15,7 @@ from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import get_db, new_id
 from ..http import queue_unavailable
 from ..models import ACTIVE_STATUSES, Blob, Job, Result, utcnow
+from ..quotas import check_job_quota, check_storage_quota
 from .stored import columns
 from .tasks import PAINT_TASK
 
@@ -26,6 +27,9 @@ log = logging.getLogger(__name__)
 def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, ordering,
                lighting, design=None, job_id=None):
     """Insert a queued job (committed) and return it; call :func:`submit` next.
+
+    429 (:mod:`server.quotas`) when the owner has its limit of active jobs or
+    of storage.
 
     Parameters
     ----------
@@ -46,6 +50,8 @@ def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, o
     job_id : str, optional
         The new job's id (default: a fresh one), for a caller that claimed it first.
     """
+    check_job_quota(owner_id)
+    check_storage_quota(owner_id)
     db = get_db()
     now = utcnow()
     job = Job(id=job_id or new_id(), owner_id=owner_id, image_id=image_id, status="queued",

@@ -151,7 +151,11 @@ def paths():
                         "image/png": {"schema": BINARY},
                         **json_content(ref("ShapesRequest"))}},
                     "responses": {**ok("The segmentation.", seg),
-                                  **errors(400, 404, 413, 415, 422)}}},
+                                  **errors(400, 404, 413, 415, 422)}},
+            "delete": {"operationId": "deleteSegmentation", "tags": ["regions"],
+                       "summary": "Delete the segmentation and its labels.",
+                       "parameters": [image_id, seg_id],
+                       "responses": {"204": {"description": "Deleted."}, **errors(404)}}},
         base + "/{seg_id}/merge": {"post": {
             "operationId": "mergeRegions", "tags": ["regions"],
             "summary": "Merge regions into the smallest of their ids; ids are renumbered.",

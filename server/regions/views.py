@@ -18,6 +18,8 @@ from ..validation import (
     read_json_object,
     type_name,
 )
+from ..quotas import check_storage_quota
+from ..storage import delete_segmentation
 from . import service
 from .service import load_region_map, owned_segmentation
 from .validation import (
@@ -65,6 +67,7 @@ def _owned_image(image_id):
 @bp.post("/images/<image_id>/segmentations")
 def post_segmentation(image_id):
     image = _owned_image(image_id)
+    check_storage_quota(image.owner_id)
     request_ = segmentation_request(read_json_object())
     if "shapes" in request_:
         region_map = service.from_shapes(request_["shapes"], image)
@@ -125,6 +128,13 @@ def put_segmentation(image_id, seg_id):
         method = "shapes"
     service.save(seg, region_map, method=method, granularity=None)
     return jsonify(segmentation_resource(seg))
+
+
+@bp.delete("/images/<image_id>/segmentations/<seg_id>")
+def delete_segmentation_view(image_id, seg_id):
+    """Delete the segmentation and its labels (kept while a painting paints with them)."""
+    delete_segmentation(get_db(), owned_segmentation(_owned_image(image_id), seg_id))
+    return "", 204
 
 
 @bp.post("/images/<image_id>/segmentations/<seg_id>/merge")

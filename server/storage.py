@@ -1,0 +1,240 @@
+"""What an owner stores, and deleting it: per-owner storage, resource deletion with
+its blobs, and the garbage collection of ``painterly gc``.
+
+Blobs are shared bytes without an owner column; a blob belongs to whoever
+references it: an image (its PNG), a painting job (its results, and the label
+PNG of a segmentation it painted with, named in ``jobs.design``), a
+segmentation (its labels) or an evolution's candidate (its preview).
+Deleting a resource deletes its rows (the foreign keys cascade from owners and
+images down) and then the blobs that nothing references any more.
+
+Retention: an anonymous owner (a browser session, no API token) whose last
+activity (its newest image, painting, segmentation or evolution, or its
+creation) is older than ``ANONYMOUS_RETENTION_DAYS`` is deleted with all it
+made by :func:`collect_garbage` (``painterly gc``); owners with a token are
+kept until they delete their resources.  Blobs referenced by nothing (left by
+an interrupted request, or the labels of a painting deleted after its
+segmentation changed) are swept too, once an hour old.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import logging
+
+from sqlalchemy import delete, func, select, update
+
+from .models import (
+    ACTIVE_STATUSES,
+    Blob,
+    Evolution,
+    EvolutionCandidate,
+    Image,
+    Job,
+    Owner,
+    Result,
+    Segmentation,
+    Token,
+    utcnow,
+)
+
+__all__ = ["storage_used", "delete_image", "delete_evolution", "delete_segmentation",
+           "delete_owner", "collect_garbage", "ORPHAN_GRACE"]
+
+log = logging.getLogger(__name__)
+
+#: A blob referenced by nothing is swept only once this old (a request may be
+#: between storing it and referencing it).
+ORPHAN_GRACE = dt.timedelta(hours=1)
+
+
+def _size_of(db, query):
+    return int(db.scalar(select(func.coalesce(func.sum(Blob.size), 0))
+                         .where(Blob.id.in_(query))) or 0)
+
+
+def _owner_blob_queries(owner_id):
+    return (select(Image.blob_id).where(Image.owner_id == owner_id),
+            select(Result.blob_id).join(Job, Job.id == Result.job_id)
+            .where(Job.owner_id == owner_id),
+            select(Segmentation.blob_id).where(Segmentation.owner_id == owner_id),
+            select(EvolutionCandidate.blob_id)
+            .join(Evolution, Evolution.id == EvolutionCandidate.evolution_id)
+            .where(Evolution.owner_id == owner_id, EvolutionCandidate.blob_id.is_not(None)))
+
+
+def storage_used(db, owner_id):
+    """Bytes of the blobs ``owner_id``'s images, paintings, segmentations and
+    candidate previews hold."""
+    return sum(_size_of(db, query) for query in _owner_blob_queries(owner_id))
+
+
+def _label_blob_ids(designs):
+    return {d.get("labels_blob_id") for d in designs if d} - {None}
+
+
+def _referenced(db, blob_ids):
+    """The ids among ``blob_ids`` that some row still references."""
+    if not blob_ids:
+        return set()
+    ids = list(blob_ids)
+    found = set()
+    for column in (Image.blob_id, Result.blob_id, Segmentation.blob_id,
+                   EvolutionCandidate.blob_id):
+        found |= set(db.scalars(select(column).where(column.in_(ids))).all())
+    designs = db.scalars(select(Job.design).where(Job.design.is_not(None))).all()
+    return found | (_label_blob_ids(designs) & set(ids))
+
+
+def _drop_blobs(db, blob_ids):
+    """Delete the blobs of ``blob_ids`` nothing references; returns their bytes."""
+    blob_ids = set(blob_ids) - {None}
+    unused = list(blob_ids - _referenced(db, blob_ids))
+    if not unused:
+        return 0
+    size = _size_of(db, select(Blob.id).where(Blob.id.in_(unused)))
+    db.execute(delete(Blob).where(Blob.id.in_(unused)))
+    return size
+
+
+def _blobs_of_jobs(db, where):
+    rows = db.execute(select(Result.blob_id).join(Job, Job.id == Result.job_id)
+                      .where(where)).scalars().all()
+    designs = db.scalars(select(Job.design).where(where, Job.design.is_not(None))).all()
+    return set(rows) | _label_blob_ids(designs)
+
+
+def _blobs_of_evolutions(db, where):
+    return set(db.scalars(select(EvolutionCandidate.blob_id)
+                          .join(Evolution, Evolution.id == EvolutionCandidate.evolution_id)
+                          .where(where, EvolutionCandidate.blob_id.is_not(None))).all())
+
+
+def _cancel_active(db, where):
+    db.execute(update(Job).where(where, Job.status.in_(ACTIVE_STATUSES))
+               .values(status="cancelled", stage="cancelled", claim=None,
+                       finished_at=utcnow()))
+
+
+def delete_image(db, image):
+    """Delete an image with everything made of it: its paintings (running ones are
+    cancelled first), segmentations and evolutions, and their blobs (committed).
+
+    Returns
+    -------
+    int
+        Bytes of blobs freed.
+    """
+    blobs = {image.blob_id} | _blobs_of_jobs(db, Job.image_id == image.id)
+    blobs |= set(db.scalars(select(Segmentation.blob_id)
+                            .where(Segmentation.image_id == image.id)).all())
+    blobs |= _blobs_of_evolutions(db, Evolution.image_id == image.id)
+    _cancel_active(db, Job.image_id == image.id)
+    db.commit()
+    evo_ids = select(Evolution.id).where(Evolution.image_id == image.id)
+    db.execute(delete(EvolutionCandidate).where(EvolutionCandidate.evolution_id.in_(evo_ids)))
+    db.execute(delete(Evolution).where(Evolution.image_id == image.id))
+    job_ids = select(Job.id).where(Job.image_id == image.id)
+    db.execute(delete(Result).where(Result.job_id.in_(job_ids)))
+    db.execute(delete(Job).where(Job.image_id == image.id))
+    db.execute(delete(Segmentation).where(Segmentation.image_id == image.id))
+    db.execute(delete(Image).where(Image.id == image.id))
+    freed = _drop_blobs(db, blobs)
+    db.commit()
+    return freed
+
+
+def delete_evolution(db, evo):
+    """Delete an evolution, its candidates and their previews (committed); the
+    painting it was finished into is a resource of its own and stays."""
+    blobs = _blobs_of_evolutions(db, Evolution.id == evo.id)
+    db.execute(delete(EvolutionCandidate).where(EvolutionCandidate.evolution_id == evo.id))
+    db.execute(delete(Evolution).where(Evolution.id == evo.id))
+    freed = _drop_blobs(db, blobs)
+    db.commit()
+    return freed
+
+
+def delete_segmentation(db, seg):
+    """Delete a segmentation and its label PNG, unless a painting paints with it
+    (committed)."""
+    blob_id = seg.blob_id
+    db.execute(delete(Segmentation).where(Segmentation.id == seg.id))
+    freed = _drop_blobs(db, {blob_id})
+    db.commit()
+    return freed
+
+
+def delete_owner(db, owner_id):
+    """Delete an owner and all it made, blobs included (committed); returns bytes freed."""
+    blobs = set()
+    for query in _owner_blob_queries(owner_id):
+        blobs |= set(db.scalars(query).all())
+    blobs |= _blobs_of_jobs(db, Job.owner_id == owner_id)
+    _cancel_active(db, Job.owner_id == owner_id)
+    db.commit()
+    evo_ids = select(Evolution.id).where(Evolution.owner_id == owner_id)
+    db.execute(delete(EvolutionCandidate).where(EvolutionCandidate.evolution_id.in_(evo_ids)))
+    db.execute(delete(Evolution).where(Evolution.owner_id == owner_id))
+    job_ids = select(Job.id).where(Job.owner_id == owner_id)
+    db.execute(delete(Result).where(Result.job_id.in_(job_ids)))
+    db.execute(delete(Job).where(Job.owner_id == owner_id))
+    db.execute(delete(Segmentation).where(Segmentation.owner_id == owner_id))
+    db.execute(delete(Image).where(Image.owner_id == owner_id))
+    db.execute(delete(Token).where(Token.owner_id == owner_id))
+    db.execute(delete(Owner).where(Owner.id == owner_id))
+    freed = _drop_blobs(db, blobs)
+    db.commit()
+    return freed
+
+
+def _last_activity(db, owner_id, created_at):
+    times = [created_at]
+    for column, owner in ((Image.created_at, Image.owner_id), (Job.created_at, Job.owner_id),
+                          (Segmentation.updated_at, Segmentation.owner_id),
+                          (Evolution.updated_at, Evolution.owner_id)):
+        times.append(db.scalar(select(func.max(column)).where(owner == owner_id)))
+    return max(t for t in times if t is not None)
+
+
+def collect_garbage(db, *, retention_days, now=None, dry_run=False):
+    """Delete expired anonymous owners and unreferenced blobs (``painterly gc``).
+
+    Parameters
+    ----------
+    db : sqlalchemy.orm.Session
+    retention_days : float
+        An owner without an API token inactive for longer is deleted.
+    now : datetime, optional
+    dry_run : bool
+        Count, delete nothing.
+
+    Returns
+    -------
+    dict
+        ``owners`` (ids deleted), ``orphan_blobs`` (count), ``bytes_freed``.
+    """
+    now = now or utcnow()
+    cutoff = now - dt.timedelta(days=float(retention_days))
+    with_token = select(Token.owner_id)
+    candidates = db.execute(select(Owner.id, Owner.created_at)
+                            .where(Owner.id.not_in(with_token), Owner.created_at < cutoff)).all()
+    expired = [owner_id for owner_id, created_at in candidates
+               if _last_activity(db, owner_id, created_at) < cutoff]
+    freed = 0
+    if not dry_run:
+        for owner_id in expired:
+            freed += delete_owner(db, owner_id)
+    orphans = db.scalars(select(Blob.id).where(Blob.cache_key.is_(None),
+                                               Blob.created_at < now - ORPHAN_GRACE)).all()
+    orphans = set(orphans) - _referenced(db, orphans)
+    if orphans:
+        freed += _size_of(db, select(Blob.id).where(Blob.id.in_(list(orphans))))
+        if not dry_run:
+            db.execute(delete(Blob).where(Blob.id.in_(list(orphans))))
+            db.commit()
+    if expired or orphans:
+        log.info("gc: %d expired owner(s), %d unreferenced blob(s), %d bytes",
+                 len(expired), len(orphans), freed)
+    return {"owners": expired, "orphan_blobs": len(orphans), "bytes_freed": freed,
+            "dry_run": bool(dry_run)}
