@@ -35,6 +35,7 @@ from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
 from ..regions.service import stored_region_map
 from .results import encode_painting, store_results
+from .scheduling import fair_choice
 from .stored import LAYERED, stored_painting
 
 __all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
@@ -264,7 +265,9 @@ def _store_result(job_id, claim, painting, outputs, timings):
 
 
 def run_job(job_id, *, hostname=None):
-    """Run one delivery of a job to its end.
+    """Run one delivery of a job to its end: the fairest queued job
+    (:func:`.scheduling.fair_choice`), which is ``job_id`` unless another owner's
+    turn comes first.
 
     Returns
     -------
@@ -275,9 +278,14 @@ def run_job(job_id, *, hostname=None):
 
     from painter.errors import PainterError, PaintingCancelled
 
-    claim, job = _claim(job_id, hostname)
+    # The message is a token for the fairest queued job (.scheduling).
+    for candidate in fair_choice(job_id):
+        claim, job = _claim(candidate, hostname)
+        if claim is not None or candidate == job_id:
+            break
     if claim is None:
         return job
+    job_id = job.id
     reporter = ProgressReporter(job_id, claim, interval=_config("PROGRESS_INTERVAL"),
                                 soft_limit=_config("JOB_SOFT_TIME_LIMIT"))
     heartbeat = Heartbeat(current_app._get_current_object(), job_id, claim,

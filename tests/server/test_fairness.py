@@ -1,0 +1,67 @@
+"""Fair scheduling across owners (issue 18, part 4): a light user's job is not
+stuck behind a heavy user's backlog.  Ordering is asserted, never time."""
+
+from __future__ import annotations
+
+import time
+
+from serverkit import start_painting, upload_ok, worker_for
+
+
+def _rows(app):
+    from sqlalchemy import select
+
+    from server.db import database
+    from server.models import Job
+
+    with database(app).session() as session:
+        return {j.id: j for j in session.scalars(select(Job))}
+
+
+def test_the_fair_order_takes_turns_between_owners(bare_app, astronaut_png):
+    from server.paintings.scheduling import fair_order
+    from server.paintings.worker import Outcome, run_job
+
+    heavy, light = bare_app.test_client(), bare_app.test_client()
+    heavy_image = upload_ok(heavy, astronaut_png)["id"]
+    heavy_jobs = [start_painting(heavy, heavy_image, max_size=16)["id"] for _ in range(5)]
+    light_job = start_painting(light, upload_ok(light, astronaut_png)["id"], max_size=16)["id"]
+    with bare_app.app_context():
+        assert fair_order() == heavy_jobs + [light_job]      # nobody started yet: by age
+        assert run_job(heavy_jobs[0]) == Outcome.DONE
+        # The heavy owner just had a turn: the light owner's job is next.
+        assert fair_order()[0] == light_job
+        # A delivery of the heavy owner's second job runs the light owner's job.
+        assert run_job(heavy_jobs[1]) == Outcome.DONE
+    rows = _rows(bare_app)
+    assert rows[light_job].status == "done" and rows[heavy_jobs[1]].status == "queued"
+    with bare_app.app_context():
+        # The message of the job already run is a token for the next one.
+        assert run_job(light_job) == Outcome.DONE
+        assert fair_order() == heavy_jobs[2:]
+    assert _rows(bare_app)[heavy_jobs[1]].status == "done"
+
+
+def test_an_owner_flood_does_not_hold_back_a_light_user(make_app, astronaut_png):
+    """A heavy owner floods (its quota stops it at MAX_ACTIVE_JOBS), then a light user
+    submits one small job: on one worker thread it is the second job to start."""
+    app = make_app(MAX_ACTIVE_JOBS=8)
+    heavy, light = app.test_client(), app.test_client()
+    image = upload_ok(heavy, astronaut_png)["id"]
+    answers = [heavy.post("/api/v1/paintings", json={"image_id": image, "max_size": 48})
+               for _ in range(20)]
+    assert [a.status_code for a in answers].count(202) == 8
+    assert {a.status_code for a in answers[8:]} == {429}
+    heavy_ids = [a.get_json()["id"] for a in answers[:8]]
+    light_id = start_painting(light, upload_ok(light, astronaut_png)["id"], max_size=16)["id"]
+    with worker_for(app, concurrency=1):
+        deadline = time.monotonic() + 300
+        while any(r.status not in ("done", "failed") for r in _rows(app).values()):
+            assert time.monotonic() < deadline, "the jobs did not finish"
+            time.sleep(0.05)
+    rows = _rows(app)
+    order = sorted(rows, key=lambda i: rows[i].started_at)
+    assert {rows[i].status for i in order} == {"done"}
+    assert order.index(light_id) == 1, [("light" if i == light_id else "heavy") for i in order]
+    assert order[0] == heavy_ids[0]
+    assert sum(rows[i].attempts for i in order) == len(order)         # each ran once
