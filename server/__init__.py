@@ -21,6 +21,7 @@ storage, never views; no module imports another's private names; the engine
 ``server.errors``       the JSON error format and its handlers
 ``server.http``         what every view shares: ownership, errors, timestamps, files
 ``server.validation``   request checks every feature shares
+``server.limits``       bounded work on request threads: decode slots, drawn shapes
 ``server.quotas``       per-owner limits on active jobs, renders and storage (429)
 ``server.storage``      an owner's storage, deleting resources with their blobs, gc
 ``server.schema``       OpenAPI building blocks

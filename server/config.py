@@ -42,6 +42,13 @@ DEFAULTS = {
     # Frames of an uploaded TIFF/GIF/WebP/APNG (only the first is painted),
     # counted with this cap: a file of more is refused after reading cap + 1.
     "MAX_IMAGE_FRAMES": 100,
+    # Work on request threads (server.limits): concurrent decodes per process and
+    # how long a request waits for one (then 503), drawn shapes per request.
+    "DECODE_CONCURRENCY": 2,
+    "DECODE_WAIT": 10.0,
+    "MAX_SHAPES": 1000,
+    "MAX_SHAPE_POINTS": 100_000,
+    "MAX_SHAPE_AREA": 8,
     # Jobs.
     "DEFAULT_MAX_SIZE": 1024,
     "JOB_SOFT_TIME_LIMIT": 600,

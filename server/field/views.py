@@ -10,6 +10,7 @@ from flask import Blueprint, jsonify
 from ..db import get_db
 from ..http import bad_request, bad_value, owned
 from ..images.service import image_pixels
+from ..limits import decode_slot
 from ..models import Image
 from ..regions.service import load_region_map, owned_segmentation
 from ..regions.validation import check_id_list_shape, check_region_ids
@@ -49,9 +50,10 @@ def post_field_preview(image_id):
     parsed = check_elements(elements, (image.height, image.width), labels)
     zero = check_region_ids(zero, count, "zero_field_regions")
     try:
-        preview, points = field_preview(image_pixels(image), max_size=max_size,
-                                        regions=region_map, elements=parsed,
-                                        zero_field_regions=zero)
+        with decode_slot():
+            preview, points = field_preview(image_pixels(image), max_size=max_size,
+                                            regions=region_map, elements=parsed,
+                                            zero_field_regions=zero)
     except DesignError as exc:
         field = exc.field or "elements"
         raise bad_value(f"{field}: {exc}", field) from None

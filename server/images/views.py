@@ -8,6 +8,7 @@ from flask import Blueprint, current_app, jsonify, request, url_for
 from ..db import get_db, new_id, read_blob, store_blob
 from ..http import ApiError, blob_response, iso, owned
 from ..identity import current_owner_id, ensure_owner
+from ..limits import decode_slot
 from ..models import Image
 from ..quotas import check_storage_quota
 from ..storage import delete_image
@@ -45,9 +46,10 @@ def post_image():
                        "multipart field 'file'.", field="file")
     data = upload.read()
     try:
-        png, width, height = normalize_upload(data,
-                                              max_pixels=current_app.config["MAX_IMAGE_PIXELS"],
-                                              max_frames=current_app.config["MAX_IMAGE_FRAMES"])
+        with decode_slot():
+            png, width, height = normalize_upload(
+                data, max_pixels=current_app.config["MAX_IMAGE_PIXELS"],
+                max_frames=current_app.config["MAX_IMAGE_FRAMES"])
     except UnsupportedImageFormat as exc:
         raise ApiError(415, "unsupported_media_type", f"{exc} Upload a PNG, JPEG, WebP, BMP, "
                        "TIFF or GIF image.", field="file") from None

@@ -9,6 +9,7 @@ from sqlalchemy import delete, select
 
 from ..db import get_db, read_blob, store_blob
 from ..http import ApiError, not_found, owned
+from ..limits import check_shape_work, decode_slot
 from ..models import Blob, Job, Segmentation, utcnow
 from .validation import region_error
 
@@ -91,6 +92,7 @@ def from_shapes(shapes, image):
     """The region map drawn by ``shapes`` on ``image`` (422 naming the bad shape)."""
     from painter.regions import RegionError, RegionMap
 
+    check_shape_work(shapes, (image.height, image.width))
     try:
         return RegionMap.from_shapes(shapes, shape=(image.height, image.width))
     except RegionError as exc:
@@ -104,7 +106,8 @@ def segment_image(image, method, granularity):
     from ..images.service import image_pixels
 
     try:
-        return segment(image_pixels(image), method=method, granularity=granularity,
-                       max_size=SEGMENT_MAX_SIZE)
+        with decode_slot():
+            return segment(image_pixels(image), method=method, granularity=granularity,
+                           max_size=SEGMENT_MAX_SIZE)
     except RegionError as exc:
         raise region_error(exc, "method") from None

@@ -9,8 +9,11 @@ from flask import Blueprint, current_app, jsonify, request, url_for
 
 from ..db import get_db, new_id, read_blob
 from ..http import ApiError, bad_request, bad_value, blob_response, iso, owned
+from ..limits import decode_slot
 from ..models import Image, Job, Segmentation, utcnow
 from ..paintings.stored import LAYERED, stored_painting
+from ..quotas import check_storage_quota
+from ..storage import delete_segmentation
 from ..validation import (
     check_fields,
     preset_and_style,
@@ -18,8 +21,6 @@ from ..validation import (
     read_json_object,
     type_name,
 )
-from ..quotas import check_storage_quota
-from ..storage import delete_segmentation
 from . import service
 from .service import load_region_map, owned_segmentation
 from .validation import (
@@ -177,10 +178,14 @@ def get_segmentation_overlay(image_id, seg_id):
 
     image = _owned_image(image_id)
     seg = owned_segmentation(image, seg_id)
-    region_map = load_region_map(get_db(), seg)
-    rgb = np.clip(np.rint(region_map.colored() * 255), 0, 255).astype(np.uint8)
-    alpha = np.where(region_map.boundaries(), 255, _OVERLAY_ALPHA).astype(np.uint8)
-    png = encode_png(np.dstack([rgb, alpha]), compress_level=1)
+    with decode_slot():
+        region_map = load_region_map(get_db(), seg)
+        # The palette in uint8, then indexed: the same bytes as colored() * 255 without
+        # its float32 image (12 bytes a pixel; 300 MB at 25 Mpx).
+        palette = np.array([r.color for r in region_map.regions], dtype=np.float32)
+        rgb = np.clip(np.rint(palette * 255), 0, 255).astype(np.uint8)[region_map.labels]
+        alpha = np.where(region_map.boundaries(), 255, _OVERLAY_ALPHA).astype(np.uint8)
+        png = encode_png(np.dstack([rgb, alpha]), compress_level=1)
     _, _, sha = read_blob(get_db(), seg.blob_id)
     return _png(png, etag=f"overlay-{sha}", filename=f"segmentation-{seg.id}-overlay.png")
 

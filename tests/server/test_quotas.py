@@ -91,7 +91,14 @@ def test_storage_per_owner_is_capped_and_deleting_frees_it(make_app, astronaut_p
 
 # --------------------------------------------------------------- DELETE
 def test_deleting_an_image_deletes_all_made_of_it_with_the_blobs(make_app, astronaut_png):
-    from server.models import Evolution, EvolutionCandidate, Image, Job, Result, Segmentation
+    from server.models import (
+        Evolution,
+        EvolutionCandidate,
+        Image,
+        Job,
+        Result,
+        Segmentation,
+    )
 
     app = make_app(EVOLVE_POPULATION=60)
     other = app.test_client()

@@ -1,0 +1,149 @@
+"""Bounded work on request threads (issue 18, part 5): drawn shapes are bounded
+before anything is drawn, decodes share a few slots per process."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+from serverkit import assert_json_error, upload, upload_ok
+
+
+@pytest.fixture
+def never_drawn(monkeypatch):
+    """Fails the test if RegionMap.from_shapes is reached."""
+    from painter.regions import RegionMap
+
+    calls = []
+    original = RegionMap.from_shapes.__func__
+
+    def spy(cls, shapes, **kwargs):
+        calls.append(len(shapes))
+        return original(cls, shapes, **kwargs)
+
+    monkeypatch.setattr(RegionMap, "from_shapes", classmethod(spy))
+    return calls
+
+
+def _shapes(client, image_id, shapes):
+    return client.post(f"/api/v1/images/{image_id}/segmentations", json={"shapes": shapes})
+
+
+def test_shape_counts_points_and_brush_area_are_bounded_before_drawing(make_app, astronaut_png,
+                                                                       never_drawn):
+    app = make_app(MAX_SHAPES=50, MAX_SHAPE_POINTS=400, MAX_SHAPE_AREA=8)
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)             # 96 x 96
+    dab = {"type": "brush", "points": [[10, 10]], "radius": 2}
+    cases = [([dab] * 51, "51 shapes, more than the limit of 50"),
+             ([{"type": "brush", "points": [[5, 5]] * 401, "radius": 1}], "401 points"),
+             # 40 strokes of radius 90 across the image: each fills it all.
+             ([{"type": "brush", "points": [[0, 0], [95, 95]], "radius": 90}] * 40,
+              "times the image's pixels")]
+    for shapes, text in cases:
+        error = assert_json_error(_shapes(client, image["id"], shapes), 422, "invalid_value",
+                                  "shapes")
+        assert text in error["message"]
+    assert never_drawn == []
+    # Within the bounds: drawn (8 full-image brushes are allowed).
+    ok = _shapes(client, image["id"],
+                 [{"type": "brush", "points": [[0, 0], [95, 95]], "radius": 90}] * 2
+                 + [{"type": "polygon", "points": [[0, 0], [40, 0], [0, 40]]}])
+    assert ok.status_code == 201, ok.get_data(as_text=True)
+    assert never_drawn == [3]
+
+
+def test_shape_area_estimate_covers_what_opencv_fills():
+    import numpy as np
+
+    from painter.regions import RegionMap
+    from server.limits import shape_area
+
+    pixels = 200 * 300
+    for item in ({"type": "brush", "points": [[10, 10], [150, 80], [290, 190]], "radius": 7},
+                 {"type": "brush", "points": [[50, 50]], "radius": 20},
+                 {"type": "polygon", "points": [[5, 5], [120, 30], [60, 170]]}):
+        drawn = RegionMap.from_shapes([item], shape=(200, 300))
+        assert np.count_nonzero(drawn.labels) <= shape_area(item, pixels) <= pixels
+    assert shape_area({"type": "brush", "points": "bad", "radius": 3}, pixels) == 0
+
+
+def test_a_busy_decoder_answers_503_with_retry_after(make_app, astronaut_png):
+    from server.limits import decode_slot
+
+    app = make_app(DECODE_CONCURRENCY=1, DECODE_WAIT=0.2)
+    client = app.test_client()
+    held, release = threading.Event(), threading.Event()
+
+    def hold():
+        with app.app_context(), decode_slot():
+            held.set()
+            release.wait(30)
+
+    thread = threading.Thread(target=hold)
+    thread.start()
+    try:
+        assert held.wait(30)
+        response = upload(client, astronaut_png)
+        assert_json_error(response, 503, "busy")
+        assert response.headers["Retry-After"] == "5"
+    finally:
+        release.set()
+        thread.join(30)
+    upload_ok(client, astronaut_png)
+
+
+def test_eight_concurrent_uploads_decode_two_at_a_time(make_app, astronaut_png, monkeypatch):
+    from painter import imageio
+
+    app = make_app(DECODE_CONCURRENCY=2, DECODE_WAIT=60)
+    original = imageio.normalize_upload
+    lock, state = threading.Lock(), {"now": 0, "most": 0}
+
+    def counting(data, **kwargs):
+        with lock:
+            state["now"] += 1
+            state["most"] = max(state["most"], state["now"])
+        try:
+            time.sleep(0.05)               # hold the slot long enough to overlap
+            return original(data, **kwargs)
+        finally:
+            with lock:
+                state["now"] -= 1
+
+    monkeypatch.setattr(imageio, "normalize_upload", counting)
+    statuses = []
+
+    def one():
+        statuses.append(upload(app.test_client(), astronaut_png).status_code)
+
+    threads = [threading.Thread(target=one) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(120)
+    assert statuses == [201] * 8
+    assert state["most"] == 2
+
+
+def test_the_overlay_is_the_region_colours(client, astronaut_png):
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from painter.regions import Region, RegionMap
+
+    image = upload_ok(client, astronaut_png)
+    seg = client.post(f"/api/v1/images/{image['id']}/segmentations",
+                      json={"method": "slic", "granularity": 0.4}).get_json()
+    overlay = np.asarray(Image.open(io.BytesIO(client.get(seg["overlay_url"]).data)))
+    labels = np.asarray(Image.open(io.BytesIO(client.get(seg["labels_url"]).data)))
+    region_map = RegionMap(labels.astype(np.int32),
+                           tuple(Region(r["id"], r["name"], r["color"]) for r in seg["regions"]))
+    # What the overlay was before it skipped the float32 image: the same bytes.
+    expected = np.clip(np.rint(region_map.colored() * 255), 0, 255).astype(np.uint8)
+    assert overlay.shape == labels.shape + (4,)
+    assert np.array_equal(overlay[..., :3], expected)
+    assert set(np.unique(overlay[..., 3]).tolist()) <= {115, 255}
