@@ -135,6 +135,7 @@ def _open(source, max_pixels, max_frames=None, *, keep_frames=False):
             f"source must be bytes, a path or a binary file, got {type(source).__name__}."
         )
 
+    _check_tiff_pieces(fp)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", Image.DecompressionBombWarning)
@@ -177,6 +178,52 @@ def _open(source, max_pixels, max_frames=None, *, keep_frames=False):
         im.close()
         raise
     return (im, frames) if keep_frames else im
+
+
+_PIECE_TAGS = (273, 324)        # StripOffsets, TileOffsets
+
+
+def _check_tiff_pieces(fp):
+    """Refuse a TIFF whose first IFD lists more than :data:`MAX_TILES` strips or tiles
+    before Pillow parses those lists (one Python object per entry)."""
+    close = isinstance(fp, (str, os.PathLike))
+    handle = open(fp, "rb") if close else fp
+    try:
+        start = handle.tell()
+        head = handle.read(16)
+        if len(head) < 8 or head[:2] not in (b"II", b"MM") or head[2:4] not in (
+                b"*\x00", b"\x00*", b"+\x00", b"\x00+"):
+            return
+        order = "<" if head[:2] == b"II" else ">"
+        big = head[2] == 43 or head[3] == 43
+        count_fmt, entry, size_fmt, offset_fmt = (("Q", 20, "Q", "Q") if big
+                                                  else ("H", 12, "I", "I"))
+        raw = head[8:16] if big else head[4:8]
+        if len(raw) < struct.calcsize(offset_fmt):
+            return
+        (offset,) = struct.unpack(order + offset_fmt, raw)
+        handle.seek(offset)
+        raw = handle.read(struct.calcsize(count_fmt))
+        if len(raw) < struct.calcsize(count_fmt):
+            return
+        (entries,) = struct.unpack(order + count_fmt, raw)
+        table = handle.read(min(entries, 4096) * entry)
+        for i in range(len(table) // entry):
+            tag = struct.unpack(order + "H", table[i * entry:i * entry + 2])[0]
+            if tag in _PIECE_TAGS:
+                (count,) = struct.unpack(order + size_fmt,
+                                         table[i * entry + 4:i * entry + 4 +
+                                               struct.calcsize(size_fmt)])
+                if count > MAX_TILES:
+                    raise ImageTooLarge(
+                        f"The image is stored in {count:,} strips or tiles, more than the "
+                        f"limit of {MAX_TILES:,}."
+                    )
+    finally:
+        if close:
+            handle.close()
+        else:
+            handle.seek(start)
 
 
 #: Formats whose frames :func:`count_frames` walks (no count in the header).

@@ -706,11 +706,18 @@ def test_count_frames_matches_pillow_and_stops_at_loops():
     assert inspect_image(bytes(looped)).frames == 2
 
 
-def test_a_tiff_of_too_many_strips_is_refused_before_decoding(monkeypatch):
+def test_a_tiff_of_too_many_strips_is_refused_before_pillow_reads_them(monkeypatch):
+    from PIL import TiffImagePlugin
+
     assert load_image(tiff_strips(50)).shape == (50, 1, 3)
     monkeypatch.setattr(imageio, "MAX_TILES", 40)
-    with pytest.raises(ImageTooLarge, match="50 strips or tiles"):
-        load_image(tiff_strips(50))
+    opened = []
+    monkeypatch.setattr(TiffImagePlugin.TiffImageFile, "_open",
+                        lambda self: opened.append(1) or (_ for _ in ()).throw(SyntaxError))
+    for source in (tiff_strips(50), ReadSpy(tiff_strips(50))):
+        with pytest.raises(ImageTooLarge, match="50 strips or tiles"):
+            load_image(source)
+    assert opened == []                    # refused from the IFD, before Pillow parsed it
 
 
 @pytest.mark.parametrize("bad", [0, -1, 2.5, True])
