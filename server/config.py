@@ -51,6 +51,9 @@ DEFAULTS = {
     "MAX_SHAPE_AREA": 8,
     # Jobs.
     "DEFAULT_MAX_SIZE": 1024,
+    # Most strokes a painting may have: a layered painting's bound is checked before
+    # it starts (422 too_many_strokes), any other painter's when painted.
+    "MAX_STROKES": 4_000_000,
     "JOB_SOFT_TIME_LIMIT": 600,
     "JOB_TIME_LIMIT": 660,
     "JOB_MAX_ATTEMPTS": 3,

@@ -146,3 +146,33 @@ def test_color_shift_and_jitter():
     assert np.allclose(hsv_to_rgb(hsv), base, atol=1e-5)
     j = stroke_colors(np.full((500, 3), 0.5, np.float32), rng=rng, jitter_rgb=0.2)
     assert j.min() >= 0.3 - 1e-6 and j.max() <= 0.7 + 1e-6 and j.std() > 0.05
+
+
+# ------------------------------------------------- the stroke budget bound
+@pytest.mark.parametrize("preset", ["pointillist", "impressionist", "expressionist"])
+def test_max_stroke_count_bounds_what_a_painting_seeds(preset):
+    from skimage import data
+
+    from painter.imageio import resize_to_max, to_float
+    from painter.painters.layered import paint
+    from painter.strokes.planning import max_stroke_count
+    from painter.style import get_preset
+
+    photo = resize_to_max(to_float(data.astronaut()), 61)[:, :47]        # 61 x 47, odd
+    style = get_preset(preset).style
+    painting = paint(photo, style, seed=1)
+    bound = max_stroke_count(photo.shape[:2], stroke_size=style.stroke_size,
+                             grid_factor=style.grid_factor, layers=style.layers)
+    assert 0 < len(painting.strokes) <= bound
+
+
+def test_max_stroke_count_of_the_issue_painting_and_bad_values():
+    from painter.strokes.planning import max_stroke_count
+
+    # The 4096-px Pointillist painting of issue 18 (6.4M strokes) is bounded by 15.7M.
+    assert max_stroke_count((3072, 4096), stroke_size=8, grid_factor=0.5,
+                            layers=2) == 4096 * 3072 // 4 + 4096 * 3072
+    for bad in ({"stroke_size": 0, "grid_factor": 1, "layers": 1},
+                {"stroke_size": 4, "grid_factor": 1, "layers": 0}):
+        with pytest.raises(ValueError):
+            max_stroke_count((10, 10), **bad)

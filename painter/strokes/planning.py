@@ -25,7 +25,47 @@ from .color import stroke_colors
 from .strokeset import StrokeSet
 from .tracing import trace_strokes
 
-__all__ = ["cell_errors", "plan_layer"]
+__all__ = ["cell_errors", "plan_layer", "max_stroke_count"]
+
+
+def max_stroke_count(shape, *, stroke_size, grid_factor, layers):
+    """The most strokes :func:`plan_layer` can seed on an image, over all layers.
+
+    One stroke per grid cell per layer at most: layer ``i``'s cells are
+    ``max(1, round(grid_factor * stroke_size / 2^(i + 1)))`` pixels wide.
+    With per-region styles pass the smallest ``stroke_size`` and
+    ``grid_factor`` and the largest ``layers`` of any region.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of the working image.
+    stroke_size, grid_factor : float
+        Positive.
+    layers : int
+        Positive.
+
+    Returns
+    -------
+    int
+        An upper bound (no threshold is applied), as a Python int.
+
+    Examples
+    --------
+    >>> max_stroke_count((100, 200), stroke_size=8, grid_factor=0.5, layers=2)
+    25000
+    """
+    h, w = (int(v) for v in shape)
+    if h < 1 or w < 1:
+        raise ValueError(f"shape must be two positive sizes, got {shape!r}")
+    if not (stroke_size > 0 and grid_factor > 0 and int(layers) >= 1):
+        raise ValueError(f"stroke_size, grid_factor and layers must be positive, got "
+                         f"{stroke_size!r}, {grid_factor!r}, {layers!r}")
+    total = 0
+    for layer in range(int(layers)):
+        grid = max(1, int(round(grid_factor * stroke_size * 0.5 ** (layer + 1))))
+        total += (-(-h // grid)) * (-(-w // grid))
+    return total
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)

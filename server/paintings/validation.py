@@ -6,7 +6,7 @@ from __future__ import annotations
 import itertools
 import re
 
-from ..http import bad_request, bad_value
+from ..http import ApiError, bad_request, bad_value
 from ..validation import (
     check_fields,
     check_params_shape,
@@ -19,7 +19,7 @@ from ..validation import (
 from .design import check_design_shape
 from .stored import LAYERED
 
-__all__ = ["painting_parameters", "painter_params", "takes",
+__all__ = ["painting_parameters", "painter_params", "takes", "check_stroke_budget",
            "ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
 
 PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
@@ -148,3 +148,32 @@ def _ordering(ordering):
         return parse_ordering(ordering).to_string()
     except ValueError as exc:
         raise bad_value(f"Invalid 'ordering': {exc}", "ordering") from None
+
+
+def check_stroke_budget(painter, params, design, image_shape, max_size):
+    """422 ``too_many_strokes`` (naming ``max_size``) before any work when a layered
+    painting could seed more than ``MAX_STROKES`` strokes
+    (:func:`painter.strokes.planning.max_stroke_count` at its working size, with
+    the finest of its own and its regions' styles).  Other painters' counts are
+    checked when painted (the job fails ``too_many_strokes``)."""
+    from flask import current_app
+
+    from painter.imageio import resized_shape
+    from painter.strokes.planning import max_stroke_count
+
+    if painter != LAYERED:
+        return
+    styles = [params] + [entry.get("style") or {} for entry in
+                         ((design or {}).get("regions") or {}).get("styles", {}).values()]
+    styles = [s for s in styles if s]
+    estimate = max_stroke_count(resized_shape(image_shape, max_size),
+                                stroke_size=min(s["stroke_size"] for s in styles),
+                                grid_factor=min(s["grid_factor"] for s in styles),
+                                layers=max(s["layers"] for s in styles))
+    limit = current_app.config["MAX_STROKES"]
+    if estimate > limit:
+        raise ApiError(422, "too_many_strokes",
+                       f"This painting could have up to {estimate:,} strokes at max_size "
+                       f"{max_size}, more than the limit of {limit:,}: use a smaller "
+                       "max_size, a larger stroke_size or grid_factor, or fewer layers.",
+                       field="max_size")

@@ -17,7 +17,7 @@ from . import service
 from .design import painting_design
 from .resources import accepted, painting_resource
 from .results import RESULT_KINDS, result_blob
-from .validation import painting_parameters
+from .validation import check_stroke_budget, painting_parameters
 
 __all__ = ["bp"]
 
@@ -31,6 +31,8 @@ def post_painting():
     image = owned(Image, params["image_id"], "image", field="image_id")
     seed = params["seed"] if params["seed"] is not None else secrets.randbits(32)
     design = painting_design(params, image)
+    check_stroke_budget(params["painter"], params["params"], design,
+                        (image.height, image.width), params["max_size"])
     job = service.create_job(owner_id, image.id, painter=params["painter"],
                              params=params["params"], preset=params["preset"], seed=seed,
                              max_size=params["max_size"], ordering=params["ordering"],

@@ -295,6 +295,12 @@ def run_job(job_id, *, hostname=None):
         with heartbeat:
             painting = _paint(job, reporter)
         painted = time.perf_counter()
+        count = 0 if painting.strokes is None else len(painting.strokes)
+        if count > _config("MAX_STROKES"):
+            _finish_failed(job_id, claim, "too_many_strokes",
+                           f"The painting has {count:,} strokes, more than the limit of "
+                           f"{_config('MAX_STROKES'):,}; paint it smaller or coarser.")
+            return Outcome.FAILED
         outputs = encode_painting(painting)
         timings = {str(k): round(float(v), 6) for k, v in painting.timings.items()}
         # The server's own share: decoding + engine, then encoding the PNG and

@@ -147,3 +147,40 @@ def test_the_overlay_is_the_region_colours(client, astronaut_png):
     assert overlay.shape == labels.shape + (4,)
     assert np.array_equal(overlay[..., :3], expected)
     assert set(np.unique(overlay[..., 3]).tolist()) <= {115, 255}
+
+
+# ------------------------------------------------------------ stroke budget
+def test_a_layered_painting_over_the_stroke_budget_is_refused_before_it_starts(make_app,
+                                                                               astronaut_png):
+    from test_quotas import _count
+
+    from server.models import Job
+
+    app = make_app(MAX_STROKES=5_000)
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)          # 96 x 96
+    response = client.post("/api/v1/paintings", json={"image_id": image["id"],
+                                                      "preset": "pointillist", "max_size": 96})
+    error = assert_json_error(response, 422, "too_many_strokes", "max_size")
+    assert "up to 11,520 strokes" in error["message"] and "5,000" in error["message"]
+    assert _count(app, Job) == 0
+    # Coarser, or smaller: within the budget.
+    for body in ({"preset": "pointillist", "max_size": 32},
+                 {"preset": "pointillist", "params": {"stroke_size": 32}}):
+        assert client.post("/api/v1/paintings", json={"image_id": image["id"], **body}
+                           ).status_code == 202
+
+
+def test_another_painters_painting_over_the_budget_fails_clearly(make_app, astronaut_png):
+    from server.paintings.worker import Outcome, run_job
+
+    app = make_app(MAX_STROKES=3)
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)
+    job = client.post("/api/v1/paintings", json={"image_id": image["id"],
+                                                 "painter": "segmentation", "max_size": 48})
+    assert job.status_code == 202, job.get_data(as_text=True)
+    with app.app_context():
+        assert run_job(job.get_json()["id"]) == Outcome.FAILED
+    body = client.get(job.get_json()["links"]["self"]).get_json()
+    assert body["status"] == "failed" and body["error"]["code"] == "too_many_strokes"
