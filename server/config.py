@@ -54,6 +54,13 @@ DEFAULTS = {
     # Most strokes a painting may have: a layered painting's bound is checked before
     # it starts (422 too_many_strokes), any other painter's when painted.
     "MAX_STROKES": 4_000_000,
+    # A painting of more strokes has its SVG / stroke JSON built by a worker (the
+    # download answers 202 until then); results larger than BLOB_INLINE_MAX are
+    # files in BLOB_DIR (default <instance>/blobs; shared storage when scaled out).
+    "EXPORT_INLINE_STROKES": 100_000,
+    "EXPORT_RETRY_AFTER": 2,
+    "BLOB_INLINE_MAX": 16 * MiB,
+    "BLOB_DIR": None,
     "JOB_SOFT_TIME_LIMIT": 600,
     "JOB_TIME_LIMIT": 660,
     "JOB_MAX_ATTEMPTS": 3,

@@ -28,7 +28,8 @@ from sqlalchemy.schema import CreateColumn
 from .models import Base, Blob
 
 __all__ = ["Database", "init_app", "get_db", "database", "new_id", "is_id", "ID_RE",
-           "store_blob", "read_blob", "upgrade_schema"]
+           "store_blob", "store_blob_file", "read_blob", "blob_path", "remove_blob_files",
+           "blob_folder", "upgrade_schema"]
 
 log = logging.getLogger(__name__)
 
@@ -183,8 +184,55 @@ def store_blob(session, data, *, kind, media_type, cache_key=None):
     return blob
 
 
+def blob_folder(app=None):
+    """The folder of file-backed blobs: ``BLOB_DIR``, default ``<instance>/blobs`` (with
+    several machines, a folder they all share)."""
+    app = app or current_app
+    return app.config.get("BLOB_DIR") or os.path.join(app.instance_path, "blobs")
+
+
+def store_blob_file(session, source, *, kind, media_type, sha256, size):
+    """Add a blob whose bytes are the file ``source`` (moved into the blob folder).
+
+    For results too large for a database row (``BLOB_INLINE_MAX``); the row
+    is added to ``session``, not committed.
+    """
+    blob_id = new_id()
+    relative = os.path.join(blob_id[:2], blob_id)
+    target = os.path.join(blob_folder(), relative)
+    os.makedirs(os.path.dirname(target), exist_ok=True)
+    os.replace(source, target)
+    blob = Blob(id=blob_id, kind=kind, media_type=media_type, size=size, sha256=sha256,
+                data=b"", path=relative)
+    session.add(blob)
+    return blob
+
+
+def blob_path(session, blob_id):
+    """The absolute file of a file-backed blob, or None for a blob kept in its row."""
+    relative = session.scalar(select(Blob.path).where(Blob.id == blob_id))
+    return None if relative is None else os.path.join(blob_folder(), relative)
+
+
+def remove_blob_files(paths):
+    """Delete the files of deleted file-backed blobs (relative paths; missing ones ignored)."""
+    for relative in paths:
+        if relative:
+            try:
+                os.unlink(os.path.join(blob_folder(), relative))
+            except FileNotFoundError:
+                pass
+
+
 def read_blob(session, blob_id):
-    """Return ``(data, media_type, sha256)`` of a blob, or None."""
-    row = session.execute(select(Blob.data, Blob.media_type, Blob.sha256)
+    """Return ``(data, media_type, sha256)`` of a blob, or None (a file-backed blob's
+    file is read: stream large ones with :func:`blob_path` instead)."""
+    row = session.execute(select(Blob.data, Blob.media_type, Blob.sha256, Blob.path)
                           .where(Blob.id == blob_id)).first()
-    return None if row is None else tuple(row)
+    if row is None:
+        return None
+    data, media_type, sha, relative = row
+    if relative is not None:
+        with open(os.path.join(blob_folder(), relative), "rb") as fh:
+            data = fh.read()
+    return data, media_type, sha

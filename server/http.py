@@ -15,7 +15,7 @@ from .identity import current_owner_id
 
 __all__ = ["ApiError", "ID_RE", "ID_PATTERN", "is_id", "iso", "not_found", "owned",
            "bad_request", "bad_value", "conflict", "queue_unavailable", "blob_response",
-           "IMMUTABLE"]
+           "file_response", "IMMUTABLE"]
 
 #: Resource ids (:func:`server.db.new_id`) as a JSON Schema pattern.
 ID_PATTERN = "^[0-9a-f]{32}$"
@@ -101,3 +101,14 @@ def blob_response(data, media_type, *, etag=None, cache_control=IMMUTABLE, filen
         return response
     response.set_etag(etag)
     return response.make_conditional(request)
+
+
+def file_response(path, media_type, *, etag, filename, cache_control=IMMUTABLE):
+    """Stream a stored file as a download (conditional on ``etag``, as :func:`blob_response`)."""
+    from flask import send_file
+
+    response = send_file(path, mimetype=media_type, as_attachment=True, download_name=filename,
+                         etag=etag, conditional=True, max_age=None)
+    response.headers["Cache-Control"] = cache_control
+    response.headers["Content-Security-Policy"] = DOWNLOAD_CSP
+    return response

@@ -121,6 +121,9 @@ class Blob(Base):
     sha256: Mapped[str] = mapped_column(String(64), nullable=False)
     cache_key: Mapped[str | None] = mapped_column(String(200), unique=True)
     data: Mapped[bytes] = deferred(mapped_column(LargeBinary, nullable=False))
+    # A large blob's bytes live in a file of the blob folder (server.db.store_blob_file),
+    # named by this path relative to it; ``data`` is then empty.
+    path: Mapped[str | None] = mapped_column(String(200))
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
 

@@ -24,6 +24,7 @@ import logging
 
 from sqlalchemy import delete, func, select, update
 
+from .db import remove_blob_files
 from .models import (
     ACTIVE_STATUSES,
     Blob,
@@ -87,13 +88,18 @@ def _referenced(db, blob_ids):
 
 
 def _drop_blobs(db, blob_ids):
-    """Delete the blobs of ``blob_ids`` nothing references; returns their bytes."""
+    """Delete the blobs of ``blob_ids`` nothing references, commit, then remove the
+    files of file-backed ones; returns their bytes."""
     blob_ids = set(blob_ids) - {None}
     unused = list(blob_ids - _referenced(db, blob_ids))
-    if not unused:
-        return 0
-    size = _size_of(db, select(Blob.id).where(Blob.id.in_(unused)))
-    db.execute(delete(Blob).where(Blob.id.in_(unused)))
+    size, paths = 0, []
+    if unused:
+        size = _size_of(db, select(Blob.id).where(Blob.id.in_(unused)))
+        paths = db.scalars(select(Blob.path).where(Blob.id.in_(unused),
+                                                   Blob.path.is_not(None))).all()
+        db.execute(delete(Blob).where(Blob.id.in_(unused)))
+    db.commit()
+    remove_blob_files(paths)
     return size
 
 
@@ -139,9 +145,7 @@ def delete_image(db, image):
     db.execute(delete(Job).where(Job.image_id == image.id))
     db.execute(delete(Segmentation).where(Segmentation.image_id == image.id))
     db.execute(delete(Image).where(Image.id == image.id))
-    freed = _drop_blobs(db, blobs)
-    db.commit()
-    return freed
+    return _drop_blobs(db, blobs)
 
 
 def delete_evolution(db, evo):
@@ -150,9 +154,7 @@ def delete_evolution(db, evo):
     blobs = _blobs_of_evolutions(db, Evolution.id == evo.id)
     db.execute(delete(EvolutionCandidate).where(EvolutionCandidate.evolution_id == evo.id))
     db.execute(delete(Evolution).where(Evolution.id == evo.id))
-    freed = _drop_blobs(db, blobs)
-    db.commit()
-    return freed
+    return _drop_blobs(db, blobs)
 
 
 def delete_segmentation(db, seg):
@@ -160,9 +162,7 @@ def delete_segmentation(db, seg):
     (committed)."""
     blob_id = seg.blob_id
     db.execute(delete(Segmentation).where(Segmentation.id == seg.id))
-    freed = _drop_blobs(db, {blob_id})
-    db.commit()
-    return freed
+    return _drop_blobs(db, {blob_id})
 
 
 def delete_owner(db, owner_id):
@@ -183,9 +183,7 @@ def delete_owner(db, owner_id):
     db.execute(delete(Image).where(Image.owner_id == owner_id))
     db.execute(delete(Token).where(Token.owner_id == owner_id))
     db.execute(delete(Owner).where(Owner.id == owner_id))
-    freed = _drop_blobs(db, blobs)
-    db.commit()
-    return freed
+    return _drop_blobs(db, blobs)
 
 
 def _last_activity(db, owner_id, created_at):
@@ -229,10 +227,10 @@ def collect_garbage(db, *, retention_days, now=None, dry_run=False):
                                                Blob.created_at < now - ORPHAN_GRACE)).all()
     orphans = set(orphans) - _referenced(db, orphans)
     if orphans:
-        freed += _size_of(db, select(Blob.id).where(Blob.id.in_(list(orphans))))
-        if not dry_run:
-            db.execute(delete(Blob).where(Blob.id.in_(list(orphans))))
-            db.commit()
+        if dry_run:
+            freed += _size_of(db, select(Blob.id).where(Blob.id.in_(list(orphans))))
+        else:
+            freed += _drop_blobs(db, orphans)
     if expired or orphans:
         log.info("gc: %d expired owner(s), %d unreferenced blob(s), %d bytes",
                  len(expired), len(orphans), freed)

@@ -170,7 +170,7 @@ def paths():
         "/api/v1/paintings/{painting_id}/painting.svg": {"get": {
             "operationId": "getPaintingSvg", "tags": ["paintings"], "parameters": [painting_id],
             "responses": {**file_response("The strokes as SVG.", "image/svg+xml"),
-                          **errors(404, 409)}}},
+                          **_building("SVG"), **errors(404, 409)}}},
         "/api/v1/paintings/{painting_id}/strokes.json": {"get": {
             "operationId": "getPaintingStrokes", "tags": ["paintings"],
             "parameters": [painting_id],
@@ -178,8 +178,24 @@ def paths():
                                                  "version 1).",
                                   "content": json_content({"type": "object"})},
                           "304": {"description": "Not modified (ETag matched)."},
-                          **errors(404, 409)}}},
+                          **_building("stroke list"), **errors(404, 409)}}},
     }
+
+
+def _building(what):
+    """The 202 of an export a worker builds first (server.paintings.exports)."""
+    return {"202": {
+        "description": f"The painting is large: its {what} is being built by a worker; ask "
+                       "again after Retry-After seconds.",
+        "headers": {"Retry-After": {"schema": {"type": "integer"}}},
+        "content": json_content({
+            "type": "object", "required": ["status", "kind", "painting_id"],
+            "properties": {"status": {"const": "building"},
+                           "kind": {"type": "string", "enum": ["svg", "strokes"]},
+                           "painting_id": {"type": "string"},
+                           "stroke_count": {"type": ["integer", "null"]},
+                           "started_at": {"type": ["string", "null"], "format": "date-time"},
+                           "retry_after": {"type": "integer"}}})}}
 
 
 def _design_request_properties():

@@ -26,7 +26,8 @@ from sqlalchemy.exc import IntegrityError
 from ..db import get_db, read_blob, store_blob
 from ..models import Result
 
-__all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob"]
+__all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob", "result_blob_id",
+           "derived_bytes"]
 
 #: Downloadable kind -> (media type, file name).
 RESULT_KINDS = {
@@ -104,6 +105,19 @@ def _derive(kind, strokeset):
 
 def _blob_id(db, job_id, kind):
     return db.scalar(select(Result.blob_id).where(Result.job_id == job_id, Result.kind == kind))
+
+
+def result_blob_id(db, job_id, kind):
+    """The id of the stored blob of a job's ``kind``, or None."""
+    return _blob_id(db, job_id, kind)
+
+
+def derived_bytes(db, job_id, kind):
+    """The SVG or stroke JSON of a job's stored stroke set (not stored), or None."""
+    source_id = _blob_id(db, job_id, _STROKESET)
+    if source_id is None or kind not in RESULT_KINDS:
+        return None
+    return _derive(kind, read_blob(db, source_id)[0])
 
 
 def result_blob(job, kind):

@@ -12,7 +12,7 @@ from flask import current_app
 from sqlalchemy import delete, select, update
 
 from ..celery_app import PUBLISH_RETRY, celery_app
-from ..db import get_db, new_id
+from ..db import get_db, new_id, remove_blob_files
 from ..http import queue_unavailable
 from ..models import ACTIVE_STATUSES, Blob, Job, Result, utcnow
 from ..quotas import check_job_quota, check_storage_quota
@@ -118,8 +118,11 @@ def delete_job(job_id):
     """Delete a finished job and its result blobs (committed)."""
     db = get_db()
     blob_ids = db.scalars(select(Result.blob_id).where(Result.job_id == job_id)).all()
+    paths = db.scalars(select(Blob.path).where(Blob.id.in_(blob_ids),
+                                               Blob.path.is_not(None))).all()
     db.execute(delete(Result).where(Result.job_id == job_id))
     if blob_ids:
         db.execute(delete(Blob).where(Blob.id.in_(blob_ids)))
     db.execute(delete(Job).where(Job.id == job_id))
     db.commit()
+    remove_blob_files(paths)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from celery import shared_task
 
+from .exports import EXPORT_TASK, build_export
 from .worker import Outcome, run_job
 
-__all__ = ["PAINT_TASK", "paint_task"]
+__all__ = ["PAINT_TASK", "paint_task", "EXPORT_TASK", "export_task"]
 
 PAINT_TASK = "painterly.paint"
 
@@ -26,3 +27,9 @@ def paint_task(self, job_id):
         if retries < current_app.config["JOB_MAX_ATTEMPTS"]:
             raise self.retry(countdown=current_app.config["JOB_STALE_AFTER"] + 1)
     return outcome
+
+
+@shared_task(name=EXPORT_TASK, acks_late=True, reject_on_worker_lost=True, ignore_result=True)
+def export_task(job_id, kind):
+    """Build and store one large export (SVG or stroke JSON) of a done painting."""
+    return build_export(job_id, kind)

@@ -8,15 +8,15 @@ import secrets
 from flask import Blueprint, current_app, jsonify, request
 from sqlalchemy import select
 
-from ..db import get_db
-from ..http import ApiError, blob_response, not_found, owned
+from ..db import blob_path, get_db
+from ..http import ApiError, blob_response, file_response, not_found, owned
 from ..identity import current_owner_id
-from ..models import Image, Job
+from ..models import Blob, Image, Job
 from ..validation import read_json_object
-from . import service
+from . import exports, service
 from .design import painting_design
 from .resources import accepted, painting_resource
-from .results import RESULT_KINDS, result_blob
+from .results import RESULT_KINDS, result_blob, result_blob_id
 from .validation import check_stroke_budget, painting_parameters
 
 __all__ = ["bp"]
@@ -76,11 +76,21 @@ def _result(painting_id, kind):
     if job.status != "done":
         raise ApiError(409, "not_ready", f"The painting is {job.status}, not done; its files "
                        "exist once its status is 'done'.")
+    name = RESULT_KINDS[kind][1]
+    db = get_db()
+    blob_id = result_blob_id(db, job.id, kind)
+    if blob_id is None and exports.built_by_worker(job, kind):
+        body = exports.request_export(job, kind)
+        return jsonify(body), 202, {"Retry-After": str(body["retry_after"])}
+    path = None if blob_id is None else blob_path(db, blob_id)
+    if path is not None:
+        blob = db.get(Blob, blob_id)
+        return file_response(path, blob.media_type, etag=blob.sha256,
+                             filename=f"{job.id}-{name}")
     found = result_blob(job, kind)
     if found is None:
         raise not_found("result")
     data, media_type, sha = found
-    name = RESULT_KINDS[kind][1]
     return blob_response(data, media_type, etag=sha, filename=f"{job.id}-{name}")
 
 
