@@ -355,7 +355,8 @@ def _decode(im):
             rgba = im.convert("RGBA")
             white = Image.new("RGBA", rgba.size, (255, 255, 255, 255))
             return np.asarray(Image.alpha_composite(white, rgba).convert("RGB"))
-        return np.asarray(im.convert("RGB"))
+        # An RGB image is read as it is: convert() would copy it first (4 bytes a pixel).
+        return np.asarray(im if im.mode == "RGB" else im.convert("RGB"))
     except _BOMB_ERRORS:
         raise ImageTooLarge("The image is larger than Pillow's safety limit.") from None
     except _DECODE_ERRORS as exc:
@@ -453,7 +454,9 @@ def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS, max_frames=None):
         As :func:`load_image`.
     """
     with _open(data, max_pixels, max_frames) as im:
-        rgb = to_uint8(_decode(im))
+        rgb = _decode(im)
+    if rgb.dtype != np.uint8:          # no copy of an 8-bit image (75 MB at 25 Mpx)
+        rgb = to_uint8(rgb)
     return encode_png(rgb), rgb.shape[1], rgb.shape[0]
 
 
@@ -482,7 +485,8 @@ def encode_png(image, *, compress_level=6):
     if isinstance(compress_level, bool) or compress_level not in range(10):
         raise ValueError(f"compress_level must be an integer in 0..9, got {compress_level!r}")
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(to_uint8(image))).save(
+    pixels = image if image.dtype == np.uint8 else to_uint8(image)   # read, never written
+    Image.fromarray(np.ascontiguousarray(pixels)).save(
         buffer, format="PNG", compress_level=compress_level
     )
     return buffer.getvalue()

@@ -45,7 +45,7 @@ DEFAULTS = {
     # Work on request threads (server.limits): concurrent decodes per process and
     # how long a request waits for one (then 503), drawn shapes per request.
     "DECODE_CONCURRENCY": 2,
-    "DECODE_WAIT": 10.0,
+    "DECODE_WAIT": 3.0,
     "MAX_SHAPES": 1000,
     "MAX_SHAPE_POINTS": 100_000,
     "MAX_SHAPE_AREA": 8,

@@ -7,12 +7,14 @@ it memory.  So:
 * **Decodes** (an upload, and every synchronous endpoint that decodes a
   stored photo: segmentation, field preview) take one of
   ``DECODE_CONCURRENCY`` slots per process (default 2), waiting at most
-  ``DECODE_WAIT`` seconds, else 503 ``busy`` with ``Retry-After``.  A decode
-  of the largest accepted image (``MAX_IMAGE_PIXELS``, 25 Mpx) holds about
-  ``DECODE_BYTES_PER_PIXEL`` (≈ 11) bytes per pixel at its peak (the upload,
-  Pillow's RGB image, the uint8 array, the float32 engine image or the PNG
-  being written), ≈ 275 MB, so the decodes of one process stay under
-  ``DECODE_CONCURRENCY × 275 MB`` (550 MB) whatever the number of clients.
+  ``DECODE_WAIT`` seconds (3: a waiting request holds one of the few request
+  threads), else 503 ``busy`` with ``Retry-After``.  An upload's bytes are
+  read only inside its slot (until then they stay in the multipart temp
+  file).  A decode of the largest accepted image (``MAX_IMAGE_PIXELS``,
+  25 Mpx) peaks at about ``DECODE_BYTES_PER_PIXEL`` (11) bytes per pixel
+  (measured: 262 MiB for a 5000 x 5000 PNG upload: Pillow's image, the uint8
+  array, the re-encoded PNG), so the decodes of one process stay under
+  ``DECODE_CONCURRENCY x 275 MB`` (550 MB) whatever the number of clients.
 * **Drawn shapes** are bounded before any is drawn (:func:`check_shape_work`):
   at most ``MAX_SHAPES`` shapes, ``MAX_SHAPE_POINTS`` points in all, and an
   estimated painted area (what OpenCV fills: a brush's capsules, a polygon's

@@ -44,9 +44,9 @@ def post_image():
     if upload is None:
         raise ApiError(400, "invalid_request", "The image file is missing: send it in the "
                        "multipart field 'file'.", field="file")
-    data = upload.read()
     try:
         with decode_slot():
+            data = upload.read()       # in the slot: a waiting upload stays in its temp file
             png, width, height = normalize_upload(
                 data, max_pixels=current_app.config["MAX_IMAGE_PIXELS"],
                 max_frames=current_app.config["MAX_IMAGE_FRAMES"])
