@@ -18,7 +18,7 @@ from ..http import conflict, iso, queue_unavailable
 from ..identity import ensure_owner
 from ..models import Evolution, EvolutionCandidate, Job, utcnow
 from ..paintings import service as paintings
-from ..quotas import check_render_quota, check_storage_quota
+from ..quotas import check_job_quota, check_render_quota, check_storage_quota
 from .ga import (
     decoded_params,
     history,
@@ -139,6 +139,9 @@ def finish(evo, genome, max_size):
         existing = db.get(Job, previous)
         if existing is not None:
             return existing
+    # Before the session is claimed as finished: a 429 leaves it open.
+    check_job_quota(evo.owner_id)
+    check_storage_quota(evo.owner_id)
     space = load_space(evo)
     if genome is None:
         genome = load_ga(evo).best().tolist()

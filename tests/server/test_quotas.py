@@ -213,3 +213,16 @@ def test_gc_deletes_expired_anonymous_owners_and_orphan_blobs(make_app, astronau
                                   "/api/v1/images/{}/segmentations/{}"])
 def test_deletes_of_unknown_ids_are_404(bare_client, path):
     assert_json_error(bare_client.delete(path.format("0" * 32, "1" * 32)), 404, "not_found")
+
+
+def test_a_finish_over_the_job_quota_leaves_the_evolution_open(make_app, astronaut_png):
+    app = make_app(MAX_ACTIVE_JOBS=1, EVOLVE_POPULATION=60)
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)
+    start_painting(client, image["id"], max_size=16)             # the owner's one job
+    evo = client.post("/api/v1/evolutions", json={"image_id": image["id"]}).get_json()
+    _quota_error(client.post(f"/api/v1/evolutions/{evo['id']}/finish"), "too_many_jobs")
+    assert client.get(f"/api/v1/evolutions/{evo['id']}").get_json()["painting_id"] is None
+    rated = client.post(f"/api/v1/evolutions/{evo['id']}/ratings",
+                        json={"candidate_id": evo["candidates"][0]["id"], "score": 0.5})
+    assert rated.status_code == 200
