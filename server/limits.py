@@ -5,7 +5,8 @@ decodes a 25 Mpx photo or rasterises thousands of shapes holds one, and with
 it memory.  So:
 
 * **Decodes** (an upload, and every synchronous endpoint that decodes a
-  stored photo: segmentation, field preview) take one of
+  stored photo or label map: segmentation, field preview, overlay, style
+  maps) take one of
   ``DECODE_CONCURRENCY`` slots per process (default 2), waiting at most
   ``DECODE_WAIT`` seconds (3: a waiting request holds one of the few request
   threads), else 503 ``busy`` with ``Retry-After``.  An upload's bytes are

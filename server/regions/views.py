@@ -197,7 +197,8 @@ def _style_map_png(style, param, shape, **design):
     from painter.imageio import encode_png
     from painter.studio import style_map_preview
 
-    image, lo, hi = style_map_preview(style, param, shape, **design)
+    with decode_slot():
+        image, lo, hi = style_map_preview(style, param, shape, **design)
     return _png(encode_png(image, compress_level=1),
                 headers={"X-Range-Min": f"{float(lo):.7g}", "X-Range-Max": f"{float(hi):.7g}"})
 
@@ -220,7 +221,8 @@ def post_style_map(image_id):
     param = style_param(body["param"])
     max_size = preview_size_field(body)
     seg = owned_segmentation(image, body["segmentation_id"], field="segmentation_id")
-    region_map = load_region_map(get_db(), seg)
+    with decode_slot():
+        region_map = load_region_map(get_db(), seg)
     styles = region_styles(body["styles"], region_map.count, name="styles",
                            preset=preset.name, base_style=base)
     shape = work_shape((image.height, image.width), max_size)
@@ -254,7 +256,8 @@ def get_painting_style_map(painting_id):
     style = Style.from_dict(stored.params)
     if not regions or not design.get("labels_blob_id"):
         return _style_map_png(style, param, shape)
-    region_map = service.stored_region_map(get_db(), design["labels_blob_id"],
-                                           (image.height, image.width))
+    with decode_slot():
+        region_map = service.stored_region_map(get_db(), design["labels_blob_id"],
+                                               (image.height, image.width))
     styles = {int(k): Style.from_dict(v["style"]) for k, v in regions["styles"].items()}
     return _style_map_png(style, param, shape, regions=region_map, region_styles=styles)
