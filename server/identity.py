@@ -20,7 +20,8 @@ from .db import get_db, is_id, new_id
 from .errors import ApiError
 from .models import Owner, Token
 
-__all__ = ["assign_session_owner", "current_owner_id", "ensure_owner", "create_token"]
+__all__ = ["assign_session_owner", "current_owner_id", "ensure_owner", "create_token",
+           "revoke_token"]
 
 _SESSION_KEY = "owner"
 
@@ -96,3 +97,25 @@ def create_token(owner_id):
     db.add(Token(id=new_id(), owner_id=owner_id, token_hash=_hash_token(token)))
     db.commit()
     return token
+
+
+def revoke_token():
+    """Delete the bearer token of the request (committed).
+
+    Raises
+    ------
+    ApiError
+        400 when the request carries no bearer token, 401 for an unknown one.
+    """
+    from sqlalchemy import delete
+
+    token = _bearer_token()
+    if token is None:
+        raise ApiError(400, "invalid_request", "Send the token to revoke as "
+                       "'Authorization: Bearer <token>'.")
+    db = get_db()
+    result = db.execute(delete(Token).where(Token.token_hash == _hash_token(token)))
+    db.commit()
+    if result.rowcount != 1:
+        raise ApiError(401, "unauthorized", "The API token is not valid.",
+                       headers={"WWW-Authenticate": 'Bearer error="invalid_token"'})

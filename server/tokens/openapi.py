@@ -27,4 +27,8 @@ def paths():
             "requestBody": {"required": False, "content": json_content(ref("TokenRequest"))},
             "responses": {**ok("The token (shown only once).", ref("Token"), 201),
                           **errors(400, 413, 415)}}},
+        "/api/v1/tokens/current": {"delete": {
+            "operationId": "revokeToken", "tags": ["identity"],
+            "summary": "Revoke the bearer token this request is sent with.",
+            "responses": {"204": {"description": "Revoked."}, **errors(400)}}},
     }

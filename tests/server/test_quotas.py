@@ -226,3 +226,13 @@ def test_a_finish_over_the_job_quota_leaves_the_evolution_open(make_app, astrona
     rated = client.post(f"/api/v1/evolutions/{evo['id']}/ratings",
                         json={"candidate_id": evo["candidates"][0]["id"], "score": 0.5})
     assert rated.status_code == 200
+
+
+def test_a_token_can_be_revoked(bare_client):
+    token = bare_client.post("/api/v1/tokens").get_json()["token"]
+    auth = {"Authorization": f"Bearer {token}"}
+    assert bare_client.get("/api/v1/paintings", headers=auth).status_code == 200
+    assert bare_client.delete("/api/v1/tokens/current", headers=auth).status_code == 204
+    assert_json_error(bare_client.get("/api/v1/paintings", headers=auth), 401, "unauthorized")
+    assert_json_error(bare_client.delete("/api/v1/tokens/current", headers=auth), 401)
+    assert_json_error(bare_client.delete("/api/v1/tokens/current"), 400, "invalid_request")
