@@ -24,7 +24,7 @@ import logging
 
 from sqlalchemy import delete, func, select, update
 
-from .db import remove_blob_files
+from .db import blob_folder, remove_blob_files
 from .models import (
     ACTIVE_STATUSES,
     Blob,
@@ -231,8 +231,36 @@ def collect_garbage(db, *, retention_days, now=None, dry_run=False):
             freed += _size_of(db, select(Blob.id).where(Blob.id.in_(list(orphans))))
         else:
             freed += _drop_blobs(db, orphans)
-    if expired or orphans:
-        log.info("gc: %d expired owner(s), %d unreferenced blob(s), %d bytes",
-                 len(expired), len(orphans), freed)
-    return {"owners": expired, "orphan_blobs": len(orphans), "bytes_freed": freed,
-            "dry_run": bool(dry_run)}
+    files, file_bytes = _orphan_files(db, now, dry_run)
+    freed += file_bytes
+    if expired or orphans or files:
+        log.info("gc: %d expired owner(s), %d unreferenced blob(s), %d stray file(s), %d bytes",
+                 len(expired), len(orphans), files, freed)
+    return {"owners": expired, "orphan_blobs": len(orphans), "orphan_files": files,
+            "bytes_freed": freed, "dry_run": bool(dry_run)}
+
+
+def _orphan_files(db, now, dry_run):
+    """Files of the blob folder no blob row names (a worker that died between
+    writing an export and committing its row), once ``ORPHAN_GRACE`` old."""
+    import os
+
+    folder = blob_folder()
+    if not os.path.isdir(folder):
+        return 0, 0
+    known = set(db.scalars(select(Blob.path).where(Blob.path.is_not(None))).all())
+    cutoff = (now - ORPHAN_GRACE).timestamp()
+    count = size = 0
+    for root, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(root, name)
+            if os.path.relpath(path, folder) in known:
+                continue
+            stat = os.stat(path)
+            if stat.st_mtime >= cutoff:
+                continue
+            count += 1
+            size += stat.st_size
+            if not dry_run:
+                os.unlink(path)
+    return count, size

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import os
 
 import pytest
 from serverkit import assert_json_error, start_painting, upload, upload_ok
@@ -193,17 +194,23 @@ def test_gc_deletes_expired_anonymous_owners_and_orphan_blobs(make_app, astronau
     report = json.loads(capsys.readouterr().out)
     assert report["owners"] == 0 and report["orphan_blobs"] == 0
 
+    stray = os.path.join(app.instance_path, "blobs", "ab", "stray")  # a file no row names
+    os.makedirs(os.path.dirname(stray), exist_ok=True)
+    with open(stray, "wb") as fh:
+        fh.write(b"x" * 10)
     later = utcnow() + dt.timedelta(days=31)
     with app.app_context():
         from server.db import get_db
 
         dry = collect_garbage(get_db(), retention_days=30, now=later, dry_run=True)
         assert len(dry["owners"]) == 1 and dry["orphan_blobs"] == 1
+        assert dry["orphan_files"] == 1 and os.path.exists(stray)
         assert _count(app, Owner) == 2
         done = collect_garbage(get_db(), retention_days=30, now=later)
     assert done["bytes_freed"] >= len(b"left behind")
     assert _count(app, Owner) == 1 and _count(app, Image) == 1      # the token owner's
     assert orphan.id not in _blob_ids(app)
+    assert done["orphan_files"] == 1 and not os.path.exists(stray)
     assert programmer.get("/api/v1/paintings",
                           headers={"Authorization": f"Bearer {token}"}).status_code == 200
     assert cli.main(["gc", "--instance", app.instance_path, "--retention-days", "0"]) == 2
