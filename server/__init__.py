@@ -17,9 +17,13 @@ storage, never views; no module imports another's private names; the engine
 ``server.models``       database tables
 ``server.db``           the database resource, ids, blobs, the schema upgrade at startup
 ``server.identity``     session owners and API tokens
+``server.csrf``         unsafe cookie requests only from the studio's own origin
 ``server.errors``       the JSON error format and its handlers
 ``server.http``         what every view shares: ownership, errors, timestamps, files
 ``server.validation``   request checks every feature shares
+``server.limits``       bounded work on request threads: decode slots, drawn shapes
+``server.quotas``       per-owner limits on active jobs, renders and storage (429)
+``server.storage``      an owner's storage, deleting resources with their blobs, gc
 ``server.schema``       OpenAPI building blocks
 ``server.openapi``      the OpenAPI 3.1 document, assembled from the features'
 ``server.api``          the ``/api/v1`` blueprint holding the features'
@@ -36,6 +40,7 @@ storage, never views; no module imports another's private names; the engine
 ``server.health``       ``GET /healthz``
 ``server.watchdog``     the thread that runs the job checks
 ``server.embedded``     the in-process Celery worker of ``painterly serve``
+``server.wsgi``         the waitress server of ``painterly serve``, its own errors in JSON
 ``server.cli``          ``painterly serve`` and ``painterly worker``
 ``server.commands``     the ``painterly`` console script
 """
@@ -74,7 +79,7 @@ def create_app(test_config=None, *, instance_path=None):
     flask.Flask
         With ``app.extensions["celery"]`` set.
     """
-    from . import api, config, db, errors, health, pages
+    from . import api, config, csrf, db, errors, health, pages
     from .celery_app import celery_init_app as _celery_init_app
 
     # The worker tasks of every feature, so that a worker of this app knows them.
@@ -95,8 +100,14 @@ def create_app(test_config=None, *, instance_path=None):
     if not app.config.get("SECRET_KEY"):
         app.config["SECRET_KEY"] = config.load_secret_key(app.instance_path)
     app.json.sort_keys = False
+    # "//x" is a 404 like any unknown path, not a 308 HTML redirect to "/x"
+    # (before any route is added: a rule takes the setting when it is bound).
+    app.url_map.merge_slashes = False
+    for rule in app.url_map.iter_rules():          # the static route, added by Flask
+        rule.merge_slashes = False
 
     errors.init_app(app)
+    csrf.init_app(app)
     db.init_app(app)
     _celery_init_app(app)
     app.register_blueprint(pages.bp)
@@ -108,6 +119,8 @@ def create_app(test_config=None, *, instance_path=None):
     def _security_headers(response):
         response.headers.setdefault("X-Content-Type-Options", "nosniff")
         response.headers.setdefault("Referrer-Policy", "same-origin")
+        response.headers.setdefault("Content-Security-Policy", config.PAGE_CSP)
+        response.headers.setdefault("X-Frame-Options", "DENY")
         return response
 
     return app

@@ -13,7 +13,7 @@ import datetime as dt
 import os
 import secrets
 
-__all__ = ["DEFAULTS", "load_secret_key"]
+__all__ = ["DEFAULTS", "PAGE_CSP", "DOWNLOAD_CSP", "load_secret_key"]
 
 MiB = 1024 * 1024
 
@@ -30,19 +30,56 @@ DEFAULTS = {
     "SESSION_COOKIE_HTTPONLY": True,
     "SESSION_COOKIE_SAMESITE": "Lax",
     "PERMANENT_SESSION_LIFETIME": dt.timedelta(days=365),
+    # Origins besides the request's own Host whose pages may send cookie-authenticated
+    # POST/PUT/PATCH/DELETE (server.csrf), e.g. ["https://paint.example.org"].
+    "TRUSTED_ORIGINS": [],
     # Request limits: the whole body, a JSON body, the pixels of an upload.
     "MAX_CONTENT_LENGTH": 32 * MiB,
     "MAX_JSON_LENGTH": 256 * 1024,
+    # Parts of a multipart body (an upload is one, 'file'): Flask's setting.
+    "MAX_FORM_PARTS": 16,
     "MAX_IMAGE_PIXELS": 25_000_000,
+    # Frames of an uploaded TIFF/GIF/WebP/APNG (only the first is painted),
+    # counted with this cap: a file of more is refused after reading cap + 1.
+    "MAX_IMAGE_FRAMES": 100,
+    # Work on request threads (server.limits): concurrent decodes per process and
+    # how long a request waits for one (then 503), drawn shapes per request.
+    "DECODE_CONCURRENCY": 2,
+    "DECODE_WAIT": 3.0,
+    "MAX_SHAPES": 1000,
+    "MAX_SHAPE_POINTS": 100_000,
+    "MAX_SHAPE_AREA": 8,
     # Jobs.
     "DEFAULT_MAX_SIZE": 1024,
+    # Most strokes a painting may have: a layered painting's bound is checked before
+    # it starts (422 too_many_strokes), any other painter's when painted.
+    "MAX_STROKES": 4_000_000,
+    # A painting of more strokes has its SVG / stroke JSON built by a worker (the
+    # download answers 202 until then); results larger than BLOB_INLINE_MAX are
+    # files in BLOB_DIR (default <instance>/blobs; shared storage when scaled out).
+    "EXPORT_INLINE_STROKES": 100_000,
+    "EXPORT_RETRY_AFTER": 2,
+    "BLOB_INLINE_MAX": 16 * MiB,
+    "BLOB_DIR": None,
     "JOB_SOFT_TIME_LIMIT": 600,
     "JOB_TIME_LIMIT": 660,
     "JOB_MAX_ATTEMPTS": 3,
     "JOB_STALE_AFTER": 60,
+    # A job or candidate render queued longer than this is published again by the
+    # watchdog (the broker may have lost its message: a Redis restarted empty).
+    "JOB_REPUBLISH_AFTER": 300,
     "PROGRESS_INTERVAL": 0.1,
     "WATCHDOG_INTERVAL": 10.0,
     "LIST_LIMIT": 100,
+    # Per-owner quotas (server.quotas): 429 with Retry-After beyond them.
+    "MAX_ACTIVE_JOBS": 8,
+    "MAX_ACTIVE_RENDERS": 90,
+    "MAX_STORAGE_BYTES": 512 * MiB,
+    "QUOTA_RETRY_AFTER": 30,
+    "STORAGE_RETRY_AFTER": 3600,
+    # Retention (server.storage, `painterly gc`): owners without an API token
+    # inactive this long are deleted with all they made.
+    "ANONYMOUS_RETENTION_DAYS": 30,
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,
@@ -52,6 +89,16 @@ DEFAULTS = {
     "EVOLVE_POPULATION": 1000,
     "EVOLVE_CACHE_SIZE": 8,
 }
+
+#: The Content-Security-Policy of every answer but downloads: the studio's own
+#: scripts, workers and images (plus the data:/blob: URLs it draws), its own
+#: style sheets and the style attributes its modules set (static/js/dom.js),
+#: never framed, forms posted only to itself.
+PAGE_CSP = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+            "img-src 'self' data: blob:; worker-src 'self' blob:; connect-src 'self'; "
+            "object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'")
+#: ... and of downloads (an SVG opened on its own runs nothing, loads nothing).
+DOWNLOAD_CSP = "default-src 'none'; style-src 'unsafe-inline'; sandbox; frame-ancestors 'none'"
 
 _SECRET_FILE = "secret_key"
 

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 from flask import make_response, request
 
+from .config import DOWNLOAD_CSP
 from .db import ID_RE, get_db, is_id
 from .errors import ApiError
 from .identity import current_owner_id
 
 __all__ = ["ApiError", "ID_RE", "ID_PATTERN", "is_id", "iso", "not_found", "owned",
            "bad_request", "bad_value", "conflict", "queue_unavailable", "blob_response",
-           "IMMUTABLE"]
+           "file_response", "IMMUTABLE"]
 
 #: Resource ids (:func:`server.db.new_id`) as a JSON Schema pattern.
 ID_PATTERN = "^[0-9a-f]{32}$"
@@ -83,7 +84,8 @@ def blob_response(data, media_type, *, etag=None, cache_control=IMMUTABLE, filen
         Usually the blob's SHA-256.
     cache_control : str, optional
     filename : str, optional
-        Sent as ``Content-Disposition: inline``.
+        Sent as ``Content-Disposition: attachment`` (a browser saves it, an
+        ``<img>`` still shows it); every download also gets a sandboxing CSP.
     headers : dict, optional
         Extra headers.
     """
@@ -92,9 +94,21 @@ def blob_response(data, media_type, *, etag=None, cache_control=IMMUTABLE, filen
     response.headers["Cache-Control"] = cache_control
     for key, value in (headers or {}).items():
         response.headers[key] = value
+    response.headers["Content-Security-Policy"] = DOWNLOAD_CSP
     if filename:
-        response.headers["Content-Disposition"] = f'inline; filename="{filename}"'
+        response.headers["Content-Disposition"] = f'attachment; filename="{filename}"'
     if etag is None:
         return response
     response.set_etag(etag)
     return response.make_conditional(request)
+
+
+def file_response(path, media_type, *, etag, filename, cache_control=IMMUTABLE):
+    """Stream a stored file as a download (conditional on ``etag``, as :func:`blob_response`)."""
+    from flask import send_file
+
+    response = send_file(path, mimetype=media_type, as_attachment=True, download_name=filename,
+                         etag=etag, conditional=True, max_age=None)
+    response.headers["Cache-Control"] = cache_control
+    response.headers["Content-Security-Policy"] = DOWNLOAD_CSP
+    return response

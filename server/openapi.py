@@ -59,6 +59,37 @@ def _paths():
     }
 
 
+#: What any operation of a kind may answer besides its own responses.
+_UNSAFE_ERRORS = {
+    "403": "A cookie-authenticated request from another origin (server.csrf): "
+           "cross_site_request.",
+}
+
+
+#: The operations that make jobs or store bytes, under the owner's quotas (server.quotas).
+_QUOTA_OPERATIONS = {"uploadImage", "createPainting", "createSegmentation", "createEvolution",
+                     "rateCandidate", "finishEvolution"}
+_QUOTA_ERROR = ("The owner is at a quota (too_many_jobs, too_many_renders, storage_quota); "
+                "Retry-After says when to try again.")
+
+
+def _add_shared_errors(paths):
+    """Every POST/PUT/PATCH/DELETE may answer 403 ``cross_site_request``, and the
+    operations under quotas 429."""
+    def error(text):
+        return {"description": text, "content": json_content(ref("Error")),
+                "headers": {"Retry-After": {"schema": {"type": "integer"}}}}
+
+    for operations in paths.values():
+        for method, operation in operations.items():
+            if method in ("post", "put", "patch", "delete"):
+                for status, text in _UNSAFE_ERRORS.items():
+                    operation["responses"].setdefault(
+                        status, {"description": text, "content": json_content(ref("Error"))})
+            if operation.get("operationId") in _QUOTA_OPERATIONS:
+                operation["responses"].setdefault("429", error(_QUOTA_ERROR))
+
+
 def openapi_document():
     """Return the OpenAPI 3.1 document as a dict."""
     paths, schemas = {}, dict(_schemas())
@@ -70,6 +101,7 @@ def openapi_document():
             raise RuntimeError(f"{feature.__name__} redefines the schemas {clash}")
         schemas.update(theirs)
     paths.update(_paths())
+    _add_shared_errors(paths)
     return {
         "openapi": "3.1.0",
         "info": {

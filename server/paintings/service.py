@@ -12,9 +12,10 @@ from flask import current_app
 from sqlalchemy import delete, select, update
 
 from ..celery_app import PUBLISH_RETRY, celery_app
-from ..db import get_db, new_id
+from ..db import get_db, new_id, remove_blob_files
 from ..http import queue_unavailable
 from ..models import ACTIVE_STATUSES, Blob, Job, Result, utcnow
+from ..quotas import check_job_quota, check_storage_quota
 from .stored import columns
 from .tasks import PAINT_TASK
 
@@ -24,8 +25,11 @@ log = logging.getLogger(__name__)
 
 
 def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, ordering,
-               lighting, design=None):
+               lighting, design=None, job_id=None):
     """Insert a queued job (committed) and return it; call :func:`submit` next.
+
+    429 (:mod:`server.quotas`) when the owner has its limit of active jobs or
+    of storage.
 
     Parameters
     ----------
@@ -44,10 +48,14 @@ def create_job(owner_id, image_id, *, painter, params, preset, seed, max_size, o
         The checked region styles (layered painter) and field design (any
         painter taking ``field``) of the painting
         (:func:`server.paintings.design.painting_design`).
+    job_id : str, optional
+        The new job's id (default: a fresh one), for a caller that claimed it first.
     """
+    check_job_quota(owner_id)
+    check_storage_quota(owner_id)
     db = get_db()
     now = utcnow()
-    job = Job(id=new_id(), owner_id=owner_id, image_id=image_id, status="queued",
+    job = Job(id=job_id or new_id(), owner_id=owner_id, image_id=image_id, status="queued",
               progress=0.0, created_at=now, queued_at=now, seed=seed, max_size=max_size,
               ordering=ordering, lighting=lighting, design=design,
               **columns(painter, params, preset))
@@ -111,8 +119,11 @@ def delete_job(job_id):
     """Delete a finished job and its result blobs (committed)."""
     db = get_db()
     blob_ids = db.scalars(select(Result.blob_id).where(Result.job_id == job_id)).all()
+    paths = db.scalars(select(Blob.path).where(Blob.id.in_(blob_ids),
+                                               Blob.path.is_not(None))).all()
     db.execute(delete(Result).where(Result.job_id == job_id))
     if blob_ids:
         db.execute(delete(Blob).where(Blob.id.in_(blob_ids)))
     db.execute(delete(Job).where(Job.id == job_id))
     db.commit()
+    remove_blob_files(paths)

@@ -35,6 +35,7 @@ from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
 from ..regions.service import stored_region_map
 from .results import encode_painting, store_results
+from .scheduling import fair_choice
 from .stored import LAYERED, stored_painting
 
 __all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
@@ -271,7 +272,9 @@ def _store_result(job_id, claim, painting, outputs, timings):
 
 
 def run_job(job_id, *, hostname=None):
-    """Run one delivery of a job to its end.
+    """Run one delivery of a job to its end: the fairest queued job
+    (:func:`.scheduling.fair_choice`), which is ``job_id`` unless another owner's
+    turn comes first.
 
     Returns
     -------
@@ -282,9 +285,14 @@ def run_job(job_id, *, hostname=None):
 
     from painter.errors import PainterError, PaintingCancelled
 
-    claim, job = _claim(job_id, hostname)
+    # The message is a token for the fairest queued job (.scheduling).
+    for candidate in fair_choice(job_id):
+        claim, job = _claim(candidate, hostname)
+        if claim is not None or candidate == job_id:
+            break
     if claim is None:
         return job
+    job_id = job.id
     reporter = ProgressReporter(job_id, claim, interval=_config("PROGRESS_INTERVAL"),
                                 soft_limit=_config("JOB_SOFT_TIME_LIMIT"))
     heartbeat = Heartbeat(current_app._get_current_object(), job_id, claim,
@@ -294,6 +302,12 @@ def run_job(job_id, *, hostname=None):
         with heartbeat:
             painting = _paint(job, reporter)
         painted = time.perf_counter()
+        count = 0 if painting.strokes is None else len(painting.strokes)
+        if count > _config("MAX_STROKES"):
+            _finish_failed(job_id, claim, "too_many_strokes",
+                           f"The painting has {count:,} strokes, more than the limit of "
+                           f"{_config('MAX_STROKES'):,}; paint it smaller or coarser.")
+            return Outcome.FAILED
         outputs = encode_painting(painting)
         timings = {str(k): round(float(v), 6) for k, v in painting.timings.items()}
         # The server's own share: decoding + engine, then encoding the PNG and

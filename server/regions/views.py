@@ -9,8 +9,11 @@ from flask import Blueprint, current_app, jsonify, request, url_for
 
 from ..db import get_db, new_id, read_blob
 from ..http import ApiError, bad_request, bad_value, blob_response, iso, owned
+from ..limits import decode_slot
 from ..models import Image, Job, Segmentation, utcnow
 from ..paintings.stored import LAYERED, stored_painting
+from ..quotas import check_storage_quota
+from ..storage import delete_segmentation
 from ..validation import (
     check_fields,
     preset_and_style,
@@ -65,6 +68,7 @@ def _owned_image(image_id):
 @bp.post("/images/<image_id>/segmentations")
 def post_segmentation(image_id):
     image = _owned_image(image_id)
+    check_storage_quota(image.owner_id)
     request_ = segmentation_request(read_json_object())
     if "shapes" in request_:
         region_map = service.from_shapes(request_["shapes"], image)
@@ -127,6 +131,13 @@ def put_segmentation(image_id, seg_id):
     return jsonify(segmentation_resource(seg))
 
 
+@bp.delete("/images/<image_id>/segmentations/<seg_id>")
+def delete_segmentation_view(image_id, seg_id):
+    """Delete the segmentation and its labels (kept while a painting paints with them)."""
+    delete_segmentation(get_db(), owned_segmentation(_owned_image(image_id), seg_id))
+    return "", 204
+
+
 @bp.post("/images/<image_id>/segmentations/<seg_id>/merge")
 def merge_segmentation(image_id, seg_id):
     from painter.regions import RegionError
@@ -167,10 +178,14 @@ def get_segmentation_overlay(image_id, seg_id):
 
     image = _owned_image(image_id)
     seg = owned_segmentation(image, seg_id)
-    region_map = load_region_map(get_db(), seg)
-    rgb = np.clip(np.rint(region_map.colored() * 255), 0, 255).astype(np.uint8)
-    alpha = np.where(region_map.boundaries(), 255, _OVERLAY_ALPHA).astype(np.uint8)
-    png = encode_png(np.dstack([rgb, alpha]), compress_level=1)
+    with decode_slot():
+        region_map = load_region_map(get_db(), seg)
+        # The palette in uint8, then indexed: the same bytes as colored() * 255 without
+        # its float32 image (12 bytes a pixel; 300 MB at 25 Mpx).
+        palette = np.array([r.color for r in region_map.regions], dtype=np.float32)
+        rgb = np.clip(np.rint(palette * 255), 0, 255).astype(np.uint8)[region_map.labels]
+        alpha = np.where(region_map.boundaries(), 255, _OVERLAY_ALPHA).astype(np.uint8)
+        png = encode_png(np.dstack([rgb, alpha]), compress_level=1)
     _, _, sha = read_blob(get_db(), seg.blob_id)
     return _png(png, etag=f"overlay-{sha}", filename=f"segmentation-{seg.id}-overlay.png")
 
@@ -182,7 +197,8 @@ def _style_map_png(style, param, shape, **design):
     from painter.imageio import encode_png
     from painter.studio import style_map_preview
 
-    image, lo, hi = style_map_preview(style, param, shape, **design)
+    with decode_slot():
+        image, lo, hi = style_map_preview(style, param, shape, **design)
     return _png(encode_png(image, compress_level=1),
                 headers={"X-Range-Min": f"{float(lo):.7g}", "X-Range-Max": f"{float(hi):.7g}"})
 
@@ -205,7 +221,8 @@ def post_style_map(image_id):
     param = style_param(body["param"])
     max_size = preview_size_field(body)
     seg = owned_segmentation(image, body["segmentation_id"], field="segmentation_id")
-    region_map = load_region_map(get_db(), seg)
+    with decode_slot():
+        region_map = load_region_map(get_db(), seg)
     styles = region_styles(body["styles"], region_map.count, name="styles",
                            preset=preset.name, base_style=base)
     shape = work_shape((image.height, image.width), max_size)
@@ -239,7 +256,8 @@ def get_painting_style_map(painting_id):
     style = Style.from_dict(stored.params)
     if not regions or not design.get("labels_blob_id"):
         return _style_map_png(style, param, shape)
-    region_map = service.stored_region_map(get_db(), design["labels_blob_id"],
-                                           (image.height, image.width))
+    with decode_slot():
+        region_map = service.stored_region_map(get_db(), design["labels_blob_id"],
+                                               (image.height, image.width))
     styles = {int(k): Style.from_dict(v["style"]) for k, v in regions["styles"].items()}
     return _style_map_png(style, param, shape, regions=region_map, region_styles=styles)
