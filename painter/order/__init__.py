@@ -1,4 +1,4 @@
-"""Stroke ordering within a layer: random, RGB and HSV rules (Kagaya §5.3)."""
+"""Stroke ordering within a layer: random, RGB and HSV rules (Kagaya §5.3), and by salience."""
 
 from .rules import (
     EVALUATION_ORDERS,
@@ -11,6 +11,8 @@ from .rules import (
     order_strokes,
     order_within_layers,
     parse_ordering,
+    salience_order,
+    stroke_salience,
 )
 
-__all__ = ['Ordering', 'OrderingError', 'parse_ordering', 'all_orderings', 'order_strokes', 'order_within_layers', 'METHODS', 'EVALUATION_ORDERS', 'HUE_MODES', 'SV_MODES']
+__all__ = ['Ordering', 'OrderingError', 'parse_ordering', 'all_orderings', 'order_strokes', 'order_within_layers', 'salience_order', 'stroke_salience', 'METHODS', 'EVALUATION_ORDERS', 'HUE_MODES', 'SV_MODES']

@@ -66,6 +66,8 @@ __all__ = [
     "all_orderings",
     "order_strokes",
     "order_within_layers",
+    "salience_order",
+    "stroke_salience",
     "METHODS",
     "EVALUATION_ORDERS",
     "HUE_MODES",
@@ -484,3 +486,54 @@ def order_within_layers(layers, colors, ordering, *, rng):
     keys.append(-lay.astype(np.int64))
     sorted_list = np.lexsort(keys)
     return np.ascontiguousarray(sorted_list[::-1], dtype=np.int64)
+
+
+def stroke_salience(points, offsets, salience):
+    """Mean salience under each stroke's control points (seed 000 §2.2.2).
+
+    Parameters
+    ----------
+    points : (P, 2) float32 ndarray
+        Control points ``(x, y)`` of all strokes (a :class:`StrokeSet`'s).
+    offsets : (N + 1,) int ndarray
+        Stroke ``i`` owns ``points[offsets[i]:offsets[i + 1]]``.
+    salience : (H, W) float ndarray
+        A salience map (:func:`painter.salience.measure_salience`); points
+        are read at the nearest pixel, clamped to the canvas.
+
+    Returns
+    -------
+    (N,) float64 ndarray
+    """
+    salience = np.asarray(salience)
+    if salience.ndim != 2:
+        raise ValueError(f"salience must have shape (H, W), got {salience.shape}")
+    h, w = salience.shape
+    points = np.asarray(points, np.float64).reshape(-1, 2)
+    offsets = np.asarray(offsets, np.int64)
+    if len(points) == 0:
+        return np.zeros(len(offsets) - 1)
+    cols = np.clip(np.rint(points[:, 0]), 0, w - 1).astype(np.int64)
+    rows = np.clip(np.rint(points[:, 1]), 0, h - 1).astype(np.int64)
+    values = salience[rows, cols].astype(np.float64)
+    sums = np.add.reduceat(values, offsets[:-1]) if len(offsets) > 1 else np.zeros(0)
+    return sums / np.diff(offsets)
+
+
+def salience_order(points, offsets, salience):
+    """Drawing order of strokes, least salient first (seed 000 §2.2.2).
+
+    Strokes of non-salient regions are laid down first so that they do not
+    encroach on salient areas painted later.  Ties keep their input order.
+
+    Parameters
+    ----------
+    points, offsets, salience
+        As for :func:`stroke_salience`.
+
+    Returns
+    -------
+    (N,) int64 ndarray
+        Permutation: ``order[0]`` is drawn first.
+    """
+    return np.argsort(stroke_salience(points, offsets, salience), kind="stable")

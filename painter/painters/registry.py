@@ -36,6 +36,8 @@ OPTIONS = {
     "regions": "(H, W) int region labels or a RegionMap that strokes stay inside",
     "field": "a designed EdgeField that strokes follow",
     "style_map": "per-pixel parameters (painter.style.StyleMap), e.g. one style per region",
+    "salience_model": "the salience classifier: a built-in name, a model file or a "
+                      "painter.salience.SalienceModel (painter.salience.load_model)",
 }
 
 

@@ -1,0 +1,80 @@
+"""The rotation-invariant features of operator 3 (seed 000 §2.2.1, eqs 12-13)."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import prange
+
+from ._sampling import RADII, filter_channels, harmonic_kernels
+
+__all__ = ["HARMONICS", "FEATURE_EPS", "ring_features", "feature_size"]
+
+#: Harmonics kept per ring (1..HARMONICS; the d.c. term is dropped, eq. 13).
+HARMONICS = 6
+#: Floor of the normalising power, so that flat neighbourhoods give ~0 features.
+FEATURE_EPS = 0.05
+
+
+def feature_size(harmonics=HARMONICS):
+    """Length of a pixel's feature vector: rings × harmonics."""
+    return len(RADII) * harmonics
+
+
+def ring_features(image, *, harmonics=HARMONICS, eps=FEATURE_EPS):
+    """Per-pixel feature vectors ``f(ω)`` of every ring, concatenated.
+
+    For each ring ``ρ`` the circular signal ``y(θ)`` (RGB) is Fourier
+    transformed over ``θ``; the magnitude of harmonic ``k`` is
+    ``|Y_k| = sqrt(Σ_c |Y_{k,c}|²)`` (the colour channels pooled), which
+    disregards phase and so is invariant to rotation (eq. 12).  The d.c.
+    term is dropped (eq. 13) and the kept magnitudes are normalised to unit
+    power, ``f_k = |Y_k| / sqrt(Σ_j |Y_j|² + eps²)``: invariant to
+    brightness and (above ``eps``) contrast, and near 0 where the
+    neighbourhood is flat.
+
+    Parameters
+    ----------
+    image : (H, W, 3) float32 ndarray
+    harmonics : int, optional
+    eps : float, optional
+
+    Returns
+    -------
+    (H, W, 5 * harmonics) float32 ndarray
+        Ring ``r``'s harmonics at ``[..., r * harmonics : (r + 1) * harmonics]``.
+    """
+    kernels = harmonic_kernels(harmonics)
+    h, w = image.shape[:2]
+    out = np.empty((h, w, len(RADII) * harmonics), np.float32)
+    for r in range(len(RADII)):
+        for k in range(harmonics):
+            re = filter_channels(image, kernels[r, k, 0])
+            im = filter_channels(image, kernels[r, k, 1])
+            _magnitude(re, im, out, r * harmonics + k)
+        _normalise(out, r * harmonics, harmonics, np.float32(eps * eps))
+    return out
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _magnitude(re, im, out, j):
+    h, w = re.shape[:2]
+    for row in prange(h):
+        for col in range(w):
+            s = 0.0
+            for c in range(re.shape[2]):
+                s += re[row, col, c] * re[row, col, c] + im[row, col, c] * im[row, col, c]
+            out[row, col, j] = np.sqrt(s)
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _normalise(out, start, count, eps2):
+    h, w = out.shape[:2]
+    for row in prange(h):
+        for col in range(w):
+            s = eps2
+            for j in range(start, start + count):
+                s += out[row, col, j] * out[row, col, j]
+            inv = 1.0 / np.sqrt(s)
+            for j in range(start, start + count):
+                out[row, col, j] *= inv

@@ -1,0 +1,97 @@
+"""Operator 2 of seed 000 §2.2.1: the visibility of local change (eqs 9-11)."""
+
+from __future__ import annotations
+
+import cv2
+import numba
+import numpy as np
+from numba import prange
+from scipy.special import erf
+
+from ._sampling import ring_offsets
+
+__all__ = ["visibility", "colour_gradient"]
+
+
+def colour_gradient(image):
+    """Magnitude of the RGB derivative, in colour units per pixel.
+
+    ``sqrt(Σ_c (∂I_c/∂x)² + (∂I_c/∂y)²)`` with 3 x 3 Sobel derivatives
+    scaled to per-pixel units; a step of contrast ``c`` gives ``c / 2`` at
+    its edge.
+
+    Parameters
+    ----------
+    image : (H, W, 3) float32 ndarray
+
+    Returns
+    -------
+    (H, W) float32 ndarray
+    """
+    gx = cv2.Sobel(image, cv2.CV_32F, 1, 0, ksize=3, scale=0.125,
+                   borderType=cv2.BORDER_REFLECT_101)
+    gy = cv2.Sobel(image, cv2.CV_32F, 0, 1, ksize=3, scale=0.125,
+                   borderType=cv2.BORDER_REFLECT_101)
+    return np.sqrt((gx * gx + gy * gy).sum(axis=2)).astype(np.float32)
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _ring_max(grad, offsets, out):
+    h, w = grad.shape
+    nr, na = offsets.shape[0], offsets.shape[1]
+    for row in prange(h):
+        for col in range(w):
+            for r in range(nr):
+                best = 0.0
+                for a in range(na):
+                    x = col + offsets[r, a, 0]
+                    y = row + offsets[r, a, 1]
+                    x = min(max(x, 0.0), w - 1.0)
+                    y = min(max(y, 0.0), h - 1.0)
+                    x0 = min(int(x), w - 2) if w > 1 else 0
+                    y0 = min(int(y), h - 2) if h > 1 else 0
+                    fx = x - x0
+                    fy = y - y0
+                    x1 = min(x0 + 1, w - 1)
+                    y1 = min(y0 + 1, h - 1)
+                    v = ((1 - fy) * ((1 - fx) * grad[y0, x0] + fx * grad[y0, x1])
+                         + fy * ((1 - fx) * grad[y1, x0] + fx * grad[y1, x1]))
+                    if v > best:
+                        best = v
+                out[row, col, r] = best
+
+
+def visibility(image, *, jnd, jnd_spread):
+    """Probability that the change around each pixel is visible.
+
+    The differential magnitude of the circular signal (eq. 9) at a sample
+    ``(ρ, θ)`` is the colour change per pixel there: the RGB gradient
+    magnitude (:func:`colour_gradient`) at ``p + ρ (cos θ, sin θ)``, since
+    ``|∂x/∂ρ|² + |∂x/(ρ ∂θ)|² = |∇I|²``.  It is visible with probability
+    ``φ = erf((d - τ) / σ)`` (eq. 10), clipped to [0, 1], with ``τ`` the
+    just noticeable difference and ``σ`` its spread; ``P_visible`` is the
+    mean over the 5 rings of the largest ``φ`` on each ring (eq. 11,
+    divided by the ring count so it is a probability): a change that only
+    grazes the outer ring counts for a fifth.
+
+    The JND is modelled as one radius ``τ`` in RGB for every colour (the
+    calibration of [25] is not in the source).
+
+    Parameters
+    ----------
+    image : (H, W, 3) float32 ndarray
+    jnd : float
+        ``τ``, in RGB units (0..1) per pixel.
+    jnd_spread : float
+        ``σ`` > 0.
+
+    Returns
+    -------
+    (H, W) float32 ndarray in [0, 1]
+    """
+    grad = colour_gradient(image)
+    h, w = grad.shape
+    out = np.empty((h, w, ring_offsets().shape[0]), np.float32)
+    _ring_max(grad, ring_offsets().astype(np.float32), out)
+    phi = erf((out - jnd) / jnd_spread)
+    return np.clip(phi, 0.0, 1.0).mean(axis=2).astype(np.float32)
