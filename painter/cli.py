@@ -1,8 +1,14 @@
-"""Command line of the painting engine: ``painterly paint``, ``painters`` and ``presets``.
+"""Command line of the painting engine: ``painterly paint``, ``painters``, ``presets``,
+``salience`` and ``train-salience``.
 
 ``painterly paint --painter NAME`` paints with any registered painter
 (:mod:`painter.painters.registry`; ``layered`` by default), its parameters
-given by ``--preset``, ``--params FILE.json`` and ``--set KEY=VALUE``.
+given by ``--preset``, ``--params FILE.json`` and ``--set KEY=VALUE``.  With
+``--painter salience``, ``--generations N`` runs the genetic search of
+:mod:`painter.painters.salience.evolve` instead of one pass.
+``painterly salience`` writes a photo's salience map (and its classes);
+``painterly train-salience`` trains a salience model from photos and label
+masks (:data:`MASK_HELP`).
 
 Every failure the user can cause (a missing or bad file, an unknown preset, a
 bad value) prints one line on stderr and exits with status 2.
@@ -18,6 +24,11 @@ import time
 __all__ = ["main", "build_parser"]
 
 EXIT_USAGE = 2
+
+#: The label-mask convention of ``train-salience``.
+MASK_HELP = ("one label PNG per image, of its size, single-channel 8-bit: 0 = unlabelled "
+             "(ignored), 1 = not salient, 2 = the first class of --classes, 3 = the second, "
+             "and so on")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -49,7 +60,46 @@ def build_parser(prog="painterly"):
     p.add_argument("--svg", default=None, metavar="F", help="also write the strokes as SVG")
     p.add_argument("--strokes", default=None, metavar="F", help="also write the stroke JSON")
     p.add_argument("--no-lighting", action="store_true", help="skip the lighting post-process")
+    p.add_argument("--salience-model", default=None, metavar="NAME_OR_FILE",
+                   help="salience painter: the salience model (built-in name or .npz file; "
+                        "default: the built-in 'default')")
+    p.add_argument("--generations", type=int, default=None, metavar="N",
+                   help="salience painter: run the genetic search for at most N generations "
+                        "(default: one pass)")
+    p.add_argument("--population", type=int, default=50, metavar="P",
+                   help="salience painter with --generations: paintings per generation "
+                        "(default 50, at least 4)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    s = sub.add_parser("salience", help="write the salience map of a photo",
+                       description="Measure the salience of a photo (rarity x visibility x "
+                                   "feature class) and write it as a grey PNG.")
+    s.add_argument("input", help="photo")
+    s.add_argument("-o", "--output", required=True, help="salience map (grey PNG)")
+    s.add_argument("--classes", default=None, metavar="F",
+                   help="also write the feature classes as a colour PNG (edge red, ridge "
+                        "green, corner blue, ..., not salient black; brightness = salience)")
+    s.add_argument("--model", default="default", metavar="NAME_OR_FILE",
+                   help="salience model: built-in name or .npz / .json file (default: default)")
+    s.add_argument("--jnd", type=float, default=None, help="just noticeable difference τ")
+    s.add_argument("--jnd-spread", type=float, default=None, help="its spread σ")
+    s.add_argument("--max-size", type=int, default=None, metavar="PX",
+                   help="shrink the photo so its longest side is at most PX")
+    s.add_argument("--stretch", action="store_true",
+                   help="scale the map so its largest value is white")
+    t = sub.add_parser("train-salience", help="train a salience model from labelled photos",
+                       description="Train a salience model. Masks: " + MASK_HELP + ".")
+    t.add_argument("images", nargs="+", metavar="IMAGE", help="training photos")
+    t.add_argument("--masks", nargs="+", required=True, metavar="MASK",
+                   help="label masks, one per image in the same order: " + MASK_HELP)
+    t.add_argument("-o", "--output", required=True, help="model file to write (.npz)")
+    t.add_argument("--classes", default="edge,ridge,corner",
+                   help="comma-separated class names for mask values 2, 3, ... "
+                        "(default edge,ridge,corner)")
+    t.add_argument("--name", default=None, help="model name (default: the output's stem)")
+    t.add_argument("--clusters", type=int, default=8, help="cluster centres per class")
+    t.add_argument("--samples", type=int, default=3000,
+                   help="examples per class and image")
+    t.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     sub.add_parser("presets", help="list the presets of every painter")
     q = sub.add_parser("painters", help="list the painters and their parameters")
     q.add_argument("--json", action="store_true", help="as JSON (what GET /api/v1/painters gives)")
@@ -120,34 +170,64 @@ class _Bar:
 
 
 def _paint(args):
-    from . import imageio
-    from .errors import PainterError
     from .painters.registry import get_painter
     from .rng import check_seed
 
     spec = get_painter(args.painter)
     params = _params_from_args(args, spec)
     t0 = time.perf_counter()
-    try:
-        image = imageio.load_image(args.input)
-    except PainterError as exc:
-        raise _UsageError(f"{args.input}: {exc}") from None
-    if args.max_size is not None:
-        if args.max_size < 1:
-            raise _UsageError(f"--max-size must be a positive integer, got {args.max_size}")
-        image = imageio.resize_to_max(image, args.max_size)
+    image = _load_photo(args.input, args.max_size)
     check_seed(args.seed, name="--seed")
+    if args.generations is not None and spec.name != "salience":
+        raise _UsageError(f"--generations is for the salience painter, not {spec.name!r}")
+    if args.generations is None and args.population != 50:
+        raise _UsageError("--population needs --generations")
+    if args.salience_model is not None and "salience_model" not in spec.options:
+        raise _UsageError(f"painter {spec.name!r} does not take --salience-model")
     bar = _Bar(not args.quiet and sys.stderr.isatty())
     try:
-        options = {"ordering": args.ordering, "lighting": not args.no_lighting}
-        asked = {"ordering": args.ordering != "random", "lighting": args.no_lighting}
-        for name, flag in (("ordering", "--ordering"), ("lighting", "--no-lighting")):
-            if asked[name] and name not in spec.options:
-                raise _UsageError(f"painter {spec.name!r} does not take {flag}")
-        result = spec.paint(image, params, seed=args.seed, progress=bar,
-                            **{k: v for k, v in options.items() if k in spec.options})
+        if args.generations is not None:
+            result = _evolve(args, image, params, bar)
+        else:
+            result = _paint_once(args, spec, image, params, bar)
     finally:
         bar.close()
+    return _write_painting(args, spec, result, t0)
+
+
+def _evolve(args, image, params, bar):
+    from .painters.salience import evolve
+
+    if args.generations < 1:
+        raise _UsageError(f"--generations must be at least 1, got {args.generations}")
+    if args.population < 4:
+        raise _UsageError(f"--population must be at least 4, got {args.population}")
+
+    def report(state):
+        if not args.quiet and not sys.stderr.isatty():
+            s = state.history[-1]
+            print(f"generation {s.generation}: best {s.best:.5f}, mean {s.mean:.5f}",
+                  file=sys.stderr)
+
+    return evolve(image, params, generations=args.generations, population=args.population,
+                  seed=args.seed, model=args.salience_model or "default",
+                  lighting=not args.no_lighting, progress=bar,
+                  on_generation=report).painting
+
+
+def _paint_once(args, spec, image, params, bar):
+    options = {"ordering": args.ordering, "lighting": not args.no_lighting}
+    asked = {"ordering": args.ordering != "random", "lighting": args.no_lighting}
+    for name, flag in (("ordering", "--ordering"), ("lighting", "--no-lighting")):
+        if asked[name] and name not in spec.options:
+            raise _UsageError(f"painter {spec.name!r} does not take {flag}")
+    if args.salience_model is not None:
+        options["salience_model"] = args.salience_model
+    return spec.paint(image, params, seed=args.seed, progress=bar,
+                      **{k: v for k, v in options.items() if k in spec.options})
+
+
+def _write_painting(args, spec, result, t0):
     outputs = [(args.output, result.to_png())]
     if args.svg:
         outputs.append((args.svg, result.to_svg().encode("utf-8")))
@@ -165,6 +245,106 @@ def _paint(args):
         print(f"painted {w}x{h} with {spec.name}, {n} strokes in "
               f"{result.timings['total']:.2f} s (process {time.perf_counter() - t0:.2f} s) "
               f"-> {args.output}", file=sys.stderr)
+    return 0
+
+
+def _load_photo(path, max_size=None):
+    from . import imageio
+    from .errors import PainterError
+
+    try:
+        image = imageio.load_image(path)
+    except PainterError as exc:
+        raise _UsageError(f"{path}: {exc}") from None
+    if max_size is not None:
+        if max_size < 1:
+            raise _UsageError(f"--max-size must be a positive integer, got {max_size}")
+        image = imageio.resize_to_max(image, max_size)
+    return image
+
+
+def _write(path, data):
+    try:
+        with open(path, "wb") as fh:
+            fh.write(data)
+    except OSError as exc:
+        raise _UsageError(f"cannot write {path!r}: {exc.strerror}") from None
+
+
+def _salience(args):
+    import numpy as np
+
+    from .imageio import encode_png
+    from .salience import JND, JND_SPREAD, class_image, load_model, measure_salience
+
+    model = load_model(args.model)
+    image = _load_photo(args.input, args.max_size)
+    t0 = time.perf_counter()
+    result = measure_salience(image, model=model,
+                              jnd=JND if args.jnd is None else args.jnd,
+                              jnd_spread=JND_SPREAD if args.jnd_spread is None
+                              else args.jnd_spread)
+    sal = result.salience
+    if args.stretch:
+        sal = sal / max(float(sal.max()), 1e-6)
+    _write(args.output, encode_png(np.repeat(sal[..., None], 3, axis=2)))
+    if args.classes:
+        _write(args.classes, encode_png(class_image(result)))
+    h, w = sal.shape
+    print(f"salience of {w}x{h} with model {result.model!r} "
+          f"({', '.join(result.class_names)}) in {time.perf_counter() - t0:.2f} s, "
+          f"mean {float(result.salience.mean()):.3f} -> {args.output}", file=sys.stderr)
+    return 0
+
+
+def _read_mask(path):
+    import numpy as np
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            im.load()
+            mode = im.mode
+            arr = np.asarray(im)
+    except (OSError, ValueError) as exc:
+        raise _UsageError(f"cannot read mask {path!r}: {exc}") from None
+    if arr.ndim == 3:
+        if arr.shape[2] == 4:
+            arr = arr[..., :3]
+        if not (np.all(arr[..., 0] == arr[..., 1]) and np.all(arr[..., 0] == arr[..., 2])):
+            raise _UsageError(f"mask {path!r} must be a single-channel label image (mode "
+                              f"{mode}); {MASK_HELP}")
+        arr = arr[..., 0]
+    return arr.astype(np.int32)
+
+
+def _train_salience(args):
+    import os
+
+    from .rng import check_seed
+    from .salience import SalienceError, train_model
+
+    check_seed(args.seed, name="--seed")
+    if len(args.masks) != len(args.images):
+        raise _UsageError(f"--masks needs one mask per image: {len(args.images)} images, "
+                          f"{len(args.masks)} masks")
+    classes = tuple(c.strip() for c in args.classes.split(",") if c.strip())
+    if not classes:
+        raise _UsageError(f"--classes needs at least one name, got {args.classes!r}")
+    images = [_load_photo(p) for p in args.images]
+    masks = [_read_mask(p) for p in args.masks]
+    for img_path, mask_path, img, mask in zip(args.images, args.masks, images, masks):
+        if mask.shape != img.shape[:2]:
+            raise _UsageError(f"mask {mask_path!r} is {mask.shape[1]}x{mask.shape[0]}, but "
+                              f"image {img_path!r} is {img.shape[1]}x{img.shape[0]}")
+    name = args.name or os.path.splitext(os.path.basename(args.output))[0]
+    try:
+        model = train_model(images, masks, classes=classes, name=name,
+                            clusters=args.clusters, samples=args.samples, seed=args.seed)
+    except SalienceError as exc:
+        raise _UsageError(str(exc)) from None
+    _write(args.output, model.to_bytes())
+    print(f"trained {model!r} on {len(images)} images -> {args.output}", file=sys.stderr)
     return 0
 
 
@@ -209,6 +389,10 @@ def main(argv=None):
             return _paint(args)
         if args.command == "painters":
             return _painters(args)
+        if args.command == "salience":
+            return _salience(args)
+        if args.command == "train-salience":
+            return _train_salience(args)
         return _presets()
     except (PainterError, _UsageError) as exc:
         print(f"painterly: error: {exc}", file=sys.stderr)
