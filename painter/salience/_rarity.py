@@ -57,16 +57,21 @@ def rarity(image, *, rng, samples=MODEL_SAMPLES):
     mean_p = patches.mean(axis=0)
     centred = patches - mean_p
     cov_p = centred.T @ centred / max(1, len(idx) - 1)                        # (243, 243)
-    cov_x = m @ cov_p @ m.T
-    vals, vecs = np.linalg.eigh(cov_x)
+    # The signals' covariance M C M^T has rank <= 243: with C + εI = L L^T, its
+    # eigenvalues are those of L^T (M^T M) L and its eigenvectors u_k = M L v_k / s_k,
+    # so the projection of a window on u_k has the weights M^T M L v_k / s_k.
+    gram = m.T @ m
+    scale = max(float(np.trace(cov_p)) / len(cov_p), 1e-12)
+    chol = np.linalg.cholesky(cov_p + 1e-9 * scale * np.eye(len(cov_p)))
+    vals, vecs = np.linalg.eigh(chol.T @ gram @ chol)
     vals, vecs = vals[::-1], vecs[:, ::-1]
     total = float(vals.clip(min=0).sum())
-    if total <= 1e-12:                                  # a flat image: nothing is rare
+    if total <= 1e-12 or float(np.trace(cov_p)) <= 1e-12:   # flat: nothing is rare
         return np.zeros((h, w), np.float32), np.zeros((h, w), np.float32)
     keep = int(np.searchsorted(np.cumsum(vals.clip(min=0)) / total, EXPLAINED) + 1)
     keep = max(1, min(keep, MAX_COMPONENTS))
     lam = np.maximum(vals[:keep], 1e-3 * vals[0])
-    weights = (m.T @ vecs[:, :keep])                                          # (243, k)
+    weights = gram @ chol @ vecs[:, :keep] / np.sqrt(np.maximum(vals[:keep], 1e-300))
     offsets = mean_p @ weights                                                # (k,)
     size = 2 * WINDOW + 1
     kernels = weights.T.reshape(keep, size, size, 3).astype(np.float32)
