@@ -73,6 +73,7 @@ def main(argv=None):
     t1 = time.perf_counter()
     ga = SalienceGA(analysis, params, population=args.population,
                     generations=args.generations, window=10 ** 6, seed=0)
+    ga.step()                                          # the first population
     t2 = time.perf_counter()
     gens = []
     for _ in range(args.generations):

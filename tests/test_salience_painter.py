@@ -198,6 +198,7 @@ def test_mutation_renews_strokes_in_about_four_percent(coffee_analysis):
 # ------------------------------------------------------------ the search
 def test_elites_keep_their_fitness(coffee_analysis):
     ga = SalienceGA(coffee_analysis, SMALL, population=10, generations=3, seed=1)
+    ga.step()                                 # the first population
     before = ga.state
     ga.step()
     after = ga.state
@@ -225,6 +226,9 @@ def test_resume_gives_the_same_result(coffee_analysis):
     whole.run()
     first = SalienceGA(coffee_analysis, SMALL, population=6, generations=3, seed=9,
                        window=100)
+    unscored = GAState.from_bytes(first.state.to_bytes())
+    assert unscored.fitness is None and unscored.best is None
+    first.step()
     first.step()
     data = first.state.to_bytes()
     assert GAState.from_bytes(data).to_bytes() == data
@@ -271,8 +275,8 @@ def test_convergence_and_cancel(coffee_analysis):
     ga = SalienceGA(coffee_analysis, SMALL, population=4, generations=5, seed=0)
     with pytest.raises(PaintingCancelled):
         ga.run(progress=cancel)
-    assert seen[0].startswith("generation 1: best ")
-    assert ga.state.generation == 1           # the last finished generation is kept
+    assert seen[0].startswith("generation 0: best ")
+    assert ga.state.generation == 0 and ga.state.fitness is not None   # kept
 
 
 @pytest.mark.parametrize("kwargs, match", [

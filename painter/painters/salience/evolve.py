@@ -225,12 +225,14 @@ class GAState:
     generation : int
         The generation of :attr:`population` (0 = the first one).
     population : list of Genome
-    fitness : (P,) float64 ndarray
-        Fitness of :attr:`population`.
+    fitness : (P,) float64 ndarray or None
+        Fitness of :attr:`population`; None before the first population is
+        evaluated.
     history : list of GenerationStats
         One entry per generation so far.
-    best : Genome
-        The fittest painting seen so far, and :attr:`best_fitness`.
+    best : Genome or None
+        The fittest painting seen so far (None before any evaluation), and
+        :attr:`best_fitness`.
     best_fitness : float
     rng_state : dict
         The state of the search's random generator (``PCG64``), as JSON.
@@ -262,11 +264,15 @@ class GAState:
                 "params": self.params, "settings": self.settings, "stopped": self.stopped}
         sizes = np.array([len(g) for g in self.population], np.int64)
         pop = Genome.concatenate(self.population)
+        best = self.best if self.best is not None else Genome(np.zeros((0, 2)), np.zeros(0))
+        meta["scored"] = self.fitness is not None
+        meta["best_fitness"] = None if self.best is None else self.best_fitness
+        fitness = np.zeros(0) if self.fitness is None else self.fitness
         buf = io.BytesIO()
         np.savez_compressed(buf, meta=np.frombuffer(json.dumps(meta).encode("utf-8"), np.uint8),
                             sizes=sizes, seeds=pop.seeds, keys=pop.keys,
-                            fitness=np.asarray(self.fitness, np.float64),
-                            best_seeds=self.best.seeds, best_keys=self.best.keys)
+                            fitness=np.asarray(fitness, np.float64),
+                            best_seeds=best.seeds, best_keys=best.keys)
         return buf.getvalue()
 
     @classmethod
@@ -285,10 +291,14 @@ class GAState:
             raise SalienceError("not a salience GA state (format or version)", field="state")
         bounds = np.concatenate([[0], np.cumsum(sizes)])
         population = [Genome(seeds[a:b], keys[a:b]) for a, b in zip(bounds[:-1], bounds[1:])]
+        scored = bool(meta.get("scored", True))
+        has_best = meta.get("best_fitness") is not None
         return cls(generation=int(meta["generation"]), population=population,
-                   fitness=np.asarray(fitness, np.float64),
-                   history=[GenerationStats(**s) for s in meta["history"]], best=best,
-                   best_fitness=float(meta["best_fitness"]), rng_state=meta["rng_state"],
+                   fitness=np.asarray(fitness, np.float64) if scored else None,
+                   history=[GenerationStats(**s) for s in meta["history"]],
+                   best=best if has_best else None,
+                   best_fitness=float(meta["best_fitness"]) if has_best else -math.inf,
+                   rng_state=meta["rng_state"],
                    params=meta["params"], settings=meta["settings"], stopped=meta["stopped"])
 
 
@@ -362,9 +372,10 @@ class SalienceGA:
         rng = np.random.default_rng(self.seed)
         pop = [random_genome(analysis, self.params, rng=rng)
                for _ in range(self.population_size)]
-        fit, edges = self._score(pop)
-        self._edges = edges
-        self.state = self._new_state(0, pop, fit, [], None, -np.inf, rng)
+        self.state = GAState(generation=0, population=pop, fitness=None, history=[],
+                             best=None, best_fitness=-math.inf,
+                             rng_state=rng.bit_generator.state,
+                             params=self.params.to_dict(), settings=self._settings())
 
     # ------------------------------------------------------------ resume
     @classmethod
@@ -400,23 +411,35 @@ class SalienceGA:
         fit = np.array([float(f) for f, _ in results], np.float64)
         return fit, [np.asarray(e, np.float32) for _, e in results]
 
-    def _new_state(self, generation, pop, fit, history, best, best_fitness, rng):
+    def _settings(self):
+        return {"population": self.population_size, "generations": self.generations,
+                "window": self.window, "tolerance": self.tolerance,
+                "dilations": self.dilations, "mutation": self.mutation,
+                "seed": self.seed, "shape": list(self.analysis.shape)}
+
+    def _new_state(self, generation, pop, fit, history, best, best_fitness, rng_state):
         stats = GenerationStats(generation, float(fit.max()), float(fit.mean()),
                                 float(fit.min()))
         i = int(np.argmax(fit))
         if best is None or fit[i] > best_fitness:
             best, best_fitness = pop[i], float(fit[i])
-        settings = {"population": self.population_size, "generations": self.generations,
-                    "window": self.window, "tolerance": self.tolerance,
-                    "dilations": self.dilations, "mutation": self.mutation,
-                    "seed": self.seed, "shape": list(self.analysis.shape)}
         return GAState(generation=generation, population=list(pop), fitness=fit,
                        history=list(history) + [stats], best=best, best_fitness=best_fitness,
-                       rng_state=rng.bit_generator.state, params=self.params.to_dict(),
-                       settings=settings)
+                       rng_state=rng_state, params=self.params.to_dict(),
+                       settings=self._settings())
+
+    def _score_first(self):
+        """Evaluate a population that has not been (the first one)."""
+        st = self.state
+        fit, self._edges = self._score(st.population)
+        self.state = self._new_state(st.generation, st.population, fit, st.history, st.best,
+                                     st.best_fitness, st.rng_state)
+        return self.state.history[-1]
 
     def _stop_reason(self):
         st = self.state
+        if st.fitness is None:
+            return None
         if st.generation >= self.generations:
             return "generations"
         hist = st.history
@@ -434,13 +457,15 @@ class SalienceGA:
         return self._stop_reason() is not None
 
     def step(self):
-        """Breed, mutate and evaluate the next generation.
+        """Evaluate the first population, or breed, mutate and evaluate the next.
 
         Returns
         -------
         GenerationStats
-            Of the new generation (the state is updated).
+            Of the generation just evaluated (the state is updated).
         """
+        if self.state.fitness is None:
+            return self._score_first()
         st = self.state
         rng = np.random.default_rng()
         rng.bit_generator.state = st.rng_state
@@ -473,7 +498,7 @@ class SalienceGA:
         fit = np.concatenate([st.fitness[elite], child_fit])
         self._edges = [self._edges[k] for k in elite] + child_edges
         self.state = self._new_state(st.generation + 1, pop, fit, st.history, st.best,
-                                     st.best_fitness, rng)
+                                     st.best_fitness, rng.bit_generator.state)
         return self.state.history[-1]
 
     def run(self, *, progress=None, on_generation=None):
@@ -493,10 +518,8 @@ class SalienceGA:
         -------
         GAState
         """
-        report = Progress(progress, self.generations)
-        report.done = self.state.generation
-        if on_generation is not None and self.state.generation == 0 and self._edges is not None:
-            on_generation(self.state)
+        report = Progress(progress, self.generations + 1)
+        report.done = self.state.generation + (self.state.fitness is not None)
         while True:
             reason = self._stop_reason()
             if reason is not None:
@@ -510,6 +533,8 @@ class SalienceGA:
 
     def best_painting(self, *, lighting=True):
         """The :class:`~painter.painters.result.Painting` of the fittest genome so far."""
+        if self.state.best is None:
+            self._score_first()
         return render_genome(self.analysis, self.params, self.state.best, seed=self.seed,
                              lighting=lighting)
 
