@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numba
 import numpy as np
 from numba import prange
@@ -46,35 +47,29 @@ def ring_features(image, *, harmonics=HARMONICS, eps=FEATURE_EPS):
     """
     kernels = harmonic_kernels(harmonics)
     h, w = image.shape[:2]
-    out = np.empty((h, w, len(RADII) * harmonics), np.float32)
+    channels = [np.ascontiguousarray(image[..., c], np.float32) for c in range(3)]
+    planes = np.zeros((len(RADII) * harmonics, h, w), np.float32)
     for r in range(len(RADII)):
         for k in range(harmonics):
-            re = filter_channels(image, kernels[r, k, 0])
-            im = filter_channels(image, kernels[r, k, 1])
-            _magnitude(re, im, out, r * harmonics + k)
-        _normalise(out, r * harmonics, harmonics, np.float32(eps * eps))
+            acc = planes[r * harmonics + k]         # Σ_c Re² + Im², then its root
+            for chan in channels:
+                cv2.accumulateSquare(filter_channels(chan, kernels[r, k, 0]), acc)
+                cv2.accumulateSquare(filter_channels(chan, kernels[r, k, 1]), acc)
+            cv2.sqrt(acc, acc)
+    out = np.empty((h, w, len(RADII) * harmonics), np.float32)
+    _normalise(planes, harmonics, np.float32(eps * eps), out)
     return out
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _magnitude(re, im, out, j):
-    h, w = re.shape[:2]
+def _normalise(planes, count, eps2, out):
+    n, h, w = planes.shape
     for row in prange(h):
         for col in range(w):
-            s = 0.0
-            for c in range(re.shape[2]):
-                s += re[row, col, c] * re[row, col, c] + im[row, col, c] * im[row, col, c]
-            out[row, col, j] = np.sqrt(s)
-
-
-@numba.njit(cache=True, nogil=True, parallel=True)
-def _normalise(out, start, count, eps2):
-    h, w = out.shape[:2]
-    for row in prange(h):
-        for col in range(w):
-            s = eps2
-            for j in range(start, start + count):
-                s += out[row, col, j] * out[row, col, j]
-            inv = 1.0 / np.sqrt(s)
-            for j in range(start, start + count):
-                out[row, col, j] *= inv
+            for start in range(0, n, count):
+                s = eps2
+                for j in range(start, start + count):
+                    s += planes[j, row, col] * planes[j, row, col]
+                inv = 1.0 / np.sqrt(s)
+                for j in range(start, start + count):
+                    out[row, col, j] = planes[j, row, col] * inv

@@ -142,8 +142,12 @@ class SalienceModel:
         """
         shape = features.shape[:-1]
         f = np.ascontiguousarray(features, np.float32).reshape(-1, features.shape[-1])
+        c = self.centres
+        # |f - c|² = |f|² - 2 f·c + |c|², the cross term by one matrix product
+        cross = f @ c.T
         out = np.empty((len(f), len(self.classes) + 1), np.float32)
-        _vote(f, self.centres, self.labels, np.float32(0.5 / self.bandwidth ** 2), out)
+        _vote(f, cross, np.einsum("cd,cd->c", c, c), self.labels,
+              np.float32(0.5 / self.bandwidth ** 2), out)
         return out.reshape(shape + (len(self.classes) + 1,))
 
     # ------------------------------------------------------------ serialisation
@@ -260,25 +264,28 @@ def load_model(model="default"):
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _vote(f, centres, labels, inv2h2, out):
+def _vote(f, cross, c2, labels, inv2h2, out):
     n, d = f.shape
     k_all = out.shape[1]
-    for i in prange(n):
-        best = np.full(k_all, np.inf)
-        for c in range(centres.shape[0]):
-            s = 0.0
+    chunk = 4096
+    for part in prange((n + chunk - 1) // chunk):
+        best = np.empty(k_all)
+        for i in range(part * chunk, min(n, (part + 1) * chunk)):
+            f2 = 0.0
             for j in range(d):
-                t = f[i, j] - centres[c, j]
-                s += t * t
-            if s < best[labels[c]]:
-                best[labels[c]] = s
-        low = best.min()
-        total = 0.0
-        for k in range(k_all):
-            best[k] = np.exp(-(best[k] - low) * inv2h2)
-            total += best[k]
-        for k in range(k_all):
-            out[i, k] = best[k] / total
+                f2 += f[i, j] * f[i, j]
+            best[:] = np.inf
+            for c in range(cross.shape[1]):
+                s = max(f2 - 2.0 * cross[i, c] + c2[c], 0.0)
+                if s < best[labels[c]]:
+                    best[labels[c]] = s
+            low = best.min()
+            total = 0.0
+            for k in range(k_all):
+                best[k] = np.exp(-(best[k] - low) * inv2h2)
+                total += best[k]
+            for k in range(k_all):
+                out[i, k] = best[k] / total
 
 
 def _kmeans(x, k, rng, iterations=25):

@@ -8,7 +8,7 @@ import numpy as np
 from numba import prange
 from scipy.special import erf
 
-from ._sampling import ring_offsets
+from ._sampling import WINDOW, ring_offsets
 
 __all__ = ["visibility", "colour_gradient"]
 
@@ -36,26 +36,24 @@ def colour_gradient(image):
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _ring_max(grad, offsets, out):
-    h, w = grad.shape
-    nr, na = offsets.shape[0], offsets.shape[1]
+def _ring_max(pad, ix, iy, fx, fy, out):
+    # pad: the gradient with a reflected border of WINDOW px; every sample of
+    # ring r, angle a sits at integer offset (ix, iy) + fraction (fx, fy),
+    # the same for every pixel.
+    h, w, nr = out.shape
+    na = ix.shape[1]
     for row in prange(h):
         for col in range(w):
             for r in range(nr):
                 best = 0.0
                 for a in range(na):
-                    x = col + offsets[r, a, 0]
-                    y = row + offsets[r, a, 1]
-                    x = min(max(x, 0.0), w - 1.0)
-                    y = min(max(y, 0.0), h - 1.0)
-                    x0 = min(int(x), w - 2) if w > 1 else 0
-                    y0 = min(int(y), h - 2) if h > 1 else 0
-                    fx = x - x0
-                    fy = y - y0
-                    x1 = min(x0 + 1, w - 1)
-                    y1 = min(y0 + 1, h - 1)
-                    v = ((1 - fy) * ((1 - fx) * grad[y0, x0] + fx * grad[y0, x1])
-                         + fy * ((1 - fx) * grad[y1, x0] + fx * grad[y1, x1]))
+                    y = row + iy[r, a]
+                    x = col + ix[r, a]
+                    gx = fx[r, a]
+                    gy = fy[r, a]
+                    top = pad[y, x] + gx * (pad[y, x + 1] - pad[y, x])
+                    bot = pad[y + 1, x] + gx * (pad[y + 1, x + 1] - pad[y + 1, x])
+                    v = top + gy * (bot - top)
                     if v > best:
                         best = v
                 out[row, col, r] = best
@@ -91,7 +89,13 @@ def visibility(image, *, jnd, jnd_spread):
     """
     grad = colour_gradient(image)
     h, w = grad.shape
-    out = np.empty((h, w, ring_offsets().shape[0]), np.float32)
-    _ring_max(grad, ring_offsets().astype(np.float32), out)
+    off = ring_offsets()
+    base = np.floor(off)
+    frac = (off - base).astype(np.float32)
+    ix = (base[..., 0] + WINDOW).astype(np.int64)
+    iy = (base[..., 1] + WINDOW).astype(np.int64)
+    pad = cv2.copyMakeBorder(grad, WINDOW, WINDOW, WINDOW, WINDOW, cv2.BORDER_REFLECT_101)
+    out = np.empty((h, w, off.shape[0]), np.float32)
+    _ring_max(pad, ix, iy, frac[..., 0], frac[..., 1], out)
     phi = erf((out - jnd) / jnd_spread)
     return np.clip(phi, 0.0, 1.0).mean(axis=2).astype(np.float32)

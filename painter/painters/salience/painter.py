@@ -435,7 +435,8 @@ def grow_strokes(analysis, params, genome):
     s = analysis.scale
     if n:
         _grow(genome.seeds, genome.keys, analysis.tangent, analysis.smooth,
-              analysis.salience.salience, float(params.min_hop * s), float(params.max_hop * s),
+              analysis.salience.salience, float(min(params.min_hop, params.max_hop) * s),
+              float(max(params.min_hop, params.max_hop) * s),
               m, math.radians(params.direction_noise), math.cos(math.radians(params.max_turn)),
               float(params.colour_threshold) ** 2, buf, counts)
     lengths = counts.sum(axis=1) + 1
