@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from ._sampling import WINDOW, filter_channels, patches_at, signal_matrix
@@ -72,6 +73,7 @@ def rarity(image, *, rng, samples=MODEL_SAMPLES):
     keep = max(1, min(keep, MAX_COMPONENTS))
     lam = np.maximum(vals[:keep], 1e-3 * vals[0])
     weights = gram @ chol @ vecs[:, :keep] / np.sqrt(np.maximum(vals[:keep], 1e-300))
+    weights = weights / np.sqrt(lam)                  # unit variance along each axis
     offsets = mean_p @ weights                                                # (k,)
     size = 2 * WINDOW + 1
     kernels = weights.T.reshape(keep, size, size, 3).astype(np.float32)
@@ -79,10 +81,10 @@ def rarity(image, *, rng, samples=MODEL_SAMPLES):
     d2 = np.zeros((h, w), np.float32)
     for k in range(keep):
         proj = filter_channels(channels[0], kernels[k, :, :, 0])
-        proj += filter_channels(channels[1], kernels[k, :, :, 1])
-        proj += filter_channels(channels[2], kernels[k, :, :, 2])
-        proj -= np.float32(offsets[k])
-        d2 += proj * proj * np.float32(1.0 / lam[k])
+        cv2.add(proj, filter_channels(channels[1], kernels[k, :, :, 1]), dst=proj)
+        cv2.add(proj, filter_channels(channels[2], kernels[k, :, :, 2]), dst=proj)
+        cv2.subtract(proj, float(offsets[k]), dst=proj)
+        cv2.accumulateSquare(proj, d2)
     d = np.sqrt(d2.astype(np.float64)).ravel()
     order = np.argsort(d, kind="stable")
     cum = np.cumsum(d[order])
