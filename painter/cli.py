@@ -69,6 +69,10 @@ def build_parser(prog="painterly"):
     p.add_argument("--population", type=int, default=50, metavar="P",
                    help="salience painter with --generations: paintings per generation "
                         "(default 50, at least 4)")
+    p.add_argument("--ga-state", default=None, metavar="FILE.npz",
+                   help="salience painter with --generations: store the search after every "
+                        "generation in FILE; if FILE exists, resume from it (its parameters "
+                        "and population size apply)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     s = sub.add_parser("salience", help="write the salience map of a photo",
                        description="Measure the salience of a photo (rarity x visibility x "
@@ -180,8 +184,9 @@ def _paint(args):
     check_seed(args.seed, name="--seed")
     if args.generations is not None and spec.name != "salience":
         raise _UsageError(f"--generations is for the salience painter, not {spec.name!r}")
-    if args.generations is None and args.population != 50:
-        raise _UsageError("--population needs --generations")
+    if args.generations is None and (args.population != 50 or args.ga_state):
+        raise _UsageError(f"{'--population' if args.population != 50 else '--ga-state'} "
+                          "needs --generations")
     if args.salience_model is not None and "salience_model" not in spec.options:
         raise _UsageError(f"painter {spec.name!r} does not take --salience-model")
     bar = _Bar(not args.quiet and sys.stderr.isatty())
@@ -203,14 +208,27 @@ def _evolve(args, image, params, bar):
     if args.population < 4:
         raise _UsageError(f"--population must be at least 4, got {args.population}")
 
+    import os
+
+    state = None
+    if args.ga_state and os.path.exists(args.ga_state):
+        from .painters.salience import GAState
+        try:
+            with open(args.ga_state, "rb") as fh:
+                state = GAState.from_bytes(fh.read())
+        except OSError as exc:
+            raise _UsageError(f"cannot read {args.ga_state!r}: {exc.strerror}") from None
+
     def report(state):
+        if args.ga_state:
+            _write(args.ga_state, state.to_bytes())
         if not args.quiet and not sys.stderr.isatty():
             s = state.history[-1]
             print(f"generation {s.generation}: best {s.best:.5f}, mean {s.mean:.5f}",
                   file=sys.stderr)
 
     return evolve(image, params, generations=args.generations, population=args.population,
-                  seed=args.seed, model=args.salience_model or "default",
+                  seed=args.seed, model=args.salience_model or "default", state=state,
                   lighting=not args.no_lighting, progress=bar,
                   on_generation=report).painting
 

@@ -66,6 +66,26 @@ def test_paint_with_generations(tmp_path, photo, capsys):
     assert painter.load_image(out.read_bytes()).shape == (57, 74, 3)
 
 
+def test_ga_state_file_resumes(tmp_path, photo, capsys):
+    path, _ = photo
+    common = ["paint", str(path), "--painter", "salience", "--population", "4",
+              "--set", "strokes=600", "--seed", "5"]
+    state = tmp_path / "ga.npz"
+    assert main(common + ["-o", str(tmp_path / "a.png"), "--generations", "1",
+                          "--ga-state", str(state)]) == 0
+    assert state.exists()
+    assert main(common + ["-o", str(tmp_path / "b.png"), "--generations", "3",
+                          "--ga-state", str(state)]) == 0
+    err = capsys.readouterr().err
+    assert "generation 3: best" in err and err.count("generation 0:") == 1
+    assert main(common + ["-o", str(tmp_path / "c.png"), "--generations", "3"]) == 0
+    assert (tmp_path / "b.png").read_bytes() == (tmp_path / "c.png").read_bytes()
+    state.write_bytes(b"garbage")
+    assert main(common + ["-o", str(tmp_path / "d.png"), "--generations", "3",
+                          "--ga-state", str(state)]) == 2
+    assert "not a salience GA state" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("argv, needle", [
     (["salience", "{photo}", "-o", "x.png", "--model", "unknown-model"], "unknown-model"),
     (["salience", "{photo}", "-o", "x.png", "--jnd", "0"], "jnd"),
@@ -75,6 +95,8 @@ def test_paint_with_generations(tmp_path, photo, capsys):
     (["paint", "{photo}", "-o", "x.png", "--painter", "salience", "--generations", "2",
       "--population", "3"], "--population must be at least 4, got 3"),
     (["paint", "{photo}", "-o", "x.png", "--generations", "2"], "salience painter"),
+    (["paint", "{photo}", "-o", "x.png", "--painter", "salience", "--ga-state", "s.npz"],
+     "--ga-state needs --generations"),
     (["paint", "{photo}", "-o", "x.png", "--painter", "salience", "--salience-model",
       "nope"], "'nope'"),
     (["paint", "{photo}", "-o", "x.png", "--painter", "salience", "--ordering", "rgb-min"],

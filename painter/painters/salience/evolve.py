@@ -379,8 +379,11 @@ class SalienceGA:
 
     # ------------------------------------------------------------ resume
     @classmethod
-    def from_state(cls, analysis, state, *, evaluate=None):
+    def from_state(cls, analysis, state, *, evaluate=None, generations=None):
         """Resume from a :class:`GAState` (or its bytes).
+
+        ``generations`` replaces the stored generation cap (e.g. to search
+        further); the generations already run stay as they were.
 
         Raises
         ------
@@ -397,10 +400,16 @@ class SalienceGA:
             raise SalienceError(f"the state is for a {tuple(s['shape'])} canvas, the analysis "
                                 f"for {tuple(analysis.shape)}", field="state")
         return cls(analysis, SalienceParams.from_dict(state.params),
-                   population=s["population"], generations=s["generations"],
+                   population=s["population"],
+                   generations=s["generations"] if generations is None else generations,
                    window=s["window"], tolerance=s["tolerance"], seed=s["seed"],
                    evaluate=evaluate, dilations=s["dilations"], mutation=s["mutation"],
-                   _state=state)
+                   _state=state)._resumed()
+
+    def _resumed(self):
+        self.state.settings = self._settings()
+        self.state.stopped = None
+        return self
 
     # ------------------------------------------------------------ internals
     def _score(self, genomes):
@@ -558,7 +567,8 @@ def evolve(image, params=None, *, generations, population=50, seed=0, model="def
     evaluate : callable, optional
         See :class:`SalienceGA`.
     state : GAState or bytes, optional
-        Resume from it (its own settings then apply, ``generations`` too).
+        Resume from it: its own settings and parameters apply, except the
+        cap, which is ``generations``.
     window, tolerance : optional
         The convergence rule.
     lighting : bool, optional
@@ -580,7 +590,7 @@ def evolve(image, params=None, *, generations, population=50, seed=0, model="def
     analysis = analyse(image, params, model=model)
     t1 = time.perf_counter()
     if state is not None:
-        ga = SalienceGA.from_state(analysis, state, evaluate=evaluate)
+        ga = SalienceGA.from_state(analysis, state, evaluate=evaluate, generations=generations)
     else:
         ga = SalienceGA(analysis, params, population=population, generations=generations,
                         window=window, tolerance=tolerance, seed=seed, evaluate=evaluate)
