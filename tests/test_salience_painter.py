@@ -20,6 +20,7 @@ from painter.painters.salience import (
     fitness,
     grow_strokes,
     local_evaluator,
+    pack_edges,
     plan_strokes,
     random_genome,
 )
@@ -250,7 +251,8 @@ def test_evaluation_can_run_elsewhere(coffee_analysis):
     def remote(genomes):
         calls.append(len(genomes))
         wire = [json.dumps(g.to_dict()) for g in genomes]
-        return local([Genome.from_dict(json.loads(w)) for w in wire])
+        results = local([Genome.from_dict(json.loads(w)) for w in wire])
+        return [(f, pack_edges(e)) for f, e in results]      # bytes back over the wire
 
     a = SalienceGA(coffee_analysis, SMALL, population=5, generations=2, seed=4,
                    evaluate=remote)
@@ -259,6 +261,19 @@ def test_evaluation_can_run_elsewhere(coffee_analysis):
     b.run()
     assert calls == [5, 4, 4]              # the first population, then the children only
     assert np.array_equal(a.state.fitness, b.state.fitness)
+
+
+def test_bad_evaluations_are_refused(coffee_analysis):
+    def wrong_shape(genomes):
+        return [(0.5, np.zeros((3, 3), np.float32)) for _ in genomes]
+
+    ga = SalienceGA(coffee_analysis, SMALL, population=4, generations=1, evaluate=wrong_shape)
+    with pytest.raises(SalienceError, match=r"shape \(3, 3\)"):
+        ga.step()
+    ga = SalienceGA(coffee_analysis, SMALL, population=4, generations=1,
+                    evaluate=lambda genomes: [])
+    with pytest.raises(SalienceError, match="0 results for 4 genomes"):
+        ga.step()
 
 
 def test_convergence_and_cancel(coffee_analysis):

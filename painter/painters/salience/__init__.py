@@ -14,6 +14,8 @@ from .evolve import (
     SalienceGA,
     evolve,
     local_evaluator,
+    pack_edges,
+    unpack_edges,
 )
 from .painter import (
     STYLES,
@@ -36,7 +38,8 @@ __all__ = ["PAINTER", "SalienceParams", "PRESETS", "REFERENCE_SIZE", "SalienceAn
            "Genome", "analyse", "random_genome", "grow_strokes", "plan_strokes",
            "render_genome", "edge_map", "fitness", "evaluate_genome", "paint_salient",
            "SUBDIVISIONS", "STYLES", "SalienceGA", "GAState", "GenerationStats",
-           "EvolutionResult", "evolve", "local_evaluator", "SalienceError"]
+           "EvolutionResult", "evolve", "local_evaluator", "pack_edges", "unpack_edges",
+           "SalienceError"]
 
 
 def _run(image, params, *, seed, progress=None, lighting=True, salience_model="default"):

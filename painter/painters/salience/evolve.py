@@ -28,7 +28,8 @@ generation cap ("generations"), or when ``progress`` raises (cancelled,
 
 Parallel evaluation (§2.2.4): :class:`SalienceGA` never renders by itself; it
 hands each generation's new genomes to ``evaluate(genomes) -> [(fitness,
-edges), ...]`` (default :func:`local_evaluator`, in this process).  A genome
+edges), ...]`` (default :func:`local_evaluator`, in this process; ``edges``
+an array or :func:`pack_edges` bytes).  A genome
 is plain arrays (:meth:`Genome.to_dict`), and the work of one is
 :func:`~.painter.evaluate_genome` on an analysis that any process can rebuild
 from the image and the parameters (:func:`~.painter.analyse` is
@@ -46,6 +47,7 @@ import io
 import json
 import math
 import time
+import zlib
 from dataclasses import dataclass
 
 import cv2
@@ -66,7 +68,8 @@ from .painter import (
 from .params import SalienceParams
 
 __all__ = ["SalienceGA", "GAState", "GenerationStats", "EvolutionResult", "evolve",
-           "local_evaluator", "crossover", "mutate", "STATE_FORMAT", "STATE_VERSION"]
+           "local_evaluator", "crossover", "mutate", "pack_edges", "unpack_edges",
+           "STATE_FORMAT", "STATE_VERSION"]
 
 STATE_FORMAT = "painterly.salience-ga"
 STATE_VERSION = 1
@@ -112,6 +115,25 @@ def local_evaluator(analysis, params, *, map=map):
         return list(map(one, genomes))
 
     return evaluate
+
+
+def pack_edges(edges):
+    """An edge map as compact lossless bytes (zlib-compressed float32 ``.npy``).
+
+    For an ``evaluate`` that runs in other processes: its workers may return
+    ``(fitness, pack_edges(edges))``, which :class:`SalienceGA` unpacks.
+    """
+    buf = io.BytesIO()
+    np.save(buf, np.ascontiguousarray(edges, np.float32), allow_pickle=False)
+    return zlib.compress(buf.getvalue(), 1)
+
+
+def unpack_edges(data):
+    """The ``(H, W)`` float32 edge map of :func:`pack_edges` bytes."""
+    try:
+        return np.load(io.BytesIO(zlib.decompress(bytes(data))), allow_pickle=False)
+    except Exception as exc:
+        raise SalienceError(f"not packed edges: {exc}", field="edges") from None
 
 
 def _check_int(value, name, lo):
@@ -240,7 +262,8 @@ class GAState:
         The painter's parameters.
     settings : dict
         ``population``, ``generations``, ``window``, ``tolerance``,
-        ``dilations``, ``mutation``, ``seed``, ``shape`` (H, W).
+        ``dilations``, ``mutation``, ``seed``, ``shape`` (H, W), ``model``
+        (the salience model's name).
     stopped : str or None
         Why the search ended: ``"converged"``, ``"generations"``, or None.
     """
@@ -399,6 +422,10 @@ class SalienceGA:
         if tuple(s["shape"]) != tuple(analysis.shape):
             raise SalienceError(f"the state is for a {tuple(s['shape'])} canvas, the analysis "
                                 f"for {tuple(analysis.shape)}", field="state")
+        if s.get("model", analysis.salience.model) != analysis.salience.model:
+            raise SalienceError(f"the state was searched with the salience model "
+                                f"{s['model']!r}, the analysis uses "
+                                f"{analysis.salience.model!r}", field="state")
         return cls(analysis, SalienceParams.from_dict(state.params),
                    population=s["population"],
                    generations=s["generations"] if generations is None else generations,
@@ -418,13 +445,23 @@ class SalienceGA:
             raise SalienceError(f"evaluate returned {len(results)} results for "
                                 f"{len(genomes)} genomes", field="evaluate")
         fit = np.array([float(f) for f, _ in results], np.float64)
-        return fit, [np.asarray(e, np.float32) for _, e in results]
+        edges = [unpack_edges(e) if isinstance(e, (bytes, bytearray, memoryview))
+                 else np.asarray(e, np.float32) for _, e in results]
+        for e in edges:
+            if e.shape != tuple(self.analysis.shape):
+                raise SalienceError(f"evaluate returned an edge map of shape {e.shape}, the "
+                                    f"canvas is {tuple(self.analysis.shape)}", field="evaluate")
+        if not np.all(np.isfinite(fit)):
+            raise SalienceError("evaluate returned a fitness that is not finite",
+                                field="evaluate")
+        return fit, edges
 
     def _settings(self):
         return {"population": self.population_size, "generations": self.generations,
                 "window": self.window, "tolerance": self.tolerance,
                 "dilations": self.dilations, "mutation": self.mutation,
-                "seed": self.seed, "shape": list(self.analysis.shape)}
+                "seed": self.seed, "shape": list(self.analysis.shape),
+                "model": self.analysis.salience.model}
 
     def _new_state(self, generation, pop, fit, history, best, best_fitness, rng_state):
         stats = GenerationStats(generation, float(fit.max()), float(fit.mean()),
