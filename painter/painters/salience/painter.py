@@ -104,7 +104,9 @@ class SalienceAnalysis:
         if it has none).
     edge_scale : float
         Gradient magnitude that the edge maps divide by: the 99th percentile
-        of the photo's own (at least 1e-3).
+        of the photo's own (at least 1e-3) over the 99th percentile of the
+        salience map, so that the photo's edge map and its salience map are
+        on one scale.
     gradient_sigma, jnd, jnd_spread : float
         The parameters the analysis was made with.
     scale : float
@@ -180,7 +182,10 @@ def analyse(image, params=None, *, model="default", salience=None, seed=0):
     inv = np.divide(1.0, mag, out=np.zeros_like(mag), where=mag > _FLAT_GRADIENT)
     tangent = np.stack([-gy * inv, gx * inv], axis=-1).astype(np.float32)
     integral = cv2.integral(image.astype(np.float64))
-    edge_scale = max(float(np.percentile(mag, 99)), 1e-3)
+    # The photo's own edge map gets the 99th percentile of the salience map, so
+    # that E and S of eq. 14 are on one scale.
+    s99 = max(float(np.percentile(salience.salience, 99)), 1e-3)
+    edge_scale = max(float(np.percentile(mag, 99)), 1e-3) / s99
     return SalienceAnalysis(
         image=image, salience=salience, tangent=np.ascontiguousarray(tangent),
         smooth=np.ascontiguousarray(blur(image, 1.0)), integral=integral,
