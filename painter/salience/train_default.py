@@ -10,11 +10,11 @@ masks come from this rule (:func:`rule_mask`), on the luminance:
 * **corner**: Harris corners (``corner_harris``, σ = 1.5) that are peaks at
   least 6 px apart with at least 5 % of the largest response
   (``corner_peaks``), grown to discs of radius 2;
-* **ridge**: pixels where the Sato tubeness (σ = 1 and 1.5, bright and dark
-  lines) is in the top 3 % of the image and above 0.02, not within 3 px of
-  a corner;
-* **edge**: Canny edges (σ = 2) not within 2 px of a ridge nor 3 px of a
-  corner;
+* **ridge**: the skeleton of the pixels where the Sato tubeness (σ = 1 and
+  1.5, bright and dark lines) is in the top 3 % of the image and above 0.02,
+  not within 3 px of a corner;
+* **edge**: Canny edges (σ = 2) grown by one pixel (3 x 3), not within 3 px
+  of a ridge or a corner;
 * **not salient**: pixels more than 5 px from every Canny edge (σ = 1),
   ridge and corner;
 * everything else unlabelled.
@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
-from skimage import data, feature, filters, transform
+from skimage import data, feature, filters, morphology, transform
 
 from ..imageio import load_image, to_float
 from ._model import NOT_SALIENT, train_model
@@ -90,10 +90,12 @@ def rule_mask(image):
     corner_disc = near_corner <= 2
     tube = np.maximum(filters.sato(gray, sigmas=(1, 1.5), black_ridges=True),
                       filters.sato(gray, sigmas=(1, 1.5), black_ridges=False))
-    ridge = (tube >= np.percentile(tube, 97)) & (tube > 0.02) & (near_corner > 3)
+    ridge = morphology.skeletonize((tube >= np.percentile(tube, 97)) & (tube > 0.02))
+    ridge &= near_corner > 3
     near_ridge = ndimage.distance_transform_edt(~ridge) if ridge.any() \
         else np.full(gray.shape, np.inf)
-    edge = feature.canny(gray, sigma=2) & (near_ridge > 2) & (near_corner > 3)
+    edge = ndimage.binary_dilation(feature.canny(gray, sigma=2))
+    edge &= (near_ridge > 3) & (near_corner > 3)
     anything = feature.canny(gray, sigma=1) | ridge | corner
     far = ndimage.distance_transform_edt(~anything) > 5
     mask = np.zeros(gray.shape, np.uint8)
