@@ -241,3 +241,20 @@ def test_salience_bad_parameters():
         measure_salience(img, jnd_spread=-1.0)
     with pytest.raises(ImageError):
         measure_salience(np.zeros((9, 9), np.float32))
+
+
+def test_default_model_tells_lines_from_edges_and_flat():
+    line = np.full((70, 97), 0.8, np.float32)
+    cv2.line(line, (10, 20), (85, 55), 0.2, thickness=1, lineType=cv2.LINE_AA)
+    res = measure_salience(_grey(line))
+    xs = np.arange(20, 76)
+    ys = np.round(20 + (xs - 10) * 35 / 75).astype(int)
+    assert (res.classes[ys, xs] == res.class_names.index("ridge")).mean() > 0.8
+    assert (res.classes[:8] == -1).all()                   # flat: not salient
+    step = np.full((70, 97), 0.8, np.float32)
+    step[:, 48:] = 0.3
+    res = measure_salience(_grey(cv2.GaussianBlur(step, (0, 0), 1.5)))
+    assert (res.classes[10:60, 47:49] == res.class_names.index("edge")).mean() > 0.8
+    assert (res.classes[:, :35] == -1).all() and (res.classes[:, 62:] == -1).all()
+    shade = _grey(np.tile(np.linspace(0.2, 0.6, 97, dtype=np.float32), (70, 1)))
+    assert (measure_salience(shade).classes == -1).mean() > 0.95  # weak shading

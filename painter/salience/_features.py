@@ -13,8 +13,11 @@ __all__ = ["HARMONICS", "FEATURE_EPS", "ring_features", "feature_size"]
 
 #: Harmonics kept per ring (1..HARMONICS; the d.c. term is dropped, eq. 13).
 HARMONICS = 6
-#: Floor of the normalising power, so that flat neighbourhoods give ~0 features.
-FEATURE_EPS = 0.05
+#: Floor of the normalising power (in units of ``|Y_k|``, a sum over the 32
+#: samples of a ring): neighbourhoods that vary by less than about one JND
+#: (a ramp of 0.02 per pixel gives ``|Y_1| ≈ 1`` at radius 2) give features
+#: near 0, so that weak shading is not mistaken for an edge of low contrast.
+FEATURE_EPS = 1.0
 
 
 def feature_size(harmonics=HARMONICS):
@@ -32,7 +35,7 @@ def ring_features(image, *, harmonics=HARMONICS, eps=FEATURE_EPS):
     term is dropped (eq. 13) and the kept magnitudes are normalised to unit
     power, ``f_k = |Y_k| / sqrt(Σ_j |Y_j|² + eps²)``: invariant to
     brightness and (above ``eps``) contrast, and near 0 where the
-    neighbourhood is flat.
+    neighbourhood is flat or only shaded.
 
     Parameters
     ----------

@@ -8,8 +8,8 @@ rocket (``skimage.data``, shipped with scikit-image) and
 masks come from this rule (:func:`rule_mask`), on the luminance:
 
 * **corner**: Harris corners (``corner_harris``, σ = 1.5) that are peaks at
-  least 6 px apart with at least 5 % of the largest response
-  (``corner_peaks``), grown to discs of radius 2;
+  least 6 px apart with at least 10 % of the largest response
+  (``corner_peaks``), with their 4-neighbours;
 * **ridge**: the skeleton of the pixels where the Sato tubeness (σ = 1 and
   1.5, bright and dark lines) is in the top 3 % of the image and above 0.02,
   not within 3 px of a corner;
@@ -81,13 +81,13 @@ def rule_mask(image):
     """
     gray = image @ np.array([0.299, 0.587, 0.114], np.float32)
     response = feature.corner_harris(gray, sigma=1.5)
-    peaks = feature.corner_peaks(response, min_distance=6, threshold_rel=0.05)
+    peaks = feature.corner_peaks(response, min_distance=6, threshold_rel=0.1)
     corner = np.zeros(gray.shape, bool)
     if len(peaks):
         corner[peaks[:, 0], peaks[:, 1]] = True
     near_corner = ndimage.distance_transform_edt(~corner) if corner.any() \
         else np.full(gray.shape, np.inf)
-    corner_disc = near_corner <= 2
+    corner_disc = near_corner <= 1
     tube = np.maximum(filters.sato(gray, sigmas=(1, 1.5), black_ridges=True),
                       filters.sato(gray, sigmas=(1, 1.5), black_ridges=False))
     ridge = morphology.skeletonize((tube >= np.percentile(tube, 97)) & (tube > 0.02))
