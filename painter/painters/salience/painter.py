@@ -37,8 +37,10 @@ genome, the analysis and the parameters, deterministically:
   colour on the ridge line itself).  The blend gives each stroke its own
   renderer settings (:func:`painter.render.raster.render_strokes`).
 * **rendering**: least salient first (:func:`painter.order.rules.salience_order`),
-  over a ground of the photo blurred by the largest radius, then lit
-  (:func:`painter.render.lighting.apply_lighting`, light from 135°).
+  over a ground, then lit
+  (:func:`painter.render.lighting.apply_lighting`, light from 135°); the
+  ground is the photo blurred by the largest radius, posterised to 16 levels
+  per channel (:func:`ground`).
 
 Lengths are pixels at 512 px on the longest side, scaled with the canvas;
 the stroke count is per 512 x 512 and scales with the area.
@@ -593,9 +595,25 @@ def plan_strokes(analysis, params, genome):
 
 
 # ================================================================ rendering & fitness
+#: Levels per channel of the ground (the blurred photo, posterised).
+GROUND_LEVELS = 16
+
+
 def ground(analysis, params):
-    """The canvas before the first stroke: the photo blurred by the largest radius."""
-    return blur(analysis.image, float(params.max_radius * analysis.scale))
+    """The canvas before the first stroke.
+
+    The photo blurred by the largest radius and posterised to
+    :data:`GROUND_LEVELS` levels per channel: it shows in the gaps between
+    strokes (about a sixth of the canvas), and its few colours in long runs
+    keep the SVG's background small.
+
+    Returns
+    -------
+    (H, W, 3) float32 ndarray
+    """
+    soft = blur(analysis.image, float(params.max_radius * analysis.scale))
+    step = GROUND_LEVELS - 1
+    return (np.round(soft * step) / step).astype(np.float32)
 
 
 def render_planned(analysis, params, planned):
