@@ -325,3 +325,14 @@ def test_analysis_reuses_a_measured_salience(astronaut_small):
     assert a.salience is sal
     with pytest.raises(SalienceError, match="shape"):
         analyse(astronaut_small[:50], salience=sal)
+
+
+def test_a_measured_salience_and_a_model_object_give_the_same_painting(astronaut_small):
+    from painter.painters.salience import paint_salient
+    from painter.salience import load_model
+
+    plain = paint_with("salience", astronaut_small, seed=2)
+    model = paint_with("salience", astronaut_small, seed=2, salience_model=load_model())
+    reused = paint_salient(astronaut_small, get_painter("salience").make_params(
+        preset="sketchy"), seed=2, salience=measure_salience(astronaut_small))
+    assert plain.to_png() == model.to_png() == reused.to_png()
