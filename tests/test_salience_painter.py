@@ -336,3 +336,11 @@ def test_a_measured_salience_and_a_model_object_give_the_same_painting(astronaut
     reused = paint_salient(astronaut_small, get_painter("salience").make_params(
         preset="sketchy"), seed=2, salience=measure_salience(astronaut_small))
     assert plain.to_png() == model.to_png() == reused.to_png()
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (2, 3), (7, 1)])
+def test_tiny_and_flat_canvases(shape):
+    img = np.full(shape + (3,), 0.4, np.float32)
+    result = paint_with("salience", img, seed=0)
+    assert result.canvas.shape == shape + (3,) and len(result.strokes) >= 1
+    assert np.all(np.isfinite(result.canvas))

@@ -295,7 +295,9 @@ def random_genome(analysis, params, *, rng, count=None):
     s = analysis.salience.salience.ravel().astype(np.float64)
     total = s.sum()
     b = params.seed_bias if total > 0 else 0.0
-    p = (1.0 - b) / s.size + (b * s / total if total > 0 else 0.0)
+    p = np.full(s.size, (1.0 - b) / s.size)
+    if total > 0:
+        p += b * s / total
     p /= p.sum()
     idx = rng.choice(s.size, size=n, p=p)
     jitter = rng.uniform(-0.5, 0.5, size=(n, 2))
