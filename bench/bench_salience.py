@@ -58,13 +58,15 @@ def main(argv=None):
     measure_salience(img)                              # warm-up (numba cache)
     runs = []
     for _ in range(args.runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = measure_salience(img)
-        runs.append((time.perf_counter() - t0, res.timings))
+        runs.append((time.perf_counter() - t0, res.timings, time.process_time() - c0))
     total = statistics.median(r[0] for r in runs)
+    cpu = statistics.median(r[2] for r in runs)
     parts = {k: statistics.median(r[1][k] for r in runs)
              for k in ("rarity", "visibility", "classification")}
-    print(f"salience map: {total:.3f} s (budget {SALIENCE_BUDGET:.0f} s at 512) "
+    print(f"salience map: {total:.3f} s wall, {cpu:.3f} s CPU over all threads (budget "
+          f"{SALIENCE_BUDGET:.0f} s wall at 512 on 2 cores): "
           + ", ".join(f"{k} {v:.3f} s" for k, v in parts.items()))
 
     params = SalienceParams()

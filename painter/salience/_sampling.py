@@ -122,11 +122,16 @@ def filter_channels(image, kernel):
     image : (H, W) or (H, W, 3) float32 ndarray
     kernel : (9, 9) float32 ndarray
         Weight ``kernel[WINDOW + dy, WINDOW + dx]`` multiplies the pixel at
-        offset ``(dx, dy)``.
+        offset ``(dx, dy)``.  Only its smallest centred square that holds
+        every non-zero weight is applied (a ring of radius 1 needs 5 x 5).
 
     Returns
     -------
     ndarray of the shape of ``image``, float32
     """
-    return cv2.filter2D(image, cv2.CV_32F, kernel, anchor=(WINDOW, WINDOW),
+    rows, cols = np.nonzero(kernel)
+    half = int(max(np.abs(rows - WINDOW).max(initial=0), np.abs(cols - WINDOW).max(initial=0)))
+    kernel = np.ascontiguousarray(kernel[WINDOW - half:WINDOW + half + 1,
+                                         WINDOW - half:WINDOW + half + 1])
+    return cv2.filter2D(image, cv2.CV_32F, kernel, anchor=(half, half),
                         borderType=cv2.BORDER_REFLECT_101)
