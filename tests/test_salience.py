@@ -258,3 +258,14 @@ def test_default_model_tells_lines_from_edges_and_flat():
     assert (res.classes[:, :35] == -1).all() and (res.classes[:, 62:] == -1).all()
     shade = _grey(np.tile(np.linspace(0.2, 0.6, 97, dtype=np.float32), (70, 1)))
     assert (measure_salience(shade).classes == -1).mean() > 0.95  # weak shading
+
+
+def test_classification_in_bands_equals_one_pass(monkeypatch, photo_at):
+    import painter.salience._measure as measure
+
+    img = photo_at((173, 111), "coffee")
+    whole = measure_salience(img)
+    monkeypatch.setattr(measure, "BAND_PIXELS", 111 * 20)      # bands of 20 rows
+    banded = measure_salience(img)
+    assert np.array_equal(whole.probabilities, banded.probabilities)
+    assert np.array_equal(whole.salience, banded.salience)

@@ -12,6 +12,7 @@ from ..imageio import check_image
 from ..rng import check_random_state
 from ._model import SalienceError, load_model
 from ._rarity import rarity
+from ._sampling import WINDOW
 from ._visibility import visibility
 
 __all__ = ["SalienceResult", "measure_salience", "class_image", "JND", "JND_SPREAD",
@@ -114,7 +115,7 @@ def measure_salience(image, *, model="default", jnd=JND, jnd_spread=JND_SPREAD, 
     t1 = time.perf_counter()
     p_visible = visibility(image, jnd=jnd, jnd_spread=jnd_spread)
     t2 = time.perf_counter()
-    probs_all = model.probabilities(model.features(image))
+    probs_all = _classify(model, image)
     t3 = time.perf_counter()
     probs = np.ascontiguousarray(probs_all[..., :-1])
     p_class = probs.max(axis=2)
@@ -126,6 +127,31 @@ def measure_salience(image, *, model="default", jnd=JND, jnd_spread=JND_SPREAD, 
                           p_class=p_class.astype(np.float32), model=model.name,
                           timings={"rarity": t1 - t0, "visibility": t2 - t1,
                                    "classification": t3 - t2, "total": t3 - t0})
+
+
+#: Pixels per band of rows of the classification (its features are 30 floats
+#: per pixel: about 60 MB a band).
+BAND_PIXELS = 1 << 19
+
+
+def _classify(model, image):
+    """Class probabilities ``(H, W, K + 1)``, band by band of rows.
+
+    Each band is extended by the sampling window (4 rows) on both sides, so
+    every pixel sees the same neighbours as in one pass over the image and
+    the result is the same; memory stays bounded on big photos.
+    """
+    h, w = image.shape[:2]
+    rows = max(16, BAND_PIXELS // w)
+    out = None
+    for r0 in range(0, h, rows):
+        r1 = min(h, r0 + rows)
+        a, b = max(0, r0 - WINDOW), min(h, r1 + WINDOW)
+        probs = model.probabilities(model.features(image[a:b]))[r0 - a:r1 - a]
+        if out is None:
+            out = np.empty((h,) + probs.shape[1:], np.float32)
+        out[r0:r1] = probs
+    return out
 
 
 def class_image(result, *, weighted=True):

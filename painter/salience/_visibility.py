@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numba
 import numpy as np
 from numba import prange
-from scipy.special import erf
 
 from ._sampling import WINDOW, ring_offsets
 
@@ -36,14 +37,15 @@ def colour_gradient(image):
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _ring_max(pad, ix, iy, fx, fy, out):
+def _visible(pad, ix, iy, fx, fy, jnd, spread, out):
     # pad: the gradient with a reflected border of WINDOW px; every sample of
     # ring r, angle a sits at integer offset (ix, iy) + fraction (fx, fy),
     # the same for every pixel.
-    h, w, nr = out.shape
-    na = ix.shape[1]
+    h, w = out.shape
+    nr, na = ix.shape
     for row in prange(h):
         for col in range(w):
+            total = 0.0
             for r in range(nr):
                 best = 0.0
                 for a in range(na):
@@ -56,7 +58,10 @@ def _ring_max(pad, ix, iy, fx, fy, out):
                     v = top + gy * (bot - top)
                     if v > best:
                         best = v
-                out[row, col, r] = best
+                phi = math.erf((best - jnd) / spread)
+                if phi > 0.0:
+                    total += min(phi, 1.0)
+            out[row, col] = total / nr
 
 
 def visibility(image, *, jnd, jnd_spread):
@@ -95,7 +100,6 @@ def visibility(image, *, jnd, jnd_spread):
     ix = (base[..., 0] + WINDOW).astype(np.int64)
     iy = (base[..., 1] + WINDOW).astype(np.int64)
     pad = cv2.copyMakeBorder(grad, WINDOW, WINDOW, WINDOW, WINDOW, cv2.BORDER_REFLECT_101)
-    out = np.empty((h, w, off.shape[0]), np.float32)
-    _ring_max(pad, ix, iy, frac[..., 0], frac[..., 1], out)
-    phi = erf((out - jnd) / jnd_spread)
-    return np.clip(phi, 0.0, 1.0).mean(axis=2).astype(np.float32)
+    out = np.empty((h, w), np.float32)
+    _visible(pad, ix, iy, frac[..., 0], frac[..., 1], float(jnd), float(jnd_spread), out)
+    return out
