@@ -67,9 +67,10 @@ from ..result import Painting, Progress
 from .growth import catmull_rom, footprint_colours, grow_strokes
 from .params import REFERENCE_SIZE, SalienceParams
 
-__all__ = ["SalienceAnalysis", "Genome", "analyse", "random_genome", "grow_strokes",
-           "plan_strokes", "render_genome", "edge_map", "fitness", "evaluate_genome",
-           "paint_salient", "SUBDIVISIONS", "STYLES"]
+__all__ = ["SalienceAnalysis", "Genome", "PlannedStrokes", "analyse", "random_genome",
+           "stroke_count", "grow_strokes", "plan_strokes", "ground", "render_planned",
+           "render_genome", "edge_map", "fitness", "evaluate_genome", "paint_salient",
+           "SUBDIVISIONS", "STYLES", "GROUND_LEVELS"]
 
 #: Control points per Catmull-Rom span handed to the renderer.
 SUBDIVISIONS = 3
