@@ -38,6 +38,8 @@ OPTIONS = {
     "style_map": "per-pixel parameters (painter.style.StyleMap), e.g. one style per region",
     "density": "(H, W) map in [0, 1] that replaces the photo's darkness as what the marks "
                "follow (e.g. a salience map)",
+    "salience_model": "the salience classifier: a built-in name, a model file or a "
+                      "painter.salience.SalienceModel (painter.salience.load_model)",
 }
 
 
