@@ -4,6 +4,7 @@ from painter_synth import ODD_FULL_SHAPES, direct_laplace, shape_id
 
 from painter.errors import StyleError
 from painter.style import NUMERIC_FIELDS, Style, StyleMap, get_preset, propagate_styles
+from painter.style.propagation import CHOICE_FIELDS
 
 #: (H, W) of the propagation tests: even, then odd and non-square (wide, tall).
 SHAPES = [(48, 64), (47, 65), (67, 45)]
@@ -107,6 +108,11 @@ def test_two_presets_propagate_every_differing_parameter(shape):
         va, vb = np.float32(getattr(a, name)), np.float32(getattr(b, name))   # maps are float32
         assert np.all(field[labels == 2] == va) and np.all(field[labels == 1] == vb), name
         assert min(va, vb) <= field[free].min() and field[free].max() <= max(va, vb), name
+        if name in CHOICE_FIELDS:
+            # A choice is taken whole, one per region, not blended.
+            for rid in (0, 3):
+                assert len(np.unique(field[labels == rid])) == 1, name
+            continue
         assert field[free].std() > 0, name
     # The maps are float32: the styles read back agree to float32 precision.
     for (row, col), style in (((0, 0), a), ((shape[0] - 1, shape[1] - 1), b)):

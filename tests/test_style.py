@@ -14,10 +14,12 @@ def test_roundtrip_default_and_presets():
         assert Style.from_dict(json.loads(json.dumps(style.to_dict()))) == style
 
 
-def test_all_nine_presets_present():
+def test_all_presets_present():
     assert set(PRESETS) == {
         "impressionist", "expressionist", "colorist-wash", "pointillist", "van-gogh",
-        "kagaya-colorist-wash", "kagaya-impressionism", "kagaya-pointillism", "fracture"}
+        "kagaya-colorist-wash", "kagaya-impressionism", "kagaya-pointillism", "fracture",
+        "impressionist-implicit", "kagaya-colorist-wash-implicit",
+        "kagaya-impressionism-implicit"}
 
 
 def test_hertzmann_values_from_the_paper():
@@ -99,7 +101,7 @@ def test_parameter_info_and_schema_cover_every_field():
     names = [i["name"] for i in Style.parameter_info()]
     assert names == list(Style().to_dict())
     groups = {i["group"] for i in Style.parameter_info()}
-    assert groups == {"strokes", "colour", "layers", "lighting"}
+    assert groups == {"strokes", "colour", "layers", "lighting", "renderer"}
     for i in Style.parameter_info():
         assert i["min"] <= i["ga_min"] <= i["ga_max"] <= i["max"], i["name"]
         assert i["min"] <= i["default"] <= i["max"]

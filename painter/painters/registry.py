@@ -36,6 +36,7 @@ OPTIONS = {
     "regions": "(H, W) int region labels or a RegionMap that strokes stay inside",
     "field": "a designed EdgeField that strokes follow",
     "style_map": "per-pixel parameters (painter.style.StyleMap), e.g. one style per region",
+    "weights": "(H, W) float weight image in [0, 1]: how much detail each pixel asks for",
 }
 
 

@@ -404,7 +404,7 @@ def _raster_stroke(samples, arclen, s0, s1, wh, item, n_items, stroke, width, he
 # --------------------------------------------------------------- shading
 @numba.njit(cache=True, nogil=True)
 def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
-           n_tcols, width, clip, region):
+           n_tcols, width, clip, region, shown, stroke):
     """Composite the current stroke under the later ones at its claimed pixels.
 
     Two passes: the opacity and height target of every pixel first (written
@@ -483,6 +483,7 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
             continue            # clipped at the boundary of the stroke's region
         t0 = trans[p]
         wgt = t0 * a
+        shown[stroke] += wgt
         c = 3 * p
         acc[c] += wgt * cr
         acc[c + 1] += wgt * cg
@@ -499,8 +500,9 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
 @numba.njit(cache=True, nogil=True)
 def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
                  samples, sample_off, arclen, y_range, radius, color, seeds, bristle, tscale,
-                 brush_h, stroke_h, max_samples, max_touched, clip, regions):
-    """Draw every stroke into the rows of the bands of ``item``, front to back.
+                 brush_h, stroke_h, max_samples, max_touched, clip, regions, shown):
+    """Draw every stroke into the rows of the bands of ``item``, front to back;
+    ``shown[i]`` sums how much of stroke i shows in the result.
 
     The strokes are visited last first and composited *under* what is
     already there: ``acc += trans * a * colour``, ``trans *= 1 - a``.  This
@@ -582,7 +584,7 @@ def _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc
                 tabj = np.zeros(2 * nqf, np.float32)
             _build_texture(tab, tabf, tabj, seed, nqf, nw, b > 0.0)
         _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans, tiles,
-               n_tcols, width, clip, regions[i])
+               n_tcols, width, clip, regions[i], shown, i)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -617,9 +619,12 @@ def _stroke_rows(samples, sample_off, radius, height, width):
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radius, color, seeds,
-                   bristle, tscale, brush_h, stroke_h, n_items, max_samples, clip, regions):
-    """Paint into ``out`` / ``out_h`` (zeros on entry) over ``canvas`` / ``hfield``."""
+def _render_kernel(canvas, hfield, out, out_h, out_a, samples, sample_off, arclen, radius, color,
+                   seeds, bristle, tscale, brush_h, stroke_h, n_items, max_samples, clip, regions,
+                   shown):
+    """Paint into ``out`` / ``out_h`` (zeros on entry) over ``canvas`` / ``hfield``;
+    ``out_a`` receives the strokes' combined opacity ``1 - T`` and ``shown``
+    (items x strokes, zeros on entry) what of each stroke shows."""
     height, width = hfield.shape
     rows, max_touched = _stroke_rows(samples, sample_off, radius, height, width)
     npix = height * width
@@ -640,10 +645,11 @@ def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radi
     for item in prange(n_items):
         _render_item(item, n_items, width, height, stamp, trans, tiles, n_tcols, acc, acc_h,
                      samples, sample_off, arclen, rows, radius, color, seeds, bristle, tscale,
-                     brush_h, stroke_h, max_samples, max_touched, clip, regions)
+                     brush_h, stroke_h, max_samples, max_touched, clip, regions, shown[item])
     # What shows through the strokes: the canvas and height painted over.
     flat_canvas = canvas.reshape(-1)
     flat_height = hfield.reshape(-1)
+    flat_a = out_a.reshape(-1)
     for y in prange(height):
         for p in range(y * width, (y + 1) * width):
             t = trans[p]
@@ -651,6 +657,7 @@ def _render_kernel(canvas, hfield, out, out_h, samples, sample_off, arclen, radi
             acc[3 * p + 1] += t * flat_canvas[3 * p + 1]
             acc[3 * p + 2] += t * flat_canvas[3 * p + 2]
             acc_h[p] += t * flat_height[p]
+            flat_a[p] = 1.0 - t
 
 
 # ------------------------------------------------------------------ API
@@ -675,7 +682,8 @@ def _as_input(arr):
 
 
 def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
-                   brush_height=0.5, stroke_height=0.5, clip=None):
+                   brush_height=0.5, stroke_height=0.5, clip=None, return_alpha=False,
+                   return_shown=False):
     """Draw strokes over a canvas and its height field.
 
     Parameters
@@ -701,6 +709,10 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
         Region labels: each stroke paints only pixels of the region that
         holds its first control point (its seed), so it is clipped at the
         region's boundary (Kagaya §5.4.1).
+    return_alpha : bool, optional
+        Also return the strokes' combined opacity.
+    return_shown : bool, optional
+        Also return how much of each stroke shows in the result.
 
     Returns
     -------
@@ -711,6 +723,15 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
         :func:`painter.render.lighting.apply_lighting`.  With ``brush_height`` and
         ``stroke_height`` both 0 the strokes add no relief (a zero field
         stays zero, and a flat field means no shading).
+    alpha : (H, W) float32 ndarray
+        Only with ``return_alpha``: ``1 - Π (1 - a_i)`` over the strokes that
+        cover each pixel (0 where none does), so that ``canvas = paint + (1 -
+        alpha) * old canvas`` with ``paint`` the strokes' premultiplied colour.
+    shown : (N,) float32 ndarray
+        Only with ``return_shown`` (after ``alpha`` if both): the sum over
+        pixels of what each stroke adds to the result, ``a_i · Π_{j > i} (1 -
+        a_j)``, in pixels; 0 for a stroke that later strokes hide (to
+        ``2**-10``, see above).
 
     Raises
     ------
@@ -737,8 +758,10 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     brush_height = _per_stroke(brush_height, n, "brush_height")
     stroke_height = _per_stroke(stroke_height, n, "stroke_height")
     if n == 0 or canvas.size == 0:
-        return (np.array(canvas, dtype=np.float32, order="C", copy=True),
-                np.array(height, dtype=np.float32, order="C", copy=True))
+        out = (np.array(canvas, dtype=np.float32, order="C", copy=True),
+               np.array(height, dtype=np.float32, order="C", copy=True))
+        out += (np.zeros(height.shape, np.float32),) if return_alpha else ()
+        return out + (np.zeros(n, np.float32),) if return_shown else out
     radius = strokes.radius
     ok = np.isfinite(radius) & (radius > 0)
     if not ok.all():
@@ -771,8 +794,11 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     n_items = max(1, min(numba.get_num_threads(), (h + _BAND_ROWS - 1) // _BAND_ROWS))
     out = np.zeros((h, w, 3), np.float32)
     out_h = np.zeros((h, w), np.float32)
-    _render_kernel(_as_input(canvas), _as_input(height), out, out_h, samples,
+    out_a = np.empty((h, w), np.float32)
+    shown = np.zeros((n_items, n), np.float32)
+    _render_kernel(_as_input(canvas), _as_input(height), out, out_h, out_a, samples,
                    sample_off, arclen, radius, color, strokes.texture, bristle, texture_scale,
                    brush_height, stroke_height, n_items, int(np.diff(sample_off).max()),
-                   clip_flat, regions)
-    return out, out_h
+                   clip_flat, regions, shown)
+    result = (out, out_h) + ((out_a,) if return_alpha else ())
+    return result + (shown.sum(axis=0),) if return_shown else result

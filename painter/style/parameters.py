@@ -27,6 +27,12 @@ field                  Hertzmann 1998              Kagaya
 ``texture_scale``                                  pp2
 ``brush_height``                                   pp3
 ``stroke_height``                                  pp4
+``renderer``                                       explicit / implicit (§5.4)
+``falloff``                                        β (compositelayers)
+``warp_length``                                    l_disp (implicit, eq 5.11)
+``warp_steps``                                     n warp iterations
+``fg_threshold``                                   α_bgfg (eq 5.8)
+``warp_filter``                                    weighted / nearest (Fig 5.8)
 =====================  ==========================  ===========================
 
 Units: colours are in [0, 1]; ``threshold`` keeps Hertzmann's scale and
@@ -134,6 +140,13 @@ class Style(ParameterSet):
     blur_factor: float = param(0.5, 0.0, 4.0, "layers", "Blur factor",
                             "f_σ: the reference for a layer is blurred with "
                             "σ = f_σ·R.", ga=(0.25, 2.0))
+    falloff: float = param(0.0, 0.0, 0.95, "layers", "Falloff",
+                        "β: a layer above the first is blended only where its "
+                        "opacity exceeds β·α, and with α·(r - β)/(1 - β) there "
+                        "(r its opacity relative to α), so faded stroke edges "
+                        "leave the paint below alone; 0 blends everything (the "
+                        "spline renderer then paints straight onto the canvas).",
+                        ga=(0.0, 0.6))
     # --- lighting ----------------------------------------------------------
     light_azimuth: float = param(135.0, 0.0, 360.0, "lighting", "Light direction",
                               "pp1: azimuth of the light in degrees "
@@ -148,6 +161,30 @@ class Style(ParameterSet):
     stroke_height: float = param(0.5, 0.0, 4.0, "lighting", "Stroke height",
                               "pp4: relief of each stroke's body, which lights "
                               "its edges (0 = none).", ga=(0.0, 1.5))
+    # --- renderer ----------------------------------------------------------
+    renderer: int = param(0, 0, 1, "renderer", "Renderer",
+                       "How a layer's strokes are drawn: 'spline' traces each "
+                       "stroke as a textured B-spline (explicit), 'implicit' "
+                       "grows all of them at once by warping discs of paint "
+                       "along the edge field (Kagaya's IBFV-style renderer).",
+                       integer=True, choices=("spline", "implicit"))
+    warp_length: float = param(0.5, 0.0, 4.0, "renderer", "Warp length",
+                            "l_disp (implicit renderer): how far the paint moves "
+                            "at each warp step, in brush radii; strokes grow by "
+                            "about steps × this each way, 0 paints round dabs.",
+                            ga=(0.0, 1.5))
+    warp_steps: int = param(6, 0, 64, "renderer", "Warp steps",
+                         "n (implicit renderer): warp iterations per layer.",
+                         ga=(1, 12), integer=True)
+    fg_threshold: float = param(0.3, 0.0, 0.95, "renderer", "Foreground threshold",
+                             "α_bgfg (implicit renderer): a pixel whose stroke "
+                             "coverage exceeds this is paint, otherwise canvas.",
+                             ga=(0.1, 0.7))
+    warp_filter: int = param(0, 0, 1, "renderer", "Warp filtering",
+                          "Implicit renderer: 'linear' samples the moving paint "
+                          "by weighted average (soft stroke edges), 'nearest' "
+                          "by the nearest texel (hard edges, blockier "
+                          "directions).", integer=True, choices=("linear", "nearest"))
 
     kind = "style field"
 

@@ -1,4 +1,4 @@
-"""The named presets: Hertzmann's four styles and Kagaya's five.
+"""The named presets: Hertzmann's four styles, Kagaya's five, and implicit variants.
 
 Each :class:`Preset` is a :class:`~painter.style.Style` with a label, the
 look it gives and its source.  Hertzmann's values are those of his 1998 paper
@@ -118,6 +118,28 @@ PRESETS = {p.name: p for p in [
                  max_length=0, jitter_position=1.0, jitter_rgb=0.03, bristle=0.7,
                  texture_scale=1.5, brush_height=1.2, stroke_height=1.5)),
 ]}
+
+
+# Fig. 6.1 paints the same styles with both renderers; these are the
+# implicit halves of those pairs (and of Hertzmann's Impressionist, which
+# warps along Kagaya's edge field as the implicit renderer does).  Strokes
+# grow by about warp_steps x warp_length radii each way, near the spline
+# strokes' lengths; falloff 0.3 lets the upper layers' faded rims leave the
+# paint below alone.
+def _implicit(base, name, label, **changes):
+    return Preset(name, label, base.description.rstrip(".") + ", grown at once along "
+                  "the field by the implicit renderer.", base.source + "; §5.4.2",
+                  base.style.replace(renderer=1, **changes))
+
+
+PRESETS.update({p.name: p for p in [
+    _implicit(PRESETS["impressionist"], "impressionist-implicit", "Impressionist (implicit)",
+              warp_length=1.0, warp_steps=6, falloff=0.3, direction_source=0),
+    _implicit(PRESETS["kagaya-colorist-wash"], "kagaya-colorist-wash-implicit",
+              "Colorist Wash (Kagaya, implicit)", warp_length=1.2, warp_steps=8, falloff=0.3),
+    _implicit(PRESETS["kagaya-impressionism"], "kagaya-impressionism-implicit",
+              "Impressionism (Kagaya, implicit)", warp_length=1.0, warp_steps=8, falloff=0.3),
+]})
 
 
 def get_preset(name):

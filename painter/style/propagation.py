@@ -24,12 +24,15 @@ from ..errors import StyleError
 from ..fields.diffusion import diffuse
 from .parameters import Style
 
-__all__ = ["StyleMap", "propagate_styles", "NUMERIC_FIELDS"]
+__all__ = ["StyleMap", "propagate_styles", "NUMERIC_FIELDS", "CHOICE_FIELDS"]
 
 #: Every style field, in declaration order (all are numeric).
 NUMERIC_FIELDS = tuple(f.name for f in fields(Style))
 _INTEGER = {f.name for f in fields(Style) if f.metadata["integer"]}
 _RANGE = {f.name: f.metadata["range"] for f in fields(Style)}
+#: Fields that name one of several behaviours (``renderer``, ``direction_source``):
+#: not blended between regions but taken whole, one value per region.
+CHOICE_FIELDS = tuple(f.name for f in fields(Style) if f.metadata["choices"])
 
 
 @dataclass(frozen=True)
@@ -156,7 +159,11 @@ def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
     -------
     StyleMap
         Assigned regions keep their styles' values exactly; every filled value
-        lies within the range of the sources' values.
+        lies within the range of the sources' values.  A choice field
+        (:data:`CHOICE_FIELDS`, e.g. the renderer) is not blended: a region
+        without a style takes the choice that most of its pixels would round
+        to after diffusion (the nearest sources, by heat), the same on all of
+        its pixels.
 
     Raises
     ------
@@ -195,7 +202,26 @@ def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
     filled = diffuse(sources, fixed, iterations=iterations, smooth_size=smooth_size)
     lo, hi = table.min(axis=0), table.max(axis=0)
     planes = np.moveaxis(filled, -1, 0).copy()   # one contiguous (H, W) map per field
+    region_index = None
     for i, name in enumerate(varying):
         np.clip(planes[i], lo[i], hi[i], out=planes[i])
+        if name in CHOICE_FIELDS:
+            if region_index is None:
+                _, region_index = np.unique(labels, return_inverse=True)
+                region_index = region_index.reshape(shape)
+            planes[i] = _majority_per_region(planes[i], region_index)
         values[name] = planes[i]
     return StyleMap(shape, values)
+
+
+def _majority_per_region(plane, region_index):
+    """Each region's most common rounded value of ``plane``, on all its pixels
+    (ties go to the smaller value)."""
+    choice = np.rint(plane).astype(np.int64)
+    lo = int(choice.min())
+    span = int(choice.max()) - lo + 1
+    n_regions = int(region_index.max()) + 1
+    votes = np.bincount((region_index * span + (choice - lo)).ravel(),
+                        minlength=n_regions * span).reshape(n_regions, span)
+    winner = (np.argmax(votes, axis=1) + lo).astype(np.float32)
+    return winner[region_index]

@@ -9,6 +9,11 @@ seed 002, ch. 5)::
     strokes    grid seeds where the error exceeds T, traced along the field
     order      sort within the layer (random, RGB or HSV rules)
     render     textured B-spline strokes onto the canvas and the height map
+               (the spline renderer), or the layer's strokes grown at once by
+               warping discs of paint along the field (the implicit renderer,
+               :mod:`painter.render.implicit`), composited with the falloff β
+               (:mod:`painter.render.layers`); the style's ``renderer`` may
+               differ per region
 
 then the lighting post-process shades the canvas with the height map.
 """
@@ -24,6 +29,8 @@ from ...fields.gradients import blur, edge_tensor, luminance, sobel_gradients
 from ...fields.tensor import edge_field
 from ...imageio import check_image
 from ...order.rules import order_strokes, parse_ordering
+from ...render.implicit import FILTERS, render_implicit
+from ...render.layers import composite_layer
 from ...render.lighting import apply_lighting
 from ...render.raster import render_strokes
 from ...rng import check_random_state, check_seed
@@ -78,6 +85,65 @@ def _labels_of(regions, shape):
     if labels.shape != shape:
         raise PainterError(f"region map has shape {labels.shape}, the image {shape}")
     return labels.astype(np.int32, copy=False)
+
+
+def _value(style_map, name):
+    """A style parameter as a float where it is constant, else its (H, W) map."""
+    v = style_map.values[name]
+    return float(v) if np.isscalar(v) else v
+
+
+def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, scale, labels):
+    """Draw one layer's ordered strokes with the renderer each one's style names.
+
+    Spline strokes are rasterised (:func:`painter.render.raster.render_strokes`):
+    straight onto the canvas on the bottom layer and wherever the falloff is
+    0, otherwise into a layer of their own that
+    :func:`painter.render.layers.composite_layer` blends with the falloff.
+    Implicit strokes are grown together (:func:`painter.render.implicit.render_implicit`)
+    and composited the same way, only over the pixels whose style asks for
+    the implicit renderer.  Warp steps and filtering are one per layer: the
+    most steps and the most common filtering among its implicit strokes.
+    """
+    implicit = params["renderer"] == 1
+    spline = ~implicit
+    opacity = _value(style_map, "opacity")
+    falloff = _value(style_map, "falloff")
+    if spline.any():
+        sub = strokes.take(np.flatnonzero(spline))
+        kwargs = dict(bristle=params["bristle"][spline],
+                      texture_scale=params["texture_scale"][spline],
+                      brush_height=params["brush_height"][spline],
+                      stroke_height=params["stroke_height"][spline], clip=labels)
+        if layer == 0 or np.max(params["falloff"][spline]) <= 0:
+            canvas, height = render_strokes(sub, canvas=canvas, height=height, **kwargs)
+        else:
+            paint, paint_h, alpha = render_strokes(
+                sub, canvas=np.zeros_like(canvas), height=np.zeros_like(height),
+                return_alpha=True, **kwargs)
+            inv = np.divide(1.0, alpha, out=np.zeros_like(alpha), where=alpha > 1e-6)
+            canvas, height = composite_layer(canvas, height, paint * inv[..., None],
+                                             alpha, paint_h * inv, opacity=opacity,
+                                             falloff=falloff)
+    if implicit.any():
+        sub = strokes.take(np.flatnonzero(implicit))
+        radius = np.maximum(0.5, np.asarray(_value(style_map, "stroke_size"), np.float32) * scale)
+        filters = np.bincount(params["warp_filter"][implicit], minlength=len(FILTERS))
+        drawn = render_implicit(
+            sub, tensor, warp_length=_value(style_map, "warp_length") * radius,
+            steps=int(params["warp_steps"][implicit].max()),
+            threshold=_value(style_map, "fg_threshold"),
+            filter=FILTERS[int(np.argmax(filters))],
+            texture_scale=params["texture_scale"][implicit], clip=labels)
+        renderer = _value(style_map, "renderer")
+        mask = None if np.isscalar(renderer) else renderer >= 0.5
+        layer_height = drawn.heights(brush_height=_value(style_map, "brush_height"),
+                                     stroke_height=_value(style_map, "stroke_height"))
+        alpha = drawn.coverage if layer == 0 else drawn.coverage * np.float32(opacity)
+        canvas, height = composite_layer(canvas, height, drawn.color, alpha, layer_height,
+                                         opacity=opacity, falloff=falloff, bottom=layer == 0,
+                                         mask=mask)
+    return canvas, height
 
 
 def paint(image, style, *, seed, ordering="random", lighting=True, progress=None,
@@ -198,12 +264,16 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
                       rng=rng)
         strokes = strokes.take(order)
         if len(strokes):
-            canvas, height = timed(
-                "render", f"{tag}: rendering", render_strokes, strokes, canvas=canvas,
-                height=height, bristle=params["bristle"][order],
-                texture_scale=params["texture_scale"][order],
-                brush_height=params["brush_height"][order],
-                stroke_height=params["stroke_height"][order], clip=labels)
+            params = {k: v[order] for k, v in params.items()}
+            if needs_field and gradient is not None and field is None:
+                # Implicit strokes warp along the field their style names.
+                follow = np.where((style_map.field("direction_source") >= 0.5)[..., None],
+                                  gradient, tensor)
+            else:
+                follow = tensor if gradient is None else gradient
+            canvas, height = timed("render", f"{tag}: rendering", _render_layer, strokes,
+                                   params, canvas, height, follow, style_map=style_map,
+                                   layer=i, scale=scale, labels=labels)
         else:
             report(f"{tag}: rendering")
         layers.append(strokes)
