@@ -441,7 +441,7 @@ def test_style_space_defaults():
     expected = tuple(n for n, i in info.items()
                      if i["ga_min"] < i["ga_max"] and n != "light_azimuth")
     assert space.names == expected and "light_azimuth" not in space.names
-    assert space.dim == len(expected) == 22
+    assert space.dim == len(expected) == 28
     sub = ParameterSpace.for_style(Style(), names=["opacity", "layers"])
     assert sub.names == ("opacity", "layers") and sub.integer == (False, True)
     with pytest.raises(StyleError):

@@ -217,3 +217,23 @@ def test_render_implicit_rejects_bad_arguments():
         render_implicit(s, t, warp_length=1.0, steps=-1)
     with pytest.raises(ValueError, match="tensor"):
         render_implicit(s, t[..., 0], warp_length=1.0, steps=2)
+
+
+def test_region_styles_of_the_studio_carry_the_renderer(photo_at):
+    from painter import studio
+    from painter.regions import RegionMap
+
+    image = photo_at((120, 181))
+    labels = np.zeros(image.shape[:2], np.int32)
+    labels[:, 90:] = 1
+    regions = RegionMap.from_labels(labels)
+    base = PRESETS["van-gogh"].style
+    styles = {0: base, 1: base.replace(renderer="implicit", warp_length=1.5)}
+    kw = dict(seed=1, max_size=90, lighting=False)
+    mixed = studio.paint_designed(image, base, regions=regions, region_styles=styles, **kw)
+    spline = studio.paint_designed(image, base, regions=regions, region_styles={0: base},
+                                   **kw)
+    small = regions.resized(mixed.canvas.shape[:2]).labels
+    left, right = small == 0, small == 1
+    np.testing.assert_allclose(mixed.unlit[left], spline.unlit[left], atol=1e-5)
+    assert np.abs(mixed.unlit[right] - spline.unlit[right]).mean() > 0.01

@@ -22,8 +22,8 @@ def schemas():
             "type": "object",
             "required": ["name", "group", "label", "help", "min", "max", "integer", "default"],
             "properties": {"name": {"type": "string"},
-                           "group": {"type": "string",
-                                     "enum": ["strokes", "colour", "layers", "lighting"]},
+                           "group": {"type": "string", "enum": list(dict.fromkeys(
+                               p["group"] for p in Style.parameter_info()))},
                            "label": {"type": "string"}, "help": {"type": "string"},
                            "min": {"type": "number"}, "max": {"type": "number"},
                            "ga_min": {"type": "number"}, "ga_max": {"type": "number"},

@@ -51,7 +51,7 @@ class RelaxationParams(ParameterSet):
                        integer=True, choices=START_PRESETS)
     iterations: int = param(1000, 0, 1_000_000, "search", "Proposals",
                             "Changes tried (one stroke each); the same number gives "
-                            "the same painting.", integer=True, ga=(1500, 1500),
+                            "the same painting.", integer=True, ga=(1000, 1000),
                             scale="linear")
     time_limit: float = param(0.0, 0.0, 3600.0, "search", "Time limit",
                               "Stop after this many seconds even if proposals remain "
