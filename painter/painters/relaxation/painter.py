@@ -139,8 +139,9 @@ def paint_relaxed(image, params, *, seed, progress=None, ordering="random", ligh
     t_relax = time.perf_counter()
     timings = {"start": t_relax - t_start}
     tensor = edge_field(image, sigma=2.0).tensor
+    # Added strokes take the two finest brushes, each with its layer's reference.
     radii = sorted(set(float(r) for r in style.brush_radii))
-    references = {r: blur(image, style.blur_factor * 2 * r) for r in radii[-2:]}
+    references = {r: blur(image, style.blur_factor * r) for r in radii[:2]}
     relax = Relaxation(
         start.strokes, image, w_app, params.energy_weights,
         render=dict(bristle=style.bristle, texture_scale=style.texture_scale,
