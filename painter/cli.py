@@ -1,4 +1,5 @@
-"""Command line of the painting engine: ``painterly paint``, ``painters`` and ``presets``.
+"""Command line of the painting engine: ``painterly paint``, ``paint-video``, ``painters``
+and ``presets``.
 
 ``painterly paint --painter NAME`` paints with any registered painter
 (:mod:`painter.painters.registry`; ``layered`` by default), its parameters
@@ -50,6 +51,41 @@ def build_parser(prog="painterly"):
     p.add_argument("--strokes", default=None, metavar="F", help="also write the stroke JSON")
     p.add_argument("--no-lighting", action="store_true", help="skip the lighting post-process")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    v = sub.add_parser("paint-video", help="paint a video with living strokes")
+    v.add_argument("input", help="clip to paint: MP4, WebM, MOV, GIF, a folder or zip of "
+                                 "frames, or a still image")
+    v.add_argument("-o", "--output", required=True, help="where to write the painting (MP4)")
+    vgroup = v.add_mutually_exclusive_group()
+    vgroup.add_argument("--preset", default=None, help="the layered painter's preset "
+                                                       "(default impressionist)")
+    vgroup.add_argument("--params", "--style", dest="params", default=None,
+                        metavar="FILE.json", help="style parameters as JSON")
+    v.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one style parameter (repeatable)")
+    v.add_argument("--keyframes", default=None, metavar="FILE.json",
+                   help="styles, region maps and design elements at keyframes (README)")
+    v.add_argument("--video-set", action="append", default=[], metavar="KEY=VALUE",
+                   help="a video option: capacity, lifetime, bottom_lifetime, "
+                        "coverage_threshold, field_window, flow (repeatable)")
+    v.add_argument("--frames-dir", default=None, metavar="DIR",
+                   help="also write the painted frames as PNGs into DIR")
+    v.add_argument("--zip", default=None, metavar="F", help="also write the PNG frames as a zip")
+    v.add_argument("--strokes-dir", default=None, metavar="DIR",
+                   help="also write every frame's stroke JSON into DIR")
+    v.add_argument("--work-dir", default=None, metavar="DIR",
+                   help="keep frames, state and flow in DIR; run again to resume")
+    v.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    v.add_argument("--max-size", type=int, default=None, metavar="PX",
+                   help="shrink frames so their longest side is at most PX")
+    v.add_argument("--max-frames", type=int, default=None, metavar="N",
+                   help="refuse clips of more than N frames (default 900)")
+    v.add_argument("--still-frames", type=int, default=24, metavar="N",
+                   help="frames made from a still image (default 24)")
+    v.add_argument("--fps", type=float, default=None,
+                   help="frame rate of a folder, zip or still image (default 24)")
+    v.add_argument("--ordering", default="random", help="order of each frame's new strokes")
+    v.add_argument("--no-lighting", action="store_true", help="skip the lighting post-process")
+    v.add_argument("--quiet", action="store_true", help="no progress bar")
     sub.add_parser("presets", help="list the presets of every painter")
     q = sub.add_parser("painters", help="list the painters and their parameters")
     q.add_argument("--json", action="store_true", help="as JSON (what GET /api/v1/painters gives)")
@@ -168,6 +204,117 @@ def _paint(args):
     return 0
 
 
+def _read_json(path, what):
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except OSError as exc:
+        raise _UsageError(f"cannot read {what} {path!r}: {exc.strerror}") from None
+    except ValueError as exc:
+        raise _UsageError(f"{what} {path!r} is not valid JSON: {exc}") from None
+
+
+def _paint_video(args):
+    import os
+
+    from .errors import PainterError
+    from .painters.registry import get_painter
+    from .rng import check_seed
+    from .video import FlowStore, VideoLimits, VideoOptions, compute_flow, load_video
+    from .video.job import assemble_video, paint_to_directory, read_frames
+    from .video.keyframes import keyframes_from_json
+    from .video.painter import paint_frames
+
+    spec = get_painter("layered")
+    style = _params_from_args(args, spec)
+    check_seed(args.seed, name="--seed")
+    changes = {}
+    for item in args.video_set:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise _UsageError(f"--video-set expects KEY=VALUE, got {item!r}")
+        changes[key.strip()] = _parse_value(value.strip())
+    if isinstance(changes.get("flow"), str):
+        from .video.painter import FLOW_CHOICES
+        if changes["flow"] not in FLOW_CHOICES:
+            raise _UsageError(f"--video-set flow must be one of {', '.join(FLOW_CHOICES)}")
+        changes["flow"] = FLOW_CHOICES.index(changes["flow"])
+    options = VideoOptions.from_dict(changes)
+    for name in ("max_size", "max_frames", "still_frames"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise _UsageError(f"--{name.replace('_', '-')} must be a positive integer, "
+                              f"got {value}")
+    limits = VideoLimits() if args.max_frames is None else VideoLimits(max_frames=args.max_frames)
+    t0 = time.perf_counter()
+    try:
+        clip = load_video(args.input, limits=limits, max_size=args.max_size, fps=args.fps,
+                          still_frames=args.still_frames)
+    except PainterError as exc:
+        raise _UsageError(f"{args.input}: {exc}") from None
+    keyframes = None
+    if args.keyframes:
+        keyframes = keyframes_from_json(_read_json(args.keyframes, "keyframes file"),
+                                        base=style, shape=clip.shape,
+                                        base_dir=os.path.dirname(os.path.abspath(args.keyframes)))
+    bar = _Bar(not args.quiet and sys.stderr.isatty())
+    kwargs = {"seed": args.seed, "keyframes": keyframes, "options": options,
+              "ordering": args.ordering, "lighting": not args.no_lighting}
+    try:
+        if args.work_dir:
+            store = FlowStore(os.path.join(args.work_dir, "flow"))
+            flow = store.get(clip, method=options.flow_method) if len(clip) > 1 else None
+            paint_to_directory(clip, args.work_dir, style, flow=flow, progress=bar,
+                               strokes=bool(args.strokes_dir), **kwargs)
+            frames = read_frames(args.work_dir, 0, len(clip))
+        else:
+            flow = compute_flow(clip, method=options.flow_method) if len(clip) > 1 else None
+            frames = []
+            from .imageio import to_uint8
+            for f in paint_frames(clip, style, flow=flow, progress=bar, **kwargs):
+                frames.append(to_uint8(f.canvas))
+                if args.strokes_dir:
+                    _write(os.path.join(args.strokes_dir, f"frame_{f.index:06d}.json"),
+                           f.strokes.to_json().encode(), mkdir=True)
+            import numpy as np
+            frames = np.stack(frames)
+    finally:
+        bar.close()
+    if args.work_dir and args.strokes_dir:
+        import shutil
+        os.makedirs(args.strokes_dir, exist_ok=True)
+        for name in sorted(os.listdir(os.path.join(args.work_dir, "strokes"))):
+            shutil.copy(os.path.join(args.work_dir, "strokes", name), args.strokes_dir)
+    try:
+        codec = assemble_video(frames, fps=clip.fps, mp4=args.output, zip_path=args.zip)
+    except PainterError as exc:
+        raise _UsageError(str(exc)) from None
+    if args.frames_dir:
+        from .imageio import encode_png
+        for k, frame in enumerate(frames):
+            _write(os.path.join(args.frames_dir, f"frame_{k:06d}.png"),
+                   encode_png(frame.astype("float32") / 255), mkdir=True)
+    if not args.quiet:
+        seconds = time.perf_counter() - t0
+        h, w = clip.shape
+        print(f"painted {len(frames)} frames of {w}x{h} in {seconds:.1f} s "
+              f"({len(frames) / seconds:.2f} frames/s), codec {codec} "
+              f"({'H.264' if codec == 'avc1' else 'MPEG-4 Part 2'}) -> {args.output}",
+              file=sys.stderr)
+    return 0
+
+
+def _write(path, data, *, mkdir=False):
+    import os
+    try:
+        if mkdir:
+            os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+        with open(path, "wb") as fh:
+            fh.write(data)
+    except OSError as exc:
+        raise _UsageError(f"cannot write {path!r}: {exc.strerror}") from None
+
+
 def _presets():
     from .painters.registry import available_painters
 
@@ -207,6 +354,8 @@ def main(argv=None):
     try:
         if args.command == "paint":
             return _paint(args)
+        if args.command == "paint-video":
+            return _paint_video(args)
         if args.command == "painters":
             return _painters(args)
         return _presets()

@@ -15,6 +15,10 @@ __all__ = [
     "StyleError",
     "SeedError",
     "PaintingCancelled",
+    "VideoError",
+    "UnsupportedVideoFormat",
+    "VideoTooLarge",
+    "VideoDecodeError",
 ]
 
 
@@ -71,3 +75,21 @@ class SeedError(PainterError, ValueError, TypeError):
 
 class PaintingCancelled(PainterError):
     """Raised when a painting is cancelled through its progress callback."""
+
+
+class VideoError(PainterError, ValueError):
+    """An input clip (or a video painting's options) could not be accepted."""
+
+
+class UnsupportedVideoFormat(VideoError):
+    """The bytes are not a video OpenCV's FFmpeg can open (MP4, WebM, MOV, GIF), nor a
+    folder or zip of frames, nor a still image."""
+
+
+class VideoTooLarge(VideoError):
+    """The clip is longer, has more frames, larger frames or more pixels per second
+    than the configured limits (:class:`painter.video.io.VideoLimits`)."""
+
+
+class VideoDecodeError(VideoError):
+    """The clip is truncated, corrupt or has no frame that decodes."""

@@ -25,7 +25,7 @@ import numpy as np
 
 from .errors import SeedError
 
-__all__ = ["check_seed", "check_random_state"]
+__all__ = ["check_seed", "check_random_state", "child_generator"]
 
 
 def check_seed(seed, *, name="seed"):
@@ -83,3 +83,27 @@ def check_random_state(rng, *, name="rng"):
         raise SeedError(f"{name} must be a numpy.random.Generator, a non-negative integer "
                         f"seed or None, got {rng!r}", field=name)
     return np.random.default_rng(check_seed(rng, name=name))
+
+
+def child_generator(seed, key):
+    """The generator of child ``key`` of a seed, independent of its siblings.
+
+    ``numpy.random.SeedSequence(seed, spawn_key=(key,))`` is what the
+    ``key``-th :meth:`numpy.random.Generator.spawn` of ``default_rng(seed)``
+    would give, without spawning the ones before it (a video's frame k asks
+    for its own generator directly, so a resumed painting draws what an
+    uninterrupted one drew).
+
+    Parameters
+    ----------
+    seed : int
+        See :func:`check_seed`.
+    key : int
+        Non-negative child index.
+
+    Returns
+    -------
+    numpy.random.Generator
+    """
+    seq = np.random.SeedSequence(check_seed(seed), spawn_key=(check_seed(key, name="key"),))
+    return np.random.Generator(np.random.PCG64(seq))

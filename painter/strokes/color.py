@@ -13,7 +13,12 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["rgb_to_hsv", "hsv_to_rgb", "stroke_colors"]
+__all__ = ["rgb_to_hsv", "hsv_to_rgb", "stroke_colors", "color_noise"]
+
+
+def color_noise(rng, n):
+    """The (n, 6) float32 random numbers of n strokes' colour jitter, in [-0.5, 0.5)."""
+    return rng.uniform(-0.5, 0.5, size=(n, 6)).astype(np.float32)
 
 
 def rgb_to_hsv(rgb):
@@ -43,7 +48,8 @@ def hsv_to_rgb(hsv):
 
 
 def stroke_colors(base, *, rng, shift_hue=0.0, shift_saturation=0.0, shift_value=0.0,
-                  jitter_hue=0.0, jitter_saturation=0.0, jitter_value=0.0, jitter_rgb=0.0):
+                  jitter_hue=0.0, jitter_saturation=0.0, jitter_value=0.0, jitter_rgb=0.0,
+                  noise=None):
     """Apply colour shifts and jitter to the sampled colours of many strokes.
 
     Parameters
@@ -57,6 +63,11 @@ def stroke_colors(base, *, rng, shift_hue=0.0, shift_saturation=0.0, shift_value
         Random HSV jitter, uniform in ``[-j/2, j/2]``.
     jitter_rgb : float or (N,) ndarray
         Random RGB jitter, uniform in ``[-j, j]`` per channel.
+    noise : (N, 6) float32 ndarray, optional
+        The strokes' own random numbers in [-0.5, 0.5) (three HSV, three
+        RGB), drawn from ``rng`` when not given.  A video stroke keeps its
+        noise, so its colour is re-sampled with the same jitter every frame
+        (seed 002 §5.2.2); ``rng`` may then be None.
 
     Returns
     -------
@@ -67,7 +78,10 @@ def stroke_colors(base, *, rng, shift_hue=0.0, shift_saturation=0.0, shift_value
     """
     base = np.asarray(base, np.float32).reshape(-1, 3)
     n = len(base)
-    noise = rng.uniform(-0.5, 0.5, size=(n, 6)).astype(np.float32)
+    if noise is None:
+        noise = color_noise(rng, n)
+    else:
+        noise = np.asarray(noise, np.float32).reshape(n, 6)
     shifts = (shift_hue, shift_saturation, shift_value)
     jitters = (jitter_hue, jitter_saturation, jitter_value)
     if any(np.any(np.asarray(v) != 0) for v in shifts + jitters):

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .color import stroke_colors
+from .color import color_noise, stroke_colors
 from .strokeset import StrokeSet
 from .tracing import trace_strokes
 
@@ -147,7 +147,7 @@ def cell_error(mean, size, spacing):
 
 
 def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
-               gradient=None):
+               gradient=None, grid=None, covered=None, return_state=False):
     """Plan the strokes of one layer (not yet ordered or rendered).
 
     Parameters
@@ -171,6 +171,15 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
     rng : numpy.random.Generator
     labels : (H, W) int32 ndarray, optional
         Region map that strokes may not leave.
+    grid : int, optional
+        Side of the finest cells in pixels; by default
+        ``grid_factor · stroke_size / 2^(layer + 1)`` at its minimum over the
+        style map.  A video keeps it fixed over time (its spatial binning).
+    covered : (H, W) bool ndarray, optional
+        Pixels already covered by strokes (a video's stroke image, seed 002
+        eq 5.1): a cell whose seed falls on one gets no stroke.
+    return_state : bool, optional
+        Also return what a video needs to keep the strokes alive.
 
     Returns
     -------
@@ -178,6 +187,10 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
         Strokes in scanline order of their cells.
     params : dict of str to (N,) ndarray
         Style parameters at each stroke's seed (for the renderer).
+    state : dict of str to ndarray
+        Only with ``return_state``: ``seed`` (N, 2) float32, the jittered
+        seed points, and ``noise`` (N, 6) float32, the colour jitter's random
+        numbers (:func:`painter.strokes.color.stroke_colors`).
     """
     h, w = reference.shape[:2]
     scale = 0.5 ** (layer + 1)
@@ -185,7 +198,9 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
     # for a coarser grid only the cells on that coarser lattice stay, and
     # each measures its error over its own (local) cell size.
     spacing_min = style_map.min("grid_factor") * style_map.min("stroke_size") * scale
-    grid = max(1, int(round(spacing_min)))
+    if grid is None:
+        grid = max(1, int(round(spacing_min)))
+    grid = int(grid)
     ny, nx = -(-h // grid), -(-w // grid)
     origin = np.stack(np.meshgrid(np.arange(ny) * grid, np.arange(nx) * grid,
                                   indexing="ij"), -1)
@@ -214,11 +229,18 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
         threshold = style_map.sample(centre[:, 0], centre[:, 1])["threshold"]
         chosen = error > threshold
         seeds, local = worst[chosen], local[chosen]
+    if covered is not None:
+        free = ~np.asarray(covered, bool)[seeds[:, 0], seeds[:, 1]]
+        seeds, local = seeds[free], local[free]
     seeds = seeds[:, ::-1].astype(np.float32)
     spacing = local.astype(np.float32)
     n = len(seeds)
     if n == 0:
-        return StrokeSet.empty(width=w, height=h), {}
+        empty = StrokeSet.empty(width=w, height=h)
+        if return_state:
+            return empty, {}, {"seed": np.zeros((0, 2), np.float32),
+                               "noise": np.zeros((0, 6), np.float32)}
+        return empty, {}
     # Parameters come from the cell's seed; position jitter may not carry a
     # seed into another region (it would paint there in this style).
     cell_pix = np.rint(seeds).astype(np.int64)
@@ -235,8 +257,9 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
     seeds = moved
     radius = np.maximum(0.5, params["stroke_size"] * scale).astype(np.float32)
     base = reference[pix[:, 1], pix[:, 0]]
+    noise = color_noise(rng, n)
     colors = stroke_colors(
-        base, rng=rng, shift_hue=params["shift_hue"],
+        base, rng=rng, noise=noise, shift_hue=params["shift_hue"],
         shift_saturation=params["shift_saturation"], shift_value=params["shift_value"],
         jitter_hue=params["jitter_hue"], jitter_saturation=params["jitter_saturation"],
         jitter_value=params["jitter_value"], jitter_rgb=params["jitter_rgb"])
@@ -251,4 +274,6 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
     rgba = np.concatenate([colors, params["opacity"][:, None].astype(np.float32)], axis=1)
     strokes = StrokeSet(points, offsets, radius, rgba, np.full(n, layer, np.int16), texture,
                         width=w, height=h)
+    if return_state:
+        return strokes, params, {"seed": seeds, "noise": noise}
     return strokes, params

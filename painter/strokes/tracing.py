@@ -37,7 +37,7 @@ def _dist2(img, row, col, c0, c1, c2):
 @numba.njit(cache=True, nogil=True, parallel=True)
 def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas,
            tensor, gradient, use_gradient, min_strength, blank, labels, use_labels,
-           out, counts):
+           initial, out, counts):
     n = seeds.shape[0]
     h = reference.shape[0]
     w = reference.shape[1]
@@ -59,8 +59,8 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
         col = min(max(int(x + 0.5), 0), w - 1)
         row = min(max(int(y + 0.5), 0), h - 1)
         region = labels[row, col] if use_labels else 0
-        last_dx = 0.0
-        last_dy = 0.0
+        last_dx = initial[i, 0]
+        last_dy = initial[i, 1]
         for k in range(1, lmax + 1):
             col = min(max(int(x + 0.5), 0), w - 1)
             row = min(max(int(y + 0.5), 0), h - 1)
@@ -129,7 +129,7 @@ def _trace(seeds, colors, radius, min_len, max_len, curvature, reference, canvas
 
 def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_length,
                   max_length, curvature_filter, labels=None, gradient=None,
-                  use_gradient=False, blank=False):
+                  use_gradient=False, blank=False, initial_direction=None):
     """Trace every stroke of a layer along a direction field.
 
     Parameters
@@ -168,6 +168,10 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
         The canvas is still bare (the first layer): it counts as infinitely
         far from every colour, so the colour test never ends a stroke, as in
         Hertzmann's code, where unpainted pixels have an infinite error.
+    initial_direction : (N, 2) float32 ndarray, optional
+        A previous direction of each stroke (a video stroke's first step in
+        the last frame, seed 002 §5.2.2): the first step is flipped when it
+        turns more than 90° from it.  Zero rows (the default) impose nothing.
 
     Returns
     -------
@@ -205,6 +209,10 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
             raise ValueError(f"labels must have shape {(h, w)}, got {labels.shape}")
     else:
         labels = np.zeros((1, 1), np.int32)
+    if initial_direction is None:
+        initial = np.zeros((n, 2), np.float32)
+    else:
+        initial = np.ascontiguousarray(initial_direction, np.float32).reshape(n, 2)
     longest = int(max_len.max()) if n else 0
     out = np.empty((n, longest + 1, 2), np.float32)
     counts = np.empty(n, np.int64)
@@ -213,7 +221,7 @@ def trace_strokes(seeds, colors, radius, *, reference, canvas, tensor, min_lengt
                curv, np.ascontiguousarray(reference, np.float32),
                np.ascontiguousarray(canvas, np.float32),
                np.ascontiguousarray(tensor, np.float32), gradient, use_grad, min_strength,
-               bool(blank), labels, use_labels, out, counts)
+               bool(blank), labels, use_labels, initial, out, counts)
     offsets = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
     # Gather the used rows: point j of stroke i sits at out[i, j].
