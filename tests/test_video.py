@@ -11,18 +11,44 @@ import pytest
 from video_synth import mean_change, noisy_static_frames, pan_frames, photo, write_mp4
 
 import painter
-from painter.errors import (PaintingCancelled, UnsupportedVideoFormat, VideoDecodeError,
-                            VideoError, VideoTooLarge)
+from painter.errors import (
+    PaintingCancelled,
+    UnsupportedVideoFormat,
+    VideoDecodeError,
+    VideoError,
+    VideoTooLarge,
+)
 from painter.fields.design.elements import DesignElement
 from painter.strokes.strokeset import StrokeSet
-from painter.video import (Clip, Keyframes, VideoLimits, VideoOptions, compute_flow,
-                           load_video, paint_frames, paint_to_directory, paint_video,
-                           plan_chunks, probe_video, stroke_image)
-from painter.video.chunks import assemble_chunks, blend_frames, paint_chunked, scene_cuts
+from painter.video import (
+    Clip,
+    Keyframes,
+    VideoLimits,
+    VideoOptions,
+    compute_flow,
+    load_video,
+    paint_frames,
+    paint_to_directory,
+    paint_video,
+    plan_chunks,
+    probe_video,
+    stroke_image,
+)
+from painter.video.chunks import (
+    assemble_chunks,
+    blend_frames,
+    paint_chunked,
+    scene_cuts,
+)
 from painter.video.flow import FlowStore
 from painter.video.io import frames_zip, still_clip, write_video
-from painter.video.keyframes import (ElementKey, RegionTrack, StyleKey, keyframes_from_json,
-                                     region_ellipses)
+from painter.video.keyframes import (
+    ElementKey,
+    RegionTrack,
+    StyleKey,
+    keyframes_from_json,
+    region_ellipses,
+)
 from painter.video.living import StrokeState, binning_grid, cell_index, cull_strokes
 
 STYLE = painter.get_preset("impressionist").style.replace(stroke_size=8)
@@ -198,12 +224,26 @@ def test_no_cell_exceeds_its_capacity(pan_clip, pan_flow):
 
 def test_cull_keeps_the_strokes_drawn_last():
     seed = np.array([[1, 1], [2, 2], [3, 1], [20, 20], [-1, 5], [5, 5]], np.float32)
-    state = StrokeState(frame=0, seed=seed, direction=np.zeros((6, 2)), noise=np.zeros((6, 6)),
-                        texture=np.arange(6), life=[5, 5, 5, 5, 5, 0], layer=np.zeros(6),
-                        born=np.zeros(6))
+    strokes = StrokeSet(seed, np.arange(7), np.full(6, 2.0), np.ones((6, 4)), np.zeros(6),
+                        np.arange(6), width=30, height=30)
+    state = StrokeState(strokes, frame=0, direction=np.zeros((6, 2)), noise=np.zeros((6, 6)),
+                        life=[5, 5, 5, 5, 5, 0], born=np.zeros(6))
     kept, removed = cull_strokes(state, shape=(30, 30), grids=[8], capacity=2)
     assert kept.texture.tolist() == [1, 2, 3]
     assert removed == {"outside": 1, "lifetime": 1, "capacity": 1}
+
+
+def test_moved_strokes_keep_their_shape_until_the_field_turns(pan_painted):
+    a, b = pan_painted[3], pan_painted[4]
+    ia, ib = _by_texture(a.state), _by_texture(b.state)
+    same = 0
+    for t in [t for t in ia if t in ib]:
+        pa = a.state.strokes[ia[t]].points
+        pb = b.state.strokes[ib[t]].points
+        if len(pa) == len(pb) and np.allclose(np.subtract(pb, pa), (-2, -1), atol=1.0):
+            same += 1
+    assert same > 0.8 * len(ia)
+    assert 0 <= b.stats["retraced"] < 0.2 * len(ia)
 
 
 def test_newly_uncovered_areas_get_strokes(pan_painted):

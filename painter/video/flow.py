@@ -112,11 +112,19 @@ def sample_flow(flow, points):
     -------
     (N, 2) float32 ndarray
     """
-    pts = np.asarray(points, np.float32).reshape(-1, 1, 2)
-    if not len(pts):
+    pts = np.asarray(points, np.float32).reshape(-1, 2)
+    n = len(pts)
+    if not n:
         return np.zeros((0, 2), np.float32)
-    return cv2.remap(np.ascontiguousarray(flow, np.float32), pts[..., 0], pts[..., 1],
-                     cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE).reshape(-1, 2)
+    # cv2.remap takes maps below 32767 on a side: lay the points out in rows.
+    cols = 1024
+    padded = np.zeros((-(-n // cols) * cols, 2), np.float32)
+    padded[:n] = pts
+    grid = padded.reshape(-1, cols, 2)
+    out = cv2.remap(np.ascontiguousarray(flow, np.float32), np.ascontiguousarray(grid[..., 0]),
+                    np.ascontiguousarray(grid[..., 1]), cv2.INTER_LINEAR,
+                    borderMode=cv2.BORDER_REPLICATE)
+    return out.reshape(-1, 2)[:n]
 
 
 class FlowStore:

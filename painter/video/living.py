@@ -5,8 +5,8 @@ The first frame's strokes are planned as for an image
 list rather than regenerating it, in four phases:
 
 move
-    each stroke's seed point is carried by the optical flow
-    (:func:`move_strokes`);
+    each stroke's control points (its seed first) are carried by the optical
+    flow (:func:`move_strokes`);
 removal
     a stroke is removed when its seed has left the canvas, its lifetime is
     spent, or its cell of the layer's spatial binning holds more strokes
@@ -14,8 +14,12 @@ removal
     (:func:`cull_strokes`);
 update
     its colour is re-sampled at the new seed with the stroke's own jitter,
-    its orientation re-read from the field and flipped when it turns more
-    than 90° (the tracer's ``initial_direction``);
+    its orientation re-read from the field at the seed: a stroke whose field
+    turned by more than ``retrace_angle`` (or whose brush changed size) is
+    traced again, its first step flipped when it turns more than 90° from
+    the last one (the tracer's ``initial_direction``); the others keep the
+    shape the flow gave them, so noise in the field does not make strokes
+    wriggle;
 addition
     new strokes go only where the layer's *stroke image* says the canvas is
     uncovered, ``stroke_image[p] > c_bgfg`` (eq 5.1, :func:`stroke_image`),
@@ -35,6 +39,7 @@ import cv2
 import numpy as np
 
 from ..errors import VideoError
+from ..strokes.strokeset import StrokeSet
 
 __all__ = ["StrokeState", "stroke_image", "move_strokes", "cull_strokes", "binning_grid",
            "first_directions", "INFINITE_LIFE"]
@@ -42,91 +47,114 @@ __all__ = ["StrokeState", "stroke_image", "move_strokes", "cull_strokes", "binni
 #: Lifetime of strokes that never expire (the bottom layer by default).
 INFINITE_LIFE = np.int32(2 ** 30)
 
-_FIELDS = (("seed", np.float32, (2,)), ("direction", np.float32, (2,)),
-           ("noise", np.float32, (6,)), ("texture", np.uint32, ()),
-           ("life", np.int32, ()), ("layer", np.int16, ()), ("born", np.int32, ()))
+_EXTRA = (("direction", np.float32, (2,)), ("noise", np.float32, (6,)),
+          ("life", np.int32, ()), ("born", np.int32, ()))
+_SET = ("points", "offsets", "radius", "color", "layer", "texture")
 
 
 class StrokeState:
     """The living strokes of a video painting after one frame, in drawing order.
 
-    Attributes
+    Parameters
     ----------
-    seed : (N, 2) float32
-        Seed points ``(x, y)`` (jittered at birth, then moved by the flow).
+    strokes : StrokeSet
+        The strokes as drawn in that frame (layer by layer); each stroke's
+        first control point is its seed.
     direction : (N, 2) float32
-        Unit direction of each stroke's first step in its last frame
-        (zero for a dab), for the 90° flip test.
+        Unit direction of each stroke's first step when it was last traced
+        (zero for a dab), for the 90° flip test and the re-trace test.
     noise : (N, 6) float32
         The stroke's colour jitter (:func:`painter.strokes.color.stroke_colors`).
-    texture : (N,) uint32
-        Seed of its bristle pattern.
     life : (N,) int32
         Frames left (:data:`INFINITE_LIFE` for strokes that never expire).
-    layer : (N,) int16
     born : (N,) int32
         Frame at which the stroke was added.
     frame : int
         The frame these strokes were painted at.
     """
 
-    __slots__ = tuple(name for name, _, _ in _FIELDS) + ("frame",)
+    __slots__ = ("strokes",) + tuple(name for name, _, _ in _EXTRA) + ("frame",)
 
-    def __init__(self, *, frame, **arrays):
-        n = None
-        for name, dtype, tail in _FIELDS:
+    def __init__(self, strokes, *, frame, **arrays):
+        if not isinstance(strokes, StrokeSet):
+            raise VideoError(f"a stroke state holds a StrokeSet, got {type(strokes).__name__}")
+        self.strokes = strokes
+        n = len(strokes)
+        for name, dtype, tail in _EXTRA:
             value = np.ascontiguousarray(arrays[name], dtype).reshape((-1,) + tail)
-            if n is None:
-                n = len(value)
-            elif len(value) != n:
+            if len(value) != n:
                 raise VideoError(f"stroke state {name} has {len(value)} rows, expected {n}")
             setattr(self, name, value)
         self.frame = int(frame)
 
     @classmethod
-    def empty(cls, *, frame=-1):
-        return cls(frame=frame, **{name: np.zeros((0,) + tail, dtype)
-                                   for name, dtype, tail in _FIELDS})
+    def empty(cls, *, frame=-1, width=1, height=1):
+        return cls(StrokeSet.empty(width=width, height=height), frame=frame,
+                   **{name: np.zeros((0,) + tail, dtype) for name, dtype, tail in _EXTRA})
 
     def __len__(self):
-        return len(self.seed)
+        return len(self.strokes)
+
+    @property
+    def seed(self):
+        """(N, 2) float32 seed points ``(x, y)``: each stroke's first control point."""
+        return self.strokes.points[self.strokes.offsets[:-1]]
+
+    @property
+    def layer(self):
+        return self.strokes.layer
+
+    @property
+    def texture(self):
+        return self.strokes.texture
 
     def take(self, index):
-        return StrokeState(frame=self.frame, **{name: getattr(self, name)[index]
-                                                for name, _, _ in _FIELDS})
+        index = np.asarray(index, np.int64)
+        return StrokeState(self.strokes.take(index), frame=self.frame,
+                           **{name: getattr(self, name)[index] for name, _, _ in _EXTRA})
+
+    def replace(self, **changes):
+        values = {name: getattr(self, name) for name, _, _ in _EXTRA}
+        values.update({k: v for k, v in changes.items() if k not in ("strokes", "frame")})
+        return StrokeState(changes.get("strokes", self.strokes),
+                           frame=changes.get("frame", self.frame), **values)
 
     @classmethod
-    def concatenate(cls, states, *, frame):
+    def concatenate(cls, states, *, frame, width, height):
         states = list(states)
         if not states:
-            return cls.empty(frame=frame)
-        return cls(frame=frame, **{name: np.concatenate([getattr(s, name) for s in states])
-                                   for name, _, _ in _FIELDS})
-
-    def with_frame(self, frame):
-        return StrokeState(frame=frame, **{name: getattr(self, name) for name, _, _ in _FIELDS})
+            return cls.empty(frame=frame, width=width, height=height)
+        return cls(StrokeSet.concatenate([s.strokes for s in states], width=width,
+                                         height=height), frame=frame,
+                   **{name: np.concatenate([getattr(s, name) for s in states])
+                      for name, _, _ in _EXTRA})
 
     # ------------------------------------------------------------ storage
     def to_bytes(self):
         """Lossless ``.npz`` bytes (what a job stores after every frame)."""
         buf = io.BytesIO()
-        np.savez(buf, frame=np.int64(self.frame),
-                 **{name: getattr(self, name) for name, _, _ in _FIELDS})
+        s = self.strokes
+        np.savez(buf, frame=np.int64(self.frame), size=np.array([s.width, s.height]),
+                 **{name: getattr(s, name) for name in _SET},
+                 **{name: getattr(self, name) for name, _, _ in _EXTRA})
         return buf.getvalue()
 
     @classmethod
     def from_bytes(cls, data):
         try:
             with np.load(io.BytesIO(data), allow_pickle=False) as z:
-                return cls(frame=int(z["frame"]), **{name: z[name] for name, _, _ in _FIELDS})
+                w, h = (int(v) for v in z["size"])
+                strokes = StrokeSet(*(z[name] for name in _SET), width=w, height=h)
+                return cls(strokes, frame=int(z["frame"]),
+                           **{name: z[name] for name, _, _ in _EXTRA})
         except (OSError, KeyError, ValueError) as exc:
             raise VideoError(f"not a stored stroke state: {exc}") from None
 
     def __eq__(self, other):
         if not isinstance(other, StrokeState):
             return NotImplemented
-        return self.frame == other.frame and all(
-            np.array_equal(getattr(self, n), getattr(other, n)) for n, _, _ in _FIELDS)
+        return self.frame == other.frame and self.strokes == other.strokes and all(
+            np.array_equal(getattr(self, n), getattr(other, n)) for n, _, _ in _EXTRA)
 
     def __repr__(self):
         return f"StrokeState({len(self)} strokes at frame {self.frame})"
@@ -134,7 +162,7 @@ class StrokeState:
 
 # ------------------------------------------------------------------ move
 def move_strokes(state, flow):
-    """Carry every seed by the flow and spend one frame of every lifetime.
+    """Carry every control point by the flow and spend one frame of every lifetime.
 
     Parameters
     ----------
@@ -145,14 +173,17 @@ def move_strokes(state, flow):
     Returns
     -------
     StrokeState
-        A new state (the input is not modified).
+        A new state (the input is not modified): the strokes keep their shape
+        as the picture moves under them (their seeds move with the flow).
     """
     from .flow import sample_flow
 
-    moved = state.take(slice(None))
-    moved.seed = state.seed + sample_flow(flow, state.seed)
-    moved.life = np.where(state.life >= INFINITE_LIFE, state.life, state.life - 1)
-    return moved
+    s = state.strokes
+    points = s.points + sample_flow(flow, s.points)
+    moved = StrokeSet(points, s.offsets, s.radius, s.color, s.layer, s.texture,
+                      width=s.width, height=s.height)
+    life = np.where(state.life >= INFINITE_LIFE, state.life, state.life - 1)
+    return state.replace(strokes=moved, life=life)
 
 
 # --------------------------------------------------------------- removal
@@ -193,7 +224,8 @@ def cull_strokes(state, *, shape, grids, capacity):
         ``capacity``).
     """
     h, w = shape
-    x, y = state.seed[:, 0], state.seed[:, 1]
+    seed = state.seed
+    x, y = seed[:, 0], seed[:, 1]
     inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
     alive = state.life > 0
     keep = inside & alive
@@ -203,7 +235,7 @@ def cull_strokes(state, *, shape, grids, capacity):
         idx = np.nonzero(keep & (layers == i))[0]
         if len(idx) <= capacity:
             continue
-        cells = cell_index(state.seed[idx], grid, shape)
+        cells = cell_index(seed[idx], grid, shape)
         # Within a cell, rank the strokes from the last drawn (rank 0) backwards.
         order = np.lexsort((-idx, cells))
         sorted_cells = cells[order]

@@ -91,6 +91,10 @@ class VideoOptions(ParameterSet):
                               "Frames over which the stroke-direction field is smoothed "
                               "(odd; the neighbours are warped by the flow).",
                               integer=True, unit="frames")
+    retrace_angle: float = param(15.0, 0.0, 90.0, "video", "Re-trace angle",
+                                 "A stroke moved by the flow keeps its shape until the "
+                                 "field at its seed turns by more than this; then it is "
+                                 "traced again (0: every frame).", unit="°")
     flow: int = param(0, 0, 1, "video", "Optical flow", "Dense optical flow method.",
                       integer=True, choices=FLOW_CHOICES)
 
@@ -127,7 +131,8 @@ class PaintedFrame:
     state : StrokeState
         The living strokes after this frame (what resuming needs).
     stats : dict
-        ``strokes``, ``added``, ``removed`` (per reason) and ``seconds``.
+        ``strokes``, ``added``, ``retraced``, ``removed`` (per reason) and
+        ``seconds``.
     """
 
     index: int
@@ -229,10 +234,35 @@ def _check_style(style, keyframes):
     return Keyframes(base=style)
 
 
-def _update(old, *, reference, canvas, tensor, gradient, style_map, labels, layer):
-    """Re-sample colour and parameters at the moved seeds and re-trace (update)."""
+def _field_angle(tensor, pix):
+    """Axis angle (radians) and strength of a tensor field at pixels."""
+    a = tensor[pix[:, 1], pix[:, 0], 0]
+    b = tensor[pix[:, 1], pix[:, 0], 1]
+    return 0.5 * np.arctan2(b, a), np.hypot(a, b)
+
+
+def _turned(old, pix, *, tensor, gradient, use_gradient, limit):
+    """Which strokes' field direction at the seed turned more than ``limit`` degrees
+    from their first step."""
+    angle, strength = _field_angle(tensor, pix)
+    if gradient is not None and use_gradient.any():
+        g_angle, g_strength = _field_angle(gradient, pix)
+        angle = np.where(use_gradient, g_angle, angle)
+        strength = np.where(use_gradient, g_strength, strength)
+    d = old.direction
+    has = (np.abs(d).sum(axis=1) > 0) & (strength > 1e-6)
+    diff = np.abs(np.arctan2(d[:, 1], d[:, 0]) - angle) % np.pi
+    diff = np.minimum(diff, np.pi - diff)
+    return has & (diff > np.radians(limit))
+
+
+def _update(old, *, reference, canvas, tensor, gradient, style_map, labels, layer, opts):
+    """Re-sample colour and parameters at the moved seeds; re-trace strokes whose
+    field direction turned (update).  Returns the strokes, their parameters and
+    the state with updated directions."""
     h, w = reference.shape[:2]
-    pix = np.rint(old.seed).astype(np.int64)
+    seeds = old.seed
+    pix = np.rint(seeds).astype(np.int64)
     pix[:, 0] = np.clip(pix[:, 0], 0, w - 1)
     pix[:, 1] = np.clip(pix[:, 1], 0, h - 1)
     params = style_map.sample(pix[:, 1], pix[:, 0])
@@ -244,18 +274,41 @@ def _update(old, *, reference, canvas, tensor, gradient, style_map, labels, laye
         shift_value=params["shift_value"], jitter_hue=params["jitter_hue"],
         jitter_saturation=params["jitter_saturation"], jitter_value=params["jitter_value"],
         jitter_rgb=params["jitter_rgb"])
-    max_len = params["max_length"]
-    points, offsets = trace_strokes(
-        old.seed, colors, radius, reference=reference, canvas=canvas,
-        tensor=tensor, min_length=np.minimum(params["min_length"], max_len),
-        max_length=max_len, curvature_filter=params["curvature_filter"], labels=labels,
-        gradient=gradient,
-        use_gradient=(params["direction_source"] == 1) & (gradient is not None),
-        blank=layer == 0, initial_direction=old.direction)
+    use_gradient = (params["direction_source"] == 1) & (gradient is not None)
+    # The strokes were moved with the picture; they are traced again where the
+    # field at their seed now points elsewhere, or their brush changed size.
+    prev = old.strokes
+    redo = _turned(old, pix, tensor=tensor, gradient=gradient, use_gradient=use_gradient,
+                   limit=opts.retrace_angle)
+    redo |= np.abs(radius - prev.radius) > 0.1 * prev.radius
+    idx = np.nonzero(redo)[0]
+    points, offsets = prev.points, prev.offsets
+    if len(idx):
+        max_len = params["max_length"][idx]
+        new_pts, new_off = trace_strokes(
+            seeds[idx], colors[idx], radius[idx], reference=reference, canvas=canvas,
+            tensor=tensor, min_length=np.minimum(params["min_length"][idx], max_len),
+            max_length=max_len, curvature_filter=params["curvature_filter"][idx],
+            labels=labels, gradient=gradient, use_gradient=use_gradient[idx],
+            blank=layer == 0, initial_direction=old.direction[idx])
+        lengths = prev.lengths.copy()
+        lengths[idx] = np.diff(new_off)
+        offsets = np.zeros(len(old) + 1, np.int64)
+        np.cumsum(lengths, out=offsets[1:])
+        keep = np.ones(len(old), bool)
+        keep[idx] = False
+        points = np.empty((offsets[-1], 2), np.float32)
+        src = np.repeat(keep, prev.lengths)
+        dst = np.repeat(keep, lengths)
+        points[dst] = prev.points[src]
+        points[~dst] = new_pts
     rgba = np.concatenate([colors, params["opacity"][:, None].astype(np.float32)], axis=1)
-    strokes = StrokeSet(points, offsets, radius, rgba, np.full(len(old), layer, np.int16),
-                        old.texture, width=w, height=h)
-    return strokes, params
+    strokes = StrokeSet(points, offsets, radius, rgba, prev.layer, prev.texture,
+                        width=w, height=h)
+    direction = old.direction.copy()
+    if len(idx):
+        direction[idx] = first_directions(strokes.take(idx), old.direction[idx])
+    return strokes, params, old.replace(strokes=strokes, direction=direction), len(idx)
 
 
 def _paint_frame(k, state, *, fields, keyframes, regions, opts, ordering, lighting, seed,
@@ -270,13 +323,14 @@ def _paint_frame(k, state, *, fields, keyframes, regions, opts, ordering, lighti
         state, removed = cull_strokes(state, shape=(h, w), grids=grids,
                                       capacity=opts.capacity)
     elif state is None:
-        state = StrokeState.empty(frame=k - 1)
+        state = StrokeState.empty(frame=k - 1, width=w, height=h)
     rngs = frame_generator(seed, k).spawn(n_layers)
     canvas = np.empty((h, w, 3), np.float32)
     canvas[:] = CANVAS_COLOR
     height = np.zeros((h, w), np.float32)
     zero = np.zeros((h, w, 2), np.float32)
-    kept_states, layer_sets, added = [], [], 0
+    kept_states, layer_sets, added, retraced = [], [], 0, 0
+    empty = StrokeSet.empty(width=w, height=h)
     for i in range(n_layers):
         reference, tensor, gradient = fields.get(k, i)
         tensor = zero if tensor is None else tensor
@@ -287,12 +341,12 @@ def _paint_frame(k, state, *, fields, keyframes, regions, opts, ordering, lighti
             reach = style_map.sample(pix[:, 1], pix[:, 0])["layers"] > i
             old = old.take(np.nonzero(reach)[0])
         covered = None
-        old_strokes, old_params = StrokeSet.empty(width=w, height=h), {}
+        old_strokes, old_params = empty, {}
         if len(old):
-            old_strokes, old_params = _update(old, reference=reference, canvas=canvas,
-                                              tensor=tensor, gradient=gradient,
-                                              style_map=style_map, labels=labels, layer=i)
-            old.direction = first_directions(old_strokes, old.direction)
+            old_strokes, old_params, old, n_redo = _update(
+                old, reference=reference, canvas=canvas, tensor=tensor, gradient=gradient,
+                style_map=style_map, labels=labels, layer=i, opts=opts)
+            retraced += n_redo
             covered = stroke_image(old_strokes, (h, w)) > opts.coverage_threshold
         if style_map.max("layers") > i:
             new, params, born = plan_layer(reference, canvas, tensor, layer=i,
@@ -300,8 +354,7 @@ def _paint_frame(k, state, *, fields, keyframes, regions, opts, ordering, lighti
                                            gradient=gradient, grid=grids[i], covered=covered,
                                            return_state=True)
         else:
-            new, params, born = StrokeSet.empty(width=w, height=h), {}, {
-                "seed": np.zeros((0, 2)), "noise": np.zeros((0, 6))}
+            new, params, born = empty, {}, {"noise": np.zeros((0, 6))}
         order = order_strokes(new.color, ordering, rng=rngs[i])
         new = new.take(order)
         n = len(new)
@@ -311,9 +364,9 @@ def _paint_frame(k, state, *, fields, keyframes, regions, opts, ordering, lighti
         else:
             life = rngs[i].integers(max(1, math.ceil(opts.lifetime / 2)), opts.lifetime + 1,
                                     size=n).astype(np.int32)
-        new_state = StrokeState(frame=k, seed=born["seed"][order], direction=first_directions(new),
-                                noise=born["noise"][order], texture=new.texture, life=life,
-                                layer=np.full(n, i, np.int16), born=np.full(n, k, np.int32))
+        new_state = StrokeState(new, frame=k, direction=first_directions(new),
+                                noise=born["noise"][order], life=life,
+                                born=np.full(n, k, np.int32))
         # New strokes join the back of the list, which is drawn first.
         strokes = StrokeSet.concatenate([new, old_strokes], width=w, height=h)
         if len(strokes):
@@ -324,16 +377,16 @@ def _paint_frame(k, state, *, fields, keyframes, regions, opts, ordering, lighti
                 strokes, canvas=canvas, height=height, bristle=render["bristle"],
                 texture_scale=render["texture_scale"], brush_height=render["brush_height"],
                 stroke_height=render["stroke_height"], clip=labels)
-        kept_states.append(StrokeState.concatenate([new_state, old.with_frame(k)], frame=k))
+        kept_states.append(StrokeState.concatenate([new_state, old], frame=k, width=w,
+                                                   height=h))
         layer_sets.append(strokes)
     lit = style_map.max("brush_height") > 0 or style_map.max("stroke_height") > 0
     if lighting and lit:
         canvas = apply_lighting(canvas, height, azimuth=style_map.values["light_azimuth"])
-    all_strokes = StrokeSet.concatenate(layer_sets, width=w, height=h)
-    new_state = StrokeState.concatenate(kept_states, frame=k)
-    return PaintedFrame(k, canvas, all_strokes, new_state,
-                        {"strokes": len(all_strokes), "added": added, "removed": removed,
-                         "seconds": time.perf_counter() - t0})
+    new_state = StrokeState.concatenate(kept_states, frame=k, width=w, height=h)
+    return PaintedFrame(k, canvas, new_state.strokes, new_state,
+                        {"strokes": len(new_state), "added": added, "retraced": retraced,
+                         "removed": removed, "seconds": time.perf_counter() - t0})
 
 
 def paint_frames(clip, style=None, *, seed=0, keyframes=None, flow=None, options=None,
