@@ -18,11 +18,13 @@ from .paintings import views as paintings
 from .presets import views as presets
 from .regions import views as regions
 from .tokens import views as tokens
+from .videos import views as videos
 
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
-for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions):
+for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions,
+                 videos):
     bp.register_blueprint(_feature.bp)
 
 

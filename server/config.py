@@ -51,6 +51,14 @@ DEFAULTS = {
     "EVOLVE_PREVIEW_SIZE": 384,
     "EVOLVE_POPULATION": 1000,
     "EVOLVE_CACHE_SIZE": 8,
+    # Videos (server.videos): upload limits, checked before decoding and while
+    # decoding; the working size of paintings and of frame previews.
+    "VIDEO_MAX_FRAMES": 300,
+    "VIDEO_MAX_SECONDS": 60.0,
+    "VIDEO_MAX_PIXELS": 1920 * 1080,
+    "VIDEO_MAX_PIXELS_PER_SECOND": 1920 * 1080 * 30.0,
+    "VIDEO_DEFAULT_MAX_SIZE": 640,
+    "VIDEO_PREVIEW_MAX_SIZE": 384,
 }
 
 _SECRET_FILE = "secret_key"

@@ -44,7 +44,7 @@ from sqlalchemy.orm import DeclarativeBase, Mapped, deferred, mapped_column
 from sqlalchemy.types import TypeDecorator
 
 __all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result", "Segmentation",
-           "Evolution", "EvolutionCandidate",
+           "Evolution", "EvolutionCandidate", "Video", "VideoPainting", "VideoFrame",
            "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "CANDIDATE_STATUSES", "utcnow"]
 
 JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
@@ -292,3 +292,81 @@ class EvolutionCandidate(Base):
     error_message: Mapped[str | None] = mapped_column(Text)
     render_seconds: Mapped[float | None] = mapped_column(Float)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Video(Base):
+    """An uploaded clip: its original bytes (``blob_id``) and what it holds."""
+
+    __tablename__ = "videos"
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), ForeignKey("blobs.id"),
+                                         nullable=False)
+    media_type: Mapped[str] = mapped_column(String(64), nullable=False)
+    width: Mapped[int] = mapped_column(Integer, nullable=False)
+    height: Mapped[int] = mapped_column(Integer, nullable=False)
+    frames: Mapped[int] = mapped_column(Integer, nullable=False)
+    fps: Mapped[float] = mapped_column(Float, nullable=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class VideoPainting(Base):
+    """A video painting job (``server.videos``), its progress and its results.
+
+    ``frames_done`` frames are painted (rows of ``video_frames``) and
+    ``state_blob_id`` holds the living strokes after the last of them, so a
+    new attempt resumes there.  ``mp4_blob_id`` / ``zip_blob_id`` are set once
+    it is done.
+    """
+
+    __tablename__ = "video_paintings"
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    video_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                          ForeignKey("videos.id", ondelete="CASCADE"),
+                                          nullable=False)
+    status: Mapped[str] = mapped_column(String(16), nullable=False, default="queued")
+    progress: Mapped[float] = mapped_column(Float, nullable=False, default=0.0)
+    stage: Mapped[str | None] = mapped_column(String(64))
+    error_code: Mapped[str | None] = mapped_column(String(64))
+    error_message: Mapped[str | None] = mapped_column(Text)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    finished_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    heartbeat_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    attempts: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    claim: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    worker: Mapped[str | None] = mapped_column(String(255))
+    preset: Mapped[str] = mapped_column(String(64), nullable=False)
+    style: Mapped[dict] = mapped_column(JSON, nullable=False)
+    keyframes: Mapped[dict | None] = mapped_column(JSON)
+    options: Mapped[dict] = mapped_column(JSON, nullable=False)
+    seed: Mapped[int] = mapped_column(BigInteger, nullable=False)
+    max_size: Mapped[int] = mapped_column(Integer, nullable=False)
+    ordering: Mapped[str] = mapped_column(String(100), nullable=False)
+    lighting: Mapped[bool] = mapped_column(Boolean, nullable=False)
+    strokes: Mapped[bool] = mapped_column(Boolean, nullable=False, default=False)
+    width: Mapped[int | None] = mapped_column(Integer)
+    height: Mapped[int | None] = mapped_column(Integer)
+    frames: Mapped[int | None] = mapped_column(Integer)
+    frames_done: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    state_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    codec: Mapped[str | None] = mapped_column(String(16))
+    mp4_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    zip_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+
+
+class VideoFrame(Base):
+    """One painted frame of a video painting: its PNG and, on request, stroke JSON."""
+
+    __tablename__ = "video_frames"
+
+    painting_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                             ForeignKey("video_paintings.id",
+                                                        ondelete="CASCADE"),
+                                             primary_key=True)
+    index: Mapped[int] = mapped_column(Integer, primary_key=True)
+    blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), nullable=False)
+    strokes_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))

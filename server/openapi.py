@@ -17,11 +17,12 @@ from .presets import openapi as presets
 from .regions import openapi as regions
 from .schema import json_content, ref
 from .tokens import openapi as tokens
+from .videos import openapi as videos
 
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
-FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions)
+FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, videos)
 
 
 def _schemas():

@@ -401,8 +401,11 @@ def _style_of(item, base, name):
         raise StyleError(f"{name}: {exc}", field=exc.field) from None
 
 
-def _load_labels(entry, base_dir, shape, name):
+def _load_labels(entry, base_dir, shape, name, files=True):
     if isinstance(entry, str):
+        if not files:
+            raise VideoError(f"{name}: label image files are not accepted here; give the "
+                             "labels as a 2-D list")
         path = entry if os.path.isabs(entry) or base_dir is None else os.path.join(base_dir,
                                                                                     entry)
         try:
@@ -419,7 +422,7 @@ def _load_labels(entry, base_dir, shape, name):
     raise VideoError(f"{name} must be a label PNG path or a 2-D list of labels")
 
 
-def keyframes_from_json(data, *, base=None, shape=None, base_dir=None):
+def keyframes_from_json(data, *, base=None, shape=None, base_dir=None, files=True):
     """Parse the keyframes JSON (a dict, or its text).
 
     Parameters
@@ -432,6 +435,9 @@ def keyframes_from_json(data, *, base=None, shape=None, base_dir=None):
         The clip's (H, W): label images are resized to it.
     base_dir : str, optional
         Folder that relative label-image paths are read from.
+    files : bool, optional
+        Whether label images may be named by path at all (False for
+        documents from the network, whose regions must be inline lists).
 
     Returns
     -------
@@ -468,8 +474,11 @@ def keyframes_from_json(data, *, base=None, shape=None, base_dir=None):
             frame = int(k)
         except ValueError:
             raise VideoError(f"regions: frame {k!r} is not an integer") from None
-        maps[_int(frame, f"regions[{k!r}]")] = _load_labels(entry, base_dir, shape,
-                                                            f"regions[{k!r}]")
+        labels = _load_labels(entry, base_dir, shape, f"regions[{k!r}]", files)
+        if shape is not None and labels.shape != tuple(shape):
+            raise VideoError(f"regions[{k!r}] has shape {labels.shape}, the clip "
+                             f"{tuple(shape)}")
+        maps[_int(frame, f"regions[{k!r}]")] = labels
     styles = []
     items = data.get("styles", [])
     if not isinstance(items, list):

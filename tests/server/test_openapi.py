@@ -12,6 +12,8 @@ instead of stopping at "not an image" or "no such image".
 
 from __future__ import annotations
 
+import io
+
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
@@ -44,7 +46,29 @@ def owner(app, astronaut_png):
     token = client.post("/api/v1/tokens").get_json()["token"]
     headers = {"Authorization": f"Bearer {token}"}
     image = upload_ok(client, astronaut_png, headers=headers)
-    return {"headers": headers, "image_id": image["id"], "png": astronaut_png}
+    mp4 = _tiny_mp4()
+    video = client.post("/api/v1/videos", data={"file": (io.BytesIO(mp4), "clip.mp4")},
+                        headers=headers, content_type="multipart/form-data").get_json()
+    return {"headers": headers, "image_id": image["id"], "png": astronaut_png, "mp4": mp4,
+            "video_id": video["id"]}
+
+
+def _tiny_mp4():
+    import tempfile
+
+    from video_synth import pan_frames, write_mp4
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_mp4(f"{tmp}/clip.mp4", pan_frames((24, 32), 3))
+        with open(path, "rb") as fh:
+            return fh.read()
+
+
+def _video_style_is_consistent(body):
+    if not isinstance(body, dict):
+        return True
+    return _style_is_consistent({"preset": body.get("preset", "impressionist"),
+                                 "params": body.get("params", {})})
 
 
 def _style_is_consistent(body):
@@ -73,6 +97,19 @@ def _realistic(case, owner, method, path):
             case.body.pop("zero_field_regions", None)
     if (method, path) == ("POST", "/api/v1/evolutions") and isinstance(case.body, dict):
         case.body = {**case.body, "image_id": owner["image_id"]}
+    if (method, path) == ("POST", "/api/v1/videos") and isinstance(case.body, dict):
+        case.body = {"file": owner["mp4"]}
+    if (method, path) == ("POST", "/api/v1/video-paintings") and isinstance(case.body, dict):
+        # Keyframes and options have cross-field rules (odd windows, frames inside the
+        # clip) that no schema states: 422 by design.
+        case.body = {**case.body, "video_id": owner["video_id"]}
+        case.body.pop("keyframes", None)
+        case.body.pop("options", None)
+    if (method, path) == ("POST", "/api/v1/videos/{video_id}/preview"):
+        case.path_parameters = {**(case.path_parameters or {}), "video_id": owner["video_id"]}
+        if isinstance(case.body, dict):
+            case.body = {**case.body, "frame": 0}
+            case.body.pop("keyframes", None)
     return case
 
 
@@ -94,13 +131,18 @@ def test_api_conforms_to_its_schema(app, worker, owner, method, path, mode):
         strategy = strategy.map(lambda case: _realistic(case, owner, method, path))
         if (method, path) == ("POST", "/api/v1/paintings"):
             strategy = strategy.filter(lambda case: _style_is_consistent(case.body))
+        if (method, path) in (("POST", "/api/v1/video-paintings"),
+                              ("POST", "/api/v1/videos/{video_id}/preview")):
+            strategy = strategy.filter(lambda case: _video_style_is_consistent(case.body))
 
     excluded = []
-    if mode is GenerationMode.POSITIVE and (method, path) == ("POST", "/api/v1/images"):
+    if mode is GenerationMode.POSITIVE and (method, path) in (("POST", "/api/v1/images"),
+                                                              ("POST", "/api/v1/videos")):
         # The body is replaced by a real photo (bytes), which schemathesis
         # cannot match against "string, format binary" and so counts as invalid.
         excluded = [negative_data_rejection]
-    if mode is GenerationMode.NEGATIVE and (method, path) == ("POST", "/api/v1/images"):
+    if mode is GenerationMode.NEGATIVE and (method, path) in (("POST", "/api/v1/images"),
+                                                              ("POST", "/api/v1/videos")):
         # A negative multipart body (a missing or extra part) can serialise to
         # a well-formed upload of one file part, which the API rightly accepts:
         # schemathesis then reports "negative data accepted" for a valid request.
