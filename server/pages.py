@@ -1,4 +1,4 @@
-"""The editor page (the template and its static modules live at the
+"""The editor page and the video page (the templates and its static modules live at the
 repository's top-level ``templates/`` and ``static/``)."""
 
 from __future__ import annotations
@@ -20,3 +20,8 @@ def _session_owner():
 @bp.get("/")
 def editor():
     return render_template("editor.html")
+
+
+@bp.get("/video")
+def video_studio():
+    return render_template("video.html")

@@ -210,5 +210,54 @@ export function createApi(root) {
       const body = (await request('GET', '/paintings')).body;
       return Array.isArray(body?.paintings) ? body.paintings : [];
     },
+
+    /**
+     * Upload a clip (MP4, WebM, MOV, GIF or a zip of frames) as multipart field "file".
+     *
+     * @param {File|Blob} file
+     * @returns {Promise<object>} the video resource: {id, width, height, frames, fps, duration, frame_url, ...}
+     */
+    async uploadVideo(file) {
+      const form = new FormData();
+      form.append('file', file, file.name || 'clip.mp4');
+      return (await request('POST', '/videos', { form })).body;
+    },
+
+    /** URL of source frame `index` of a video (for an <img>), at most `maxSize` px on its longest side. */
+    videoFrameUrl(videoId, index, maxSize) {
+      const query = maxSize ? `?max_size=${Number(maxSize)}` : '';
+      return `${base}/videos/${id(videoId)}/frames/${Number(index)}.png${query}`;
+    },
+
+    /**
+     * One frame painted as an image, in the style the keyframes give it there.
+     *
+     * @param {string} videoId
+     * @param {object} params {frame, preset?, params?, keyframes?, seed?, max_size?}
+     * @returns {Promise<{blob: Blob, response: Response}>}
+     */
+    previewVideoFrame(videoId, params, { signal } = {}) {
+      return requestBlob('POST', `/videos/${id(videoId)}/preview`, { json: params, signal });
+    },
+
+    /** Start a video painting: {video_id, preset?, params?, keyframes?, options?, seed?, max_size?}. */
+    async createVideoPainting(params) {
+      return (await request('POST', '/video-paintings', { json: params })).body;
+    },
+
+    async getVideoPainting(paintingId, { signal } = {}) {
+      return (await request('GET', `/video-paintings/${id(paintingId)}`, { signal })).body;
+    },
+
+    /** Cancel a running video painting, or delete a finished one. */
+    async deleteVideoPainting(paintingId) {
+      const { body, response } = await request('DELETE', `/video-paintings/${id(paintingId)}`);
+      return { deleted: response.status === 204, painting: body };
+    },
+
+    /** URL of painted frame `index` of a video painting. */
+    videoPaintingFrameUrl(paintingId, index) {
+      return `${base}/video-paintings/${id(paintingId)}/frames/${Number(index)}.png`;
+    },
   };
 }
