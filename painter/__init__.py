@@ -15,6 +15,8 @@ The pipeline, one package per stage (see ARCHITECTURE.md):
 ``painter.painters``        the painting algorithms, one subpackage each,
                             behind one registry; :class:`Painting` results
 ``painter.search``          parameter spaces, GA operators, sessions
+``painter.video``           video painting: clips, optical flow, living
+                            stroke lists, keyframes, resumable jobs, chunks
 ==========================  =================================================
 
 Example

@@ -258,10 +258,12 @@ def stroke_image(strokes, shape):
 
     Strokes are drawn black over a white ground with their opacity, as lines
     of their brush width (``2 r`` px, round joins and caps, which OpenCV draws
-    about half a pixel wider) along the
-    control polygon, by OpenCV, in groups of one radius (to 0.5 px) and one
-    opacity (to 1/32); the result is the darkness ``1 - Π (1 - α_g m_g)``
-    over the groups' masks (strokes of one group that overlap count once).
+    about half a pixel wider) along the control polygon, by OpenCV, in groups
+    of one radius (to 0.5 px) and one opacity (to 1/32); the result is the
+    darkness ``1 - Π (1 - α_g m_g)`` over the groups' masks (strokes of one
+    group that overlap count once).  Groups of wide brushes (radius >= 3 px)
+    are drawn at half or quarter resolution and scaled back: their coverage
+    is the same to a pixel and costs a fraction.
 
     Parameters
     ----------
@@ -287,20 +289,27 @@ def stroke_image(strokes, shape):
     new_len = lengths + dab
     offsets = np.zeros(n + 1, np.int64)
     np.cumsum(new_len, out=offsets[1:])
-    fixed = np.rint(pts * (1 << _SHIFT)).astype(np.int32)
-    lines = np.split(fixed.reshape(-1, 1, 2), offsets[1:-1])
     width = np.maximum(1, np.rint(2 * strokes.radius)).astype(np.int64)
     alpha = np.clip(np.rint(strokes.color[:, 3] * 32), 0, 32).astype(np.int64)
     group = width * 64 + alpha
-    mask = np.zeros((h, w), np.uint8)
+    starts, stops = offsets[:-1].tolist(), offsets[1:].tolist()
     for g in np.unique(group):
-        members = np.nonzero(group == g)[0]
         a = (g % 64) / 32.0
         if a <= 0:
             continue
-        mask[:] = 0
-        cv2.polylines(mask, [lines[i] for i in members], False, 255,
-                      thickness=int(g // 64), lineType=cv2.LINE_8, shift=_SHIFT)
+        thick = int(g // 64)
+        down = 4 if thick >= 12 else 2 if thick >= 6 else 1
+        sh, sw = -(-h // down), -(-w // down)
+        fixed = np.rint(pts * ((1 << _SHIFT) / down) + ((1 << _SHIFT) * (0.5 / down - 0.5))
+                        ).astype(np.int32).reshape(-1, 1, 2)
+        members = np.nonzero(group == g)[0].tolist()
+        mask = np.zeros((sh, sw), np.uint8)
+        cv2.polylines(mask, [fixed[starts[i]:stops[i]] for i in members], False, 255,
+                      thickness=max(1, round(thick / down)), lineType=cv2.LINE_8,
+                      shift=_SHIFT)
+        if down > 1:
+            mask = cv2.resize(mask, (sw * down, sh * down),
+                              interpolation=cv2.INTER_NEAREST)[:h, :w]
         trans *= np.where(mask > 0, np.float32(1.0 - a), np.float32(1.0))
     return 1.0 - trans
 

@@ -159,6 +159,28 @@ class _Fields:
         self._grid = np.stack(np.meshgrid(np.arange(w, dtype=np.float32),
                                           np.arange(h, dtype=np.float32)), -1)
 
+    def frame(self, j):
+        """Frame j, or (smoothing the references) the mean of the window's frames
+        warped into it: one warp per neighbour serves every layer's reference."""
+        if not self.smooth_reference:
+            return self.clip.frame(j)
+        key = ("frame", j)
+        if key not in self._raw:
+            lo, hi = self.window(j)
+            acc = self.clip.frame(j)
+            for m in range(lo, hi + 1):
+                if m != j:
+                    pos = self._map(j, m)
+                    acc += cv2.remap(self.clip.frame(m), pos[..., 0], pos[..., 1],
+                                     cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            self._raw[key] = acc / np.float32(hi - lo + 1)
+        return self._raw[key]
+
+    def window(self, k):
+        shot = max(c for c in self.cuts if c <= k)
+        end = min(c for c in self.cuts if c > k)
+        return max(shot, k - self.half), min(end - 1, k + self.half)
+
     def raw(self, j, i):
         key = (j, i)
         if key not in self._raw:
@@ -195,14 +217,16 @@ class _Fields:
     def get(self, k, i):
         """(reference, tensor, gradient) of layer i at frame k, fields smoothed."""
         ref, tensor, gradient = self.raw(k, i)
-        shot = max(c for c in self.cuts if c <= k)
-        end = min(c for c in self.cuts if c > k)
-        lo, hi = max(shot, k - self.half), min(end - 1, k + self.half)
+        lo, hi = self.window(k)
         if hi == lo:
             return ref, tensor, gradient
-        out = []
-        for slot, base in enumerate((ref, tensor, gradient)):
-            if base is None or (slot == 0 and not self.smooth_reference):
+        if self.smooth_reference:
+            sm = self.styles(k)
+            ref = _reference(self.frame(k), sm.values["blur_factor"] * sm.values["stroke_size"]
+                             * 0.5 ** (i + 1))
+        out = [ref]
+        for slot, base in ((1, tensor), (2, gradient)):
+            if base is None:
                 out.append(base)
                 continue
             acc = base.astype(np.float32, copy=True)
@@ -218,7 +242,8 @@ class _Fields:
 
     def release(self, k):
         """Forget what frames before ``k - half`` needed."""
-        for key in [key for key in self._raw if key[0] < k - self.half]:
+        for key in [key for key in self._raw
+                    if (key[1] if key[0] == "frame" else key[0]) < k - self.half]:
             del self._raw[key]
         for key in [key for key in self._maps if key[0] < k]:
             del self._maps[key]
