@@ -2,8 +2,19 @@
 
 from __future__ import annotations
 
-from ..schema import (BINARY, ID, LOCATION, NULLABLE_TIME, errors, file_response, id_param,
-                      json_content, ok, painter_schema_name, ref)
+from ..schema import (
+    BINARY,
+    ID,
+    LOCATION,
+    NULLABLE_TIME,
+    errors,
+    file_response,
+    id_param,
+    json_content,
+    ok,
+    painter_schema_name,
+    ref,
+)
 
 __all__ = ["schemas", "paths"]
 
