@@ -511,3 +511,22 @@ def test_cli_paint_video_errors_exit_2(tmp_path, mp4, capsys, argv_tail, message
     assert code == 2
     err = capsys.readouterr().err
     assert err.startswith("painterly: error:") and (message is None or message in err)
+
+
+@pytest.mark.parametrize("shape", [(37, 53), (61, 29)], ids=lambda s: f"{s[1]}x{s[0]}")
+def test_odd_sizes_and_a_real_photo(shape):
+    """Odd, non-square canvases: the first frame is the image painting, a pan keeps its
+    strokes on the canvas and covers it."""
+    from skimage import data
+
+    h, w = shape
+    src = cv2.resize(data.chelsea(), (w + 30, h + 30), interpolation=cv2.INTER_AREA)
+    clip = Clip(pan_frames(shape, 5, dx=1.5, dy=0.5, source=src), fps=12)
+    frames = list(paint_frames(clip, STYLE, seed=7, options=VideoOptions(field_window=1)))
+    image = painter.paint(clip.frame(0), STYLE, seed=7)
+    assert frames[0].strokes == image.strokes
+    for f in frames:
+        assert f.canvas.shape == (h, w, 3)
+        seeds = f.state.seed
+        assert (seeds >= 0).all() and (seeds[:, 0] <= w - 1).all() and (seeds[:, 1] <= h - 1).all()
+        assert (stroke_image(f.strokes, shape) > 0.5).mean() > 0.98

@@ -72,7 +72,7 @@ _RENDER_KEYS = ("bristle", "texture_scale", "brush_height", "stroke_height")
 class VideoOptions(ParameterSet):
     """How strokes live over time (seed 002, §5.2.2)."""
 
-    capacity: int = param(2, 1, 16, "video", "Cell capacity",
+    capacity: int = param(1, 1, 16, "video", "Cell capacity",
                           "Most strokes of a layer whose seeds share one cell of its spatial "
                           "binning; extra strokes (those drawn earliest) are removed.",
                           integer=True)
