@@ -359,12 +359,14 @@ def _paint_frame(k, state, *, fields, keyframes, regions, opts, ordering, lighti
     for i in range(n_layers):
         reference, tensor, gradient = fields.get(k, i)
         tensor = zero if tensor is None else tensor
-        old = state.take(np.nonzero(state.layer == i)[0])
+        in_layer = state.layer == i
+        old = state if in_layer.all() else state.take(np.nonzero(in_layer)[0])
         if len(old):
             # A region whose style now has fewer layers loses this layer's strokes.
             pix = np.clip(np.rint(old.seed).astype(np.int64), 0, (w - 1, h - 1))
             reach = style_map.sample(pix[:, 1], pix[:, 0])["layers"] > i
-            old = old.take(np.nonzero(reach)[0])
+            if not np.all(reach):
+                old = old.take(np.nonzero(reach)[0])
         covered = None
         old_strokes, old_params = empty, {}
         if len(old):
