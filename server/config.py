@@ -59,6 +59,11 @@ DEFAULTS = {
     "VIDEO_MAX_PIXELS_PER_SECOND": 1920 * 1080 * 30.0,
     "VIDEO_DEFAULT_MAX_SIZE": 640,
     "VIDEO_PREVIEW_MAX_SIZE": 384,
+    # A clip longer than this is painted in chunks of about this many frames,
+    # one task each (so a pool of workers shares it), overlapping by
+    # VIDEO_CHUNK_OVERLAP frames that are cross-faded; scene cuts split it too.
+    "VIDEO_CHUNK_FRAMES": 96,
+    "VIDEO_CHUNK_OVERLAP": 6,
 }
 
 _SECRET_FILE = "secret_key"

@@ -44,7 +44,8 @@ from sqlalchemy.orm import DeclarativeBase, Mapped, deferred, mapped_column
 from sqlalchemy.types import TypeDecorator
 
 __all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result", "Segmentation",
-           "Evolution", "EvolutionCandidate", "Video", "VideoPainting", "VideoFrame",
+           "Evolution", "EvolutionCandidate", "Video", "VideoPainting", "VideoChunk",
+           "VideoFrame",
            "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "CANDIDATE_STATUSES", "utcnow"]
 
 JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
@@ -308,16 +309,17 @@ class Video(Base):
     height: Mapped[int] = mapped_column(Integer, nullable=False)
     frames: Mapped[int] = mapped_column(Integer, nullable=False)
     fps: Mapped[float] = mapped_column(Float, nullable=False)
+    cuts: Mapped[list | None] = mapped_column(JSON)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
 
 class VideoPainting(Base):
     """A video painting job (``server.videos``), its progress and its results.
 
-    ``frames_done`` frames are painted (rows of ``video_frames``) and
-    ``state_blob_id`` holds the living strokes after the last of them, so a
-    new attempt resumes there.  ``mp4_blob_id`` / ``zip_blob_id`` are set once
-    it is done.
+    The clip is painted in one or more chunks (``video_chunks``), each a task
+    of its own; ``frames_done`` counts the painted frame rows of all chunks
+    (of ``frames_planned``, overlaps included) and ``chunks_done`` the finished
+    chunks.  ``mp4_blob_id`` / ``zip_blob_id`` are set once it is done.
     """
 
     __tablename__ = "video_paintings"
@@ -352,14 +354,47 @@ class VideoPainting(Base):
     height: Mapped[int | None] = mapped_column(Integer)
     frames: Mapped[int | None] = mapped_column(Integer)
     frames_done: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
-    state_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    frames_planned: Mapped[int | None] = mapped_column(Integer)
+    chunks: Mapped[int] = mapped_column(Integer, nullable=False, default=1)
+    chunks_done: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
     codec: Mapped[str | None] = mapped_column(String(16))
     mp4_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
     zip_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
 
 
+class VideoChunk(Base):
+    """Frames ``start .. stop - 1`` of a video painting, painted by one task.
+
+    The first ``blend`` frames overlap the chunk before and are cross-faded
+    with it.  ``frames_done`` frames of it are painted and ``state_blob_id``
+    holds the living strokes after the last of them, so a new attempt (after
+    its worker died: ``heartbeat_at`` older than ``JOB_STALE_AFTER``) resumes
+    there.
+    """
+
+    __tablename__ = "video_chunks"
+
+    painting_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                             ForeignKey("video_paintings.id",
+                                                        ondelete="CASCADE"),
+                                             primary_key=True)
+    number: Mapped[int] = mapped_column(Integer, primary_key=True)
+    start: Mapped[int] = mapped_column(Integer, nullable=False)
+    stop: Mapped[int] = mapped_column(Integer, nullable=False)
+    blend: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    status: Mapped[str] = mapped_column(String(16), nullable=False, default="queued")
+    claim: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    heartbeat_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    attempts: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    worker: Mapped[str | None] = mapped_column(String(255))
+    frames_done: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    state_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+
+
 class VideoFrame(Base):
-    """One painted frame of a video painting: its PNG and, on request, stroke JSON."""
+    """One painted frame of a chunk of a video painting: its PNG and, on request, stroke
+    JSON.  A frame in an overlap has a row per chunk; once the painting is done the
+    earlier chunk's row holds the cross-faded frame."""
 
     __tablename__ = "video_frames"
 
@@ -367,6 +402,7 @@ class VideoFrame(Base):
                                              ForeignKey("video_paintings.id",
                                                         ondelete="CASCADE"),
                                              primary_key=True)
+    chunk: Mapped[int] = mapped_column(Integer, primary_key=True)
     index: Mapped[int] = mapped_column(Integer, primary_key=True)
     blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), nullable=False)
     strokes_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))

@@ -18,10 +18,13 @@
   ``.../frames/{k}/strokes.json`` (with ``strokes``), ``.../video.mp4`` and
   ``.../frames.zip`` (once done).
 
-A job stores every painted frame and the living strokes after it, so a
-worker that dies is replaced by a redelivery (or the next delivery after
-``JOB_STALE_AFTER``) that resumes after the last finished frame, with the
-same frames an uninterrupted run paints.  The clip's optical flow is
+A clip longer than ``VIDEO_CHUNK_FRAMES`` is painted in chunks (scene cuts,
+keyframes, blended overlaps: :mod:`painter.video.chunks`), one task each, so
+the workers of a pool share it; the last chunk to finish assembles it.  Every
+painted frame and the living strokes after it are stored, so a worker that
+dies is replaced by a redelivery (or the next delivery after
+``JOB_STALE_AFTER``) that resumes its chunk after the last finished frame,
+with the frames an uninterrupted run paints.  The clip's optical flow is
 computed once per clip and working size and kept as a cached blob.
 
 Modules: ``service`` (database and queue), ``tasks`` (Celery), ``worker`` (the

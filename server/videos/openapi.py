@@ -122,7 +122,13 @@ def schemas():
                 "started_at": NULLABLE_TIME, "finished_at": NULLABLE_TIME,
                 "attempts": nonneg, "video_id": ID, "parameters": {"type": "object"},
                 "width": {"type": ["integer", "null"]}, "height": {"type": ["integer", "null"]},
-                "frames": {"type": ["integer", "null"]}, "frames_done": nonneg,
+                "frames": {"type": ["integer", "null"]},
+                "frames_done": {**nonneg, "description": "Painted frames of all chunks "
+                                "(frames in an overlap count once per chunk)."},
+                "frames_planned": {"type": ["integer", "null"]},
+                "chunks": {"type": "integer", "minimum": 1, "description":
+                           "Tasks the clip is painted in (shared by the workers)."},
+                "chunks_done": nonneg,
                 "codec": {"type": ["string", "null"], "enum": ["avc1", "mp4v", None]},
                 "codec_name": {"type": ["string", "null"]},
                 "links": {"type": "object",

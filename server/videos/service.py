@@ -11,7 +11,15 @@ from sqlalchemy import delete, select, update
 from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import get_db, new_id, store_blob
 from ..http import queue_unavailable
-from ..models import ACTIVE_STATUSES, Blob, Video, VideoFrame, VideoPainting, utcnow
+from ..models import (
+    ACTIVE_STATUSES,
+    Blob,
+    Video,
+    VideoChunk,
+    VideoFrame,
+    VideoPainting,
+    utcnow,
+)
 from .clips import load_clip
 from .tasks import VIDEO_TASK
 from .validation import video_limits
@@ -33,17 +41,18 @@ def store_video(owner_id, data):
     painter.errors.VideoError
         For what is not a clip, or a bad or oversized one (the view answers 4xx).
     """
-    from painter.video import load_video
+    from painter.video import load_video, scene_cuts
 
     clip = load_video(data, limits=video_limits(), still_frames=1)
     info = clip.info
+    cuts = scene_cuts(clip)
     db = get_db()
     blob = store_blob(db, data, kind="video", media_type=MEDIA_TYPES.get(info.kind,
                                                                           "video/mp4"))
     h, w = clip.shape
     video = Video(id=new_id(), owner_id=owner_id, blob_id=blob.id,
                   media_type=blob.media_type, width=w, height=h, frames=len(clip),
-                  fps=clip.fps)
+                  fps=clip.fps, cuts=cuts)
     db.add(video)
     db.commit()
     return video
@@ -93,24 +102,46 @@ def _keyframes_at(keyframes, k):
 
 
 def create_painting(owner_id, video, request, seed):
+    """Insert a queued video painting and its chunks (committed); :func:`submit` next.
+
+    A clip longer than ``VIDEO_CHUNK_FRAMES`` is cut at its scene cuts and about
+    every ``VIDEO_CHUNK_FRAMES`` frames (preferring keyframes), with
+    ``VIDEO_CHUNK_OVERLAP`` frames of overlap inside a shot
+    (:func:`painter.video.chunks.plan_chunks`).
+    """
+    from painter.video import plan_chunks
+
+    cfg = current_app.config
+    keys = {int(item["frame"]) for kind in ("styles", "elements")
+            for item in (request["keyframes"] or {}).get(kind, [])}
+    chunks = plan_chunks(video.frames, chunk_frames=max(2, cfg["VIDEO_CHUNK_FRAMES"]),
+                         overlap=min(cfg["VIDEO_CHUNK_OVERLAP"], cfg["VIDEO_CHUNK_FRAMES"] - 1),
+                         cuts=video.cuts or (), keyframes=keys)
     db = get_db()
     job = VideoPainting(id=new_id(), owner_id=owner_id, video_id=video.id, status="queued",
                         progress=0.0, created_at=utcnow(), preset=request["preset"],
                         style=request["style"].to_dict(), keyframes=request["keyframes"],
                         options=request["options"], seed=seed, max_size=request["max_size"],
                         ordering=request["ordering"], lighting=request["lighting"],
-                        strokes=request["strokes"], frames=video.frames)
+                        strokes=request["strokes"], frames=video.frames, chunks=len(chunks),
+                        frames_planned=sum(c.stop - c.start for c in chunks))
     db.add(job)
+    db.flush()
+    for number, c in enumerate(chunks):
+        db.add(VideoChunk(painting_id=job.id, number=number, start=c.start, stop=c.stop,
+                          blend=c.blend))
     db.commit()
     return job
 
 
 def submit(job):
-    """Publish the job; a broker that refuses it fails the job and answers 503."""
+    """Publish one task per chunk (workers share them); a broker that refuses them
+    fails the job and answers 503."""
     try:
-        celery_app().send_task(VIDEO_TASK, args=[job.id],
-                               queue=current_app.config["QUEUE_NAME"], retry=True,
-                               retry_policy=PUBLISH_RETRY)
+        for number in range(job.chunks):
+            celery_app().send_task(VIDEO_TASK, args=[job.id, number],
+                                   queue=current_app.config["QUEUE_NAME"], retry=True,
+                                   retry_policy=PUBLISH_RETRY)
     except Exception as exc:
         log.error("could not publish video painting %s: %s", job.id, exc)
         db = get_db()
@@ -139,8 +170,11 @@ def delete_painting(job_id):
     frames = db.execute(select(VideoFrame.blob_id, VideoFrame.strokes_blob_id)
                         .where(VideoFrame.painting_id == job_id)).all()
     blob_ids = [b for row in frames for b in row if b]
-    blob_ids += [b for b in (job.state_blob_id, job.mp4_blob_id, job.zip_blob_id) if b]
+    blob_ids += [b for b in (job.mp4_blob_id, job.zip_blob_id) if b]
+    blob_ids += [b for b in db.scalars(select(VideoChunk.state_blob_id)
+                                       .where(VideoChunk.painting_id == job_id)) if b]
     db.execute(delete(VideoFrame).where(VideoFrame.painting_id == job_id))
+    db.execute(delete(VideoChunk).where(VideoChunk.painting_id == job_id))
     db.execute(delete(VideoPainting).where(VideoPainting.id == job_id))
     if blob_ids:
         db.execute(delete(Blob).where(Blob.id.in_(blob_ids)))

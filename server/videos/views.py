@@ -146,12 +146,14 @@ def delete_painting(painting_id):
 def _frame_row(painting_id, index):
     job = owned(VideoPainting, painting_id, "video painting")
     index = _frame_index(index)
-    row = get_db().get(VideoFrame, (job.id, index))
+    # The frame of the earliest chunk that painted it (the cross-faded one once done).
+    row = get_db().scalars(select(VideoFrame).where(VideoFrame.painting_id == job.id,
+                                                    VideoFrame.index == index)
+                           .order_by(VideoFrame.chunk).limit(1)).first()
     if row is None:
         if job.frames is not None and not 0 <= index < job.frames:
             raise not_found("frame")
-        raise ApiError(409, "not_ready", f"Frame {index} is not painted yet "
-                       f"({job.frames_done} of {job.frames} are).")
+        raise ApiError(409, "not_ready", f"Frame {index} is not painted yet.")
     return job, row
 
 

@@ -1,13 +1,17 @@
-"""A video painting on a worker: claim, paint frame by frame, store, assemble.
+"""A chunk of a video painting on a worker: claim, paint frame by frame, store; the
+last chunk to finish assembles the painting.
 
-Like :mod:`server.paintings.worker`, the row is the source of truth and an
-attempt claims it with a conditional update (a queued job, or a running one
-whose heartbeat is older than ``JOB_STALE_AFTER``: its worker died).  After
-every frame the attempt stores the frame's PNG (and stroke JSON on request)
-and the living strokes after it, and advances ``frames_done`` with an update
-conditional on its claim, which is also its heartbeat and how it notices a
-cancellation.  A new attempt therefore resumes after the last stored frame,
-from the stored strokes, and paints what an uninterrupted attempt paints.
+Like :mod:`server.paintings.worker`, rows are the source of truth.  Every chunk
+(``video_chunks``) is a task of its own, so the workers of a pool share one
+clip.  An attempt claims its chunk with a conditional update (a queued chunk,
+or a running one whose heartbeat is older than ``JOB_STALE_AFTER``: its worker
+died).  After every frame it stores the frame's PNG (and stroke JSON on
+request) and the living strokes after it, advancing the chunk (conditional on
+its claim: its heartbeat) and the painting (conditional on it still running:
+how it notices a cancellation).  A new attempt therefore resumes after the
+chunk's last stored frame, from its stored strokes, and paints what an
+uninterrupted attempt paints.  The chunk that finishes last (a guarded update
+on ``chunks_done``) cross-fades the overlaps and writes the MP4 and the zip.
 """
 
 from __future__ import annotations
@@ -23,10 +27,10 @@ from flask import current_app
 from sqlalchemy import and_, delete, or_, select, update
 
 from ..db import get_db, new_id, read_blob, store_blob
-from ..models import Blob, Video, VideoFrame, VideoPainting, utcnow
+from ..models import Blob, Video, VideoChunk, VideoFrame, VideoPainting, utcnow
 from .clips import load_clip
 
-__all__ = ["run_video_job", "after_frame"]
+__all__ = ["run_video_chunk", "run_video_job", "after_frame"]
 
 log = logging.getLogger(__name__)
 
@@ -35,37 +39,50 @@ def after_frame(job_id, index):
     """Called after every stored frame (a seam for fault-injection tests)."""
 
 
-def _claim(job_id, hostname):
+def _stale():
+    return utcnow() - dt.timedelta(seconds=current_app.config["JOB_STALE_AFTER"])
+
+
+def _claim(job_id, number, hostname):
+    """Claim a chunk; returns ``(claim, chunk)`` or ``(None, outcome)``."""
     db = get_db()
     claim = new_id()
     now = utcnow()
-    stale = now - dt.timedelta(seconds=current_app.config["JOB_STALE_AFTER"])
-    P = VideoPainting
+    C, P = VideoChunk, VideoPainting
+    job = db.get(P, job_id)
+    if job is None or job.status not in ("queued", "running"):
+        return None, "skipped"
     result = db.execute(
-        update(P).where(P.id == job_id, or_(P.status == "queued",
-                                            and_(P.status == "running",
-                                                 or_(P.heartbeat_at.is_(None),
-                                                     P.heartbeat_at < stale))))
-        .values(status="running", claim=claim, attempts=P.attempts + 1, heartbeat_at=now,
-                started_at=now, stage="starting", worker=hostname, error_code=None,
-                error_message=None))
-    db.commit()
+        update(C).where(C.painting_id == job_id, C.number == number,
+                        or_(C.status == "queued",
+                            and_(C.status == "running",
+                                 or_(C.heartbeat_at.is_(None), C.heartbeat_at < _stale()))))
+        .values(status="running", claim=claim, attempts=C.attempts + 1, heartbeat_at=now,
+                worker=hostname))
     if result.rowcount != 1:
-        job = db.get(P, job_id)
-        if job is None or job.status != "running":
+        db.commit()
+        chunk = db.get(C, (job_id, number))
+        if chunk is not None and chunk.status == "done":
+            _maybe_assemble(job_id)            # its assembler may have died
+        if chunk is None or chunk.status != "running":
             return None, "skipped"
         return None, "busy"
-    return claim, db.get(P, job_id)
+    db.execute(update(P).where(P.id == job_id, P.status == "queued")
+               .values(status="running", started_at=now, stage="starting"))
+    db.execute(update(P).where(P.id == job_id)
+               .values(attempts=P.attempts + 1, worker=hostname, heartbeat_at=now))
+    db.commit()
+    return claim, db.get(C, (job_id, number))
 
 
-def _fail(job_id, claim, code, message):
+def _fail(job_id, code, message):
     db = get_db()
     db.rollback()
     db.execute(update(VideoPainting)
-               .where(VideoPainting.id == job_id, VideoPainting.claim == claim,
-                      VideoPainting.status == "running")
+               .where(VideoPainting.id == job_id, VideoPainting.status.in_(("queued",
+                                                                            "running")))
                .values(status="failed", error_code=code, error_message=message[:2000],
-                       finished_at=utcnow(), claim=None))
+                       finished_at=utcnow()))
     db.commit()
     return "failed"
 
@@ -94,11 +111,12 @@ def _flow(video, clip, method):
     return flow
 
 
-def _advance(job, claim, index, frame, n):
-    """Store frame ``index`` and the state after it; False if the claim is gone."""
+def _advance(job, chunk, claim, frame):
+    """Store a frame of the chunk and the state after it; False if it must stop."""
     from painter.imageio import encode_png
 
     db = get_db()
+    index = frame.index
     png = store_blob(db, encode_png(frame.canvas), kind="video.frame", media_type="image/png")
     strokes = None
     if job.strokes:
@@ -108,17 +126,24 @@ def _advance(job, claim, index, frame, n):
                        media_type="application/x-npz")
     db.flush()
     db.execute(delete(VideoFrame).where(VideoFrame.painting_id == job.id,
+                                        VideoFrame.chunk == chunk.number,
                                         VideoFrame.index == index))
-    db.add(VideoFrame(painting_id=job.id, index=index, blob_id=png.id,
+    db.add(VideoFrame(painting_id=job.id, chunk=chunk.number, index=index, blob_id=png.id,
                       strokes_blob_id=strokes.id if strokes else None))
-    old_state = db.scalar(select(VideoPainting.state_blob_id).where(VideoPainting.id == job.id))
-    result = db.execute(update(VideoPainting)
-                        .where(VideoPainting.id == job.id, VideoPainting.claim == claim,
-                               VideoPainting.status == "running")
-                        .values(frames_done=index + 1, state_blob_id=state.id,
-                                progress=round(0.95 * (index + 1) / n, 4),
-                                stage=f"frame {index + 1}/{n}", heartbeat_at=utcnow()))
-    if result.rowcount != 1:
+    C, P = VideoChunk, VideoPainting
+    old_state = db.scalar(select(C.state_blob_id).where(C.painting_id == job.id,
+                                                        C.number == chunk.number))
+    now = utcnow()
+    mine = db.execute(update(C).where(C.painting_id == job.id, C.number == chunk.number,
+                                      C.claim == claim, C.status == "running")
+                      .values(frames_done=index + 1 - chunk.start, state_blob_id=state.id,
+                              heartbeat_at=now))
+    planned = max(1, job.frames_planned or job.frames or 1)
+    alive = db.execute(update(P).where(P.id == job.id, P.status == "running")
+                       .values(frames_done=P.frames_done + 1,
+                               progress=(P.frames_done + 1) * (0.95 / planned),
+                               stage=f"frame {index + 1}/{job.frames}", heartbeat_at=now))
+    if mine.rowcount != 1 or alive.rowcount != 1:
         db.rollback()
         return False
     if old_state:
@@ -127,15 +152,45 @@ def _advance(job, claim, index, frame, n):
     return True
 
 
+def _mix(earlier, later, weight):
+    out = (1 - weight) * earlier.astype(np.float32) + weight * later.astype(np.float32)
+    return np.clip(np.rint(out), 0, 255).astype(np.uint8)
+
+
 def _assemble(job, fps):
-    """MP4 and PNG-zip bytes of the stored frames, and the MP4's codec."""
-    from painter.imageio import load_image, to_uint8
+    """Cross-fade the chunks' overlaps (into the earlier chunk's rows) and return the
+    MP4 and PNG-zip bytes of the frames, and the MP4's codec."""
+    from painter.imageio import encode_png, load_image, to_uint8
     from painter.video.io import VideoSink, frames_zip
 
     db = get_db()
-    rows = db.execute(select(VideoFrame.blob_id).where(VideoFrame.painting_id == job.id)
-                      .order_by(VideoFrame.index)).scalars().all()
-    pngs = [read_blob(db, b)[0] for b in rows]
+    chunks = db.scalars(select(VideoChunk).where(VideoChunk.painting_id == job.id)
+                        .order_by(VideoChunk.number)).all()
+    rows = {(r.chunk, r.index): r for r in db.scalars(
+        select(VideoFrame).where(VideoFrame.painting_id == job.id))}
+
+    def pixels(row):
+        return to_uint8(load_image(read_blob(db, row.blob_id)[0]))
+
+    for c in chunks[1:]:
+        for index in range(c.start, c.start + c.blend):
+            earlier = rows.get((c.number - 1, index))
+            later = rows.get((c.number, index))
+            if earlier is None or later is None:
+                continue
+            # frame j of the overlap: (1 - w) earlier + w later, w = (j + 1) / (blend + 1)
+            mixed = _mix(pixels(earlier), pixels(later), (index - c.start + 1) / (c.blend + 1))
+            blob = store_blob(db, encode_png(mixed.astype(np.float32) / 255),
+                              kind="video.frame", media_type="image/png")
+            db.flush()
+            old = earlier.blob_id
+            earlier.blob_id = blob.id
+            db.execute(delete(Blob).where(Blob.id == old))
+    db.flush()
+    owner = {}
+    for (chunk, index), row in sorted(rows.items()):
+        owner.setdefault(index, row)
+    pngs = [read_blob(db, owner[k].blob_id)[0] for k in sorted(owner)]
     fd, path = tempfile.mkstemp(suffix=".mp4")
     os.close(fd)
     try:
@@ -149,8 +204,36 @@ def _assemble(job, fps):
     return mp4, frames_zip(pngs), sink.codec
 
 
-def run_video_job(job_id, *, hostname=None):
-    """Paint (or resume) one video painting.
+def _maybe_assemble(job_id):
+    """Assemble the painting if every chunk is done and nobody (alive) is at it."""
+    db = get_db()
+    P = VideoPainting
+    taken = db.execute(update(P).where(P.id == job_id, P.status == "running",
+                                       P.chunks_done >= P.chunks,
+                                       or_(P.stage != "assembling", P.heartbeat_at < _stale()))
+                       .values(stage="assembling", heartbeat_at=utcnow()))
+    db.commit()
+    if taken.rowcount != 1:
+        return "done"
+    job = db.get(P, job_id)
+    video = db.get(Video, job.video_id)
+    mp4, zipped, codec = _assemble(job, video.fps)
+    mp4_blob = store_blob(db, mp4, kind="video.mp4", media_type="video/mp4")
+    zip_blob = store_blob(db, zipped, kind="video.zip", media_type="application/zip")
+    db.flush()
+    result = db.execute(update(P).where(P.id == job_id, P.status == "running")
+                        .values(status="done", progress=1.0, stage="done", codec=codec,
+                                mp4_blob_id=mp4_blob.id, zip_blob_id=zip_blob.id,
+                                finished_at=utcnow()))
+    if result.rowcount != 1:
+        db.rollback()
+        return "stopped"
+    db.commit()
+    return "done"
+
+
+def run_video_chunk(job_id, number=0, *, hostname=None):
+    """Paint (or resume) chunk ``number`` of a video painting; assemble it if last.
 
     Returns
     -------
@@ -163,16 +246,18 @@ def run_video_job(job_id, *, hostname=None):
     from painter.video import StrokeState, VideoOptions, paint_frames
     from painter.video.keyframes import keyframes_from_json
 
-    claim, job = _claim(job_id, hostname)
+    claim, chunk = _claim(job_id, number, hostname)
     if claim is None:
-        return job
+        return chunk
     db = get_db()
-    if job.attempts > current_app.config["JOB_MAX_ATTEMPTS"]:
-        return _fail(job_id, claim, "too_many_attempts",
-                     f"The job was attempted {job.attempts - 1} times without finishing.")
+    job = db.get(VideoPainting, job_id)
+    if chunk.attempts > current_app.config["JOB_MAX_ATTEMPTS"]:
+        return _fail(job_id, "too_many_attempts",
+                     f"Chunk {number} was attempted {chunk.attempts - 1} times without "
+                     "finishing.")
     video = db.get(Video, job.video_id)
     if video is None:
-        return _fail(job_id, claim, "video_missing", "The video was deleted.")
+        return _fail(job_id, "video_missing", "The video was deleted.")
     try:
         clip = load_clip(video, max_size=job.max_size)
         style = Style.from_dict(job.style)
@@ -181,43 +266,49 @@ def run_video_job(job_id, *, hostname=None):
         if job.keyframes:
             keyframes = keyframes_from_json(job.keyframes, base=style, shape=clip.shape,
                                             files=False)
-        n = len(clip)
         h, w = clip.shape
         db.execute(update(VideoPainting).where(VideoPainting.id == job_id)
-                   .values(width=w, height=h, frames=n, stage="optical flow"))
+                   .values(width=w, height=h, frames=len(clip)))
         db.commit()
-        flow = _flow(video, clip, options.flow_method) if n > 1 else None
-        start, state = job.frames_done, None
-        if start and job.state_blob_id:
-            state = StrokeState.from_bytes(read_blob(db, job.state_blob_id)[0])
-        elif start:
-            start = 0
-        for frame in paint_frames(clip, style, keyframes=keyframes, flow=flow,
-                                  options=options, seed=job.seed, ordering=job.ordering,
-                                  lighting=job.lighting, start=start, state=state):
-            if not _advance(job, claim, frame.index, frame, n):
-                return "stopped"
-            after_frame(job_id, frame.index)
-        if start < n or job.mp4_blob_id is None:
-            mp4, zipped, codec = _assemble(job, clip.fps)
-            mp4_blob = store_blob(db, mp4, kind="video.mp4", media_type="video/mp4")
-            zip_blob = store_blob(db, zipped, kind="video.zip", media_type="application/zip")
-            db.flush()
-            result = db.execute(update(VideoPainting)
-                                .where(VideoPainting.id == job_id,
-                                       VideoPainting.claim == claim,
-                                       VideoPainting.status == "running")
-                                .values(status="done", progress=1.0, stage="done",
-                                        codec=codec, mp4_blob_id=mp4_blob.id,
-                                        zip_blob_id=zip_blob.id, finished_at=utcnow(),
-                                        claim=None))
-            if result.rowcount != 1:
-                db.rollback()
-                return "stopped"
-            db.commit()
-        return "done"
+        flow = _flow(video, clip, options.flow_method) if len(clip) > 1 else None
+        start, state = chunk.start + chunk.frames_done, None
+        if chunk.frames_done and chunk.state_blob_id:
+            state = StrokeState.from_bytes(read_blob(db, chunk.state_blob_id)[0])
+        elif chunk.frames_done:
+            start = chunk.start
+        if start < chunk.stop:
+            for frame in paint_frames(clip, style, keyframes=keyframes, flow=flow,
+                                      options=options, seed=job.seed, ordering=job.ordering,
+                                      lighting=job.lighting, start=start, stop=chunk.stop,
+                                      state=state, cuts=video.cuts or ()):
+                if not _advance(job, chunk, claim, frame):
+                    return "stopped"
+                after_frame(job_id, frame.index)
+        C, P = VideoChunk, VideoPainting
+        finished = db.execute(update(C).where(C.painting_id == job_id, C.number == number,
+                                              C.claim == claim, C.status == "running")
+                              .values(status="done", claim=None))
+        if finished.rowcount != 1:
+            db.rollback()
+            return "stopped"
+        db.execute(update(P).where(P.id == job_id).values(chunks_done=P.chunks_done + 1))
+        db.commit()
+        return _maybe_assemble(job_id)
     except PainterError as exc:
-        return _fail(job_id, claim, "invalid_value", str(exc))
+        return _fail(job_id, "invalid_value", str(exc))
     except Exception as exc:                          # a bug: fail the job, keep the worker
         log.exception("video painting %s failed", job_id)
-        return _fail(job_id, claim, "internal_error", f"{type(exc).__name__}: {exc}")
+        return _fail(job_id, "internal_error", f"{type(exc).__name__}: {exc}")
+
+
+def run_video_job(job_id, *, hostname=None):
+    """Paint every chunk of a video painting in turn, here (tests, one-process use)."""
+    job = get_db().get(VideoPainting, job_id)
+    if job is None:
+        return "skipped"
+    outcome = "skipped"
+    for number in range(job.chunks):
+        outcome = run_video_chunk(job_id, number, hostname=hostname)
+        if outcome in ("failed", "stopped"):
+            return outcome
+    return outcome

@@ -117,8 +117,9 @@ def test_document_is_openapi_3_1_and_covers_every_route(app):
     document = app.test_client().get("/api/v1/openapi.json").get_json()
     assert document["openapi"].startswith("3.1")
     assert document == DOCUMENT
+    # The studio's pages ("/", "/video") are HTML, not API operations.
     rules = {str(rule) for rule in app.url_map.iter_rules()
-             if not str(rule).startswith("/static") and str(rule) != "/"}
+             if not str(rule).startswith("/static") and not rule.endpoint.startswith("pages.")}
     documented = {path.replace("{", "<").replace("}", ">") for path in document["paths"]}
     assert rules == documented
 

@@ -8,6 +8,7 @@ import json
 import time
 import zipfile
 
+import numpy as np
 import pytest
 from serverkit import assert_json_error
 from video_synth import pan_frames, write_mp4
@@ -207,3 +208,43 @@ def test_openapi_lists_the_video_operations(client):
                  "/api/v1/videos/{video_id}/preview"):
         assert path in doc["paths"]
     assert "VideoOptions" in doc["components"]["schemas"]
+
+
+def test_a_long_clip_is_shared_by_the_workers_in_chunks(app, client, video):
+    """Chunks of 3 frames with 1 of overlap: several tasks, the real worker's two threads
+    share them, the last one assembles; the overlap frame is the cross-fade of both."""
+    from painter.video.chunks import plan_chunks
+
+    app.config.update(VIDEO_CHUNK_FRAMES=3, VIDEO_CHUNK_OVERLAP=1)
+    try:
+        job = _paint(client, video["id"], seed=2)
+    finally:
+        app.config.update(VIDEO_CHUNK_FRAMES=96, VIDEO_CHUNK_OVERLAP=6)
+    chunks = plan_chunks(6, chunk_frames=3, overlap=1)
+    assert job["chunks"] == len(chunks) > 1
+    assert job["frames_planned"] == sum(c.stop - c.start for c in chunks)
+    done = _wait(client, job["id"])
+    assert done["status"] == "done", done
+    assert done["chunks_done"] == done["chunks"] and done["frames_done"] == done["frames_planned"]
+    z = zipfile.ZipFile(io.BytesIO(client.get(done["links"]["zip"]).data))
+    assert len(z.namelist()) == 6
+    from painter.video import load_video
+    assert len(load_video(client.get(done["links"]["mp4"]).data)) == 6
+    with app.app_context():
+        from sqlalchemy import select
+
+        from server.db import get_db, read_blob
+        from server.models import VideoChunk, VideoFrame
+
+        db = get_db()
+        rows = db.scalars(select(VideoChunk).where(VideoChunk.painting_id == job["id"])).all()
+        assert {r.status for r in rows} == {"done"}
+        second = [r for r in rows if r.number == 1][0]
+        k = second.start                       # painted by chunks 0 and 1
+        frames = {f.chunk: painter.load_image(read_blob(db, f.blob_id)[0])
+                  for f in db.scalars(select(VideoFrame).where(
+                      VideoFrame.painting_id == job["id"], VideoFrame.index == k))}
+    assert set(frames) == {0, 1}
+    served = painter.load_image(client.get(done["links"]["frame"].replace("{index}",
+                                                                         str(k))).data)
+    assert np.array_equal(served, frames[0])      # the earlier row holds the cross-fade
