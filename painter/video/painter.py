@@ -167,13 +167,11 @@ class _Fields:
         key = ("frame", j)
         if key not in self._raw:
             lo, hi = self.window(j)
-            acc = self.clip.frame(j)
+            acc = self.clip.frames[j].astype(np.float32)
             for m in range(lo, hi + 1):
                 if m != j:
-                    pos = self._map(j, m)
-                    acc += cv2.remap(self.clip.frame(m), pos[..., 0], pos[..., 1],
-                                     cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-            self._raw[key] = acc / np.float32(hi - lo + 1)
+                    acc += self._warp(self.clip.frames[m], j, m)
+            self._raw[key] = acc * np.float32(1 / (255 * (hi - lo + 1)))
         return self._raw[key]
 
     def window(self, k):
@@ -214,6 +212,15 @@ class _Fields:
             self._maps[(k, j)] = prev + step * moved
         return self._maps[(k, j)]
 
+    def _warp(self, image, k, j):
+        """``image`` of frame j warped into frame k (fixed-point maps, 1/32 px)."""
+        key = ("fixed", k, j)
+        if key not in self._maps:
+            m = self._map(k, j)
+            self._maps[key] = cv2.convertMaps(m[..., 0], m[..., 1], cv2.CV_16SC2)
+        m1, m2 = self._maps[key]
+        return cv2.remap(image, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
     def get(self, k, i):
         """(reference, tensor, gradient) of layer i at frame k, fields smoothed."""
         ref, tensor, gradient = self.raw(k, i)
@@ -233,10 +240,7 @@ class _Fields:
             for j in range(lo, hi + 1):
                 if j == k:
                     continue
-                other = self.raw(j, i)[slot]
-                m = self._map(k, j)
-                acc += cv2.remap(other, m[..., 0], m[..., 1], cv2.INTER_LINEAR,
-                                 borderMode=cv2.BORDER_REPLICATE)
+                acc += self._warp(self.raw(j, i)[slot], k, j)
             out.append(acc / np.float32(hi - lo + 1))
         return out[0], out[1], out[2]
 
@@ -245,7 +249,8 @@ class _Fields:
         for key in [key for key in self._raw
                     if (key[1] if key[0] == "frame" else key[0]) < k - self.half]:
             del self._raw[key]
-        for key in [key for key in self._maps if key[0] < k]:
+        for key in [key for key in self._maps
+                    if (key[1] if key[0] == "fixed" else key[0]) < k]:
             del self._maps[key]
 
 
