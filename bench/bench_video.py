@@ -58,10 +58,16 @@ def bench_speed(w, h, n, style):
     total = time.perf_counter() - t0
     later = [s["seconds"] for s in video.stats[1:]]
     strokes = [s["strokes"] for s in video.stats]
+    image = []
+    for k in range(3):          # the image painter on the same frames, for the ratio
+        t1 = time.perf_counter()
+        painter.paint(clip.frame(k), style, seed=0)
+        image.append(time.perf_counter() - t1)
     print(f"pan {w}x{h}, {n} frames, impressionist: {n / total:.2f} frames/s with flow "
           f"(flow {1000 * t_flow / max(n - 1, 1):.1f} ms/frame, painting "
           f"{1000 * np.median(later):.0f} ms/frame median after the first; "
-          f"strokes {strokes[0]} -> {strokes[-1]})")
+          f"strokes {strokes[0]} -> {strokes[-1]}); an image painting of one frame "
+          f"{1000 * np.median(image):.0f} ms")
     return n / total
 
 
