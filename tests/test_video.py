@@ -530,3 +530,27 @@ def test_odd_sizes_and_a_real_photo(shape):
         seeds = f.state.seed
         assert (seeds >= 0).all() and (seeds[:, 0] <= w - 1).all() and (seeds[:, 1] <= h - 1).all()
         assert (stroke_image(f.strokes, shape) > 0.5).mean() > 0.98
+
+
+def test_direction_field_is_averaged_over_five_frames():
+    """With no motion, the smoothed gradient tensor of frame k is the mean of the raw
+    tensors of frames k-2..k+2 (clipped at the ends of the clip)."""
+    from painter.video.flow import Flow
+    from painter.video.painter import _Fields
+
+    rng = np.random.default_rng(0)
+    frames = np.stack([np.clip(photo((40, 56)).astype(np.float32)
+                               + rng.normal(0, 20, (40, 56, 3)), 0, 255).astype(np.uint8)
+                       for _ in range(7)])
+    clip = Clip(frames, fps=10)
+    flow = Flow(np.zeros((6, 40, 56, 2), np.float16))
+    keys = Keyframes(base=STYLE)
+    track = RegionTrack(7, (40, 56))
+    fields = _Fields(clip, flow, styles=lambda k: keys.style_map(k, track.labels(k)),
+                     regions=track, designs=lambda k: None, n_layers=STYLE.layers, window=5,
+                     needs_gradient=True, needs_field=False)
+    for k, window in ((3, range(1, 6)), (0, range(0, 3)), (6, range(4, 7))):
+        _, _, smoothed = fields.get(k, 1)
+        mean = np.mean([fields.raw(j, 1)[2] for j in window], axis=0)
+        assert np.allclose(smoothed, mean, atol=1e-5)
+        assert not np.allclose(smoothed, fields.raw(k, 1)[2], atol=1e-3)
