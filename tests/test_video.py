@@ -115,8 +115,13 @@ def test_bad_clips_get_clear_errors(tmp_path, mp4):
         load_video(b"\x00garbage bytes, no container" * 10)
     with pytest.raises(UnsupportedVideoFormat):
         load_video(b"")
-    with pytest.raises((VideoDecodeError, UnsupportedVideoFormat)):
+    with pytest.raises(VideoDecodeError):
         load_video(data[: len(data) // 3])                    # truncated
+    zero = tmp_path / "zero.mp4"
+    writer = cv2.VideoWriter(str(zero), cv2.VideoWriter_fourcc(*"mp4v"), 10, (64, 48))
+    writer.release()                                          # a container, no frame
+    with pytest.raises(VideoDecodeError):
+        load_video(zero)
     with pytest.raises(VideoDecodeError, match="no such file"):
         load_video(tmp_path / "missing.mp4")
     empty = tmp_path / "empty"

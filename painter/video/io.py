@@ -313,10 +313,27 @@ def _fourcc(cap):
     return text if text.isprintable() and text.strip("\x00") else ""
 
 
+def _container(head):
+    """The container a file's first bytes name (MP4/MOV, WebM/Matroska, AVI), or None."""
+    if head[4:8] in (b"ftyp", b"moov", b"mdat", b"wide", b"free"):
+        return "MP4/MOV"
+    if head.startswith(b"\x1a\x45\xdf\xa3"):
+        return "WebM/Matroska"
+    if head[:4] == b"RIFF" and head[8:12] == b"AVI ":
+        return "AVI"
+    return None
+
+
 def _open_capture(path):
     cap = cv2.VideoCapture(path, cv2.CAP_FFMPEG)
     if not cap.isOpened():
         cap.release()
+        with open(path, "rb") as fh:
+            container = _container(fh.read(16))
+        if container is not None:
+            raise VideoDecodeError(f"the {container} file holds no frame that can be decoded: "
+                                   "it is empty, truncated or corrupt, or its codec is not "
+                                   "supported")
         raise UnsupportedVideoFormat(
             "not a video that can be decoded (MP4, WebM, MOV or GIF; or a folder or zip of "
             "frames): the container or codec is unknown, or the file is truncated or corrupt")
