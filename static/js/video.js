@@ -199,9 +199,11 @@ function main() {
     if (!job) return;
     state.job = job;
     el.progress.value = Math.round(100 * job.progress);
+    const planned = job.frames_planned ?? job.frames;
+    const chunks = job.chunks > 1 ? ` in ${job.chunks} chunks` : '';
     el.jobLabel.textContent = job.status === 'running'
-      ? `Painting: ${job.frames_done} of ${job.frames} frames` : job.status;
-    if (job.frames_done > 0 && job.status === 'running') {
+      ? `Painting${chunks}: ${job.frames_done} of ${planned} frames` : job.status;
+    if (job.frames_done > 0 && job.status === 'running' && job.chunks === 1) {
       showImage(api.videoPaintingFrameUrl(job.id, job.frames_done - 1),
         `Painted frame ${job.frames_done - 1}`);
     }
