@@ -425,6 +425,8 @@ def test_resume_after_interruption_equals_an_uninterrupted_run(tmp_path, pan_cli
     assert [p.name for p in (part / "state").iterdir()] == ["state_000007.npz"]
     again = paint_to_directory(pan_clip, str(part), STYLE, seed=4, flow=pan_flow)
     assert again.painted == 0
+    with pytest.raises(VideoError, match="other settings"):
+        paint_to_directory(pan_clip, str(part), STYLE, seed=5, flow=pan_flow)
 
 
 def test_state_round_trips(pan_painted):

@@ -5,17 +5,21 @@
     DIR/frames/frame_000000.png   every painted frame
     DIR/strokes/frame_000000.json its strokes (with ``strokes=True``)
     DIR/state/state_000012.npz    the living strokes after the last finished frame
+    DIR/painting.json             a digest of the clip and settings
 
 The state is written after the frame's PNG, by an atomic rename, and the
 older state is removed, so the folder always holds the state of its last
 finished frame.  Called again on the same folder it resumes at the next
 frame, and since every frame draws from its own generator the result equals
-an uninterrupted run's, byte for byte.  :func:`assemble_video` then writes
+an uninterrupted run's, byte for byte.  A folder holding a painting of
+another clip or with other settings is refused rather than mixed in.  :func:`assemble_video` then writes
 the MP4 and the PNG zip.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import re
 import time
@@ -71,6 +75,35 @@ def finished_frames(directory, start=0):
     return None, None
 
 
+def _settings(clip, style, kwargs):
+    """What decides the frames: a painting resumed with other settings would mix two."""
+    keyframes = kwargs.get("keyframes")
+    options = kwargs.get("options")
+    return {"clip": clip.digest(), "seed": int(kwargs.get("seed", 0)),
+            "style": None if style is None else style.to_dict(),
+            "keyframes": None if keyframes is None else repr(keyframes),
+            "options": None if options is None else options.to_dict(),
+            "ordering": str(kwargs.get("ordering", "random")),
+            "lighting": bool(kwargs.get("lighting", True))}
+
+
+def _check_manifest(directory, clip, style, kwargs):
+    path = os.path.join(directory, "painting.json")
+    digest = hashlib.sha256(json.dumps(_settings(clip, style, kwargs), sort_keys=True,
+                                       default=str).encode()).hexdigest()
+    if os.path.exists(path):
+        with open(path, encoding="utf-8") as fh:
+            try:
+                stored = json.load(fh).get("settings")
+            except ValueError:
+                stored = None
+        if stored != digest:
+            raise VideoError(f"{directory!r} holds a painting of another clip or with other "
+                             "settings; use another folder to paint this one")
+        return
+    _atomic_write(path, json.dumps({"settings": digest}).encode())
+
+
 def paint_to_directory(clip, directory, style=None, *, start=0, stop=None, strokes=False,
                        progress=None, **kwargs):
     """Paint frames ``start .. stop - 1`` into ``directory``, resuming if it holds some.
@@ -96,6 +129,7 @@ def paint_to_directory(clip, directory, style=None, *, start=0, stop=None, strok
     stop = len(clip) if stop is None else stop
     for sub in ("frames", "state") + (("strokes",) if strokes else ()):
         os.makedirs(os.path.join(directory, sub), exist_ok=True)
+    _check_manifest(directory, clip, style, kwargs)
     last, state = finished_frames(directory, start)
     first = start if last is None else last + 1
     if first >= stop:

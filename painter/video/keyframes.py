@@ -38,7 +38,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import cv2
 import numpy as np
@@ -48,12 +48,13 @@ from ..fields.design.elements import DesignElement
 from ..regions.maps import RegionMap
 from ..style.parameters import Style
 from ..style.presets import get_preset
-from ..style.propagation import _INTEGER, NUMERIC_FIELDS, StyleMap, propagate_styles
+from ..style.propagation import NUMERIC_FIELDS, StyleMap, propagate_styles
 
 __all__ = ["StyleKey", "ElementKey", "Keyframes", "RegionTrack", "region_ellipses",
            "interpolate_styles", "move_element", "keyframes_from_json", "KEYFRAMES_FORMAT"]
 
 KEYFRAMES_FORMAT = "painterly.keyframes"
+_INTEGER = {f.name for f in fields(Style) if f.metadata["integer"]}
 _FIXED_OVER_TIME = ("grid_factor",)
 
 
