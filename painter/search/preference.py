@@ -25,18 +25,25 @@ import math
 
 import numpy as np
 
+from ..rng import check_random_state
 from .checks import check_count, check_real
 
 __all__ = ["PreferenceModel", "select_batch", "upper_confidence_bound",
-           "expected_improvement", "LENGTH_SCALES", "NOISE_RATIOS"]
+           "expected_improvement", "ACQUISITIONS", "LENGTH_SCALES", "NOISE_RATIOS",
+           "TREND_WEIGHTS"]
+
+#: How :func:`select_batch` ranks the candidates after its best guess:
+#: ``'mixed'`` (Thompson draws and upper confidence bounds in turn), upper
+#: confidence bound, expected improvement, or Thompson sampling alone.
+ACQUISITIONS = ("mixed", "ucb", "ei", "ts")
 
 #: Length scales tried at each fit, in per-gene RMS units (a genome this far
 #: from a rated one is correlated with it at exp(-1/2)).
 LENGTH_SCALES = (0.08, 0.12, 0.18, 0.26, 0.38, 0.55)
 #: Noise variances tried, as fractions of the signal variance.
-NOISE_RATIOS = (0.01, 0.05, 0.15, 0.4)
+NOISE_RATIOS = (0.02, 0.08, 0.25, 0.6, 1.5)
 #: Weights tried for the kernel's quadratic part, relative to its local part.
-TREND_WEIGHTS = (0.0, 0.3, 1.0, 3.0)
+TREND_WEIGHTS = (0.0, 0.3, 1.0, 3.0, 10.0)
 #: Log-normal prior on the length scale (median, sd of its log): keeps a model
 #: fitted to two or three ratings from locking onto an extreme scale.
 _SCALE_PRIOR = (0.22, 0.6)
@@ -139,6 +146,15 @@ class PreferenceModel:
         var = self.signal * np.clip(1.0 - (v * v).sum(axis=0), 0.0, None)
         return mean, np.sqrt(var)
 
+    def posterior_covariance(self, genomes):
+        """Posterior covariance of the utility between ``genomes`` (M, D): (M, M)."""
+        z = self._check(genomes)
+        prior = self._corr(z, z)
+        if self._chol is None:
+            return self.signal * prior
+        v = _solve_lower(self._chol, self._corr(z, self._x).T)
+        return self.signal * (prior - v.T @ v)
+
     def covariance_factor(self, genomes):
         """``(mean, sd, cross)`` for batch selection: ``cross(i, j)`` gives the posterior
         covariance between ``genomes[i]`` and the genomes ``j`` (index array)."""
@@ -182,17 +198,23 @@ def expected_improvement(mean, sd, *, incumbent, xi=0.0):
     return np.where(sd > 1e-12, gain * cdf + sd * pdf, np.maximum(gain, 0.0))
 
 
-def select_batch(pool, model, *, k=9, acquisition="ucb", beta=2.0, min_distance=0.05,
-                 exclude=None):
+def select_batch(pool, model, *, k=9, acquisition="mixed", beta=2.0, min_distance=0.05,
+                 exclude=None, rng=None):
     """Indices of ``k`` genomes of ``pool`` to show, most believed-in first.
 
     Pick 0 is the genome of largest posterior mean (what the model thinks the
-    user likes best).  Each further pick maximises the acquisition (UCB
-    ``mu + beta * sd`` or expected improvement over the best mean of the rated
-    genomes) under the posterior *after* the earlier picks were observed at
-    their mean (their neighbourhoods lose uncertainty, so the picks spread).
-    No pick lies within ``min_distance`` per-gene RMS of another pick or of an
-    ``exclude`` genome; where the pool runs out, the distance is halved.
+    user likes best).  Each further pick maximises the acquisition: the upper
+    confidence bound ``mu + beta_j * sd`` with ``beta_j`` rising from 0 to
+    ``beta`` over the picks, under the posterior *after* the earlier picks
+    were observed at their mean (their neighbourhoods lose uncertainty, so the
+    picks spread); or expected improvement over the best mean of the rated
+    genomes; or the argmax of a posterior draw (Thompson sampling, over the
+    160 genomes of largest ``mu + beta * sd``); ``'mixed'`` alternates
+    Thompson draws (odd picks) and UCB (even picks), which held up best over
+    the simulated users of :mod:`painter.search.simulated` (noisy raters need
+    the draws, harsh and extreme ones the bounds).  No pick lies within
+    ``min_distance`` per-gene RMS of another pick or of an ``exclude`` genome;
+    where the pool runs out, the distance is halved.
 
     Parameters
     ----------
@@ -200,13 +222,15 @@ def select_batch(pool, model, *, k=9, acquisition="ucb", beta=2.0, min_distance=
         Genomes to choose from, P >= k.
     model : PreferenceModel
     k : int
-    acquisition : {'ucb', 'ei'}
+    acquisition : {'mixed', 'ucb', 'ei', 'ts'}
     beta : float
         Exploration weight of UCB (>= 0).
     min_distance : float
         Diversity floor, per-gene RMS.
     exclude : (M, D) array_like, optional
         Genomes not to show again (those rated).
+    rng : int, Generator or None
+        Source of the Thompson draws.
 
     Returns
     -------
@@ -218,11 +242,13 @@ def select_batch(pool, model, *, k=9, acquisition="ucb", beta=2.0, min_distance=
         raise ValueError(f"cannot show k={k} of a pool of shape {pool.shape}")
     check_real(beta, "beta")
     check_real(min_distance, "min_distance")
-    if acquisition not in ("ucb", "ei"):
-        raise ValueError(f"acquisition must be 'ucb' or 'ei', got {acquisition!r}")
+    if acquisition not in ACQUISITIONS:
+        raise ValueError(f"acquisition must be one of {ACQUISITIONS}, got {acquisition!r}")
     p, d = pool.shape
     mean, sd, cross = model.covariance_factor(pool)
     var = sd * sd
+    if acquisition in ("ts", "mixed"):
+        draws = _thompson_draws(pool, model, mean, sd, k - 1, beta, check_random_state(rng))
     noise = max(model.noise, 1e-6 * model.signal)
     incumbent = float(model.predict(model._x)[0].max()) if len(model._y) else model.prior_mean
     blocked = np.zeros(p, dtype=bool)
@@ -242,6 +268,8 @@ def select_batch(pool, model, *, k=9, acquisition="ucb", beta=2.0, min_distance=
         while len(chosen) < k and free.any():
             if not chosen:
                 score = mean
+            elif acquisition == "ts" or (acquisition == "mixed" and len(chosen) % 2):
+                score = draws[len(chosen) - 1]
             elif acquisition == "ucb":
                 slot_beta = beta * len(chosen) / max(k - 1, 1)
                 score = upper_confidence_bound(mean, np.sqrt(np.clip(var, 0, None)),
@@ -249,7 +277,11 @@ def select_batch(pool, model, *, k=9, acquisition="ucb", beta=2.0, min_distance=
             else:
                 score = expected_improvement(mean, np.sqrt(np.clip(var, 0, None)),
                                              incumbent=incumbent)
-            i = int(np.argmax(np.where(free, score, -np.inf)))
+            masked = np.where(free, score, -np.inf)
+            if not np.isfinite(masked.max()):     # no free genome among the drawn ones
+                masked = np.where(free, upper_confidence_bound(
+                    mean, np.sqrt(np.clip(var, 0, None)), beta=beta), -np.inf)
+            i = int(np.argmax(masked))
             chosen.append(i)
             blocked[i] = True
             # condition on a fantasy observation at i: residual covariance column
@@ -273,6 +305,29 @@ def select_batch(pool, model, *, k=9, acquisition="ucb", beta=2.0, min_distance=
 
 
 # ------------------------------------------------------------------ helpers
+_TS_SUBSET = 160
+
+
+def _thompson_draws(pool, model, mean, sd, n, beta, rng):
+    """``n`` joint posterior draws of the utility over the pool's most promising
+    genomes (the ``_TS_SUBSET`` of largest UCB), -inf elsewhere: (n, P)."""
+    p = len(pool)
+    subset = np.argsort(-(mean + beta * sd), kind="stable")[:min(_TS_SUBSET, p)]
+    cov = model.posterior_covariance(pool[subset])
+    cov = 0.5 * (cov + cov.T)
+    for jitter in (1e-6, 1e-4, 1e-2):
+        try:
+            factor = np.linalg.cholesky(cov + jitter * model.signal * np.eye(len(subset)))
+            break
+        except np.linalg.LinAlgError:
+            continue
+    else:
+        factor = np.diag(np.sqrt(np.clip(np.diag(cov), 0.0, None)))
+    out = np.full((n, p), -np.inf)
+    out[:, subset] = mean[subset] + rng.standard_normal((n, len(subset))) @ factor.T
+    return out
+
+
 def _trend(a, b):
     """Correlation of the kernel's quadratic part: a Bayesian regression on the
     features ``u_i`` and ``u_i^2`` of ``u = 2 x - 1``, each weight of variance 1/(2D)

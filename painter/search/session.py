@@ -28,7 +28,7 @@ from .operators import (
     next_generation,
     select_display,
 )
-from .preference import PreferenceModel, select_batch, upper_confidence_bound
+from .preference import ACQUISITIONS, PreferenceModel, select_batch, upper_confidence_bound
 from .spaces import ParameterSpace
 
 __all__ = ["InteractiveGA", "Candidate", "Rating", "GenerationStats", "StaleCandidate",
@@ -40,8 +40,6 @@ _FORMATS = (1, 2)
 #: The user models a session can search with: the Gaussian-process preference
 #: model over every rating (:mod:`painter.search.preference`), or eq. 15's.
 MODELS = ("gp", "eq15")
-#: How the ``gp`` model chooses the candidates after its best guess.
-ACQUISITIONS = ("ucb", "ei")
 #: Of each ``gp`` generation: the share of fresh uniform genomes, and of genomes
 #: drawn near the model's best guesses (at per-gene sds ``_LOCAL_SDS``).
 _FRESH, _LOCAL = 0.1, 0.3
@@ -184,9 +182,9 @@ class InteractiveGA:
         :mod:`painter.search`.
     pressure : float
         Ranking pressure, in [1, 2].
-    acquisition : {'ucb', 'ei'}
-        ``'gp'``: how candidates after the best guess are chosen, by upper
-        confidence bound or expected improvement.
+    acquisition : {'mixed', 'ucb', 'ei', 'ts'}
+        ``'gp'``: how candidates after the best guess are chosen (see
+        :func:`~painter.search.preference.select_batch`).
     beta : float
         ``'gp'``: exploration weight of the upper confidence bound, >= 0.
 
@@ -204,7 +202,7 @@ class InteractiveGA:
 
     def __init__(self, space, *, seed, model="gp", population_size=1000, around=None,
                  spread=0.15, sigma=None, display_size=9, min_distance=None, mutation_sd=0.1,
-                 selection="rank", pressure=1.5, acquisition="ucb", beta=2.0):
+                 selection="rank", pressure=1.5, acquisition="mixed", beta=2.0):
         if not isinstance(space, ParameterSpace):
             raise ValueError(f"space must be a ParameterSpace, got {type(space).__name__}")
         if model not in MODELS:
@@ -560,8 +558,8 @@ class InteractiveGA:
         return ga
 
     # ---------------------------------------------------------- helpers
-    def _rng(self, generation):
-        return np.random.default_rng(np.random.SeedSequence([self._seed, generation]))
+    def _rng(self, generation, *stream):
+        return np.random.default_rng(np.random.SeedSequence([self._seed, generation, *stream]))
 
     def _rated(self):
         if not self._ratings:
@@ -621,7 +619,7 @@ class InteractiveGA:
             fit = _unit(pref.predict(pop)[0])
             shown = select_batch(pop, pref, k=self._display, acquisition=self._acquisition,
                                  beta=self._beta, min_distance=self._min_distance,
-                                 exclude=exclude)
+                                 exclude=exclude, rng=self._rng(generation, 1))
             best = float(fit.max())
             if len(rated):
                 best = max(best, float(_unit(pref.predict(rated)[0]).max()))
