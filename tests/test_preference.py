@@ -6,7 +6,11 @@ import numpy as np
 import pytest
 
 from painter.search import InteractiveGA, ParameterSpace, fitness, select_display
-from painter.search.preference import PreferenceModel, expected_improvement, select_batch
+from painter.search.preference import (
+    PreferenceModel,
+    expected_improvement,
+    select_batch,
+)
 from painter.search.simulated import (
     USER_TYPES,
     SimulatedUser,

@@ -28,7 +28,12 @@ from .operators import (
     next_generation,
     select_display,
 )
-from .preference import ACQUISITIONS, PreferenceModel, select_batch, upper_confidence_bound
+from .preference import (
+    ACQUISITIONS,
+    PreferenceModel,
+    select_batch,
+    upper_confidence_bound,
+)
 from .spaces import ParameterSpace
 
 __all__ = ["InteractiveGA", "Candidate", "Rating", "GenerationStats", "StaleCandidate",
