@@ -46,11 +46,13 @@ DEFAULTS = {
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,
-    # Evolutions: longest side of the candidate previews, GA population size
-    # (seed 000), prepared images kept per process.
-    "EVOLVE_PREVIEW_SIZE": 384,
+    # Evolutions: longest side of the candidate previews (the studio shows them at
+    # about this size), GA population size (seed 000), prepared images and search
+    # states kept per process.
+    "EVOLVE_PREVIEW_SIZE": 320,
     "EVOLVE_POPULATION": 1000,
     "EVOLVE_CACHE_SIZE": 8,
+    "EVOLVE_GA_CACHE_SIZE": 32,
 }
 
 _SECRET_FILE = "secret_key"

@@ -1,6 +1,8 @@
-"""The per-process cache of what every candidate of an image shares: the decoded
+"""The per-process caches: what every candidate of an image shares (the decoded
 preview-size photo and, for the segmentation space, its
-:func:`painter.painters.segmentation.painter.prepare` result (``app.extensions["painterly.evolve_cache"]``)."""
+:func:`painter.painters.segmentation.painter.prepare` result;
+``app.extensions["painterly.evolve_cache"]``), and the search state of recently
+rated sessions (``app.extensions["painterly.evolve_ga_cache"]``)."""
 
 from __future__ import annotations
 
@@ -9,19 +11,27 @@ import threading
 
 from flask import current_app
 
-__all__ = ["PreviewCache", "init_app", "preview_cache"]
+__all__ = ["PreviewCache", "init_app", "preview_cache", "ga_cache"]
 
 _KEY = "painterly.evolve_cache"
+_GA_KEY = "painterly.evolve_ga_cache"
 
 
 def init_app(app):
-    """Give ``app`` its cache, of ``EVOLVE_CACHE_SIZE`` entries."""
+    """Give ``app`` its caches: ``EVOLVE_CACHE_SIZE`` entries of per-image work, and
+    ``EVOLVE_GA_CACHE_SIZE`` sessions' search states (so a rating need not replay)."""
     app.extensions[_KEY] = PreviewCache(app.config["EVOLVE_CACHE_SIZE"])
+    app.extensions[_GA_KEY] = PreviewCache(app.config.get("EVOLVE_GA_CACHE_SIZE", 32))
 
 
 def preview_cache(app=None):
-    """The cache of ``app`` (default: the current app)."""
+    """The per-image cache of ``app`` (default: the current app)."""
     return (app or current_app).extensions[_KEY]
+
+
+def ga_cache(app=None):
+    """The cache of search states of ``app``, keyed ``("ga", evolution id, revision)``."""
+    return (app or current_app).extensions[_GA_KEY]
 
 
 class PreviewCache:

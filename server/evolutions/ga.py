@@ -14,8 +14,8 @@ from __future__ import annotations
 from flask import current_app
 
 __all__ = ["SEGMENTATION_SPACE", "LAYERED", "space_name", "parse_space", "space_for",
-           "space_painter", "new_ga", "load_ga", "load_space", "decoded", "decoded_params",
-           "history"]
+           "space_painter", "new_ga", "load_ga", "remember_ga", "rating_key", "load_space",
+           "decoded", "decoded_params", "history", "search_of"]
 
 #: The space of the segmentation-based painter's 8 parameters, the default space.
 SEGMENTATION_SPACE = "segmentation"
@@ -68,20 +68,57 @@ def space_painter(space):
     return LAYERED if space.kind == "style" else space.kind
 
 
-def new_ga(painter, preset, seed):
-    """A new :class:`painter.search.InteractiveGA` of ``EVOLVE_POPULATION``."""
+def new_ga(painter, preset, seed, options=None):
+    """A new :class:`painter.search.InteractiveGA` of ``EVOLVE_POPULATION`` individuals,
+    with an expert's search ``options`` (its keyword options, checked by
+    :func:`server.evolutions.validation.search_options`) over the defaults."""
     from painter.search import InteractiveGA
 
     space, around = space_for(painter, preset)
-    return InteractiveGA(space, seed=seed, around=around,
-                         population_size=current_app.config["EVOLVE_POPULATION"])
+    options = {"population_size": current_app.config["EVOLVE_POPULATION"], **(options or {})}
+    return InteractiveGA(space, seed=seed, around=around, **options)
 
 
 def load_ga(evo):
-    """The GA of a session row, replayed from its state (a few ms per rating)."""
+    """The GA of a session row: from the per-process cache when this process wrote or
+    read the row's revision last (a copy), else replayed from its state (a few ms per
+    rating)."""
+    import copy
+
     from painter.search import InteractiveGA
 
-    return InteractiveGA.from_dict(evo.state)
+    from .cache import ga_cache
+
+    key = ("ga", evo.id, evo.revision)
+    ga = ga_cache().get(key, lambda: InteractiveGA.from_dict(evo.state))
+    return copy.deepcopy(ga)
+
+
+def remember_ga(evo_id, revision, ga):
+    """Keep ``ga`` (a copy) as the state of ``evo_id`` at ``revision`` in the process cache,
+    so the next request on the session need not replay it."""
+    import copy
+
+    from .cache import ga_cache
+
+    snapshot = copy.deepcopy(ga)
+    ga_cache().get(("ga", evo_id, revision), lambda: snapshot)
+
+
+def rating_key(space, painter, key):
+    """What :meth:`InteractiveGA.rate_many` takes for literal ``params`` (a dict): the
+    genome of the painter's parameters (the session's base supplies what is omitted).
+
+    Raises
+    ------
+    StyleError
+        For an unknown or bad parameter, naming it.
+    """
+    from painter.painters.registry import get_painter
+
+    spec = get_painter(painter)
+    base = space.base if space.base is not None else spec.params()
+    return space.encode(spec.params.from_dict(key, base=base))
 
 
 def load_space(evo):
@@ -105,6 +142,15 @@ def decoded(space, genome):
 def decoded_params(space, genome):
     """JSON of :func:`decoded`: every parameter of the painter."""
     return decoded(space, genome).to_dict()
+
+
+def search_of(evo):
+    """The search options of a session row (its model and the rest), as stored."""
+    options = dict(evo.state.get("options", {}))
+    options.pop("around", None)
+    if evo.state.get("format") == 1:
+        options["model"] = "eq15"
+    return options
 
 
 def history(ga):

@@ -18,9 +18,16 @@ def schemas():
     from ..models import CANDIDATE_STATUSES
     from ..validation import MAX_SIZE_RANGE, SEED_MAX
     from .ga import SEGMENTATION_SPACE
+    from .validation import MAX_RATINGS_PER_STEP, PREVIEW_SIZES, SEARCH_OPTIONS
 
     id_ = _ID
     number = {"type": "number"}
+    score = {"type": "number", "minimum": -1, "maximum": 1,
+             "description": "-1 (red, bad) .. 0 (amber) .. +1 (green, excellent)."}
+    preview_size = {"type": "integer", "minimum": PREVIEW_SIZES[0],
+                    "maximum": PREVIEW_SIZES[1],
+                    "description": "Longest side of the candidates' renders, px (default "
+                                   "the server's EVOLVE_PREVIEW_SIZE, 320)."}
     seed = {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
             "description": "Random when omitted; the same seed and ratings give the same "
                            "candidates."}
@@ -41,7 +48,8 @@ def schemas():
                           "description": "'segmentation': the 8 parameters of the "
                                          "segmentation-based painter; a preset name: that "
                                          "preset's style fields, seeded around it."},
-                "seed": seed}},
+                "seed": seed, "search": ref("EvolutionSearch"),
+                "preview_size": preview_size}},
         **{painter_schema_name(name, "EvolutionRequest"): {
             "type": "object", "required": ["image_id", "painter"],
             "additionalProperties": False,
@@ -54,14 +62,37 @@ def schemas():
                                               "population is seeded around it (default: "
                                               "the defaults, uniform)."}}
                    if spec.presets else {}),
-                "seed": seed}} for name, spec in searchable.items()},
+                "seed": seed, "search": ref("EvolutionSearch"),
+                "preview_size": preview_size}} for name, spec in searchable.items()},
+        "EvolutionSearch": {
+            "type": "object", "additionalProperties": False,
+            "description": "An expert's search options (all optional).  The paper's "
+                           "literal algorithm (seed 000 §3.2): {\"model\": \"eq15\", "
+                           "\"sigma\": 0.1, \"selection\": \"fitness\"}.",
+            "properties": {name: _option_schema(kind, allowed, text)
+                           for name, (kind, allowed, text) in SEARCH_OPTIONS.items()}},
         "RatingRequest": {
+            "oneOf": [ref("CandidateRating"), ref("SeveralRatings"), ref("LiteralRating")],
+            "description": "One candidate, several candidates of the current generation "
+                           "(one step: the next generation is bred once), or settings "
+                           "given literally."},
+        "CandidateRating": {
             "type": "object", "required": ["candidate_id", "score"],
             "additionalProperties": False,
-            "properties": {"candidate_id": id_,
-                           "score": {"type": "number", "minimum": -1, "maximum": 1,
-                                     "description": "-1 (red, bad) .. 0 (amber) .. "
-                                                    "+1 (green, excellent)."}}},
+            "properties": {"candidate_id": id_, "score": score}},
+        "SeveralRatings": {
+            "type": "object", "required": ["ratings"], "additionalProperties": False,
+            "properties": {"ratings": {"type": "array", "minItems": 1,
+                                       "maxItems": MAX_RATINGS_PER_STEP,
+                                       "items": ref("CandidateRating"),
+                                       "description": "Each candidate at most once."}}},
+        "LiteralRating": {
+            "type": "object", "required": ["params", "score"], "additionalProperties": False,
+            "properties": {"params": {"type": "object",
+                                      "description": "Parameters of the session's painter "
+                                                     "(over its preset): an expert's "
+                                                     "settings, rated like a candidate."},
+                           "score": score}},
         "UndoRequest": {"type": "object", "additionalProperties": False, "properties": {}},
         "FinishRequest": {
             "type": "object", "additionalProperties": False,
@@ -91,7 +122,7 @@ def schemas():
             "type": "object",
             "required": ["id", "image_id", "space", "painter", "preset", "seed",
                          "generation", "status",
-                         "converged", "preview_size", "parameter_names", "candidates",
+                         "converged", "preview_size", "parameter_names", "search", "candidates",
                          "ratings", "fitness_history", "painting_id", "created_at",
                          "updated_at", "links"],
             "properties": {
@@ -108,13 +139,21 @@ def schemas():
                 "converged": {"type": "boolean"},
                 "preview_size": {"type": "integer"},
                 "parameter_names": {"type": "array", "items": {"type": "string"}},
+                "search": {"type": "object",
+                           "description": "The session's search options (model, ...)."},
                 "candidates": {"type": "array",
                                "items": {"$ref": "#/components/schemas/EvolutionCandidate"}},
                 "ratings": {"type": "array", "items": {
                     "type": "object",
-                    "required": ["candidate_id", "genome", "score", "generation"],
-                    "properties": {"candidate_id": id_, "engine_id": {"type": "string"},
+                    "required": ["candidate_id", "genome", "score", "generation", "params",
+                                 "image_url"],
+                    "properties": {"candidate_id": {"type": ["string", "null"],
+                                                    "description": "Null for settings "
+                                                                   "rated literally."},
+                                   "engine_id": {"type": ["string", "null"]},
                                    "genome": {"type": "array", "items": number},
+                                   "params": {"type": "object"},
+                                   "image_url": {"type": ["string", "null"]},
                                    "score": number,
                                    "generation": {"type": "integer"},
                                    "created_at": {"type": "string"}}}},
@@ -127,6 +166,13 @@ def schemas():
                 "updated_at": {"type": "string", "format": "date-time"},
                 "links": {"type": "object"}}},
     }
+
+
+def _option_schema(kind, allowed, text):
+    if kind == "choice":
+        return {"type": "string", "enum": list(allowed), "description": text}
+    return {"type": "integer" if kind == "integer" else "number", "minimum": allowed[0],
+            "maximum": allowed[1], "description": text}
 
 
 def _searchable():
@@ -157,7 +203,8 @@ def paths():
         413: "The request body is too large.",
         415: "The request body is not JSON.",
         422: "A bad value: score outside [-1, 1] or NaN, unknown space, painter or preset, "
-             "seed or max_size out of range.",
+             "seed, max_size, preview_size or a search option out of range, bad literal "
+             "params.",
         503: "The database or the broker is unavailable.",
     }
 
@@ -188,7 +235,8 @@ def paths():
                                   "content": json_content(ref("Evolution"))}, **errors(404)}}},
         "/api/v1/evolutions/{evolution_id}/ratings": {"post": {
             "operationId": "rateCandidate", "tags": ["evolutions"], "parameters": [evo_id],
-            "summary": "Rate one current candidate; answers the next generation.",
+            "summary": "Rate one current candidate, several, or literal settings; answers "
+                       "the next generation.",
             "requestBody": {"required": True, "content": json_content(ref("RatingRequest"))},
             "responses": {"200": {"description": "The evolution at its next generation.",
                                   "content": json_content(ref("Evolution"))},

@@ -5,10 +5,10 @@ from __future__ import annotations
 from flask import url_for
 
 from ..http import iso
-from .ga import decoded_params, load_space, parse_space, space_painter
+from .ga import decoded_params, load_space, parse_space, search_of, space_painter
 from .service import current_candidates
 
-__all__ = ["evolution_resource", "candidate_resource"]
+__all__ = ["evolution_resource", "candidate_resource", "rating_resource"]
 
 
 def candidate_resource(evo, cand, space):
@@ -22,6 +22,15 @@ def candidate_resource(evo, cand, space):
             "render_seconds": cand.render_seconds,
             "image_url": url_for("api.evolutions.get_candidate_png", evolution_id=evo.id,
                                  candidate_id=cand.id)}
+
+
+def rating_resource(evo, rating, space):
+    """A stored rating with the ``params`` it rated and, for a candidate, its preview's
+    ``image_url`` (settings rated literally have none)."""
+    cid = rating.get("candidate_id")
+    return {**rating, "params": rating.get("params") or decoded_params(space, rating["genome"]),
+            "image_url": (url_for("api.evolutions.get_candidate_png", evolution_id=evo.id,
+                                  candidate_id=cid) if cid else None)}
 
 
 def evolution_resource(evo):
@@ -44,8 +53,10 @@ def evolution_resource(evo):
         "painter": space_painter(space), "preset": parse_space(evo.space)[1], "seed": evo.seed,
         "generation": evo.generation, "status": status, "converged": converged,
         "preview_size": evo.preview_size, "parameter_names": list(space.names),
+        "search": search_of(evo),
         "candidates": [candidate_resource(evo, c, space) for c in candidates],
-        "ratings": evo.ratings, "fitness_history": evo.history,
+        "ratings": [rating_resource(evo, r, space) for r in evo.ratings],
+        "fitness_history": evo.history,
         "painting_id": evo.painting_id,
         "created_at": iso(evo.created_at), "updated_at": iso(evo.updated_at),
         "links": {"self": link("get_evolution"),

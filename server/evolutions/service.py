@@ -25,6 +25,8 @@ from .ga import (
     load_space,
     new_ga,
     parse_space,
+    rating_key,
+    remember_ga,
     space_name,
     space_painter,
 )
@@ -35,17 +37,25 @@ __all__ = ["start", "rate", "undo", "finish", "current_candidates", "publish"]
 log = logging.getLogger(__name__)
 
 
-def start(owner_id, image, painter, preset, seed):
+def start(owner_id, image, painter, preset, seed, options=None, preview_size=None):
     """A new session on ``image`` searching ``painter``'s parameters from ``preset`` (or
-    its defaults), committed, its first candidates queued and published."""
+    its defaults) with the search ``options`` (InteractiveGA's keyword options),
+    its candidates rendered at ``preview_size`` px (default ``EVOLVE_PREVIEW_SIZE``);
+    committed, its first candidates queued and published."""
     ensure_owner(owner_id)
-    ga = new_ga(painter, preset, seed)
+    try:
+        ga = new_ga(painter, preset, seed, options)
+    except ValueError as exc:
+        from ..http import bad_value
+
+        raise bad_value(f"The search options do not fit: {exc}", "search") from None
     db = get_db()
     now = utcnow()
+    if preview_size is None:
+        preview_size = int(current_app.config["EVOLVE_PREVIEW_SIZE"])
     evo = Evolution(id=new_id(), owner_id=owner_id, image_id=image.id,
                     space=space_name(painter, preset), seed=seed,
-                    generation=0, revision=0,
-                    preview_size=int(current_app.config["EVOLVE_PREVIEW_SIZE"]),
+                    generation=0, revision=0, preview_size=int(preview_size),
                     state=ga.to_dict(), ratings=[], history=history(ga), sets=[0],
                     created_at=now, updated_at=now)
     db.add(evo)
@@ -53,36 +63,67 @@ def start(owner_id, image, painter, preset, seed):
     rows = _candidate_rows(evo.id, 0, ga)
     db.add_all(rows)
     db.commit()
+    remember_ga(evo.id, evo.revision, ga)
     publish([r.id for r in rows])
     return evo
 
 
-def rate(evo, candidate_id, score):
-    """Rate a current candidate: the session moves to its next generation.
+def rate(evo, items):
+    """Rate current candidates (or literal settings) in one step: the session moves to
+    its next generation.
+
+    Parameters
+    ----------
+    items : list of (key, score)
+        ``key`` a candidate id of the current generation, or a dict of the painter's
+        parameters given literally (over the session's preset).
 
     Raises
     ------
     ApiError
         409 ``stale_candidate`` for a candidate not of the current generation,
-        409 ``conflict`` when another rating or undo won the race, 503.
+        409 ``conflict`` when another rating or undo won the race, 422 for bad
+        literal parameters (naming the field), 503.
     """
+    from painter.errors import StyleError
+
+    from ..http import bad_value
+
     revision, sets = evo.revision, list(evo.sets)
     db = get_db()
-    cand = db.get(EvolutionCandidate, candidate_id) if is_id(candidate_id) else None
-    if cand is None or cand.evolution_id != evo.id or cand.set_no != sets[-1]:
-        raise conflict("stale_candidate",
-                       f"Candidate {candidate_id[:40]!r} is not in the current generation "
-                       f"{evo.generation} of this session.")
+    space = load_space(evo)
+    now = iso(utcnow())
+    engine_items, records = [], []
+    for key, score in items:
+        if isinstance(key, dict):
+            try:
+                genome = rating_key(space, space_painter(space), key)
+            except (StyleError, ValueError) as exc:
+                field = getattr(exc, "field", None)
+                raise bad_value(str(exc), f"params.{field}" if field else "params") from None
+            engine_items.append((genome, float(score)))
+            records.append({"candidate_id": None, "engine_id": None,
+                            "genome": genome.tolist(), "params": decoded_params(space, genome),
+                            "score": float(score), "generation": evo.generation,
+                            "created_at": now})
+            continue
+        cand = db.get(EvolutionCandidate, key) if is_id(key) else None
+        if cand is None or cand.evolution_id != evo.id or cand.set_no != sets[-1]:
+            raise conflict("stale_candidate",
+                           f"Candidate {key[:40]!r} is not in the current generation "
+                           f"{evo.generation} of this session.")
+        engine_items.append((cand.engine_id, float(score)))
+        records.append({"candidate_id": cand.id, "engine_id": cand.engine_id,
+                        "genome": cand.genome, "score": float(score),
+                        "generation": cand.generation, "created_at": now})
     ga = load_ga(evo)
-    ga.rate(cand.engine_id, float(score))
-    rating = {"candidate_id": cand.id, "engine_id": cand.engine_id, "genome": cand.genome,
-              "score": float(score), "generation": cand.generation,
-              "created_at": iso(utcnow())}
+    ga.rate_many(engine_items)
     new_set = revision + 1
-    _advance(evo, revision, ga, [*evo.ratings, rating], [*sets, new_set])
+    _advance(evo, revision, ga, [*evo.ratings, *records], [*sets, new_set])
     rows = _candidate_rows(evo.id, new_set, ga)
     db.add_all(rows)
     db.commit()
+    remember_ga(evo.id, revision + 1, ga)
     publish([r.id for r in rows])
     db.refresh(evo)
 
@@ -100,9 +141,11 @@ def undo(evo):
     revision, sets = evo.revision, list(evo.sets)
     ga = load_ga(evo)
     ga.undo()
-    _advance(evo, revision, ga, evo.ratings[:-1], sets[:-1])
+    kept = len(ga.ratings)
+    _advance(evo, revision, ga, evo.ratings[:kept], sets[:-1])
     db = get_db()
     db.commit()
+    remember_ga(evo.id, revision + 1, ga)
     db.refresh(evo)
     # The restored candidates were rendered before; a failed one is tried again.
     retry = [c.id for c in current_candidates(evo) if c.status == "failed"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import secrets
 
-from flask import Blueprint, jsonify, url_for
+from flask import Blueprint, current_app, jsonify, url_for
 
 from ..db import get_db, is_id, read_blob
 from ..http import IMMUTABLE, blob_response, conflict, not_found, owned
@@ -15,7 +15,14 @@ from ..paintings.resources import accepted
 from ..validation import read_json_object
 from . import service
 from .resources import evolution_resource
-from .validation import finish_request, rating_request, start_request, undo_request
+from .validation import (
+    finish_request,
+    preview_size,
+    rating_request,
+    search_options,
+    start_request,
+    undo_request,
+)
 
 __all__ = ["bp"]
 
@@ -32,11 +39,14 @@ def _candidate(evo, candidate_id, kind, field=None):
 @bp.post("/evolutions")
 def post_evolution():
     owner_id = current_owner_id()
-    image_id, painter, preset, seed = start_request(read_json_object())
+    body = read_json_object()
+    image_id, painter, preset, seed = start_request(body)
+    options = search_options(body)
+    size = preview_size(body, current_app.config["EVOLVE_PREVIEW_SIZE"])
     if seed is None:
         seed = secrets.randbits(32)
     image = owned(Image, image_id, "image", field="image_id")
-    evo = service.start(owner_id, image, painter, preset, seed)
+    evo = service.start(owner_id, image, painter, preset, seed, options, size)
     response = jsonify(evolution_resource(evo))
     response.status_code = 201
     response.headers["Location"] = url_for("api.evolutions.get_evolution",
@@ -52,8 +62,7 @@ def get_evolution(evolution_id):
 @bp.post("/evolutions/<evolution_id>/ratings")
 def post_rating(evolution_id):
     evo = owned(Evolution, evolution_id, "evolution")
-    candidate_id, score = rating_request(read_json_object())
-    service.rate(evo, candidate_id, score)
+    service.rate(evo, rating_request(read_json_object()))
     return jsonify(evolution_resource(evo))
 
 

@@ -402,3 +402,91 @@ def test_converged_is_the_engines_rule(app, client, image_id, monkeypatch):
     assert said == [False] * 5 + [True] * 2
     monkeypatch.setattr("painter.search.operators.has_converged", lambda history, **kw: False)
     assert client.get(f"/api/v1/evolutions/{evo['id']}").get_json()["converged"] is False
+
+
+# ------------------------------------------------ issue 15: models, options, steps
+def test_bad_search_options_are_4xx(bare_client, astronaut_png):
+    image = upload_ok(bare_client, astronaut_png)["id"]
+    post = lambda body: bare_client.post("/api/v1/evolutions",  # noqa: E731
+                                         json={"image_id": image, **body})
+    assert_json_error(post({"search": {"model": "bayes"}}), 422, "invalid_value",
+                      "search.model")
+    assert_json_error(post({"search": {"model": 1}}), 400, "invalid_request", "search.model")
+    assert_json_error(post({"search": {"temperature": 1}}), 400, "invalid_request",
+                      "search.temperature")
+    assert_json_error(post({"search": "gp"}), 400, "invalid_request", "search")
+    assert_json_error(post({"search": {"beta": -1}}), 422, "invalid_value", "search.beta")
+    assert_json_error(post({"search": {"beta": "high"}}), 400, "invalid_request",
+                      "search.beta")
+    assert_json_error(post({"search": {"population_size": 2.5}}), 400, "invalid_request",
+                      "search.population_size")
+    assert_json_error(post({"search": {"population_size": 5}}), 422, "invalid_value",
+                      "search.population_size")
+    assert_json_error(post({"search": {"acquisition": "greedy"}}), 422, "invalid_value",
+                      "search.acquisition")
+    assert_json_error(post({"preview_size": 10}), 422, "invalid_value", "preview_size")
+    assert_json_error(post({"preview_size": "big"}), 400, "invalid_request", "preview_size")
+
+
+def test_the_papers_literal_algorithm_is_selectable(client, image_id):
+    from painter.search import InteractiveGA
+
+    literal = {"model": "eq15", "sigma": 0.1, "selection": "fitness"}
+    evo = _create(client, image_id, seed=3, search=literal, preview_size=64)
+    assert evo["preview_size"] == 64
+    assert {k: evo["search"][k] for k in literal} == literal
+    default = _create(client, image_id, seed=3)
+    assert default["search"]["model"] == "gp" and default["preview_size"] == PREVIEW
+    # the same seed, another model: other candidates, each what the engine gives
+    with client.application.app_context():
+        from server.db import get_db
+        from server.models import Evolution
+
+        for body in (evo, default):
+            state = get_db().get(Evolution, body["id"]).state
+            ga = InteractiveGA.from_dict(state)
+            assert [c.genome.tolist() for c in ga.candidates] == \
+                [c["genome"] for c in body["candidates"]]
+
+
+def test_several_ratings_in_one_step_and_undo(client, image_id):
+    evo = _wait_ready(client, _create(client, image_id, seed=8)["id"])
+    first = [c["id"] for c in evo["candidates"]]
+    response = client.post(f"/api/v1/evolutions/{evo['id']}/ratings", json={"ratings": [
+        {"candidate_id": first[0], "score": 0.7}, {"candidate_id": first[4], "score": -0.6}]})
+    assert response.status_code == 200, response.get_data(as_text=True)
+    nxt = response.get_json()
+    assert nxt["generation"] == 1 and len(nxt["ratings"]) == 2
+    assert [r["candidate_id"] for r in nxt["ratings"]] == [first[0], first[4]]
+    assert all(r["image_url"].endswith(f"{r['candidate_id']}.png") for r in nxt["ratings"])
+    assert nxt["ratings"][0]["params"] == evo["candidates"][0]["params"]
+    bad = client.post(f"/api/v1/evolutions/{evo['id']}/ratings", json={"ratings": [
+        {"candidate_id": nxt["candidates"][0]["id"], "score": 0.1},
+        {"candidate_id": nxt["candidates"][0]["id"], "score": 0.2}]})
+    assert_json_error(bad, 422, "invalid_value", "ratings")
+    bad = client.post(f"/api/v1/evolutions/{evo['id']}/ratings", json={"ratings": []})
+    assert_json_error(bad, 400, "invalid_request", "ratings")
+    bad = client.post(f"/api/v1/evolutions/{evo['id']}/ratings", json={"ratings": [
+        {"candidate_id": nxt["candidates"][0]["id"], "score": 3}]})
+    assert_json_error(bad, 422, "invalid_value", "ratings[0].score")
+    back = client.post(f"/api/v1/evolutions/{evo['id']}/undo").get_json()
+    assert back["generation"] == 0 and back["ratings"] == []
+    assert [c["id"] for c in back["candidates"]] == first
+
+
+def test_an_expert_rates_literal_settings(client, image_id):
+    evo = _create(client, image_id, painter="layered", preset="impressionist", seed=2)
+    response = client.post(f"/api/v1/evolutions/{evo['id']}/ratings",
+                           json={"params": {"opacity": 0.55}, "score": 0.9})
+    assert response.status_code == 200, response.get_data(as_text=True)
+    body = response.get_json()
+    rating = body["ratings"][0]
+    assert rating["candidate_id"] is None and rating["image_url"] is None
+    assert rating["params"]["opacity"] == pytest.approx(0.55)
+    assert body["generation"] == 1
+    bad = client.post(f"/api/v1/evolutions/{evo['id']}/ratings",
+                      json={"params": {"no_such": 1}, "score": 0.5})
+    assert bad.status_code == 422 and bad.get_json()["error"]["code"] == "invalid_value"
+    bad = client.post(f"/api/v1/evolutions/{evo['id']}/ratings",
+                      json={"params": {"opacity": 0.5}})
+    assert_json_error(bad, 400, "invalid_request", "score")
