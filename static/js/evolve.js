@@ -3,21 +3,40 @@
  *
  * POST /api/v1/evolutions starts an interactive genetic search on the current photo, over the parameters of a
  * painter of the registry, or of one of its presets (the space picker lists them); the nine candidates of a
- * generation render on the workers, and this view polls the evolution until they are done. Under each
- * candidate a graduated red-amber-green bar takes the rating: a click at a position sets the score in [-1, 1]
- * and sends it; with the keyboard, focus the bar, move the score with the arrow keys (Home/End for -1/+1)
- * and press Enter. The answer is the next generation. "Undo" reverts the last rating; "Use this one" paints
- * that candidate at full size through the paintings machinery (handed to `onFinish`, which follows the job
- * with the editor's own job and result views). A small canvas plots the mean and best fitness per
- * generation (like seed 000 Fig. 10).
+ * generation render on the workers, and this view polls the evolution and shows each candidate as soon as
+ * it is done (the grid fills progressively). Under each candidate a graduated red-amber-green bar takes the
+ * rating: a click at a position sets the score in [-1, 1] and sends it; with the keyboard, 1-9 picks a
+ * candidate (or focus its bar), the arrow keys move the score (Home/End for -1/+1) and Enter rates. The
+ * answer is the next generation. With "Rate several before going on" (off by default) clicks only mark
+ * scores, and "Next generation" sends them all as one step. Hovering a candidate zooms into it about the
+ * pointer. "Undo" reverts the last step; "Use this one" paints that candidate at full size through the
+ * paintings machinery (handed to `onFinish`, which follows the job with the editor's own job and result
+ * views). A small canvas plots the mean and best fitness per generation (like seed 000 Fig. 10), and a
+ * strip lists the candidates rated so far. The session's id is kept in localStorage, so a reload resumes
+ * it (`resume`, with the `restoreImage` hook putting its photo back).
  */
 
 import { ApiError } from './api.js';
 import { el } from './dom.js';
 import { listen } from './events.js';
 
-export const POLL_MS = 250;
+export const POLL_MS = 200;
 const KEY_STEP = 0.1;
+/** localStorage key of the session a reload resumes. */
+export const STORAGE_KEY = 'painterly.evolution';
+const ZOOM = 'is-zoomed';
+
+/** Colour of a score on the bar's gradient (red -1, amber 0, green +1). */
+export function scoreColor(score) {
+  const t = (Math.min(1, Math.max(-1, score)) + 1) / 2;
+  const mix = (a, b, u) => Math.round(a + (b - a) * u);
+  const [from, to, u] = t < 0.5 ? [[211, 47, 47], [245, 158, 11], t * 2] : [[245, 158, 11], [22, 163, 74], t * 2 - 1];
+  return `rgb(${mix(from[0], to[0], u)}, ${mix(from[1], to[1], u)}, ${mix(from[2], to[2], u)})`;
+}
+
+function storage() {
+  try { return window.localStorage; } catch { return null; }
+}
 
 /** Score of a click at `x` pixels on a bar `width` pixels wide: -1 at the left end, +1 at the right. */
 export function scoreAt(x, width) {
@@ -92,10 +111,11 @@ export function drawFitness(canvas, history) {
  * @param {{getImage: () => object|null, notice: object, onFinish: (request: () => Promise<object>) => void}} hooks
  *   `onFinish` gets a function that starts the full-size painting (POST .../finish) and returns the job
  */
-export function createEvolve(view, api, { getImage, notice, onFinish }) {
+export function createEvolve(view, api, { getImage, notice, onFinish, restoreImage }) {
   let evolution = null;
   let busy = false;
   let pollToken = 0;
+  let picked = null;
   const cells = [];
   // The request fields of each space offered, by the value of its option: {painter, preset?} from the
   // registry, or {space} for a server without it (whose spaces are "segmentation" and the layered presets).
@@ -112,11 +132,19 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
     updateControls();
   }
 
+  const multi = () => Boolean(view.multi?.checked);
+  const marked = () => cells.filter((c) => c.rated);
+
   function updateControls() {
     const image = getImage();
     view.start.disabled = busy || !image;
     view.undo.disabled = busy || !evolution || !evolution.ratings.length;
     view.best.disabled = busy || !evolution;
+    if (view.next) {
+      view.next.hidden = !multi();
+      view.next.disabled = busy || !evolution || !marked().length;
+      view.next.textContent = marked().length ? `Next generation (${marked().length} rated)` : 'Next generation';
+    }
     for (const cell of cells) {
       const ready = cell.candidate?.status === 'done';
       cell.use.disabled = busy || !ready;
@@ -130,6 +158,7 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
     cells.length = 0;
     for (let i = 0; i < 9; i += 1) {
       const img = el('img', { className: 'evolve-image', alt: `Candidate ${i + 1}`, decoding: 'async' });
+      const number = el('span', { className: 'evolve-number', 'aria-hidden': 'true' }, [String(i + 1)]);
       const marker = el('span', { className: 'evolve-marker', 'aria-hidden': 'true' });
       const bar = el('div', {
         className: 'evolve-bar', role: 'slider', tabindex: '0', 'aria-valuemin': '-1', 'aria-valuemax': '1',
@@ -139,17 +168,49 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
       }, [marker]);
       const use = el('button', { type: 'button', className: 'button button-ghost evolve-use' },
         ['Use this one']);
+      const frame = el('div', { className: 'evolve-frame' }, [img]);
       const figure = el('figure', { className: 'evolve-cell', dataset: { index: String(i), status: 'queued' } },
-        [el('div', { className: 'evolve-frame' }, [img]), bar, use]);
-      const cell = { figure, img, bar, marker, use, candidate: null, pending: 0 };
+        [number, frame, bar, use]);
+      const cell = { figure, frame, img, bar, marker, use, candidate: null, pending: 0, rated: false };
       listen(bar, 'click', (event) => {
         const rect = bar.getBoundingClientRect();
+        pick(cell, { focus: false });
         rate(cell, scoreAt(event.clientX - rect.left, rect.width));
       });
       listen(bar, 'keydown', (event) => onKey(cell, event));
+      listen(bar, 'focus', () => pick(cell, { focus: false }));
       listen(use, 'click', () => finish(cell.candidate));
+      listen(frame, 'pointermove', (event) => {
+        if (!img.getAttribute('src')) return;
+        const rect = frame.getBoundingClientRect();
+        const x = ((event.clientX - rect.left) / rect.width) * 100;
+        const y = ((event.clientY - rect.top) / rect.height) * 100;
+        img.style.transformOrigin = `${x.toFixed(1)}% ${y.toFixed(1)}%`;
+        frame.classList.add(ZOOM);
+      });
+      listen(frame, 'pointerleave', () => frame.classList.remove(ZOOM));
       cells.push(cell);
       view.grid.append(figure);
+    }
+  }
+
+  function pick(cell, { focus = true } = {}) {
+    if (picked && picked !== cell) picked.figure.classList.remove('is-picked');
+    picked = cell;
+    cell.figure.classList.add('is-picked');
+    if (focus) cell.bar.focus();
+  }
+
+  /** 1-9 pick a candidate from anywhere in the view (not while typing in a field). */
+  function onViewKey(event) {
+    if (view.root.hidden || event.ctrlKey || event.metaKey || event.altKey) return;
+    const target = event.target;
+    if (target instanceof HTMLElement && target.matches('input, select, textarea')) return;
+    if (/^[1-9]$/.test(event.key) && cells[Number(event.key) - 1]) {
+      pick(cells[Number(event.key) - 1]);
+      event.preventDefault();
+    } else if (picked && target === document.body && (event.key.startsWith('Arrow') || event.key === 'Enter')) {
+      onKey(picked, event);
     }
   }
 
@@ -186,8 +247,11 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
       cell.figure.dataset.candidateId = candidate.id;
       if (changed) {
         cell.img.removeAttribute('src');
+        cell.frame.classList.remove(ZOOM);
         cell.marker.hidden = true;
         cell.pending = 0;
+        cell.rated = false;
+        cell.figure.classList.remove('is-rated');
         cell.bar.setAttribute('aria-valuenow', '0');
       }
       if (candidate.status === 'done' && cell.img.getAttribute('src') !== candidate.image_url) {
@@ -200,15 +264,43 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
     let text;
     if (evolution.status === 'failed') text = 'Some candidates could not be painted.';
     else if (evolution.status === 'rendering') text = `Painting the candidates… ${done} of 9 ready.`;
+    else if (multi()) text = 'Mark as many candidates as you like on their bars, then press “Next generation”.';
     else text = 'Rate the candidate you feel most strongly about: click its bar (red bad, green excellent).';
-    if (evolution.converged) text += ' The search has stopped improving: pick the one you like.';
+    if (evolution.converged) {
+      text += ' The ratings have settled: “Paint the best” paints the favourite so far, or keep rating to explore.';
+    }
     view.status.textContent = text;
     drawFitness(view.plot, evolution.fitness_history);
+    renderHistory();
     updateControls();
+  }
+
+  /** The strip of rated candidates, latest first, each framed in its score's colour. */
+  function renderHistory() {
+    if (!view.history) return;
+    const items = (evolution?.ratings ?? []).map((r, i) => ({ ...r, n: i + 1 })).reverse();
+    view.history.replaceChildren(...items.map((r) => {
+      const label = `Rating ${r.n}: ${r.score.toFixed(2)}, ${describeScore(r.score)} (generation ${r.generation})`;
+      const picture = r.image_url
+        ? el('img', { src: r.image_url, alt: label, loading: 'lazy' })
+        : el('div', { className: 'evolve-literal', role: 'img', 'aria-label': label }, ['typed settings']);
+      picture.style.setProperty('--score', scoreColor(r.score));
+      return el('li', { title: label, dataset: { score: String(r.score) } },
+        [picture, el('span', {}, [r.score.toFixed(2)])]);
+    }));
+  }
+
+  function remember() {
+    const store = storage();
+    if (!store || !evolution) return;
+    try {
+      store.setItem(STORAGE_KEY, JSON.stringify({ id: evolution.id, image_id: evolution.image_id }));
+    } catch { /* private mode: no resume */ }
   }
 
   async function follow(current) {
     evolution = current;
+    remember();
     const token = ++pollToken;
     render();
     while (token === pollToken && evolution.status === 'rendering') {
@@ -249,6 +341,7 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
     const body = { image_id: image.id, ...(spaces.get(view.space.value) ?? { space: view.space.value }) };
     const seed = view.seed.value.trim();
     if (seed !== '') body.seed = Number(seed);
+    if (view.model && view.model.value !== 'gp') body.search = { model: view.model.value };
     buildGrid();
     act(async () => {
       const created = await request('POST', '/evolutions', body);
@@ -260,8 +353,45 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
   function rate(cell, score) {
     if (!evolution || !cell.candidate || cell.candidate.status !== 'done' || busy) return;
     setPending(cell, score);
+    if (multi()) {                       // only marked; "Next generation" sends them together
+      cell.rated = true;
+      cell.figure.classList.add('is-rated');
+      cell.figure.style.setProperty('--rated', scoreColor(cell.pending));
+      updateControls();
+      return;
+    }
     act(() => request('POST', `/evolutions/${encodeURIComponent(evolution.id)}/ratings`,
       { candidate_id: cell.candidate.id, score: cell.pending }), 'The rating was not accepted');
+  }
+
+  function next() {
+    const rated = marked();
+    if (!evolution || !rated.length || busy) return;
+    const ratings = rated.map((c) => ({ candidate_id: c.candidate.id, score: c.pending }));
+    act(() => request('POST', `/evolutions/${encodeURIComponent(evolution.id)}/ratings`, { ratings }),
+      'The ratings were not accepted');
+  }
+
+  /** Resume the session kept in localStorage (after a reload); false if there is none to resume. */
+  async function resume() {
+    const store = storage();
+    let saved = null;
+    try { saved = JSON.parse(store?.getItem(STORAGE_KEY) ?? 'null'); } catch { saved = null; }
+    if (!saved?.id) return false;
+    let current;
+    try {
+      current = await request('GET', `/evolutions/${encodeURIComponent(saved.id)}`);
+    } catch {
+      store?.removeItem(STORAGE_KEY);
+      return false;
+    }
+    if (restoreImage && getImage()?.id !== current.image_id) {
+      try { await restoreImage(current.image_id); } catch { return false; }
+    }
+    buildGrid();
+    follow(current);
+    notice.info(`Resumed your evolution at generation ${current.generation}.`);
+    return true;
   }
 
   function undo() {
@@ -283,6 +413,17 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
   listen(view.start, 'click', start);
   listen(view.undo, 'click', undo);
   listen(view.best, 'click', () => finish(null));
+  if (view.next) listen(view.next, 'click', next);
+  if (view.multi) {
+    listen(view.multi, 'change', () => {
+      for (const cell of cells) {
+        cell.rated = false;
+        cell.figure.classList.remove('is-rated');
+      }
+      if (evolution) render(); else updateControls();
+    });
+  }
+  listen(document, 'keydown', onViewKey);
   drawFitness(view.plot, []);
   updateControls();
 
@@ -291,6 +432,7 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
     photoChanged() {
       pollToken += 1;
       evolution = null;
+      renderHistory();
       buildGrid();
       view.generation.textContent = '0';
       view.ratings.textContent = '0';
@@ -332,6 +474,7 @@ export function createEvolve(view, api, { getImage, notice, onFinish }) {
     redraw() {
       drawFitness(view.plot, evolution?.fitness_history ?? []);
     },
+    resume,
     get evolution() { return evolution; },
   };
 }

@@ -518,14 +518,23 @@ listen(ui.stage, 'pointerleave', () => { ui.stageHint.textContent = STAGE_HINT; 
 
 // --- evolve (static/js/evolve.js) --------------------------------------------------------------------------
 
-const evolveUi = byIds(['evolve-toggle', 'evolve', 'evolve-space', 'evolve-seed', 'evolve-start', 'evolve-undo',
-  'evolve-best', 'evolve-generation', 'evolve-ratings', 'evolve-status', 'evolve-grid', 'evolve-plot', 'main']);
+const evolveUi = byIds(['evolve-toggle', 'evolve', 'evolve-space', 'evolve-seed', 'evolve-model', 'evolve-start',
+  'evolve-undo', 'evolve-best', 'evolve-generation', 'evolve-ratings', 'evolve-status', 'evolve-grid',
+  'evolve-plot', 'evolve-multi', 'evolve-next', 'evolve-history', 'main']);
 const evolve = createEvolve({
-  root: evolveUi.evolve, space: evolveUi.evolveSpace, seed: evolveUi.evolveSeed, start: evolveUi.evolveStart,
-  undo: evolveUi.evolveUndo, best: evolveUi.evolveBest, generation: evolveUi.evolveGeneration,
-  ratings: evolveUi.evolveRatings, status: evolveUi.evolveStatus, grid: evolveUi.evolveGrid,
-  plot: evolveUi.evolvePlot, maxSize: ui.maxSizeInput,
-}, api, { getImage: () => state.image, notice, onFinish: paintEvolved });
+  root: evolveUi.evolve, space: evolveUi.evolveSpace, seed: evolveUi.evolveSeed, model: evolveUi.evolveModel,
+  start: evolveUi.evolveStart, undo: evolveUi.evolveUndo, best: evolveUi.evolveBest,
+  generation: evolveUi.evolveGeneration, ratings: evolveUi.evolveRatings, status: evolveUi.evolveStatus,
+  grid: evolveUi.evolveGrid, plot: evolveUi.evolvePlot, multi: evolveUi.evolveMulti, next: evolveUi.evolveNext,
+  history: evolveUi.evolveHistory, maxSize: ui.maxSizeInput,
+}, api, { getImage: () => state.image, notice, onFinish: paintEvolved, restoreImage: restorePhoto });
+
+/** Put the photo `imageId` back on the stage (a resumed evolution's). */
+async function restorePhoto(imageId) {
+  const image = await api.getImage(imageId);
+  const img = await loadImage(image.content_url);
+  showPhoto({ ...image, name: `photo ${image.width} × ${image.height}` }, img);
+}
 
 function setEvolving(on) {
   evolveUi.evolve.hidden = !on;
@@ -576,4 +585,6 @@ listen(evolveUi.evolveToggle, 'click', () => setEvolving(evolveUi.evolve.hidden)
 updatePaintButton();
 loadStyles();
 history.refresh();
+// A reload resumes the evolution that was open (its photo comes back with it).
+evolve.resume().then((resumed) => { if (resumed) setEvolving(true); });
 root.dataset.ready = 'true';

@@ -76,6 +76,7 @@ def test_evolve_rate_and_paint_the_chosen_one(page, photo):  # noqa: F811  (fixt
 
     # A click at 90 % of the bar's width rates the candidate 0.8 (green side).
     bar = page.get_by_role("slider", name="Rate candidate 5", exact=True)
+    bar.scroll_into_view_if_needed()          # the candidates are large: the grid may scroll
     box = bar.bounding_box()
     page.mouse.click(box["x"] + 0.9 * box["width"], box["y"] + box["height"] / 2)
     expect(page.locator("#evolve")).to_have_attribute("data-generation", "1", timeout=SERVER_TIMEOUT_MS)
