@@ -1,33 +1,27 @@
-"""The interactive genetic search with a simulated user who judges rendered paintings (issue 6).
+"""The interactive search against a family of simulated users, and its speed through the API (issues 6, 15).
 
-For each of ``--targets`` random target genomes of the segmentation space, the photo
-(scikit-image's coffee by default) is prepared once at ``--size`` px
-(:func:`painter.painters.segmentation.painter.prepare`, as the server's per-image cache does) and the target's
-painting is rendered.  Each generation the 9 candidates are rendered
-(:func:`painter.painters.segmentation.painter.paint_candidates` with the session seed, as the server's render tasks
-do); the simulated user measures each candidate's mean CIE Lab distance (ΔE76 per pixel,
-averaged) to the target's painting and rates the one it feels most strongly about (largest
-``|score|``) with
+1. **Users** (``--targets`` hidden targets per user type, each a random genome of the searched space,
+   default the segmentation painter's 8 parameters): every user type of
+   :data:`painter.search.simulated.USER_TYPES` (lenient, harsh, noisy, harsh-noisy, extreme, best-only,
+   worst-only; see that module) rates one candidate per generation, judging by the per-gene RMS distance of
+   a candidate's genome to the target; a session counts the ratings given before a candidate within
+   ``--reach`` (0.15) RMS of the target is shown ("0.15 RMS of the hidden look"), capped at
+   ``--max-ratings``.  Printed per model (``gp``, the default, and ``eq15``, the paper's) and user type:
+   median, quartiles and worst of that count, and how many targets were reached within the cap (a target
+   not reached counts as cap + 1).  Also a random-display baseline (nine uniform genomes a round, no
+   search).  Issue 15's targets: median <= 15 per type, no type worse than 25.
+2. **Rendered** (``--rendered`` targets, lenient and harsh): the same, but the user judges the
+   candidates' *paintings* (segmentation painter on scikit-image's coffee at ``--size`` px): its distance is
+   the mean CIE ΔE76 to the target's painting, with ``d0`` twice (lenient) or 1.25 times (harsh) the median
+   distance of the first grid; reaching is still measured in genome RMS.
+3. **Server** (unless ``--server-generations 0``): through the real API (``create_app`` + the embedded
+   Celery worker, SQLite + filesystem broker) at the studio's default preview size, for each space of
+   ``--spaces``: seconds from a rating's POST until the first candidate of the next grid is done (the
+   studio shows candidates as they arrive) and until all nine are.
 
-    score = 1 - 2 * clip(d / d0, 0, 1)
-
-where ``d0`` is twice the median distance of the first generation's candidates (so a random
-painting is rated about neutral, like ``tests/test_evolution.py``'s genome user with
-``d0 = 0.8``).  A session stops when :meth:`InteractiveGA.converged` says so (sliding window of
-5 generations, threshold 0.02) or after ``--max-ratings``.
-
-Printed: how many targets ran, the median (and quartiles) of ratings to converge, how many
-converged within the cap, the distance (ΔE) and per-gene RMS of the GA's best genome to the
-target at the stop, and seconds per generation (rendering 9 candidates + judging + breeding),
-median and 90th percentile.
-
-Also, unless ``--server-generations 0``: the same through the real API (``create_app`` + the
-embedded Celery worker, SQLite + filesystem broker): seconds from a rating's POST until the next
-9 previews are done.
-
-Run: ``.venv/bin/python bench/bench_evolve.py [--targets 20] [--size 384] [--max-ratings 40]
-[--image coffee] [--seed 0] [--budget 900] [--server-generations 10]``  (``--budget``:
-seconds after which no new target is started).
+Run: ``.venv/bin/python bench/bench_evolve.py [--targets 20] [--max-ratings 30] [--space segmentation]
+[--rendered 4] [--size 256] [--server-generations 4] [--spaces segmentation,layered:impressionist]``.
+The numbers of a shared machine are noisy; the search figures (1, 2) do not depend on its speed.
 """
 
 from __future__ import annotations
@@ -44,61 +38,100 @@ from skimage import color, data
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from painter.imageio import to_float
-from painter.painters.segmentation import (
-    SegmentationParams,
-    paint_candidates,
-    paint_segmented,
-    prepare,
-)
 from painter.search import InteractiveGA, ParameterSpace
+from painter.search.simulated import USER_TYPES, SimulatedUser, make_user, rms_distance, run_session
+
+
+def _summary(counts, cap):
+    q = np.percentile(counts, [25, 50, 75])
+    reached = sum(c <= cap for c in counts)
+    worst = max(counts)
+    return (f"median {q[1]:5.1f}  quartiles {q[0]:4.1f} .. {q[2]:4.1f}  worst "
+            f"{worst if worst <= cap else f'>{cap}':>4}  reached {reached:2d}/{len(counts)}")
+
+
+def _space(name):
+    painter, _, preset = name.partition(":")
+    from painter.painters.registry import get_painter
+
+    spec = get_painter(painter)
+    return ParameterSpace.for_painter(spec, base=spec.make_params(preset=preset or None))
+
+
+def bench_users(args):
+    space = _space(args.space)
+    targets = np.random.default_rng(args.seed).random((args.targets, space.dim))
+    cap = args.max_ratings
+    print(f"simulated users: {args.targets} targets in the {args.space} space ({space.dim} genes), "
+          f"reach {args.reach} RMS, cap {cap} ratings")
+    rng = np.random.default_rng(args.seed + 1)
+    baseline = []
+    for target in targets:
+        for n in range(cap + 1):
+            if rms_distance(rng.random((9, space.dim)), target).min() <= args.reach:
+                break
+        else:
+            n = cap + 1
+        baseline.append(n)
+    print(f"  {'random display':22s} {_summary(baseline, cap)}")
+    for model in args.models.split(","):
+        t0 = time.perf_counter()
+        for kind in USER_TYPES:
+            counts = []
+            for i, target in enumerate(targets):
+                ga = InteractiveGA(space, seed=args.seed + 100 + i, model=model)
+                r = run_session(ga, make_user(kind, target), max_ratings=cap, reach=args.reach,
+                                rng=args.seed + i)
+                counts.append(cap + 1 if r["ratings"] is None else r["ratings"])
+            print(f"  {model:5s} {kind:16s} {_summary(counts, cap)}", flush=True)
+        print(f"  ({model}: {time.perf_counter() - t0:.1f} s for {len(USER_TYPES)} user types)")
 
 
 def _lab(painting):
     return color.rgb2lab(np.clip(painting.canvas, 0.0, 1.0).astype(np.float64))
 
 
-def _distance(lab, target_lab):
-    return float(np.sqrt(((lab - target_lab) ** 2).sum(axis=2)).mean())
+def bench_rendered(args):
+    from painter.painters.segmentation import (
+        SegmentationParams,
+        paint_candidates,
+        paint_segmented,
+        prepare,
+    )
 
-
-def run_target(prepared, target, *, seed, max_ratings):
-    """One simulated session; returns a dict of its figures."""
+    image = to_float(data.coffee())
+    prepared = prepare(image, max_size=args.size)
+    paint_candidates(prepared, [SegmentationParams()], seed=1)          # warm-up (numba cache)
     space = ParameterSpace.segmentation()
-    target_lab = _lab(paint_segmented(prepared, SegmentationParams.from_genome(target), seed=seed))
-    ga = InteractiveGA(space, seed=seed)
-    d0 = None
-    per_generation = []
-    ratings = 0
-    while True:
-        t0 = time.perf_counter()
-        candidates = ga.candidates
-        paintings = paint_candidates(prepared, [c.genome for c in candidates], seed=seed)
-        distances = np.array([_distance(_lab(p), target_lab) for p in paintings])
-        if d0 is None:
-            d0 = 2.0 * float(np.median(distances))
-        scores = 1.0 - 2.0 * np.clip(distances / d0, 0.0, 1.0)
-        pick = int(np.argmax(np.abs(scores)))
-        if ga.converged() or ratings >= max_ratings:
-            per_generation.append(time.perf_counter() - t0)
-            break
-        ga.rate(candidates[pick].id, float(scores[pick]))
-        ratings += 1
-        per_generation.append(time.perf_counter() - t0)
-    best = ga.best()
-    best_lab = _lab(paint_segmented(prepared, SegmentationParams.from_genome(best), seed=seed))
-    return {"ratings": ratings, "converged": ga.converged(),
-            "best_delta_e": _distance(best_lab, target_lab),
-            "best_rms": float(np.sqrt(np.mean((best - target) ** 2))),
-            "random_delta_e": d0 / 2.0, "seconds": per_generation}
+    targets = np.random.default_rng(args.seed + 7).random((args.rendered, 8))
+    print(f"rendered users: {args.rendered} targets, the segmentation painter on coffee at "
+          f"{args.size} px, judged by mean ΔE76 to the target's painting")
+    for kind, scale in (("lenient", 2.0), ("harsh", 1.25)):
+        counts, seconds = [], []
+        for i, target in enumerate(targets):
+            seed = args.seed + 1000 + i
+            target_lab = _lab(paint_segmented(prepared, SegmentationParams.from_genome(target),
+                                              seed=seed))
+
+            def distance(genomes, target_lab=target_lab, seed=seed):
+                paintings = paint_candidates(prepared, list(genomes), seed=seed)
+                return np.array([np.sqrt(((_lab(p) - target_lab) ** 2).sum(axis=2)).mean()
+                                 for p in paintings])
+
+            ga = InteractiveGA(space, seed=seed)
+            first = distance([c.genome for c in ga.candidates])
+            user = SimulatedUser(kind=kind, target=target, d0=scale * float(np.median(first)),
+                                 distance=distance)
+            t0 = time.perf_counter()
+            r = run_session(ga, user, max_ratings=args.max_ratings, reach=args.reach)
+            seconds.append((time.perf_counter() - t0) / max(1, len(r["closest"]) - 1))
+            counts.append(args.max_ratings + 1 if r["ratings"] is None else r["ratings"])
+        print(f"  gp    {kind:16s} {_summary(counts, args.max_ratings)}  "
+              f"({statistics.median(seconds):.2f} s per generation: 9 renders + judging + breeding)")
 
 
-def bench_server(image, generations, *, seed):
-    """Seconds from a POST (create or rating) to all 9 previews done, through the real API.
-
-    The app is ``server.create_app`` over a temporary instance (SQLite, filesystem broker) with the
-    embedded Celery worker of ``painterly serve`` (threads pool, one thread per core); the previews
-    are rendered at the default ``EVOLVE_PREVIEW_SIZE`` (384 px).
-    """
+def bench_server(args):
+    """Seconds from a rating's POST to the first / all 9 previews of the next grid, per space."""
     import io
     import tempfile
 
@@ -108,12 +141,18 @@ def bench_server(image, generations, *, seed):
     from server.db import database
     from server.embedded import EmbeddedWorker
 
-    def wait_ready(client, evo_id):
+    image = to_float(getattr(data, args.image)())
+
+    def poll(client, evo_id, t0):
+        first = None
         while True:
             body = client.get(f"/api/v1/evolutions/{evo_id}").get_json()
+            done = sum(c["status"] == "done" for c in body["candidates"])
+            if done and first is None:
+                first = time.perf_counter() - t0
             if body["status"] != "rendering":
                 assert body["status"] == "ready", body
-                return body
+                return body, first, time.perf_counter() - t0
             time.sleep(0.01)
 
     with tempfile.TemporaryDirectory() as instance:
@@ -127,86 +166,64 @@ def bench_server(image, generations, *, seed):
             buffer.seek(0)
             image_id = client.post("/api/v1/images", data={"file": (buffer, "photo.png")},
                                    content_type="multipart/form-data").get_json()["id"]
-            times = []
-            for session in range(2):        # the first session pays the preparation
+            size = app.config["EVOLVE_PREVIEW_SIZE"]
+            print(f"server: {args.image} {image.shape[1]} x {image.shape[0]}, previews at {size} px, "
+                  f"{worker.concurrency} worker threads")
+            for name in args.spaces.split(","):
+                painter, _, preset = name.partition(":")
+                body = {"image_id": image_id, "painter": painter, "seed": args.seed}
+                if preset:
+                    body["preset"] = preset
                 t0 = time.perf_counter()
-                evo = client.post("/api/v1/evolutions",
-                                  json={"image_id": image_id, "seed": seed + session}).get_json()
-                evo = wait_ready(client, evo["id"])
-                first = time.perf_counter() - t0
-                for g in range(generations):
+                evo = client.post("/api/v1/evolutions", json=body).get_json()
+                evo, _, created = poll(client, evo["id"], t0)
+                firsts, alls, posts = [], [], []
+                for g in range(args.server_generations):
                     t0 = time.perf_counter()
                     cand = evo["candidates"][g % 9]
                     client.post(f"/api/v1/evolutions/{evo['id']}/ratings",
                                 json={"candidate_id": cand["id"], "score": 0.5})
-                    evo = wait_ready(client, evo["id"])
-                    times.append(time.perf_counter() - t0)
-                print(f"server session {session + 1}: create -> 9 previews ready {first:.3f} s "
-                      f"({'with' if session == 0 else 'cached'} preparation)")
-            renders = [c["render_seconds"] for c in evo["candidates"]]
-            print(f"server: rating -> next 9 previews ready: median "
-                  f"{statistics.median(times):.3f} s, "
-                  f"p90 {np.percentile(times, 90):.3f} s over {len(times)} generations "
-                  f"(one preview renders in {statistics.median(renders):.3f} s median, "
-                  f"{worker.concurrency} worker threads)")
+                    posts.append(time.perf_counter() - t0)
+                    evo, first, full = poll(client, evo["id"], t0)
+                    firsts.append(first)
+                    alls.append(full)
+                renders = [c["render_seconds"] for c in evo["candidates"]]
+                print(f"  {name:28s} create -> grid {created:6.2f} s; rating -> first candidate "
+                      f"{statistics.median(firsts):6.2f} s, full grid median "
+                      f"{statistics.median(alls):6.2f} s (max {max(alls):.2f}); the POST itself "
+                      f"{statistics.median(posts):.3f} s; one render {statistics.median(renders):.2f} s")
         finally:
-            worker.stop(timeout=30)
+            worker.stop(timeout=60)
             database(app).dispose()
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--targets", type=int, default=20)
-    parser.add_argument("--size", type=int, default=384)
-    parser.add_argument("--max-ratings", type=int, default=40)
+    parser.add_argument("--max-ratings", type=int, default=30)
+    parser.add_argument("--reach", type=float, default=0.15)
+    parser.add_argument("--space", default="segmentation",
+                        help="painter[:preset] whose parameters the users search")
+    parser.add_argument("--models", default="gp,eq15")
+    parser.add_argument("--rendered", type=int, default=3,
+                        help="targets judged on rendered paintings (0: skip)")
+    parser.add_argument("--size", type=int, default=256)
     parser.add_argument("--image", default="coffee")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--budget", type=float, default=900.0)
-    parser.add_argument("--server-generations", type=int, default=10,
-                        help="generations timed through the API with the embedded worker (0: skip)")
+    parser.add_argument("--server-generations", type=int, default=4,
+                        help="generations timed through the API per space (0: skip)")
+    parser.add_argument("--spaces", default="segmentation,layered:impressionist,layered:van-gogh")
     parser.add_argument("--quick", action="store_true",
                         help="a fast smoke run at small sizes (`make bench BENCH_ARGS=--quick`)")
     args = parser.parse_args(argv)
     if args.quick:
-        args.targets, args.size, args.max_ratings, args.server_generations = 1, 64, 3, 1
-
-    image = to_float(getattr(data, args.image)())
-    t0 = time.perf_counter()
-    prepared = prepare(image, max_size=args.size)
-    print(f"prepare {args.image} at {args.size} px: {time.perf_counter() - t0:.2f} s "
-          f"(once per image), {prepared!r}")
-    paint_candidates(prepared, [SegmentationParams()], seed=1)     # warm-up (numba cache)
+        args.targets, args.max_ratings, args.rendered, args.size = 2, 4, 1, 48
+        args.server_generations, args.spaces, args.image = 1, "segmentation", "coffee"
+    bench_users(args)
+    if args.rendered:
+        bench_rendered(args)
     if args.server_generations:
-        bench_server(image, args.server_generations, seed=args.seed)
-    rng = np.random.default_rng(args.seed)
-    targets = rng.random((args.targets, 8))
-    started = time.perf_counter()
-    results = []
-    for i, target in enumerate(targets):
-        if time.perf_counter() - started > args.budget:
-            print(f"budget of {args.budget:.0f} s used: stopping after {len(results)} targets")
-            break
-        r = run_target(prepared, target, seed=args.seed + 1000 + i, max_ratings=args.max_ratings)
-        results.append(r)
-        print(f"target {i + 1:2d}: {r['ratings']:2d} ratings, converged={r['converged']}, "
-              f"best ΔE {r['best_delta_e']:.2f} (random {r['random_delta_e']:.2f}), "
-              f"best RMS {r['best_rms']:.3f}, {statistics.median(r['seconds']):.3f} s/gen",
-              flush=True)
-    ratings = [r["ratings"] for r in results]
-    seconds = [s for r in results for s in r["seconds"]]
-    q = np.percentile(ratings, [25, 50, 75])
-    print()
-    print(f"targets run: {len(results)} of {args.targets} (size {args.size} px, cap "
-          f"{args.max_ratings} ratings)")
-    print(f"ratings to converge: median {q[1]:.1f} (quartiles {q[0]:.1f} .. {q[2]:.1f}); "
-          f"converged within the cap: {sum(r['converged'] for r in results)} of {len(results)}")
-    print(f"best genome at the stop: ΔE to the target median "
-          f"{statistics.median(r['best_delta_e'] for r in results):.2f} (a random candidate: "
-          f"{statistics.median(r['random_delta_e'] for r in results):.2f}), per-gene RMS median "
-          f"{statistics.median(r['best_rms'] for r in results):.3f}")
-    print(f"seconds per generation (9 renders + judging + breeding): median "
-          f"{statistics.median(seconds):.3f}, p90 {np.percentile(seconds, 90):.3f} "
-          f"over {len(seconds)} generations")
+        bench_server(args)
 
 
 if __name__ == "__main__":
