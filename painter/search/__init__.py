@@ -1,12 +1,40 @@
-"""Interactive genetic search over painting parameters (seed 000 §3.2).
+"""Interactive search over painting parameters (seed 000 §3.2).
 
 A non-expert reaches the look they want by rating paintings instead of moving
 sliders.  Each individual of a population is a *genome*: a vector of ``D``
-normalised values in [0, 1].  The user rates one of the nine candidates shown
-per generation on a continuous scale from -1 (red, bad) through 0 (amber) to
-+1 (green, excellent); the ratings build the fitness model ``M`` of eq. 15,
-which scores the whole population by extrapolation, and the next generation
-is bred by fitness-biased selection, uniform crossover and Gaussian mutation.
+normalised values in [0, 1].  The user rates one (or several) of the nine
+candidates shown per generation on a continuous scale from -1 (red, bad)
+through 0 (amber) to +1 (green, excellent); a *user model* learnt from the
+ratings scores the population, the next generation is bred by biased
+selection, uniform crossover and Gaussian mutation, and the model chooses the
+nine to show.
+
+Two user models (``InteractiveGA(model=...)``):
+
+* ``'gp'`` (default): :class:`~painter.search.preference.PreferenceModel`, a
+  Gaussian-process regression of the scores over the whole rating history
+  (prior mean 0, the neutral middle of the scale; length scale, noise, signal
+  and the weight of a quadratic trend chosen by marginal likelihood at every
+  fit).  A negative rating lowers the model near the rated genome and, against
+  the others, tells which way is better, so harsh users and users who only
+  rate the worst candidate steer the search too; the noise term absorbs
+  inconsistent raters.  The nine shown are its best guess, then alternately
+  a Thompson draw and an upper confidence bound, each kept at least
+  ``min_distance`` (0.08 per-gene RMS) from the others and from every rated
+  genome (:func:`~painter.search.preference.select_batch`), so the grid stays
+  varied; the population is bred on the confidence bound, with 10 % fresh
+  uniform genomes and 30 % drawn near the best guesses.
+* ``'eq15'``: the paper's model M of eq. 15, with the departures below;
+  ``InteractiveGA(model='eq15', sigma=0.1, selection='fitness')`` is the
+  paper's literal algorithm.
+
+Measured with the simulated users of :mod:`painter.search.simulated`
+(``bench/bench_evolve.py``: ratings until a candidate within 0.15 per-gene RMS
+of the hidden target is shown, 20 random targets in the segmentation painter's
+8-D space, cap 30), the ``gp`` model needs a median of 4 (lenient) to 13
+(noisy) ratings over the seven user types, where eq. 15 fails a third to a
+half of the harsh, noisy and worst-only users' targets; the benchmark prints
+the full distribution.
 
 The search knows nothing about painters: it works on a :class:`ParameterSpace`,
 which maps genomes to parameters and back (:meth:`ParameterSpace.for_painter`
@@ -15,15 +43,22 @@ segmentation painter's p1..p8, seed 000 §3.1, and of the layered painter's
 :class:`painter.style.parameters.Style` predate the registry).
 
 * ``spaces``: :class:`ParameterSpace`, genomes to parameters and back;
+* ``preference``: :class:`PreferenceModel` and :func:`select_batch` (the
+  ``gp`` model and its choice of candidates);
 * ``operators``: :func:`fitness` (the model M of eq. 15, over a whole
   population), :func:`select_display` (the k fittest, kept visibly
   different), :func:`next_generation` (selection, uniform crossover,
   mutation) and :func:`has_converged` (the stopping rule);
 * ``session``: :class:`InteractiveGA`, a rating session with explicit,
-  serialisable state, and what it hands out (:class:`Candidate`,
-  :class:`Rating`, :class:`GenerationStats`, :class:`StaleCandidate`).
+  serialisable state (ratings of several candidates per step with
+  :meth:`~InteractiveGA.rate_many`, of settings typed literally with
+  :meth:`~InteractiveGA.rate_genome`), and what it hands out
+  (:class:`Candidate`, :class:`Rating`, :class:`GenerationStats`,
+  :class:`StaleCandidate`);
+* ``simulated``: simulated users (lenient, harsh, noisy, extreme, best-only,
+  worst-only) for tests and benchmarks.
 
-Where this search departs from the paper, and why.  Numbers are from the
+Where the ``eq15`` model departs from the paper, and why.  Numbers are from the
 simulated user of ``tests/test_evolution.py`` over 20 random targets in the
 8-D space: each generation it rates the candidate it feels most strongly
 about (largest ``|score|``) with ``score = 1 - 2 * clip(rms / d0, 0, 1)``,
@@ -82,7 +117,18 @@ from .operators import (
     next_generation,
     select_display,
 )
-from .session import Candidate, GenerationStats, InteractiveGA, Rating, StaleCandidate
+from .preference import ACQUISITIONS, PreferenceModel, select_batch
+from .session import (
+    MODELS,
+    Candidate,
+    GenerationStats,
+    InteractiveGA,
+    Rating,
+    StaleCandidate,
+)
 from .spaces import ParameterSpace
 
-__all__ = ['ParameterSpace', 'fitness', 'select_display', 'next_generation', 'InteractiveGA', 'Candidate', 'Rating', 'GenerationStats', 'StaleCandidate', 'has_converged', 'SIGMA', 'CONVERGENCE_WINDOW', 'CONVERGENCE_THRESHOLD']
+__all__ = ['ParameterSpace', 'fitness', 'select_display', 'next_generation', 'InteractiveGA',
+           'Candidate', 'Rating', 'GenerationStats', 'StaleCandidate', 'has_converged', 'SIGMA',
+           'CONVERGENCE_WINDOW', 'CONVERGENCE_THRESHOLD', 'PreferenceModel', 'select_batch',
+           'MODELS', 'ACQUISITIONS']

@@ -3,17 +3,22 @@
 A session is a row of ``evolutions`` holding the state of a
 :class:`painter.search.InteractiveGA` (seed, options, every rating with the
 genome it rated) and rows of ``evolution_candidates``: the candidates shown,
-each rendered at preview size (``EVOLVE_PREVIEW_SIZE``, 384 px) by a Celery
+each rendered at the session's preview size (``EVOLVE_PREVIEW_SIZE``, 320 px) by a Celery
 task of its own; the nine tasks of a generation are published as one Celery
 ``group``, so several workers share a generation.
 
-* ``POST /api/v1/evolutions`` ``{image_id, painter, preset?, seed?}`` (or the
-  older ``{image_id, space?, seed?}``: ``"segmentation"`` or a layered preset)
+* ``POST /api/v1/evolutions`` ``{image_id, painter, preset?, seed?, search?,
+  preview_size?}`` (or the older ``{image_id, space?, seed?}``:
+  ``"segmentation"`` or a layered preset; ``search``: the model, ``"gp"`` by
+  default or ``"eq15"``, and the GA's other options, see
+  ``validation.SEARCH_OPTIONS``)
   -> 201, the first candidates (queued; poll ``GET`` until they are
   ``done``), each with the ``painter`` and ``params`` it stands for.  The
   space is the registry's (:meth:`painter.search.ParameterSpace.for_painter`)
   over the painter's preset or defaults;
-* ``POST .../ratings`` ``{candidate_id, score}`` -> 200, the next generation;
+* ``POST .../ratings`` ``{candidate_id, score}`` (or ``{ratings: [...]}``,
+  several candidates of the grid as one step, or ``{params, score}``, settings
+  given literally) -> 200, the next generation;
   a candidate not of the current generation -> 409 ``stale_candidate``; a
   score outside [-1, 1] or NaN -> 422; of two racing ratings (or undos) one
   wins and the other gets 409: both are conditional updates on the session's
