@@ -10,10 +10,12 @@
    median, quartiles and worst of that count, and how many targets were reached within the cap (a target
    not reached counts as cap + 1).  Also a random-display baseline (nine uniform genomes a round, no
    search).  Issue 15's targets: median <= 15 per type, no type worse than 25.
-2. **Rendered** (``--rendered`` targets, lenient and harsh): the same, but the user judges the
-   candidates' *paintings* (segmentation painter on scikit-image's coffee at ``--size`` px): its distance is
-   the mean CIE ΔE76 to the target's painting, with ``d0`` twice (lenient) or 1.25 times (harsh) the median
-   distance of the first grid; reaching is still measured in genome RMS.
+2. **Rendered** (``--rendered`` targets, lenient and harsh, per model): the user judges the candidates'
+   *paintings* (segmentation painter on scikit-image's coffee at ``--size`` px): its distance is the mean
+   CIE ΔE76 to the target's painting, with ``d0`` twice (lenient) or 1.25 times (harsh) the median
+   distance of the first grid; a target counts as reached when a shown candidate is within ``--look``
+   (25 %) of that median ΔE (several genomes paint alike, so genome RMS is no measure here; its closest
+   value is printed too).
 3. **Server** (unless ``--server-generations 0``): through the real API (``create_app`` + the embedded
    Celery worker, SQLite + filesystem broker) at the studio's default preview size, for each space of
    ``--spaces``: seconds from a rating's POST until the first candidate of the next grid is done (the
@@ -104,30 +106,45 @@ def bench_rendered(args):
     paint_candidates(prepared, [SegmentationParams()], seed=1)          # warm-up (numba cache)
     space = ParameterSpace.segmentation()
     targets = np.random.default_rng(args.seed + 7).random((args.rendered, 8))
+    cap = args.max_ratings
     print(f"rendered users: {args.rendered} targets, the segmentation painter on coffee at "
-          f"{args.size} px, judged by mean ΔE76 to the target's painting")
-    for kind, scale in (("lenient", 2.0), ("harsh", 1.25)):
-        counts, seconds = [], []
-        for i, target in enumerate(targets):
-            seed = args.seed + 1000 + i
-            target_lab = _lab(paint_segmented(prepared, SegmentationParams.from_genome(target),
-                                              seed=seed))
+          f"{args.size} px, judged by mean ΔE76 to the target's painting; reached: a shown "
+          f"candidate within {args.look:.0%} of a first-grid candidate's median ΔE")
+    for model in args.models.split(","):
+        for kind, scale in (("lenient", 2.0), ("harsh", 1.25)):
+            counts, seconds, rms = [], [], []
+            for i, target in enumerate(targets):
+                seed = args.seed + 1000 + i
+                target_lab = _lab(paint_segmented(prepared, SegmentationParams.from_genome(target),
+                                                  seed=seed))
+                seen = {}
 
-            def distance(genomes, target_lab=target_lab, seed=seed):
-                paintings = paint_candidates(prepared, list(genomes), seed=seed)
-                return np.array([np.sqrt(((_lab(p) - target_lab) ** 2).sum(axis=2)).mean()
-                                 for p in paintings])
+                def distance(genomes, target_lab=target_lab, seed=seed, seen=seen):
+                    todo = [g for g in genomes if g.tobytes() not in seen]
+                    for g, p in zip(todo, paint_candidates(prepared, todo, seed=seed) if todo
+                                    else []):
+                        seen[g.tobytes()] = np.sqrt(((_lab(p) - target_lab) ** 2).sum(axis=2)).mean()
+                    return np.array([seen[g.tobytes()] for g in genomes])
 
-            ga = InteractiveGA(space, seed=seed)
-            first = distance([c.genome for c in ga.candidates])
-            user = SimulatedUser(kind=kind, target=target, d0=scale * float(np.median(first)),
-                                 distance=distance)
-            t0 = time.perf_counter()
-            r = run_session(ga, user, max_ratings=args.max_ratings, reach=args.reach)
-            seconds.append((time.perf_counter() - t0) / max(1, len(r["closest"]) - 1))
-            counts.append(args.max_ratings + 1 if r["ratings"] is None else r["ratings"])
-        print(f"  gp    {kind:16s} {_summary(counts, args.max_ratings)}  "
-              f"({statistics.median(seconds):.2f} s per generation: 9 renders + judging + breeding)")
+                ga = InteractiveGA(space, seed=seed, model=model)
+                random_d = float(np.median(distance([c.genome for c in ga.candidates])))
+                user = SimulatedUser(kind=kind, target=target, d0=scale * random_d,
+                                     distance=distance)
+                t0 = time.perf_counter()
+                reached, n = None, 0
+                for n in range(cap + 1):
+                    grid = np.stack([c.genome for c in ga.candidates])
+                    if distance(grid).min() <= args.look * random_d:
+                        reached = n
+                        break
+                    if n < cap:
+                        ga.rate(*user.judge(ga.candidates))
+                seconds.append((time.perf_counter() - t0) / max(1, n))
+                counts.append(cap + 1 if reached is None else reached)
+                rms.append(float(rms_distance(grid, target).min()))
+            print(f"  {model:5s} {kind:16s} {_summary(counts, cap)}  (closest genome RMS median "
+                  f"{statistics.median(rms):.2f}; {statistics.median(seconds):.2f} s per "
+                  f"generation: 9 renders + judging + breeding)", flush=True)
 
 
 def bench_server(args):
@@ -207,7 +224,10 @@ def main(argv=None):
     parser.add_argument("--models", default="gp,eq15")
     parser.add_argument("--rendered", type=int, default=3,
                         help="targets judged on rendered paintings (0: skip)")
-    parser.add_argument("--size", type=int, default=256)
+    parser.add_argument("--look", type=float, default=0.25,
+                        help="rendered: a candidate this fraction of a random one's ΔE looks "
+                             "like the target")
+    parser.add_argument("--size", type=int, default=192)
     parser.add_argument("--image", default="coffee")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--server-generations", type=int, default=4,
@@ -219,7 +239,8 @@ def main(argv=None):
     if args.quick:
         args.targets, args.max_ratings, args.rendered, args.size = 2, 4, 1, 48
         args.server_generations, args.spaces, args.image = 1, "segmentation", "coffee"
-    bench_users(args)
+    if args.targets:
+        bench_users(args)
     if args.rendered:
         bench_rendered(args)
     if args.server_generations:

@@ -49,7 +49,7 @@ DEFAULTS = {
     # Evolutions: longest side of the candidate previews (the studio shows them at
     # about this size), GA population size (seed 000), prepared images and search
     # states kept per process.
-    "EVOLVE_PREVIEW_SIZE": 320,
+    "EVOLVE_PREVIEW_SIZE": 256,
     "EVOLVE_POPULATION": 1000,
     "EVOLVE_CACHE_SIZE": 8,
     "EVOLVE_GA_CACHE_SIZE": 32,

@@ -3,7 +3,7 @@
 A session is a row of ``evolutions`` holding the state of a
 :class:`painter.search.InteractiveGA` (seed, options, every rating with the
 genome it rated) and rows of ``evolution_candidates``: the candidates shown,
-each rendered at the session's preview size (``EVOLVE_PREVIEW_SIZE``, 320 px) by a Celery
+each rendered at the session's preview size (``EVOLVE_PREVIEW_SIZE``, 256 px) by a Celery
 task of its own; the nine tasks of a generation are published as one Celery
 ``group``, so several workers share a generation.
 
