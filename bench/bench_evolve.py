@@ -78,6 +78,7 @@ def bench_users(args):
     print(f"  {'random display':22s} {_summary(baseline, cap)}")
     for model in args.models.split(","):
         t0 = time.perf_counter()
+        rated = 0
         for kind in USER_TYPES:
             counts = []
             for i, target in enumerate(targets):
@@ -85,8 +86,11 @@ def bench_users(args):
                 r = run_session(ga, make_user(kind, target), max_ratings=cap, reach=args.reach,
                                 rng=args.seed + i)
                 counts.append(cap + 1 if r["ratings"] is None else r["ratings"])
+                rated += len(r["closest"]) - 1
             print(f"  {model:5s} {kind:16s} {_summary(counts, cap)}", flush=True)
-        print(f"  ({model}: {time.perf_counter() - t0:.1f} s for {len(USER_TYPES)} user types)")
+        seconds = time.perf_counter() - t0
+        print(f"  ({model}: {seconds:.1f} s for {len(USER_TYPES)} user types, "
+              f"{1000 * seconds / max(rated, 1):.0f} ms per rating: fit, breed, choose the nine)")
 
 
 def _lab(painting):

@@ -1,6 +1,5 @@
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -389,16 +388,28 @@ def test_simulated_non_expert_reaches_the_target():
     assert best_hits >= 7
 
 
-def test_generation_is_fast():
+def test_a_rating_fits_the_model_once(monkeypatch):
+    """Speed without a wall clock (bench/bench_evolve.py times it): each rating fits the
+    preference model once, however often the session reads it while breeding and showing."""
+    import painter.search.session as session
+
+    fits = []
+    real = session.PreferenceModel
+
+    def counting(*args, **kwargs):
+        fits.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(session, "PreferenceModel", counting)
     ga = InteractiveGA(ParameterSpace.segmentation(), seed=1)
     judge = _simulated_user(np.full(8, 0.4))
-    _session(ga, judge, 3)
-    times = []
-    for _ in range(10):
-        t = time.perf_counter()
-        ga.rate(*judge(ga.candidates))
-        times.append(time.perf_counter() - t)
-    assert np.median(times) < 0.05
+    assert len(fits) == 1                                        # the prior
+    _session(ga, judge, 10)
+    ga.best(), ga.model(ga.population), ga.candidates
+    assert len(fits) == 11
+    ga.undo()
+    ga.best()
+    assert len(fits) == 12                                       # refitted after the undo
 
 
 # ------------------------------------------------------ parameter spaces
