@@ -31,10 +31,24 @@ Two user models (``InteractiveGA(model=...)``):
 Measured with the simulated users of :mod:`painter.search.simulated`
 (``bench/bench_evolve.py``: ratings until a candidate within 0.15 per-gene RMS
 of the hidden target is shown, 20 random targets in the segmentation painter's
-8-D space, cap 30), the ``gp`` model needs a median of 4 (lenient) to 13
-(noisy) ratings over the seven user types, where eq. 15 fails a third to a
-half of the harsh, noisy and worst-only users' targets; the benchmark prints
-the full distribution.
+8-D space, cap 30; median ratings, targets reached):
+
+=================  ==============  ==============
+user               ``gp``          ``eq15``
+=================  ==============  ==============
+lenient            5.5, 20 of 20   3, 20 of 20
+harsh              8.5, 20 of 20   17.5, 15 of 20
+noisy (sd 0.25)    18.5, 13 of 20  6.5, 14 of 20
+harsh and noisy    16.5, 13 of 20  26, 10 of 20
+extreme (+-1)      7.5, 19 of 20   11, 19 of 20
+best-only          5.5, 20 of 20   5, 20 of 20
+worst-only         10, 20 of 20    22, 10 of 20
+=================  ==============  ==============
+
+(nine random genomes a round, no search: 7 of 20 within 30.)  ``gp`` reaches
+every target of the harsh, extreme and worst-only users that eq. 15 misses;
+users whose every rating carries a random error of sd 0.25 remain the
+hardest (a third of their targets not within 30 ratings, under both models).
 
 The search knows nothing about painters: it works on a :class:`ParameterSpace`,
 which maps genomes to parameters and back (:meth:`ParameterSpace.for_painter`
