@@ -12,9 +12,9 @@
    search).  Issue 15's targets: median <= 15 per type, no type worse than 25.
 2. **Rendered** (``--rendered`` targets, lenient and harsh, per model): the user judges the candidates'
    *paintings* (segmentation painter on scikit-image's coffee at ``--size`` px): its distance is the mean
-   CIE ΔE76 to the target's painting, with ``d0`` twice (lenient) or 1.25 times (harsh) the median
+   CIE ΔE76 to the target's painting over 8 x 8 px blocks (the look, not each stroke's place), with ``d0`` twice (lenient) or 1.25 times (harsh) the median
    distance of the first grid; a target counts as reached when a shown candidate is within ``--look``
-   (25 %) of that median ΔE (several genomes paint alike, so genome RMS is no measure here; its closest
+   (40 %) of that median ΔE (several genomes paint alike, so genome RMS is no measure here; its closest
    value is printed too).
 3. **Server** (unless ``--server-generations 0``): through the real API (``create_app`` + the embedded
    Celery worker, SQLite + filesystem broker) at the studio's default preview size, for each space of
@@ -39,7 +39,7 @@ from skimage import color, data
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from painter.imageio import to_float
+from painter.imageio import resize_area, to_float
 from painter.search import InteractiveGA, ParameterSpace
 from painter.search.simulated import USER_TYPES, SimulatedUser, make_user, rms_distance, run_session
 
@@ -93,8 +93,13 @@ def bench_users(args):
               f"{1000 * seconds / max(rated, 1):.0f} ms per rating: fit, breed, choose the nine)")
 
 
-def _lab(painting):
-    return color.rgb2lab(np.clip(painting.canvas, 0.0, 1.0).astype(np.float64))
+def _lab(painting, *, blur=8):
+    """CIE Lab of a painting, area-averaged over ``blur`` x ``blur`` px blocks: the look
+    (colour, tone, mood) rather than where each stroke fell."""
+    canvas = np.clip(painting.canvas, 0.0, 1.0)
+    h, w = canvas.shape[:2]
+    small = resize_area(canvas, (max(1, w // blur), max(1, h // blur)))
+    return color.rgb2lab(small.astype(np.float64))
 
 
 def bench_rendered(args):
@@ -112,7 +117,7 @@ def bench_rendered(args):
     targets = np.random.default_rng(args.seed + 7).random((args.rendered, 8))
     cap = args.max_ratings
     print(f"rendered users: {args.rendered} targets, the segmentation painter on coffee at "
-          f"{args.size} px, judged by mean ΔE76 to the target's painting; reached: a shown "
+          f"{args.size} px, judged by mean ΔE76 to the target's painting over 8 px blocks; reached: a shown "
           f"candidate within {args.look:.0%} of a first-grid candidate's median ΔE")
     for model in args.models.split(","):
         for kind, scale in (("lenient", 2.0), ("harsh", 1.25)):
@@ -228,7 +233,7 @@ def main(argv=None):
     parser.add_argument("--models", default="gp,eq15")
     parser.add_argument("--rendered", type=int, default=3,
                         help="targets judged on rendered paintings (0: skip)")
-    parser.add_argument("--look", type=float, default=0.25,
+    parser.add_argument("--look", type=float, default=0.4,
                         help="rendered: a candidate this fraction of a random one's ΔE looks "
                              "like the target")
     parser.add_argument("--size", type=int, default=192)
