@@ -12,8 +12,8 @@
    search).  Issue 15's targets: median <= 15 per type, no type worse than 25.
 2. **Rendered** (``--rendered`` targets, lenient and harsh, per model): the user judges the candidates'
    *paintings* (segmentation painter on scikit-image's coffee at ``--size`` px): its distance is the mean
-   CIE ΔE76 to the target's painting over 8 x 8 px blocks (the look, not each stroke's place), with ``d0`` twice (lenient) or 1.25 times (harsh) the median
-   distance of the first grid; a target counts as reached when a shown candidate is within ``--look``
+   CIE ΔE76 to the target's painting over 8 x 8 px blocks (the look, not each stroke's place), with ``d0``
+   twice (lenient) or 1.25 times (harsh) the median distance of the first grid; a target counts as reached when a shown candidate is within ``--look``
    (40 %) of that median ΔE (several genomes paint alike, so genome RMS is no measure here; its closest
    value is printed too).
 3. **Server** (unless ``--server-generations 0``): through the real API (``create_app`` + the embedded
@@ -117,8 +117,9 @@ def bench_rendered(args):
     targets = np.random.default_rng(args.seed + 7).random((args.rendered, 8))
     cap = args.max_ratings
     print(f"rendered users: {args.rendered} targets, the segmentation painter on coffee at "
-          f"{args.size} px, judged by mean ΔE76 to the target's painting over 8 px blocks; reached: a shown "
-          f"candidate within {args.look:.0%} of a first-grid candidate's median ΔE")
+          f"{args.size} px, judged by mean ΔE76 to the target's painting over 8 px blocks; "
+          f"reached: a shown candidate within {args.look:.0%} of a first-grid candidate's "
+          f"median ΔE")
     for model in args.models.split(","):
         for kind, scale in (("lenient", 2.0), ("harsh", 1.25)):
             counts, seconds, rms = [], [], []
