@@ -13,9 +13,9 @@
 2. **Rendered** (``--rendered`` targets, lenient and harsh, per model): the user judges the candidates'
    *paintings* (segmentation painter on scikit-image's coffee at ``--size`` px): its distance is the mean
    CIE ΔE76 to the target's painting over 8 x 8 px blocks (the look, not each stroke's place), with ``d0``
-   twice (lenient) or 1.25 times (harsh) the median distance of the first grid; a target counts as reached when a shown candidate is within ``--look``
-   (40 %) of that median ΔE (several genomes paint alike, so genome RMS is no measure here; its closest
-   value is printed too).
+   twice (lenient) or 1.25 times (harsh) the median distance of the first grid; a target counts as
+   reached when a shown candidate is within ``--look`` (40 %) of that median ΔE (several genomes paint
+   alike, so genome RMS is no measure here; its closest value is printed too).
 3. **Server** (unless ``--server-generations 0``): through the real API (``create_app`` + the embedded
    Celery worker, SQLite + filesystem broker) at the studio's default preview size, for each space of
    ``--spaces``: seconds from a rating's POST until the first candidate of the next grid is done (the

@@ -27,7 +27,8 @@ def schemas():
     preview_size = {"type": "integer", "minimum": PREVIEW_SIZES[0],
                     "maximum": PREVIEW_SIZES[1],
                     "description": "Longest side of the candidates' renders, px (default "
-                                   "the server's EVOLVE_PREVIEW_SIZE, 256: the size the studio shows them at)."}
+                                   "the server's EVOLVE_PREVIEW_SIZE, 256: the size the "
+                                   "studio shows them at)."}
     seed = {"type": "integer", "minimum": 0, "maximum": SEED_MAX,
             "description": "Random when omitted; the same seed and ratings give the same "
                            "candidates."}
