@@ -35,16 +35,18 @@ from painter.style import PRESETS  # noqa: E402
 
 
 def render_all(layers, shape, style):
-    """Every layer through the implicit renderer and the falloff composite."""
+    """Every layer through the implicit renderer (stopping where the paint
+    leaves its reference, as the painter does) and the falloff composite."""
     canvas = np.ones(shape + (3,), np.float32)
     height = np.zeros(shape, np.float32)
     per_layer = []
-    for i, (strokes, tensor, radius) in enumerate(layers):
+    for i, (strokes, tensor, radius, reference) in enumerate(layers):
         t0 = time.perf_counter()
         drawn = render_implicit(strokes, tensor, warp_length=style.warp_length * radius,
                                 steps=style.warp_steps, threshold=style.fg_threshold,
                                 filter=FILTERS[style.warp_filter],
-                                texture_scale=style.texture_scale)
+                                texture_scale=style.texture_scale, reference=reference,
+                                canvas=None if i == 0 else canvas)
         alpha = drawn.coverage if i == 0 else drawn.coverage * style.opacity
         canvas, height = composite_layer(
             canvas, height, drawn.color, alpha,
@@ -70,14 +72,14 @@ def main(argv=None):
         strokes = painting.strokes.take(np.flatnonzero(painting.strokes.layer == i))
         reference = blur(image, style.blur_factor * radius * 2)
         tensor = edge_field(reference, sigma=1.0, scale=min(1.0, 1.0 / radius)).tensor
-        layers.append((strokes, tensor, radius))
+        layers.append((strokes, tensor, radius, reference))
     render_all(layers, image.shape[:2], style)
     cpu0 = time.process_time()
     times = [render_all(layers, image.shape[:2], style) for _ in range(runs)]
     cpu = (time.process_time() - cpu0) / runs
     totals = [sum(t) for t in times]
     per_layer = [statistics.median(t[i] for t in times) for i in range(len(layers))]
-    counts = ", ".join(str(len(s)) for s, _, _ in layers)
+    counts = ", ".join(str(len(layer[0])) for layer in layers)
     print(f"implicit renderer {size}x{size}, {args.preset} ({counts} strokes per layer): "
           f"median {statistics.median(totals):.3f} s "
           f"(layers {', '.join(f'{t:.3f}' for t in per_layer)} s), "

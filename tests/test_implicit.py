@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from painter_synth import shape_id
+from scipy import ndimage
 
 import painter
 from painter.errors import StyleError
@@ -217,6 +218,31 @@ def test_render_implicit_rejects_bad_arguments():
         render_implicit(s, t, warp_length=1.0, steps=-1)
     with pytest.raises(ValueError, match="tensor"):
         render_implicit(s, t[..., 0], warp_length=1.0, steps=2)
+    ref = np.ones((20, 20, 3), np.float32)
+    with pytest.raises(ValueError, match="reference"):
+        render_implicit(s, t, warp_length=1.0, steps=2, reference=ref[:10])
+    with pytest.raises(ValueError, match="canvas"):
+        render_implicit(s, t, warp_length=1.0, steps=2, reference=ref, canvas=ref[..., 0])
+    with pytest.raises(StyleError, match="tolerance"):
+        render_implicit(s, t, warp_length=1.0, steps=2, reference=ref, tolerance=-0.1)
+
+
+def test_a_reference_stops_paint_where_the_photo_changes():
+    shape = (30, 80)
+    pts = np.float32([[20, 15]])
+    s = StrokeSet(pts, [0, 1], [3], np.float32([[0.9, 0.1, 0.1, 1]]), [0], [7],
+                  width=80, height=30)
+    t = _tensor(shape, 0.0)                                    # field along x
+    ref = np.zeros(shape + (3,), np.float32)
+    ref[:, :40] = (0.9, 0.1, 0.1)                              # red, then black from x = 40
+    blind = render_implicit(s, t, warp_length=2.0, steps=12)
+    assert blind.coverage[15, 40:].sum() > 5                   # the thesis's: grows 24 px each way
+    kept = render_implicit(s, t, warp_length=2.0, steps=12, reference=ref)
+    assert kept.coverage[:, 40:].max() == 0 and kept.coverage[15, :40].min() > 0.5
+    # Where the canvas below is as far from the photo, the paint may go on.
+    canvas = np.ones(shape + (3,), np.float32)
+    over = render_implicit(s, t, warp_length=2.0, steps=12, reference=ref, canvas=canvas)
+    assert over.coverage[15, 40:].sum() > 5
 
 
 def test_region_styles_of_the_studio_carry_the_renderer(photo_at):
@@ -237,3 +263,54 @@ def test_region_styles_of_the_studio_carry_the_renderer(photo_at):
     left, right = small == 0, small == 1
     np.testing.assert_allclose(mixed.unlit[left], spline.unlit[left], atol=1e-5)
     assert np.abs(mixed.unlit[right] - spline.unlit[right]).mean() > 0.01
+
+
+# --- the defects of the first version: a dot lattice and paint carried far
+IMPLICIT_PRESETS = ("impressionist-implicit", "kagaya-colorist-wash-implicit",
+                    "kagaya-impressionism-implicit")
+
+
+@pytest.mark.parametrize("preset", IMPLICIT_PRESETS)
+@pytest.mark.parametrize("shape", [(90, 120), (101, 77)], ids=shape_id)
+def test_implicit_painting_of_a_flat_image_is_flat(preset, shape):
+    image = np.empty(shape + (3,), np.float32)
+    image[:] = (0.6, 0.4, 0.3)
+    style = PRESETS[preset].style.replace(jitter_rgb=0.0)     # the colour jitter is wanted
+    out = painter.paint(image, style, seed=2, lighting=False).canvas
+    # No canvas showing through stroke rims (a lattice of pale dots at the
+    # seeds), no paint paled by the white background it was sampled with.
+    assert np.abs(out - image).max() < 0.01
+
+
+@pytest.mark.parametrize("preset", IMPLICIT_PRESETS)
+def test_implicit_painting_of_a_smooth_gradient_has_no_dots(preset):
+    h, w = 96, 128
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    image = np.stack([0.2 + 0.6 * xx / w, 0.3 + 0.4 * yy / h,
+                      0.5 + 0.3 * np.sin(xx / 23 + yy / 31)], -1).astype(np.float32)
+    style = PRESETS[preset].style.replace(jitter_rgb=0.0)
+    out = painter.paint(image, style, seed=4, lighting=False).canvas
+    error = np.abs(out - image).max(axis=-1)
+    # Strokes are flat colour, so they step across the gradient, but nothing
+    # stands out (the first version: up to 0.42 off, 12-36 % of pixels > 0.1).
+    assert error.max() < 0.25
+    assert (error > 0.1).mean() < 0.08
+
+
+@pytest.mark.parametrize("preset", IMPLICIT_PRESETS)
+def test_implicit_paint_stays_near_the_feature_it_comes_from(preset):
+    h, w = 120, 160
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    image = np.stack([0.8 + 0.1 * xx / w, 0.75 + 0.1 * yy / h, np.full((h, w), 0.7)], -1)
+    dark = (np.abs(xx - 80) < 20) & (np.abs(yy - 60) < 5)      # a dark bar, e.g. a mouth
+    image[dark] = (0.1, 0.05, 0.1)
+    image = image.astype(np.float32)
+    style = PRESETS[preset].style.replace(jitter_rgb=0.0)
+    out = painter.paint(image, style, seed=1, lighting=False).canvas
+    painted_dark = out.mean(axis=-1) < 0.45
+    far = ndimage.distance_transform_edt(~dark)
+    # The field runs along the bar: paint that grows blindly for
+    # steps x warp_length radii leaves its ends by 17-26 px (the first
+    # version); strokes that stop where the photo changes stay within a radius.
+    assert far[painted_dark].max() <= style.stroke_size / 2
+    assert painted_dark[dark].mean() > 0.7                      # and the bar is painted

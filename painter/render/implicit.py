@@ -33,7 +33,21 @@ depth the thesis could not carry through a filtered warp, because the key is
 always sampled with nearest filtering.  The paint itself is sampled with
 weighted (bilinear) filtering, which softens stroke edges, or with nearest
 filtering, which keeps them hard but makes orientations blocky (Fig. 5.8);
-alpha is sampled with the paint.
+alpha is sampled with the paint, and the bilinear taps are weighted by their
+alpha (premultiplied), so a stroke's rim does not pale towards the white
+background.  The selection picks a colour, but a pixel's coverage is the
+union of the two candidates' coverage: the anti-aliased rim of a disc that
+wins a pixel inside the painted area does not leave a hole through which the
+canvas shows (which made a lattice of pale dots at the stroke seeds).
+
+Growing blindly, every stroke reaches ``steps · l_disp`` each way whatever
+the photo does there, and as the stroke on top wins every overlap, a pixel
+takes the colour of a stroke up to that far away: features are dragged along
+the field.  Given the layer's ``reference`` (and the ``canvas`` below the
+layer), paint is accepted at a pixel only where its colour is no farther from
+the reference than ``tolerance`` or than the canvas is (Hertzmann's
+termination rule, as :mod:`painter.strokes.tracing` applies it to spline
+strokes); elsewhere it is background and the stroke ends there.
 
 Every pixel of the initial image also carries a noise value (hashed value
 noise per stroke, spaced by the texture scale) that is warped and selected
@@ -145,7 +159,10 @@ def _draw_discs(img, key, cx, cy, radius, color, seeds, tscale, regions, clip, h
                 cov = min(max(wh - d, 0.0), 1.0)
                 if cov <= 0.0:
                     continue
-                if cov < 0.5 and cov <= img[y, x, _A]:
+                old = img[y, x, _A]
+                union = np.float32(cov + old * (1.0 - cov))
+                if cov < 0.5 and cov <= old:
+                    img[y, x, _A] = union        # the rim still covers the pixel
                     continue
                 # Value noise: a hashed lattice, bilinearly interpolated.
                 u = x * cell
@@ -162,7 +179,7 @@ def _draw_discs(img, key, cx, cy, radius, color, seeds, tscale, regions, clip, h
                 img[y, x, _R] = color[i, 0]
                 img[y, x, _G] = color[i, 1]
                 img[y, x, _B] = color[i, 2]
-                img[y, x, _A] = np.float32(cov)
+                img[y, x, _A] = union
                 img[y, x, _T] = tex
                 key[y, x] = rank
 
@@ -185,20 +202,30 @@ def _composite(a, ka, b, kb, thr, out, kout):
             src = a if take_a else b
             for c in range(5):
                 out[y, x, c] = src[y, x, c]
+            if fa and fb:                # the colour is selected, the coverage is their union
+                out[y, x, _A] = 1 - (1 - a[y, x, _A]) * (1 - b[y, x, _A])
             kout[y, x] = ka[y, x] if take_a else kb[y, x]
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, out, kout):
+def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit,
+            has_ref, out, kout):
     """One warp step and its composite for each of the four fields:
     ``out[d] = compositeimages(warp(j[d], v[d]), init)``.
 
     Pixel p takes the paint at ``p - disp · v(p)``: bilinear (``linear``) or
     nearest for the paint, always nearest for the key; outside the canvas is
-    background, and so is paint from another region than p's.
+    background, and so is paint from another region than p's.  Bilinear
+    sampling weights the taps by their alpha (premultiplied), so paint does
+    not pale towards the white background at stroke edges.  With a reference
+    (``has_ref``), paint farther than ``limit`` from the reference at p is
+    treated as background there: the stroke ends (Hertzmann's termination).
+    Where both candidates are paint the colour is selected and the coverage
+    is their union.
     """
     n_fields, h, w = kj.shape
     one = np.float32(1.0)
+    zero = np.float32(0.0)
     for y in prange(h):
         px = np.empty(5, np.float32)
         for d in range(n_fields):
@@ -211,35 +238,46 @@ def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, out
                 inside = 0 <= nx < w and 0 <= ny < h
                 own = labels[y, x] if has_labels else 0
                 inside = inside and (not has_labels or labels[ny, nx] == own)
-                kw = kj[d, ny, nx] if inside else np.float32(0.0)
+                kw = kj[d, ny, nx] if inside else zero
                 if linear:
                     x0 = int(np.floor(sx))
                     y0 = int(np.floor(sy))
                     fx = np.float32(sx - x0)
                     fy = np.float32(sy - y0)
                     for c in range(5):
-                        px[c] = 0.0
-                    bg = np.float32(0.0)          # weight of taps that are background
+                        px[c] = zero
                     for k in range(4):
                         ty = y0 + k // 2
                         tx = x0 + k % 2
                         wt = (fx if k % 2 else one - fx) * (fy if k // 2 else one - fy)
                         if (0 <= ty < h and 0 <= tx < w
                                 and (not has_labels or labels[ty, tx] == own)):
-                            for c in range(5):
-                                px[c] += wt * jd[ty, tx, c]
-                        else:
-                            bg += wt
-                    for c in range(_A):
-                        px[c] += bg               # background paint is (1, 1, 1), alpha 0
+                            wa = wt * jd[ty, tx, _A]
+                            px[_A] += wa
+                            for c in range(_A):
+                                px[c] += wa * jd[ty, tx, c]
+                            px[_T] += wa * jd[ty, tx, _T]
+                    if px[_A] > 1e-6:
+                        inv = one / px[_A]
+                        for c in range(_A):
+                            px[c] *= inv
+                        px[_T] *= inv
+                    else:
+                        for c in range(_A):
+                            px[c] = one           # background paint is (1, 1, 1), alpha 0
                 elif inside:
                     for c in range(5):
                         px[c] = jd[ny, nx, c]
                 else:
                     for c in range(5):
-                        px[c] = one if c < _A else np.float32(0.0)
+                        px[c] = one if c < _A else zero
                 t = thr[y, x]
                 fa = px[_A] > t
+                if fa and has_ref:
+                    e = zero
+                    for c in range(_A):
+                        e += (px[c] - ref[y, x, c]) ** 2
+                    fa = np.sqrt(e) <= limit[y, x]
                 fb = init[y, x, _A] > t
                 if fa and (not fb or kw > key[y, x]):
                     for c in range(5):
@@ -249,10 +287,13 @@ def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, out
                     for c in range(5):
                         out[d, y, x, c] = init[y, x, c]
                     kout[d, y, x] = key[y, x]
+                if fa and fb:
+                    out[d, y, x, _A] = one - (one - px[_A]) * (one - init[y, x, _A])
 
 
 @numba.njit(cache=True, nogil=True)
-def _grow(init, key, vx, vy, disp, thr, linear, labels, has_labels, steps):
+def _grow(init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit, has_ref,
+          steps):
     """``steps`` warp steps of the four images, all started from ``init``."""
     n_fields = vx.shape[0]
     h, w = key.shape
@@ -264,7 +305,8 @@ def _grow(init, key, vx, vy, disp, thr, linear, labels, has_labels, steps):
     nxt = np.empty_like(j)
     knxt = np.empty_like(kj)
     for _ in range(steps):
-        _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, nxt, knxt)
+        _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit,
+                has_ref, nxt, knxt)
         j, nxt = nxt, j
         kj, knxt = knxt, kj
     return j, kj
@@ -298,8 +340,16 @@ def _per_pixel(value, shape, name, lo, hi):
     return np.ascontiguousarray(np.broadcast_to(arr, shape), dtype=np.float32)
 
 
+def _image_like(image, shape, name):
+    image = np.asarray(image, np.float32)
+    if image.shape != shape + (3,):
+        raise ValueError(f"{name} must have shape {shape + (3,)}, got {image.shape}")
+    return np.ascontiguousarray(image)
+
+
 def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filter="linear",
-                    texture_scale=1.0, clip=None):
+                    texture_scale=1.0, clip=None, reference=None, canvas=None,
+                    tolerance=0.1):
     """Paint one layer's strokes at once by warping them along the field.
 
     Parameters
@@ -323,6 +373,19 @@ def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filte
         Spacing of each stroke's height texture (pp2), > 0.
     clip : (H, W) int ndarray, optional
         Region labels: a stroke paints only its seed's region.
+    reference : (H, W, 3) float32 ndarray, optional
+        The layer's reference image.  With it a stroke stops growing where
+        its colour is farther from the reference (Euclidean RGB distance)
+        than ``tolerance`` and than the ``canvas`` is, Hertzmann's
+        termination rule as the spline tracer applies it, so paint does not
+        travel across edges of the photo.  Without it paint grows the full
+        ``steps · warp_length`` everywhere (the thesis's renderer).
+    canvas : (H, W, 3) float32 ndarray, optional
+        The painting below this layer (with ``reference``): paint may go
+        where it is no farther from the reference than the canvas.  Leave it
+        out on the bottom layer, whose canvas is blank.
+    tolerance : float, optional
+        The distance from the reference that paint may always have (>= 0).
 
     Returns
     -------
@@ -331,10 +394,10 @@ def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filte
     Raises
     ------
     StyleError
-        Naming a bad ``warp_length``, ``steps``, ``threshold``, ``filter`` or
-        ``texture_scale``.
+        Naming a bad ``warp_length``, ``steps``, ``threshold``, ``filter``,
+        ``texture_scale`` or ``tolerance``.
     ValueError
-        For a tensor or clip map of the wrong shape.
+        For a tensor, clip map, reference or canvas of the wrong shape.
     """
     tensor = np.asarray(tensor, dtype=np.float32)
     if tensor.ndim != 3 or tensor.shape[2] != 2:
@@ -363,6 +426,20 @@ def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filte
             raise ValueError(f"clip must have shape {shape}, got {labels.shape}")
         labels = np.ascontiguousarray(labels, np.int32)
 
+    has_ref = reference is not None
+    if has_ref:
+        ref = _image_like(reference, shape, "reference")
+        if not (np.isfinite(tolerance) and tolerance >= 0):
+            raise StyleError(f"tolerance must be a number >= 0, got {tolerance!r}",
+                             field="tolerance")
+        limit = np.full(shape, tolerance, np.float32)
+        if canvas is not None:
+            below = np.sqrt(((_image_like(canvas, shape, "canvas") - ref) ** 2).sum(-1))
+            limit = np.maximum(limit, below).astype(np.float32)
+    else:
+        ref = np.zeros((1, 1, 3), np.float32)
+        limit = np.zeros((1, 1), np.float32)
+
     init = np.zeros((h, w, 5), np.float32)
     init[..., :3] = 1.0                      # (r, g, b, a) = (1, 1, 1, 0)
     key = np.zeros((h, w), np.float32)
@@ -386,7 +463,8 @@ def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filte
         fields = _warp_fields(directions)
         vx = np.ascontiguousarray(np.stack([v[..., 0] for v in fields]))
         vy = np.ascontiguousarray(np.stack([v[..., 1] for v in fields]))
-        j, kj = _grow(init, key, vx, vy, disp, thr, linear, lab, labels is not None, steps)
+        j, kj = _grow(init, key, vx, vy, disp, thr, linear, lab, labels is not None, ref, limit,
+                      has_ref, steps)
         images = [(j[d], kj[d]) for d in range(4)]
         (xp, kxp), (xm, kxm), (yp, kyp), (ym, kym) = images
         jx, kx = _composite_images(xp, kxp, xm, kxm, thr)

@@ -93,7 +93,8 @@ def _value(style_map, name):
     return float(v) if np.isscalar(v) else v
 
 
-def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, scale, labels):
+def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, scale, labels,
+                  reference):
     """Draw one layer's ordered strokes with the renderer each one's style names.
 
     Spline strokes are rasterised (:func:`painter.render.raster.render_strokes`):
@@ -134,7 +135,8 @@ def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, 
             steps=int(params["warp_steps"][implicit].max()),
             threshold=_value(style_map, "fg_threshold"),
             filter=FILTERS[int(np.argmax(filters))],
-            texture_scale=params["texture_scale"][implicit], clip=labels)
+            texture_scale=params["texture_scale"][implicit], clip=labels,
+            reference=reference, canvas=None if layer == 0 else canvas)
         renderer = _value(style_map, "renderer")
         mask = None if np.isscalar(renderer) else renderer >= 0.5
         layer_height = drawn.heights(brush_height=_value(style_map, "brush_height"),
@@ -273,7 +275,8 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
                 follow = tensor if gradient is None else gradient
             canvas, height = timed("render", f"{tag}: rendering", _render_layer, strokes,
                                    params, canvas, height, follow, style_map=style_map,
-                                   layer=i, scale=scale, labels=labels)
+                                   layer=i, scale=scale, labels=labels,
+                                   reference=reference)
         else:
             report(f"{tag}: rendering")
         layers.append(strokes)
