@@ -313,4 +313,4 @@ def test_implicit_paint_stays_near_the_feature_it_comes_from(preset):
     # steps x warp_length radii leaves its ends by 17-26 px (the first
     # version); strokes that stop where the photo changes stay within a radius.
     assert far[painted_dark].max() <= style.stroke_size / 2
-    assert painted_dark[dark].mean() > 0.7                      # and the bar is painted
+    assert painted_dark[dark].mean() > 0.6      # and the bar is painted (its rims blur)

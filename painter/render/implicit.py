@@ -81,6 +81,10 @@ __all__ = ["ImplicitLayer", "render_implicit", "FILTERS"]
 #: Texture filtering during the warp (Kagaya Fig. 5.8).
 FILTERS = ("linear", "nearest")
 
+# Share of fresh noise per warp step where a stroke's paint flows over its own
+# disc (van Wijk's IBFV blends about a tenth to a fifth).
+_NOISE_BLEND = np.float32(0.2)
+
 # Channels of the working image: paint, alpha (coverage), texture; the key is apart.
 _R, _G, _B, _A, _T = range(5)
 
@@ -209,7 +213,7 @@ def _composite(a, ka, b, kb, thr, out, kout):
 
 @numba.njit(cache=True, nogil=True, parallel=True)
 def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit,
-            has_ref, out, kout):
+            palette, has_ref, out, kout):
     """One warp step and its composite for each of the four fields:
     ``out[d] = compositeimages(warp(j[d], v[d]), init)``.
 
@@ -218,8 +222,12 @@ def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref
     background, and so is paint from another region than p's.  Bilinear
     sampling weights the taps by their alpha (premultiplied), so paint does
     not pale towards the white background at stroke edges.  With a reference
-    (``has_ref``), paint farther than ``limit`` from the reference at p is
-    treated as background there: the stroke ends (Hertzmann's termination).
+    (``has_ref``), paint whose stroke colour (``palette[key]``, the nearest
+    tap's stroke; the sampled colour where that tap is background) is
+    farther than ``limit`` from the reference at p is treated as background
+    there: the stroke ends (Hertzmann's termination).  Testing the stroke's
+    own colour rather than the filtered one keeps the decision the same
+    along a stroke, whatever the sub-pixel position of the sample.
     Where both candidates are paint the colour is selected and the coverage
     is their union.
     """
@@ -275,8 +283,9 @@ def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref
                 fa = px[_A] > t
                 if fa and has_ref:
                     e = zero
+                    k = int(kw)
                     for c in range(_A):
-                        e += (px[c] - ref[y, x, c]) ** 2
+                        e += ((palette[k, c] if k > 0 else px[c]) - ref[y, x, c]) ** 2
                     fa = np.sqrt(e) <= limit[y, x]
                 fb = init[y, x, _A] > t
                 if fa and (not fb or kw > key[y, x]):
@@ -289,11 +298,17 @@ def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref
                     kout[d, y, x] = key[y, x]
                 if fa and fb:
                     out[d, y, x, _A] = one - (one - px[_A]) * (one - init[y, x, _A])
+                    if kw == key[y, x]:
+                        # A stroke over its own disc: IBFV's blend of the
+                        # advected noise with the fresh one (eq 5.12) streaks
+                        # the texture along the field inside the disc too.
+                        out[d, y, x, _T] = (one - _NOISE_BLEND) * px[_T] \
+                            + _NOISE_BLEND * init[y, x, _T]
 
 
 @numba.njit(cache=True, nogil=True)
-def _grow(init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit, has_ref,
-          steps):
+def _grow(init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit, palette,
+          has_ref, steps):
     """``steps`` warp steps of the four images, all started from ``init``."""
     n_fields = vx.shape[0]
     h, w = key.shape
@@ -306,7 +321,7 @@ def _grow(init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit, 
     knxt = np.empty_like(kj)
     for _ in range(steps):
         _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref, limit,
-                has_ref, nxt, knxt)
+                palette, has_ref, nxt, knxt)
         j, nxt = nxt, j
         kj, knxt = knxt, kj
     return j, kj
@@ -463,8 +478,11 @@ def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filte
         fields = _warp_fields(directions)
         vx = np.ascontiguousarray(np.stack([v[..., 0] for v in fields]))
         vy = np.ascontiguousarray(np.stack([v[..., 1] for v in fields]))
+        palette = np.ones((n + 1, 3), np.float32)          # key 0 is the background
+        if n:
+            palette[1:] = color
         j, kj = _grow(init, key, vx, vy, disp, thr, linear, lab, labels is not None, ref, limit,
-                      has_ref, steps)
+                      palette, has_ref, steps)
         images = [(j[d], kj[d]) for d in range(4)]
         (xp, kxp), (xm, kxm), (yp, kyp), (ym, kym) = images
         jx, kx = _composite_images(xp, kxp, xm, kxm, thr)
