@@ -21,7 +21,8 @@ at once::
 (``J'(p) = J(p - l_disp · V(p))``, a backward map sampled and composited in
 one numba pass per step); with ``l_disp = 0``
 nothing moves and the strokes stay dots (pointillism), and a stroke grows by
-about ``steps · l_disp`` pixels each way.  ``compositeimages(c0, c1)`` is the
+about ``steps · l_disp`` pixels each way (less where, given a reference, it
+stops at an edge of the photo; see below).  ``compositeimages(c0, c1)`` is the
 thesis's colour selection, not the linear blend of eq 5.12, so that every
 stroke keeps its colour: a pixel is foreground when its alpha exceeds
 ``α_bgfg`` (eq 5.8); where one of the two is background the other is taken,

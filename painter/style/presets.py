@@ -123,8 +123,8 @@ PRESETS = {p.name: p for p in [
 # Fig. 6.1 paints the same styles with both renderers; these are the
 # implicit halves of those pairs (and of Hertzmann's Impressionist, which
 # warps along Kagaya's edge field as the implicit renderer does).  Strokes
-# grow by about warp_steps x warp_length radii each way, near the spline
-# strokes' lengths; falloff 0.3 lets the upper layers' faded rims leave the
+# grow by up to warp_steps x warp_length radii each way, near the spline
+# strokes' lengths, and stop earlier where the photo changes; falloff 0.3 lets the upper layers' faded rims leave the
 # paint below alone.
 def _implicit(base, name, label, **changes):
     return Preset(name, label, base.description.rstrip(".") + ", grown at once along "
