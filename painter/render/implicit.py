@@ -195,7 +195,8 @@ def _composite(a, ka, b, kb, thr, out, kout):
 
     Background (alpha <= threshold) gives way to foreground; two foreground
     pixels are decided by the key (the later stroke in drawing order wins);
-    two background pixels keep ``b``.
+    two background pixels keep ``b``.  Where both are foreground the
+    coverage is their union, the colour the selected one's.
     """
     h, w = ka.shape
     for y in prange(h):
