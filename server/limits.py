@@ -16,7 +16,9 @@ it memory.  So:
   (measured: 262 MiB for a 5000 x 5000 PNG upload: Pillow's image, the uint8
   array, the re-encoded PNG), so the decodes of one process stay under
   ``DECODE_CONCURRENCY x 275 MB`` (550 MB) whatever the number of clients.
-* **Drawn shapes** are bounded before any is drawn (:func:`check_shape_work`):
+* **Drawn shapes** (a segmentation's, and the brush strokes of a painting's
+  painted ``weights`` / ``density`` map) are bounded before any is drawn
+  (:func:`check_shape_work`):
   at most ``MAX_SHAPES`` shapes, ``MAX_SHAPE_POINTS`` points in all, and an
   estimated painted area (what OpenCV fills: a brush's capsules, a polygon's
   bounding box) of ``MAX_SHAPE_AREA`` times the image's pixels.
@@ -72,12 +74,13 @@ def _points(item):
     return points if np.isfinite(points).all() else None
 
 
-def shape_area(item, image_pixels):
-    """Estimated pixels OpenCV fills for one shape dict (0 for one it will refuse)."""
+def shape_area(item, image_pixels, *, brush=False):
+    """Estimated pixels OpenCV fills for one shape dict (0 for one it will refuse);
+    ``brush``: the item is a brush stroke whatever its type (a painted map's)."""
     points = _points(item)
     if points is None or len(points) == 0:
         return 0.0
-    if item.get("type") in ("brush", "eraser"):
+    if brush or item.get("type") in ("brush", "eraser"):
         radius = item.get("radius")
         if isinstance(radius, bool) or not isinstance(radius, (int, float)) or \
                 not math.isfinite(radius) or radius <= 0:
@@ -89,23 +92,24 @@ def shape_area(item, image_pixels):
     return float(min(span[0] * span[1], image_pixels))
 
 
-def check_shape_work(shapes, shape):
-    """422 naming ``shapes`` when drawing them on an image of ``shape`` would be more
-    work than the limits allow (see the module docstring)."""
+def check_shape_work(shapes, shape, *, field="shapes", brushes=False):
+    """422 naming ``field`` when drawing ``shapes`` on an image of ``shape`` would be
+    more work than the limits allow (see the module docstring); ``brushes``: every
+    shape is a brush stroke (the strokes of a painted weight or density map)."""
     cfg = current_app.config
     if len(shapes) > cfg["MAX_SHAPES"]:
-        raise ApiError(422, "invalid_value", f"shapes: {len(shapes):,} shapes, more than the "
-                       f"limit of {cfg['MAX_SHAPES']:,}.", field="shapes")
+        raise ApiError(422, "invalid_value", f"{field}: {len(shapes):,} shapes, more than the "
+                       f"limit of {cfg['MAX_SHAPES']:,}.", field=field)
     points = sum(len(item.get("points") or ()) if isinstance(item.get("points"), list) else 0
                  for item in shapes)
     if points > cfg["MAX_SHAPE_POINTS"]:
-        raise ApiError(422, "invalid_value", f"shapes: {points:,} points in all, more than the "
-                       f"limit of {cfg['MAX_SHAPE_POINTS']:,}.", field="shapes")
+        raise ApiError(422, "invalid_value", f"{field}: {points:,} points in all, more than the "
+                       f"limit of {cfg['MAX_SHAPE_POINTS']:,}.", field=field)
     pixels = shape[0] * shape[1]
-    area = sum(shape_area(item, pixels) for item in shapes)
+    area = sum(shape_area(item, pixels, brush=brushes) for item in shapes)
     limit = cfg["MAX_SHAPE_AREA"] * pixels
     if area > limit:
-        raise ApiError(422, "invalid_value", f"shapes: they would paint about {area:,.0f} "
+        raise ApiError(422, "invalid_value", f"{field}: they would paint about {area:,.0f} "
                        f"pixels, more than the limit of {limit:,.0f} ({cfg['MAX_SHAPE_AREA']} "
                        "times the image's pixels); use fewer or thinner brush strokes.",
-                       field="shapes")
+                       field=field)

@@ -1,5 +1,6 @@
-"""Regions: label maps drawn or uploaded (:mod:`.maps`) and automatic
-segmentation (:mod:`.segmentation`)."""
+"""Regions: label maps drawn or uploaded (:mod:`.maps`), automatic
+segmentation (:mod:`.segmentation`) and per-pixel maps painted by hand
+(:mod:`.painted`: a detail weight image, a stipple density)."""
 
 from .maps import (
     MAX_REGIONS,
@@ -10,6 +11,7 @@ from .maps import (
     region_palette,
     resize_labels,
 )
+from .painted import PaintedMapError, check_painted_strokes, paint_weight_map
 from .segmentation import (
     METHODS,
     felzenszwalb,
@@ -21,4 +23,4 @@ from .segmentation import (
     slic_parameters,
 )
 
-__all__ = ['Region', 'RegionMap', 'RegionError', 'region_palette', 'resize_labels', 'MAX_REGIONS', 'SHAPE_TYPES', 'segment', 'mean_shift', 'slic', 'felzenszwalb', 'METHODS', 'mean_shift_parameters', 'slic_parameters', 'felzenszwalb_parameters']
+__all__ = ['paint_weight_map', 'check_painted_strokes', 'PaintedMapError', 'Region', 'RegionMap', 'RegionError', 'region_palette', 'resize_labels', 'MAX_REGIONS', 'SHAPE_TYPES', 'segment', 'mean_shift', 'slic', 'felzenszwalb', 'METHODS', 'mean_shift_parameters', 'slic_parameters', 'felzenszwalb_parameters']

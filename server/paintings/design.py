@@ -1,5 +1,5 @@
 """The design inputs of a painting request: region styles over a segmentation of the
-image, design elements and zero-field regions.
+image, design elements, zero-field regions and painted maps (:mod:`.painted`).
 
 Checked in two passes: the shape of the JSON (400, :func:`check_design_shape`,
 with the rest of the request), then the values against the image and its
@@ -20,6 +20,7 @@ from ..regions.validation import (
     region_styles,
 )
 from ..validation import check_fields, type_name
+from .painted import MAP_FIELDS, painted_maps
 
 __all__ = ["check_design_shape", "design_parameters", "painting_design", "public_design"]
 
@@ -106,13 +107,15 @@ def painting_design(params, image):
         What :func:`server.paintings.service.create_job` stores as ``Job.design``: the
         checked inputs (full styles, canonical elements) plus
         ``labels_blob_id``, the label PNG the job paints with (so later
-        edits of the segmentation do not change a queued painting).
+        edits of the segmentation do not change a queued painting), and the
+        checked painted maps (``weights``, ``density``) by name.
     """
     from painter.style import Style
 
     design = params.get("design")
+    maps = painted_maps(params.get("maps") or {}, image)
     if design is None:
-        return None
+        return maps or None
     region_map = seg = None
     if design["regions"] is not None:
         seg = owned_segmentation(image, design["regions"]["segmentation_id"],
@@ -123,13 +126,15 @@ def painting_design(params, image):
     out = design_parameters(design, shape=(image.height, image.width), region_map=region_map,
                             preset=params["preset"], base_style=base_style)
     if not (out["regions"] or out["elements"] or out["zero_field_regions"]):
-        return None
+        return maps or None
     out["labels_blob_id"] = None if seg is None else seg.blob_id
-    return out
+    return {**out, **maps}
 
 
 def public_design(design):
-    """The design inputs as shown in a painting's ``parameters``."""
+    """The design inputs as shown in a painting's ``parameters`` (painted maps null
+    when not given)."""
     design = design or {}
     return {"regions": design.get("regions"), "elements": design.get("elements", []),
-            "zero_field_regions": design.get("zero_field_regions", [])}
+            "zero_field_regions": design.get("zero_field_regions", []),
+            **{name: design.get(name) for name in MAP_FIELDS}}

@@ -81,6 +81,7 @@ def schemas():
                           "properties": {k: {"type": "string"}
                                          for k in ("self", "image", "png", "svg", "strokes")}},
             }},
+        **_painted_map_schemas(),
         "PaintingList": {"type": "object", "required": ["paintings"],
                          "properties": {"paintings": {"type": "array",
                                                       "items": ref("Painting")}}},
@@ -126,6 +127,16 @@ def _request(spec):
                                     "letter order, optional @<hue cut deg>."},
         "lighting": {"type": "boolean", "default": True},
         **_design_request_properties(),
+        "weights": {**ref("PaintedMap"),
+                    "description": "w_app painted by hand: how much detail each pixel asks "
+                                   "for (0 paints loosely, 1 as close to the photo as the "
+                                   "energy allows); it replaces the painter's own, edge-based "
+                                   "map. Brush strokes in image pixels (422 beyond the limits "
+                                   "of drawn shapes)."},
+        "density": {**ref("PaintedMap"),
+                    "description": "The dot density painted by hand (1 crowded, 0 bare), in "
+                                   "place of the photo's darkness. Brush strokes in image "
+                                   "pixels (422 beyond the limits of drawn shapes)."},
     }
     props.update({field: options[field] for field in OPTION_FIELDS if takes(spec, field)})
     request = {"type": "object", "additionalProperties": False,
@@ -217,6 +228,34 @@ def _design_request_properties():
     }
 
 
+def _painted_map_schemas():
+    """A painted ``weights`` / ``density`` map (server.paintings.painted)."""
+    unit = {"type": "number", "minimum": 0, "maximum": 1}
+    stroke = {"type": "object", "additionalProperties": False,
+              "required": ["points", "radius", "value"],
+              "description": "A soft round brush stroke: full 'value' within radius - f/2 "
+                             "of its centre line, blended out to radius + f/2 "
+                             "(f = max(1, radius / 2) pixels), later strokes on top.",
+              "properties": {
+                  "points": {"type": "array", "minItems": 1,
+                             "items": {"type": "array", "minItems": 2, "maxItems": 2,
+                                       "items": {"type": "number"}},
+                             "description": "[x, y] image pixels, inside the image "
+                                            "(x in [-0.5, width - 0.5]; else 422)."},
+                  "radius": {"type": "number", "exclusiveMinimum": 0,
+                             "description": "Image pixels, at most the image's longer side."},
+                  "value": unit}}
+    return {
+        "PaintedStroke": stroke,
+        "PaintedMap": {
+            "type": "object", "additionalProperties": False, "required": ["strokes"],
+            "description": "An (H, W) map in [0, 1] painted with a brush over the photo, "
+                           "rasterised at the painting's size: 'base' where no stroke is.",
+            "properties": {"base": {**unit, "default": 1.0},
+                           "strokes": {"type": "array", "items": ref("PaintedStroke")}}},
+    }
+
+
 def _design_parameter_properties():
     """The design inputs as a painting's ``parameters`` show them."""
     stored_styles = {"type": "object",
@@ -231,4 +270,7 @@ def _design_parameter_properties():
                                               "styles": stored_styles}}]},
         "elements": {"type": "array", "items": ref("DesignElementStored")},
         "zero_field_regions": {"type": "array", "items": {"type": "integer"}},
+        **{name: {"oneOf": [{"type": "null"}, ref("PaintedMap")],
+                  "description": "The painted map (null when none was given)."}
+           for name in ("weights", "density")},
     }

@@ -17,19 +17,22 @@ from ..validation import (
     type_name,
 )
 from .design import check_design_shape
+from .painted import check_maps_shape
 from .stored import LAYERED
 
 __all__ = ["check_fit", "painting_parameters", "painter_params", "takes", "check_stroke_budget",
            "ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
 
 PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
-                   "ordering", "lighting", "regions", "elements", "zero_field_regions")
+                   "ordering", "lighting", "regions", "elements", "zero_field_regions",
+                   "weights", "density")
 
 #: Request fields that are painter options, and the registry options each needs
 #: (:data:`painter.painters.registry.OPTIONS`).
 OPTION_FIELDS = {"ordering": ("ordering",), "lighting": ("lighting",),
                  "regions": ("regions", "style_map"), "elements": ("field",),
-                 "zero_field_regions": ("field",)}
+                 "zero_field_regions": ("field",), "weights": ("weights",),
+                 "density": ("density",)}
 #: The design inputs only the layered painter takes: region styles are its
 #: styles (:func:`painter.studio.paint_designed` paints them).  The designed
 #: field (elements, zero-field regions) goes to every painter taking ``field``.
@@ -121,7 +124,8 @@ def painting_parameters(body):
         ``image_id``, ``painter`` (name), ``preset`` (name or None),
         ``params`` (the painter's full parameters as a dict), ``seed`` (int or
         None), ``max_size``, ``ordering`` (canonical text), ``lighting`` and
-        ``design`` (the design inputs' shape, or None).
+        ``design`` (the design inputs' shape, or None) and ``maps`` (the painted
+        ``weights`` / ``density`` maps given, :mod:`.painted`).
     """
     check_fields(body, PAINTING_FIELDS)
     if "image_id" not in body:
@@ -147,7 +151,7 @@ def painting_parameters(body):
     design = check_design_shape(body)
     return {"image_id": image_id, "painter": spec.name, "preset": preset, "params": params,
             "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting,
-            "design": design}
+            "design": design, "maps": check_maps_shape(body)}
 
 
 def _ordering(ordering):

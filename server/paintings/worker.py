@@ -34,6 +34,7 @@ from ..db import get_db, new_id
 from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
 from ..regions.service import stored_region_map
+from .painted import MAP_FIELDS
 from .results import encode_painting, store_results
 from .scheduling import fair_choice
 from .stored import LAYERED, stored_painting
@@ -195,10 +196,12 @@ def _paint(job, reporter):
     The layered painter paints through :func:`painter.studio.paint_designed`
     (region styles, designed field); every other painter through the
     registry, on the photo reduced to ``max_size``, with the designed field
-    (:func:`painter.studio.designed_field`) when it takes one.
+    (:func:`painter.studio.designed_field`) when it takes one and the painted
+    maps it takes (``weights``, ``density``) rasterised at that size.
     """
     from painter.imageio import resize_to_max
     from painter.painters.registry import get_painter, paint_with
+    from painter.regions import paint_weight_map
     from painter.studio import designed_field, paint_designed
     from painter.style import Style
 
@@ -222,6 +225,12 @@ def _paint(job, reporter):
                                zero_field_regions=job.design.get("zero_field_regions") or [])
         if field is not None:
             options["field"] = field
+    for name in MAP_FIELDS:
+        painted = (job.design or {}).get(name)
+        if name in spec.options and painted:
+            options[name] = paint_weight_map(pixels.shape[:2], painted["strokes"],
+                                             base=painted["base"],
+                                             source_shape=(image.height, image.width))
     return paint_with(spec, pixels, stored.params, seed=job.seed, progress=reporter,
                       **{k: v for k, v in options.items() if k in spec.options})
 
