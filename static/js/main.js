@@ -4,7 +4,8 @@
  *
  * The style panel comes from the painter registry (painters.js): the painter picker, its presets
  * (presets.js) and its parameters' controls (params.js). The painter's `options` decide which other panels
- * apply (stroke order, lighting, regions, field) and which fields a painting request carries.
+ * apply (stroke order, lighting, regions, field, the Detail / Density brush) and which fields a painting
+ * request carries.
  */
 
 import { ApiError, createApi } from './api.js';
@@ -23,6 +24,7 @@ import { createPresetGallery } from './presets.js';
 import { createCompare, createResultView } from './result.js';
 import { createField } from './field.js';
 import { createOverlay } from './overlay.js';
+import { createPainted, MAPS, paintedOption } from './painted.js';
 import { createRegions } from './regions.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
@@ -47,7 +49,7 @@ const ui = byIds([
 ]);
 
 const studio = byIds(['stage-overlay', 'regions', 'field', 'regions-card', 'field-card', 'regions-unused',
-  'field-unused']);
+  'field-unused', 'painted', 'painted-card', 'painted-unused', 'painted-heading']);
 
 const state = {
   image: null, // {id, width, height, content_url, name}
@@ -78,7 +80,21 @@ let regions = null; // the Regions panel, made once the parameters are known
 let loadingStyle = false; // true while the controls are being filled, not edited
 const field = createField(studio.field, {
   api, overlay, stage: ui.stage, notice,
-  onArm: (kind) => { if (kind) regions?.setTool('select'); },
+  onArm: (kind) => {
+    if (!kind) return;
+    regions?.setTool('select');
+    painted.disarm();
+  },
+});
+// The Detail / Density brush (painted.js): the map of the chosen painter's `weights` or `density` option.
+const painted = createPainted(studio.painted, {
+  overlay, stage: ui.stage, title: studio.paintedHeading,
+  onArm: (on) => {
+    if (!on) return;
+    regions?.setTool('select');
+    field.setEditable(false);
+  },
+  onChange: () => updatePaintButton(),
 });
 const compare = createCompare({ container: ui.compare, slider: ui.compareSlider }, viewer);
 const result = createResultView({
@@ -149,6 +165,7 @@ function showPhoto(image, img) {
   viewer.setPhoto(img);
   regions?.setImage(image);
   field.setImage(image);
+  painted.setImage(image);
   clearResult();
   ui.dropHint.hidden = true;
   ui.photoInfo.textContent = `${image.name} · ${image.width} × ${image.height} px`;
@@ -256,6 +273,12 @@ function applyPainterOptions(painter) {
   showPanelUse({ card: studio.fieldCard, body: studio.field, note: studio.fieldUnused }, usesField,
     `${painter.label} does not use the field designer: its strokes do not follow a designed field. `
     + 'Elements placed here are kept for the painters that use them.');
+  const map = paintedOption(painter);
+  painted.setOption(map);
+  showPanelUse({ card: studio.paintedCard, body: studio.painted, note: studio.paintedUnused }, Boolean(map),
+    `${painter.label} does not use a painted detail or density map: it decides by itself how much detail `
+    + 'each part of the photo gets. Maps painted here are kept for the painters that use them.');
+  if (!map) studio.paintedHeading.textContent = `${MAPS.weights.title} / ${MAPS.density.title}`;
 }
 
 /**
@@ -302,7 +325,10 @@ function createRegionsPanel(parameters) {
       field.setRegions(regions.current());
       updatePaintButton();
     },
-    onToolChange: (tool) => field.setEditable(tool === 'select'),
+    onToolChange: (tool) => {
+      field.setEditable(tool === 'select');
+      if (tool !== 'select') painted.disarm();
+    },
     baseStyle: () => {
       const style = regions?.hasSelection() || !params ? state.globalStyle : params.overrides();
       return Object.keys(style).length ? { preset: state.presetName, style } : { preset: state.presetName };
@@ -369,7 +395,7 @@ function paintingRequest(values) {
     // Region ids need the segmentation; an empty entry gives region 0, and so every region, the picture's style.
     request.regions = { segmentation_id: regions.current().segmentationId, styles: { 0: {} } };
   }
-  return Object.assign(request, design);
+  return Object.assign(request, design, painted.requestPart()); // {} unless the painter takes a painted map
 }
 
 async function paint(event) {
@@ -434,7 +460,7 @@ function pointAtField(field, message) {
   if (regionStyle && regions?.selectRegion(Number(regionStyle[1]))) params?.flag(regionStyle[2], message);
   else if (own) params?.flag(own[1], message);
   else if (field === 'painter' || field === 'preset') ui.painterSelect.focus();
-  else options.flag(field);
+  else if (!painted.flag(field)) options.flag(field);
 }
 
 async function cancelPainting() {
@@ -488,6 +514,7 @@ function reuseSettings() {
   const known = parameters.preset == null || presetNamed(parameters.preset);
   params?.setValues(values);
   options.setValues(parameters);
+  if (state.image?.id === parameters.image_id) painted.setValues(parameters);
   notice.info(known
     ? 'The controls now hold the settings of this painting.'
     : `The controls now hold the values of this painting; its preset “${parameters.preset}” is not offered here.`);
