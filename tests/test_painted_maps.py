@@ -53,6 +53,19 @@ def test_strokes_in_photo_pixels_land_in_place_at_the_working_size():
     assert (small < 0.5).mean() == pytest.approx((big < 0.5).mean(), rel=0.1)
 
 
+def test_strokes_over_a_base_map():
+    base = np.linspace(0, 1, 31, dtype=np.float32)[None, :].repeat(21, axis=0)
+    keep = base.copy()
+    m = paint_weight_map((21, 31), [_stroke([[15, 10]], 3, 0.5)], base=base)
+    assert np.array_equal(base, keep)                              # not modified
+    assert m[10, 15] == 0.5 and np.allclose(m[:, :8], base[:, :8])
+    with pytest.raises(PaintedMapError, match="shape") as info:
+        paint_weight_map((21, 31), [], base=base[:, :-1])
+    assert info.value.field == "base"
+    with pytest.raises(PaintedMapError, match=r"\[0, 1\]"):
+        paint_weight_map((21, 31), [], base=base + 1)
+
+
 @pytest.mark.parametrize("strokes, base, field", [
     ([_stroke([[1, 1]], 3, 1.5)], 1.0, "strokes[0].value"),
     ([_stroke([[1, 1]], 3, -0.1)], 1.0, "strokes[0].value"),

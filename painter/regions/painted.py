@@ -140,8 +140,10 @@ def paint_weight_map(shape, strokes, *, base=1.0, source_shape=None):
     strokes : sequence of dict
         See the module docstring and :func:`check_painted_strokes`; in the
         pixels of an image of ``source_shape``.
-    base : float, optional, keyword-only
-        Value of the pixels no stroke covers.
+    base : float or (H, W) array_like of float, optional, keyword-only
+        Value of the pixels no stroke covers, in [0, 1]: one number, or a map
+        at ``shape`` (e.g. an uploaded grey image, resized) that the strokes
+        are painted over.  Not modified.
     source_shape : (int, int), optional, keyword-only
         ``(H, W)`` of the image the strokes were painted on (default
         ``shape``).  Points map pixel centres as the resize does
@@ -161,10 +163,14 @@ def paint_weight_map(shape, strokes, *, base=1.0, source_shape=None):
     """
     height, width = check_shape(shape)
     src_h, src_w = check_shape(source_shape if source_shape is not None else shape)
-    checked = check_painted_strokes(strokes, (src_h, src_w), base=base)
+    if np.ndim(base) == 0:
+        checked = check_painted_strokes(strokes, (src_h, src_w), base=base)
+        out = np.full((height, width), float(base), dtype=np.float64)
+    else:
+        checked = check_painted_strokes(strokes, (src_h, src_w))
+        out = _base_map(base, (height, width))
     fx, fy = width / src_w, height / src_h
     scale = math.sqrt(fx * fy)
-    out = np.full((height, width), float(base), dtype=np.float64)
     cover = np.zeros((height, width), dtype=np.float64)
     for points, radius, value in checked:
         pts = np.empty_like(points)
@@ -173,6 +179,21 @@ def paint_weight_map(shape, strokes, *, base=1.0, source_shape=None):
         r = radius * scale
         _paint_stroke(out, cover, pts, r, max(1.0, 0.5 * r), value)
     return np.clip(out, 0.0, 1.0).astype(np.float32)
+
+
+def _base_map(base, shape):
+    """A base map as float64 (a copy), or a PaintedMapError naming ``base``."""
+    try:
+        arr = np.array(base, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise PaintedMapError("base must be a number or an array of numbers in [0, 1]",
+                              field="base") from None
+    if arr.shape != shape:
+        raise PaintedMapError(f"base must be a number or a map of shape {shape}, got shape "
+                              f"{arr.shape}", field="base")
+    if not np.isfinite(arr).all() or arr.min() < 0 or arr.max() > 1:
+        raise PaintedMapError("base must lie in [0, 1] everywhere", field="base")
+    return arr
 
 
 @numba.njit(cache=True, nogil=True)

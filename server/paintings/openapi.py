@@ -248,11 +248,18 @@ def _painted_map_schemas():
     return {
         "PaintedStroke": stroke,
         "PaintedMap": {
-            "type": "object", "additionalProperties": False, "required": ["strokes"],
+            "type": "object", "additionalProperties": False,
+            "anyOf": [{"required": ["strokes"]}, {"required": ["image_id"]}],
+            "not": {"required": ["base", "image_id"]},
             "description": "An (H, W) map in [0, 1] painted with a brush over the photo, "
-                           "rasterised at the painting's size: 'base' where no stroke is.",
+                           "rasterised at the painting's size: where no stroke is, 'base' "
+                           "or the luminance of the image 'image_id' (1 white).",
             "properties": {"base": {**unit, "default": 1.0},
-                           "strokes": {"type": "array", "items": ref("PaintedStroke")}}},
+                           "image_id": {**ID, "description": "One of the owner's images, of "
+                                                             "the photo's aspect (else 422; "
+                                                             "unknown: 404), as the base map."},
+                           "strokes": {"type": "array", "items": ref("PaintedStroke"),
+                                       "default": []}}},
     }
 
 

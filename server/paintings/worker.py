@@ -34,7 +34,7 @@ from ..db import get_db, new_id
 from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
 from ..regions.service import stored_region_map
-from .painted import MAP_FIELDS
+from .painted import MAP_FIELDS, base_map
 from .results import encode_painting, store_results
 from .scheduling import fair_choice
 from .stored import LAYERED, stored_painting
@@ -229,7 +229,7 @@ def _paint(job, reporter):
         painted = (job.design or {}).get(name)
         if name in spec.options and painted:
             options[name] = paint_weight_map(pixels.shape[:2], painted["strokes"],
-                                             base=painted["base"],
+                                             base=base_map(db, painted, pixels.shape[:2]),
                                              source_shape=(image.height, image.width))
     return paint_with(spec, pixels, stored.params, seed=job.seed, progress=reporter,
                       **{k: v for k, v in options.items() if k in spec.options})

@@ -8,7 +8,14 @@ Density panel. The layered painter takes neither and the panel says so. Fixtures
 
 from __future__ import annotations
 
-from test_regions_field import PHOTO, SERVER_TIMEOUT_MS, _expect, _open_photo, _paint_and_wait, _screen
+from test_regions_field import (
+    PHOTO,
+    SERVER_TIMEOUT_MS,
+    _expect,
+    _open_photo,
+    _paint_and_wait,
+    _screen,
+)
 
 
 def _overlay_alpha(page, x, y):

@@ -74,6 +74,44 @@ def test_stippling_paints_with_the_painted_density(client, image):
     assert "painterly.shapes" in str(dots.get("format"))
 
 
+def test_a_weight_map_over_an_uploaded_grey_image(client, image, photo_png_at):
+    """``image_id`` in place of ``base``: the grey image's luminance (here a larger
+    upload of the same aspect) is the map the strokes are painted over."""
+    from painter.fields.gradients import luminance
+    from painter.imageio import resize_area, resize_to_max
+    from painter.painters.registry import paint_with
+    from painter.regions import paint_weight_map
+
+    grey = upload_ok(client, photo_png_at((122, 180), "camera"))
+    weights = {"image_id": grey["id"], "strokes": WEIGHTS["strokes"][:1]}
+    job = start_painting(client, image["id"], painter="relaxation", weights=weights,
+                         params={"iterations": 40}, seed=6, max_size=45)
+    done = wait_for(client, job["id"])
+    assert done["status"] == "done", done
+    assert done["parameters"]["weights"]["image_id"] == grey["id"]
+    assert "base" not in done["parameters"]["weights"]
+    photo = resize_to_max(_load(client, image["content_url"]), 45)
+    h, w = photo.shape[:2]
+    base = np.clip(resize_area(luminance(_load(client, grey["content_url"])), (w, h)), 0, 1)
+    weight_map = paint_weight_map((h, w), weights["strokes"], base=base, source_shape=SHAPE)
+    assert weight_map.min() == 0.0 and 0.2 < weight_map.mean() < 0.9
+    expected = paint_with("relaxation", photo, done["parameters"]["params"], seed=6,
+                          weights=weight_map)
+    from painter.imageio import load_image
+
+    assert np.array_equal(_load(client, done["links"]["png"]), load_image(expected.to_png()))
+    # Only the photo's aspect; only the owner's images; the base once.
+    wide = upload_ok(client, photo_png_at((61, 120)))
+    for body, status, field in [
+            ({"image_id": wide["id"]}, 422, "weights.image_id"),
+            ({"image_id": "0" * 32}, 404, "weights.image_id"),
+            ({"image_id": grey["id"], "base": 0.5}, 400, "weights.image_id"),
+            ({"image_id": 7}, 400, "weights.image_id")]:
+        response = client.post("/api/v1/paintings", json={
+            "image_id": image["id"], "painter": "relaxation", "weights": body})
+        assert_json_error(response, status, field=field)
+
+
 def _stroke(**overrides):
     return {"points": [[3, 4]], "radius": 5, "value": 0.5, **overrides}
 
