@@ -34,8 +34,9 @@ test: $(STAMP) browser
 # Every bench/*.py script, in name order; `make bench BENCH_ARGS=--quick` is a
 # fast smoke run of them all at small sizes.
 BENCH_ARGS ?=
+# One OpenBLAS thread, as the `painterly` command sets (server/commands.py).
 bench: $(STAMP)
-	@set -e; for script in bench/*.py; do \
+	@set -e; export OPENBLAS_NUM_THREADS=$${OPENBLAS_NUM_THREADS:-1}; for script in bench/*.py; do \
 	  echo "== $$script $(BENCH_ARGS)"; $(PY) $$script $(BENCH_ARGS); \
 	done
 

@@ -5,7 +5,17 @@ and ``worker`` start the web studio and Celery workers (:mod:`server.cli`).
 This dispatcher lives in ``server`` because ``painter`` never imports it.
 """
 
+import os
 import sys
+
+# The engine's parallelism is numba's: its kernels use every core. The linear
+# algebra it calls is small (a 243 x 243 eigenproblem in the salience measure,
+# Gaussian-process fits of the interactive search), and OpenBLAS's own threads
+# contending with numba's made those 5-100 times slower on a busy machine
+# (0.86 s instead of 6 ms for one eigh). Set before numpy is first imported; a
+# value the user exported wins.
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 
 __all__ = ["main"]
 

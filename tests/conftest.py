@@ -1,3 +1,10 @@
+import os
+
+# As `painterly` does (server/commands.py): numba's kernels are the engine's
+# parallelism; OpenBLAS threads on top of them slow small linear algebra down.
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
 import numpy as np
 import pytest
 from painter_synth import ODD_SHAPES, SHAPES, shape_id
