@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ...parameters import ParameterSet, param
+from ..registry import PainterPreset
 
 __all__ = ["LitwinowiczParams", "Preset", "PRESETS", "DIRECTION_SOURCES"]
 
@@ -100,15 +101,8 @@ class LitwinowiczParams(ParameterSet):
                                  "(0 = none).", ga=(0.0, 1.5))
 
 
-@dataclass(frozen=True)
-class Preset:
-    """A named parameter set of the Litwinowicz painter."""
-
-    name: str
-    label: str
-    description: str
-    source: str
-    params: LitwinowiczParams
+#: A named parameter set of this painter (the registry's own type).
+Preset = PainterPreset
 
 
 _PAPER = "Litwinowicz 1997; Hertzmann's survey (seed 001)"

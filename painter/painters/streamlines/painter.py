@@ -27,8 +27,7 @@ from ...errors import StyleError
 from ...fields.gradients import luminance
 from ...fields.tensor import EdgeField, edge_field
 from ...imageio import check_image
-from ...render.lighting import apply_lighting
-from ...render.raster import render_strokes
+from ...render.lit import render_lit
 from ...rng import check_random_state, check_seed
 from ...strokes.strokeset import StrokeSet
 from ..result import CANVAS_COLOR, Painting, Progress
@@ -237,21 +236,13 @@ def paint_streamlines(image, params=None, *, seed, field=None, lighting=True, pr
     strokes = line_strokes(image, points, offsets, params, rng=rng)
     timings["strokes"] = time.perf_counter() - t0
     report("rendering")
-    t0 = time.perf_counter()
-    canvas = np.empty((h, w, 3), np.float32)
-    canvas[:] = CANVAS_COLOR
-    unlit, height = render_strokes(strokes, canvas=canvas, height=np.zeros((h, w), np.float32),
-                                   bristle=params.bristle, texture_scale=params.texture_scale,
-                                   brush_height=params.brush_height,
-                                   stroke_height=params.stroke_height)
-    timings["render"] = time.perf_counter() - t0
+    canvas, unlit, height, render_timings = render_lit(
+        strokes, (h, w), background=CANVAS_COLOR, bristle=params.bristle,
+        texture_scale=params.texture_scale, brush_height=params.brush_height,
+        stroke_height=params.stroke_height, light_azimuth=params.light_azimuth,
+        lighting=lighting)
+    timings.update(render_timings)
     report("lighting")
-    t0 = time.perf_counter()
-    if lighting and (params.brush_height > 0 or params.stroke_height > 0):
-        canvas = apply_lighting(unlit, height, azimuth=params.light_azimuth)
-    else:
-        canvas = unlit.copy()
-    timings["lighting"] = time.perf_counter() - t0
     report("done")
     timings["total"] = time.perf_counter() - start
     return Painting(canvas=canvas, unlit=unlit, height=height, strokes=strokes,

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ...parameters import ParameterSet, param
+from ..registry import PainterPreset
 from .placement import INTEGRATORS
 
 __all__ = ["StreamlineParams", "Preset", "PRESETS", "COLOR_SOURCES"]
@@ -100,15 +101,8 @@ class StreamlineParams(ParameterSet):
         return min(self.step, 0.5 * self.test_distance)
 
 
-@dataclass(frozen=True)
-class Preset:
-    """A named parameter set of the streamline painter."""
-
-    name: str
-    label: str
-    description: str
-    source: str
-    params: StreamlineParams
+#: A named parameter set of this painter (the registry's own type).
+Preset = PainterPreset
 
 
 _SOURCE = "Jobard and Lefer 1997, in Hertzmann's survey (seed 001)"
