@@ -17,12 +17,14 @@ from .painters import views as painters
 from .paintings import views as paintings
 from .presets import views as presets
 from .regions import views as regions
+from .salience import views as salience
 from .tokens import views as tokens
 
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
-for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions):
+for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions,
+                 salience):
     bp.register_blueprint(_feature.bp)
 
 

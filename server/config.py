@@ -88,6 +88,15 @@ DEFAULTS = {
     "EVOLVE_PREVIEW_SIZE": 384,
     "EVOLVE_POPULATION": 1000,
     "EVOLVE_CACHE_SIZE": 8,
+    # Salience (server.salience): longest side the overlays and the training are
+    # computed at; models per owner; analyses kept per process; whether a GA
+    # generation's evaluations are published as a Celery group (else the job's own
+    # worker evaluates them all); seconds between the driver's looks at them.
+    "SALIENCE_MAX_SIZE": 512,
+    "SALIENCE_MAX_MODELS": 20,
+    "SALIENCE_CACHE_SIZE": 4,
+    "SALIENCE_PUBLISH": True,
+    "SALIENCE_POLL": 0.05,
 }
 
 #: The Content-Security-Policy of every answer but downloads: the studio's own

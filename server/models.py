@@ -20,6 +20,10 @@ nothing but a database URL and a broker URL in common:
 ``results``
     The blobs a finished job produced, one per ``(job_id, kind)``; the
     primary key makes writing a result idempotent.
+``salience_models``, ``salience_jobs``, ``salience_evals``
+    Trained salience classifiers, the salience part of a ``salience``
+    painting (model, GA settings, stored generation) and a generation's
+    evaluations in flight (:mod:`server.salience`).
 """
 
 from __future__ import annotations
@@ -44,7 +48,7 @@ from sqlalchemy.orm import DeclarativeBase, Mapped, deferred, mapped_column
 from sqlalchemy.types import TypeDecorator
 
 __all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result", "Segmentation",
-           "Evolution", "EvolutionCandidate",
+           "Evolution", "EvolutionCandidate", "SalienceModelRow", "SalienceJob", "SalienceEval",
            "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "CANDIDATE_STATUSES", "utcnow"]
 
 JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
@@ -298,3 +302,86 @@ class EvolutionCandidate(Base):
     # When its render was last published (the watchdog publishes it again after
     # JOB_REPUBLISH_AFTER seconds still queued); null in older rows: created_at.
     queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+
+
+# ------------------------------------------------------------- salience
+class SalienceModelRow(Base):
+    """A salience classifier an owner trained (:mod:`server.salience`): the bytes of
+    :meth:`painter.salience.SalienceModel.to_bytes`, its class names and what it
+    was trained on.  ``name`` is unique per owner; a painting names it."""
+
+    __tablename__ = "salience_models"
+    __table_args__ = (Index("ix_salience_models_owner_name", "owner_id", "name", unique=True),)
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    name: Mapped[str] = mapped_column(String(64), nullable=False)
+    classes: Mapped[list] = mapped_column(JSON, nullable=False)
+    # [{"image_id", "counts": {label value: pixels}}] of the training masks.
+    examples: Mapped[list] = mapped_column(JSON, nullable=False)
+    data: Mapped[bytes] = deferred(mapped_column(LargeBinary, nullable=False))
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class SalienceJob(Base):
+    """The salience part of a painting job of the ``salience`` painter.
+
+    ``model_id`` is the owner's model it paints with (null: the built-in
+    ``model_name``).  ``generations`` null is one pass; otherwise the job is
+    a genetic search: ``state`` is the last stored generation's
+    :meth:`painter.painters.salience.GAState.to_bytes` (a restarted attempt
+    resumes from it), ``history`` its best/mean/worst per generation and
+    ``best_png`` the best painting so far.
+    """
+
+    __tablename__ = "salience_jobs"
+
+    job_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                        ForeignKey("jobs.id", ondelete="CASCADE"),
+                                        primary_key=True)
+    model_id: Mapped[str | None] = mapped_column(
+        String(ID_LENGTH), ForeignKey("salience_models.id", ondelete="SET NULL"))
+    model_name: Mapped[str] = mapped_column(String(64), nullable=False)
+    generations: Mapped[int | None] = mapped_column(Integer)
+    population: Mapped[int | None] = mapped_column(Integer)
+    window: Mapped[int | None] = mapped_column(Integer)
+    tolerance: Mapped[float | None] = mapped_column(Float)
+    generation: Mapped[int | None] = mapped_column(Integer)
+    history: Mapped[list] = mapped_column(JSON, nullable=False, default=list)
+    stopped: Mapped[str | None] = mapped_column(String(32))
+    state: Mapped[bytes | None] = deferred(mapped_column(LargeBinary))
+    best_fitness: Mapped[float | None] = mapped_column(Float)
+    best_png: Mapped[bytes | None] = deferred(mapped_column(LargeBinary))
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class SalienceEval(Base):
+    """One painting of a GA generation to render and score (a unit of parallel work).
+
+    ``genome_hash`` identifies the genome, so an evaluation done before a
+    worker died is not redone.  ``claim`` is the attempt evaluating it
+    (``status`` running) since ``claimed_at``; ``edges`` are
+    :func:`painter.painters.salience.pack_edges` bytes once done.
+    """
+
+    __tablename__ = "salience_evals"
+    __table_args__ = (
+        CheckConstraint("status IN ('queued', 'running', 'done')",
+                        name="ck_salience_evals_status"),
+        Index("ix_salience_evals_job", "job_id", "genome_hash", unique=True),
+    )
+
+    id: Mapped[str] = _id_column()
+    job_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                        ForeignKey("jobs.id", ondelete="CASCADE"),
+                                        nullable=False)
+    generation: Mapped[int] = mapped_column(Integer, nullable=False)
+    genome_hash: Mapped[str] = mapped_column(String(64), nullable=False)
+    genome: Mapped[dict] = deferred(mapped_column(JSON, nullable=False))
+    status: Mapped[str] = mapped_column(String(16), nullable=False, default="queued")
+    claim: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    claimed_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    worker: Mapped[str | None] = mapped_column(String(255))
+    fitness: Mapped[float | None] = mapped_column(Float)
+    edges: Mapped[bytes | None] = deferred(mapped_column(LargeBinary))
+    seconds: Mapped[float | None] = mapped_column(Float)

@@ -15,13 +15,14 @@ from .painters import openapi as painters
 from .paintings import openapi as paintings
 from .presets import openapi as presets
 from .regions import openapi as regions
+from .salience import openapi as salience
 from .schema import json_content, ref
 from .tokens import openapi as tokens
 
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
-FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions)
+FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, salience)
 
 
 def _schemas():

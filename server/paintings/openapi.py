@@ -125,6 +125,11 @@ def _request(spec):
                                     "hsv:H(min|max|warm|cool)S(min|max)V(min|max) in any "
                                     "letter order, optional @<hue cut deg>."},
         "lighting": {"type": "boolean", "default": True},
+        "salience_model": {"type": "string", "minLength": 1, "default": "default",
+                           "description": "The salience classifier: a built-in model "
+                                          "('default') or the name or id of one of your "
+                                          "models (GET /api/v1/salience/models); another "
+                                          "name is a 422."},
         **_design_request_properties(),
     }
     props.update({field: options[field] for field in OPTION_FIELDS if takes(spec, field)})

@@ -23,13 +23,14 @@ __all__ = ["check_fit", "painting_parameters", "painter_params", "takes", "check
            "ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
 
 PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
-                   "ordering", "lighting", "regions", "elements", "zero_field_regions")
+                   "ordering", "lighting", "regions", "elements", "zero_field_regions",
+                   "salience_model")
 
 #: Request fields that are painter options, and the registry options each needs
 #: (:data:`painter.painters.registry.OPTIONS`).
 OPTION_FIELDS = {"ordering": ("ordering",), "lighting": ("lighting",),
                  "regions": ("regions", "style_map"), "elements": ("field",),
-                 "zero_field_regions": ("field",)}
+                 "zero_field_regions": ("field",), "salience_model": ("salience_model",)}
 #: The design inputs only the layered painter takes: region styles are its
 #: styles (:func:`painter.studio.paint_designed` paints them).  The designed
 #: field (elements, zero-field regions) goes to every painter taking ``field``.
@@ -121,7 +122,8 @@ def painting_parameters(body):
         ``image_id``, ``painter`` (name), ``preset`` (name or None),
         ``params`` (the painter's full parameters as a dict), ``seed`` (int or
         None), ``max_size``, ``ordering`` (canonical text), ``lighting`` and
-        ``design`` (the design inputs' shape, or None).
+        ``design`` (the design inputs' shape, or None) and ``salience_model``
+        (the model a salience painting names, or None; resolved by the view).
     """
     check_fields(body, PAINTING_FIELDS)
     if "image_id" not in body:
@@ -145,9 +147,14 @@ def painting_parameters(body):
         raise bad_request(f"'lighting' must be a boolean, not {type_name(lighting)}.",
                           "lighting")
     design = check_design_shape(body)
+    salience_model = body.get("salience_model")
+    if salience_model is not None and (not isinstance(salience_model, str) or
+                                       not salience_model):
+        raise bad_request(f"'salience_model' must be a non-empty string, not "
+                          f"{type_name(salience_model)}.", "salience_model")
     return {"image_id": image_id, "painter": spec.name, "preset": preset, "params": params,
             "seed": seed, "max_size": max_size, "ordering": ordering, "lighting": lighting,
-            "design": design}
+            "design": design, "salience_model": salience_model}
 
 
 def _ordering(ordering):

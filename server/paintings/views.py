@@ -12,6 +12,7 @@ from ..db import blob_path, get_db
 from ..http import ApiError, blob_response, file_response, not_found, owned
 from ..identity import current_owner_id
 from ..models import Blob, Image, Job
+from ..salience import service as salience
 from ..validation import read_json_object
 from . import exports, service
 from .design import painting_design
@@ -34,10 +35,14 @@ def post_painting():
     design = painting_design(params, image)
     check_stroke_budget(params["painter"], params["params"], design,
                         (image.height, image.width), params["max_size"])
+    model = (salience.resolve_model(owner_id, params["salience_model"] or "default")
+             if params["painter"] == salience.PAINTER else None)
     job = service.create_job(owner_id, image.id, painter=params["painter"],
                              params=params["params"], preset=params["preset"], seed=seed,
                              max_size=params["max_size"], ordering=params["ordering"],
                              lighting=params["lighting"], design=design)
+    if model is not None:
+        salience.attach(job, *model)
     service.submit(job)
     return accepted(job)
 

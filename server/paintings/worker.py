@@ -34,6 +34,7 @@ from ..db import get_db, new_id
 from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
 from ..regions.service import stored_region_map
+from ..salience.worker import SALIENCE, paint_salience
 from .results import encode_painting, store_results
 from .scheduling import fair_choice
 from .stored import LAYERED, stored_painting
@@ -206,6 +207,10 @@ def _paint(job, reporter):
     image = db.get(Image, job.image_id)
     stored = stored_painting(job)
     spec = get_painter(stored.painter)
+    if spec.name == SALIENCE:
+        painting = paint_salience(job, image, reporter, hostname=job.worker)
+        if painting is not None:
+            return painting
     reporter(0.0, "loading")
     pixels = image_pixels(image)
     if spec.name == LAYERED:
