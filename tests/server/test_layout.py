@@ -11,7 +11,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 WORKERS = ("server.paintings.tasks", "server.paintings.worker", "server.paintings.recovery",
-           "server.evolutions.tasks", "server.evolutions.render")
+           "server.evolutions.tasks", "server.evolutions.render", "server.salience.tasks",
+           "server.salience.worker")
 
 
 def _module_name(path):
@@ -100,6 +101,6 @@ def test_the_engine_never_imports_the_server():
 
 def test_every_feature_reads_views_service_openapi():
     for feature in ("tokens", "images", "presets", "painters", "paintings", "regions", "field",
-                    "evolutions"):
+                    "evolutions", "salience"):
         assert f"server.{feature}.views" in SERVER
         assert f"server.{feature}.openapi" in SERVER

@@ -379,3 +379,43 @@ def test_killed_worker_mid_generation_resumes_from_the_stored_generation(make_ap
     assert t["evaluations"] == 5 + 4 + 4
     assert t["evaluated_by_driver"] == t["evaluations"] - 4 - 1
     assert client.get(got["links"]["png"]).data == client.get(ref["links"]["png"]).data
+
+
+def test_killed_worker_process_does_not_lose_the_search(make_app, astronaut_png, tmp_path):
+    """Two ``painterly worker`` processes share a search; one is SIGKILLed mid-run (the
+    driver or a helper, whichever it was): the other finishes it, every generation
+    reported once and the best fitness never falling."""
+    from serverkit import TERMINAL, kill_tree, log_tail, spawn, stop
+
+    app = make_app()
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)
+    logs = [tmp_path / "w1.log", tmp_path / "w2.log"]
+    workers = [spawn("worker", app, log, "--concurrency", "1", "--loglevel", "WARNING")
+               for log in logs]
+    try:
+        started = _search(client, image["id"], generations=12, population=6, window=50,
+                          max_size=96)
+        url = f"/api/v1/salience/paintings/{started['id']}"
+
+        def body():
+            return client.get(url).get_json()
+
+        import time
+        deadline = time.monotonic() + 240
+        while (body()["salience"]["generation"] or 0) < 1:
+            assert time.monotonic() < deadline, "\n".join(log_tail(p) for p in logs)
+            time.sleep(0.05)
+        kill_tree(workers[0])
+        while body()["status"] not in TERMINAL:
+            assert time.monotonic() < deadline, log_tail(logs[1])
+            time.sleep(0.1)
+    finally:
+        for w in workers:
+            stop(w)
+    final = body()
+    assert final["status"] == "done", (final, log_tail(logs[1]))
+    history = final["salience"]["fitness_history"]
+    assert [h["generation"] for h in history] == list(range(13))
+    best = [h["best"] for h in history]
+    assert all(b2 >= b1 for b1, b2 in zip(best, best[1:]))
