@@ -210,5 +210,50 @@ export function createApi(root) {
       const body = (await request('GET', '/paintings')).body;
       return Array.isArray(body?.paintings) ? body.paintings : [];
     },
+
+    /**
+     * The salience map and classes of an image under a model (measured once on the server).
+     *
+     * @returns {Promise<{model: string, classes: object[], width: number, height: number, map_url: string,
+     *   classes_url: string}>}
+     */
+    async getSalience(imageId, model = 'default') {
+      return (await request('GET', `/images/${id(imageId)}/salience?model=${id(model)}`)).body;
+    },
+
+    /** @returns {Promise<object[]>} the built-in salience models and the owner's */
+    async listSalienceModels() {
+      const body = (await request('GET', '/salience/models')).body;
+      return Array.isArray(body?.models) ? body.models : [];
+    },
+
+    /**
+     * Train a salience model from label masks.
+     *
+     * @param {{name: string, classes: string[], examples: {image_id: string, mask: string}[]}} body masks as
+     *   PNG data URLs (red channel = label: 1 not salient, 2 + k class k; transparent = unlabelled)
+     */
+    async createSalienceModel(body) {
+      return (await request('POST', '/salience/models', { json: body })).body;
+    },
+
+    async deleteSalienceModel(modelId) {
+      await request('DELETE', `/salience/models/${id(modelId)}`);
+    },
+
+    /**
+     * Start the salience painter's genetic search.
+     *
+     * @param {object} body {image_id, generations, population?, window?, tolerance?, salience_model?, preset?,
+     *   params?, seed?, max_size?, lighting?}
+     * @returns {Promise<object>} the painting resource with its `salience` progress
+     */
+    async createSalienceSearch(body) {
+      return (await request('POST', '/salience/paintings', { json: body })).body;
+    },
+
+    async getSalienceSearch(paintingId, { signal } = {}) {
+      return (await request('GET', `/salience/paintings/${id(paintingId)}`, { signal })).body;
+    },
   };
 }

@@ -23,6 +23,7 @@ import { createPresetGallery } from './presets.js';
 import { createCompare, createResultView } from './result.js';
 import { createField } from './field.js';
 import { createOverlay } from './overlay.js';
+import { createSalience } from './salience.js';
 import { createRegions } from './regions.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
@@ -46,7 +47,7 @@ const ui = byIds([
   'history-list', 'history-empty', 'history-refresh', 'painter-select', 'painter-description',
 ]);
 
-const studio = byIds(['stage-overlay', 'regions', 'field', 'regions-card', 'field-card', 'regions-unused',
+const studio = byIds(['stage-overlay', 'regions', 'field', 'salience', 'regions-card', 'field-card', 'regions-unused',
   'field-unused']);
 
 const state = {
@@ -79,6 +80,22 @@ let loadingStyle = false; // true while the controls are being filled, not edite
 const field = createField(studio.field, {
   api, overlay, stage: ui.stage, notice,
   onArm: (kind) => { if (kind) regions?.setTool('select'); },
+});
+const salience = createSalience(studio.salience, {
+  api, overlay, notice,
+  getRequest: () => {
+    const read = options.read();
+    if (!read.ok) {
+      notice.error(read.message);
+      read.input.focus();
+      return null;
+    }
+    return state.image ? paintingRequest(read.values) : null;
+  },
+  onResult: (painting) => {
+    showResult(painting).catch((err) => notice.error(`The painting could not be shown: ${err.message}`));
+    history.refresh();
+  },
 });
 const compare = createCompare({ container: ui.compare, slider: ui.compareSlider }, viewer);
 const result = createResultView({
@@ -149,6 +166,7 @@ function showPhoto(image, img) {
   viewer.setPhoto(img);
   regions?.setImage(image);
   field.setImage(image);
+  salience.setImage(image);
   clearResult();
   ui.dropHint.hidden = true;
   ui.photoInfo.textContent = `${image.name} · ${image.width} × ${image.height} px`;
@@ -250,6 +268,7 @@ function applyPainterOptions(painter) {
     `${painter.label} does not use regions or region styles: it paints the whole photo with the parameters `
     + 'on the left. Regions drawn here are kept for the painters that use them.');
   params?.setGroupDisabled('lighting', !takes(painter, 'lighting') || !ui.lightingInput.checked);
+  salience.setPainter(painter);
   const usesField = takes(painter, 'field');
   field.setUsed(usesField);
   field.setRegions(regions?.current() ?? null);
@@ -361,6 +380,7 @@ function paintingRequest(values) {
   }
   if (takes(painter, 'ordering')) request.ordering = values.ordering;
   if (takes(painter, 'lighting')) request.lighting = values.lighting;
+  if (takes(painter, 'salience_model')) request.salience_model = salience.model();
   const design = field.requestPart(); // {} unless the painter takes the field
   const regionPart = regions?.requestPart(); // null unless the painter takes region styles
   if (regionPart) {
