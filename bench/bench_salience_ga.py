@@ -7,8 +7,8 @@ scikit-image's astronaut is started through the API (``POST
 /api/v1/salience/paintings``, ``generations=2``); the bench polls the job and
 times each generation as the server stores it: generation 0 (the first
 population: includes every process's salience analysis, once) and
-generation 2 (``population - 1`` new paintings bred, rendered and scored,
-the analyses cached): the steady state.  Each generation is published as a
+generation 2 (the ``population`` less its elite 10 %: new paintings bred,
+rendered and scored, the analyses cached): the steady state.  Each generation is published as a
 Celery group; the job's own worker evaluates what no other took.
 
 * embedded: ``create_app`` + the embedded worker (threads pool,
@@ -16,7 +16,10 @@ Celery group; the job's own worker evaluates what no other took.
   does;
 * redis 1 / 2: SQLite + Redis at 127.0.0.1:6379 (skipped with a message if it
   does not answer), one then two ``painterly worker --concurrency 1``
-  processes.
+  processes, each with ``NUMBA_NUM_THREADS=--numba-threads`` (default 1, so
+  that on a 2-core machine each process stands for one machine of one core;
+  with numba's default every process already uses every core for its
+  kernels, and a second process on the same cores cannot add speed).
 
 Run: ``.venv/bin/python bench/bench_salience_ga.py [--size 512] [--population 50]
 [--quick]`` (``--quick``: 128 px, population 8, embedded only: a few seconds).
@@ -119,7 +122,7 @@ def _spawn(instance, env, log):
                             start_new_session=True)
 
 
-def _redis(png, size, population, workers):
+def _redis(png, size, population, workers, numba_threads):
     import signal
 
     queue = f"painterly-bench-{uuid.uuid4().hex[:10]}"
@@ -130,6 +133,8 @@ def _redis(png, size, population, workers):
         env.update({"PYTHONPATH": str(ROOT), "PAINTERLY_SECRET_KEY": "bench",
                     "PAINTERLY_BROKER_URL": config["BROKER_URL"],
                     "PAINTERLY_QUEUE_NAME": queue, "PAINTERLY_JOB_STALE_AFTER": "30"})
+        if numba_threads:
+            env["NUMBA_NUM_THREADS"] = str(numba_threads)
         log = open(Path(tmp) / "workers.log", "ab")
         procs = [_spawn(tmp, env, log) for _ in range(workers)]
         try:
@@ -163,12 +168,17 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--population", type=int, default=50)
+    parser.add_argument("--numba-threads", type=int, default=1,
+                        help="NUMBA_NUM_THREADS of each worker process (default 1: a worker "
+                             "process stands for one core of its own machine; 0: numba's "
+                             "default, all cores)")
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args(argv)
     size, population = (128, 8) if args.quick else (args.size, args.population)
     png = _photo_png(size)
     print(f"salience GA through the server: {population} paintings at {size} x {size} px, "
-          f"generation 0 (with the analyses) and generation 2 ({population - 1} bred)")
+          f"generation 0 (with the analyses) and generation 2 "
+          f"({population - max(1, round(0.1 * population))} bred)")
     g0, g2, timings = _embedded(png, size, population)
     print(f"  embedded (threads pool x2, filesystem broker): generation 0 {g0:6.2f} s, "
           f"generation 2 {g2:6.2f} s  (driver evaluated {timings['evaluated_by_driver']:.0f} "
@@ -182,9 +192,10 @@ def main(argv=None):
         return 0
     results = {}
     for workers in (1, 2):
-        g0, g2, timings = _redis(png, size, population, workers)
+        g0, g2, timings = _redis(png, size, population, workers, args.numba_threads)
         results[workers] = g2
-        print(f"  redis, {workers} worker process(es): generation 0 {g0:6.2f} s, generation 2 "
+        print(f"  redis, {workers} worker process(es), NUMBA_NUM_THREADS "
+              f"{args.numba_threads or 'default'}: generation 0 {g0:6.2f} s, generation 2 "
               f"{g2:6.2f} s  (driver evaluated {timings['evaluated_by_driver']:.0f} of "
               f"{timings['evaluations']:.0f})")
     print(f"  speed-up of a second worker process: {results[1] / results[2]:.2f}x "

@@ -122,6 +122,16 @@ def _cancel_active(db, where):
                        finished_at=utcnow()))
 
 
+def _salience_overlays(db, image_ids):
+    """The kept salience overlays of images (``server.salience``: blobs keyed
+    ``salience:<image id>:...``)."""
+    found = set()
+    for image_id in image_ids:
+        found |= set(db.scalars(select(Blob.id)
+                                .where(Blob.cache_key.like(f"salience:{image_id}:%"))).all())
+    return found
+
+
 def delete_image(db, image):
     """Delete an image with everything made of it: its paintings (running ones are
     cancelled first), segmentations and evolutions, and their blobs (committed).
@@ -135,6 +145,7 @@ def delete_image(db, image):
     blobs |= set(db.scalars(select(Segmentation.blob_id)
                             .where(Segmentation.image_id == image.id)).all())
     blobs |= _blobs_of_evolutions(db, Evolution.image_id == image.id)
+    blobs |= _salience_overlays(db, [image.id])
     _cancel_active(db, Job.image_id == image.id)
     db.commit()
     evo_ids = select(Evolution.id).where(Evolution.image_id == image.id)
@@ -171,6 +182,8 @@ def delete_owner(db, owner_id):
     for query in _owner_blob_queries(owner_id):
         blobs |= set(db.scalars(query).all())
     blobs |= _blobs_of_jobs(db, Job.owner_id == owner_id)
+    blobs |= _salience_overlays(db, db.scalars(select(Image.id)
+                                               .where(Image.owner_id == owner_id)).all())
     _cancel_active(db, Job.owner_id == owner_id)
     db.commit()
     evo_ids = select(Evolution.id).where(Evolution.owner_id == owner_id)

@@ -278,6 +278,7 @@ def test_cancelling_a_search_stops_it(client, astronaut_png):
 def test_evaluation_task_matches_the_engine(bare_app, astronaut_png):
     """A generation's evaluation, done by the task on any worker, gives the fitness and
     edges the engine gives in process (the analysis is rebuilt the same)."""
+    from painter.imageio import load_image, resize_to_max
     from painter.painters.salience import (
         Genome,
         SalienceParams,
@@ -286,8 +287,6 @@ def test_evaluation_task_matches_the_engine(bare_app, astronaut_png):
         random_genome,
         unpack_edges,
     )
-    from painter.imageio import load_image, resize_to_max
-
     from server.db import get_db, new_id
     from server.models import Job, SalienceEval
     from server.salience.worker import evaluate_one
@@ -419,3 +418,22 @@ def test_killed_worker_process_does_not_lose_the_search(make_app, astronaut_png,
     assert [h["generation"] for h in history] == list(range(13))
     best = [h["best"] for h in history]
     assert all(b2 >= b1 for b1, b2 in zip(best, best[1:]))
+
+
+def test_deleting_the_image_drops_its_kept_overlays(app, client, astronaut_png):
+    from sqlalchemy import func, select
+
+    from server.db import get_db
+    from server.models import Blob
+
+    image = upload_ok(client, astronaut_png)
+    assert client.get(f"/api/v1/images/{image['id']}/salience").status_code == 200
+
+    def kept():
+        with app.app_context():
+            return get_db().scalar(select(func.count()).select_from(Blob).where(
+                Blob.cache_key.like(f"salience:{image['id']}:%")))
+
+    assert kept() == 3                      # map, classes, class names
+    assert client.delete(f"/api/v1/images/{image['id']}").status_code == 204
+    assert kept() == 0
