@@ -8,6 +8,7 @@ import time
 
 from flask import current_app, url_for
 from sqlalchemy import func, select
+from sqlalchemy.exc import IntegrityError
 
 from ..db import get_db, new_id, read_blob, store_blob
 from ..http import ApiError, bad_value, conflict, iso, owned
@@ -233,7 +234,7 @@ def overlay(owner_id, image, value):
                    media_type="text/plain", cache_key=meta_key)
         try:
             db.commit()
-        except Exception:           # another request stored them first
+        except IntegrityError:      # another request stored them first (same cache keys)
             db.rollback()
         seconds = round(time.perf_counter() - started, 4)
     meta_id = db.scalar(select(Blob.id).where(Blob.cache_key == meta_key))

@@ -71,6 +71,14 @@ def _realistic(case, owner, method, path):
             # segmentation, which no schema can state (422 otherwise, by design).
             case.body.pop("elements", None)
             case.body.pop("zero_field_regions", None)
+    if (method, path) == ("POST", "/api/v1/paintings") and isinstance(case.body, dict) \
+            and "salience_model" in case.body:
+        # A model name must be one the owner trained (422 otherwise, by design).
+        case.body["salience_model"] = "default"
+    if (method, path) == ("POST", "/api/v1/salience/paintings") and isinstance(case.body, dict):
+        # A real image, a trained model, and a search small enough to leave the worker free.
+        case.body = {**case.body, "image_id": owner["image_id"], "salience_model": "default",
+                     "generations": 1, "population": 4, "max_size": 32}
     if (method, path) == ("POST", "/api/v1/evolutions") and isinstance(case.body, dict):
         case.body = {**case.body, "image_id": owner["image_id"]}
     return case
@@ -94,6 +102,9 @@ def test_api_conforms_to_its_schema(app, worker, owner, method, path, mode):
         strategy = strategy.map(lambda case: _realistic(case, owner, method, path))
         if (method, path) == ("POST", "/api/v1/paintings"):
             strategy = strategy.filter(lambda case: _style_is_consistent(case.body))
+        if (method, path) == ("POST", "/api/v1/salience/paintings"):
+            strategy = strategy.filter(
+                lambda case: _style_is_consistent({**case.body, "painter": "salience"}))
 
     excluded = []
     if mode is GenerationMode.POSITIVE and (method, path) == ("POST", "/api/v1/images"):
