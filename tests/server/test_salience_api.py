@@ -380,6 +380,7 @@ def test_killed_worker_mid_generation_resumes_from_the_stored_generation(make_ap
     assert client.get(got["links"]["png"]).data == client.get(ref["links"]["png"]).data
 
 
+@pytest.mark.parametrize("backend", ["embedded", "redis"], indirect=True, scope="module")
 def test_killed_worker_process_does_not_lose_the_search(make_app, astronaut_png, tmp_path):
     """Two ``painterly worker`` processes share a search; one is SIGKILLed mid-run (the
     driver or a helper, whichever it was): the other finishes it, every generation
