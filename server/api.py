@@ -19,12 +19,13 @@ from .presets import views as presets
 from .regions import views as regions
 from .salience import views as salience
 from .tokens import views as tokens
+from .videos import views as videos
 
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
 for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions,
-                 salience):
+                 videos, salience):
     bp.register_blueprint(_feature.bp)
 
 

@@ -83,11 +83,26 @@ DEFAULTS = {
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,
-    # Evolutions: longest side of the candidate previews, GA population size
-    # (seed 000), prepared images kept per process.
-    "EVOLVE_PREVIEW_SIZE": 384,
+    # Evolutions: longest side of the candidate previews (the studio shows them at
+    # about this size), GA population size (seed 000), prepared images and search
+    # states kept per process.
+    "EVOLVE_PREVIEW_SIZE": 256,
     "EVOLVE_POPULATION": 1000,
     "EVOLVE_CACHE_SIZE": 8,
+    "EVOLVE_GA_CACHE_SIZE": 32,
+    # Videos (server.videos): upload limits, checked before decoding and while
+    # decoding; the working size of paintings and of frame previews.
+    "VIDEO_MAX_FRAMES": 300,
+    "VIDEO_MAX_SECONDS": 60.0,
+    "VIDEO_MAX_PIXELS": 1920 * 1080,
+    "VIDEO_MAX_PIXELS_PER_SECOND": 1920 * 1080 * 30.0,
+    "VIDEO_DEFAULT_MAX_SIZE": 640,
+    "VIDEO_PREVIEW_MAX_SIZE": 384,
+    # A clip longer than this is painted in chunks of about this many frames,
+    # one task each (so a pool of workers shares it), overlapping by
+    # VIDEO_CHUNK_OVERLAP frames that are cross-faded; scene cuts split it too.
+    "VIDEO_CHUNK_FRAMES": 96,
+    "VIDEO_CHUNK_OVERLAP": 6,
     # Salience (server.salience): longest side the overlays and the training are
     # computed at; models per owner; analyses kept per process; whether a GA
     # generation's evaluations are published as a Celery group (else the job's own

@@ -18,11 +18,13 @@ from .regions import openapi as regions
 from .salience import openapi as salience
 from .schema import json_content, ref
 from .tokens import openapi as tokens
+from .videos import openapi as videos
 
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
-FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, salience)
+FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, videos,
+            salience)
 
 
 def _schemas():

@@ -40,6 +40,7 @@ OPTIONS = {
                "follow (e.g. a salience map)",
     "salience_model": "the salience classifier: a built-in name, a model file or a "
                       "painter.salience.SalienceModel (painter.salience.load_model)",
+    "weights": "(H, W) float weight image in [0, 1]: how much detail each pixel asks for",
 }
 
 
