@@ -46,6 +46,8 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
       el('option', { value: 'map', textContent: 'Salience map' }),
       el('option', { value: 'classes', textContent: 'Feature classes' }),
     ]),
+    remove: el('button', { type: 'button', className: 'button button-ghost', id: 'salience-delete',
+      textContent: 'Delete model', disabled: true }),
     legend: el('p', { className: 'help', id: 'salience-legend' }),
     classes: el('input', { id: 'salience-classes', type: 'text', value: 'edge, ridge, corner',
       'aria-describedby': 'salience-classes-help' }),
@@ -80,7 +82,7 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
     ui.status, ui.plot, ui.best,
   ]);
   root.replaceChildren(
-    el('label', { for: 'salience-model', textContent: 'Model ' }), ui.model,
+    el('label', { for: 'salience-model', textContent: 'Model ' }), ui.model, ui.remove,
     el('label', { for: 'salience-overlay', textContent: ' Overlay ' }), ui.overlay, ui.legend,
     el('h3', { className: 'card-subtitle', textContent: 'Train a model' }),
     el('label', { for: 'salience-classes', textContent: 'Classes ' }), ui.classes,
@@ -109,6 +111,27 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
       value: m.name, textContent: m.builtin ? `${m.name} (built in)` : m.name,
     })));
     if (selected && models.some((m) => m.name === selected)) ui.model.value = selected;
+    updateRemove();
+  }
+
+  function updateRemove() {
+    const chosen = models.find((m) => m.name === ui.model.value);
+    ui.remove.disabled = !chosen || chosen.builtin;
+  }
+
+  async function removeModel() {
+    const chosen = models.find((m) => m.name === ui.model.value);
+    if (!chosen || chosen.builtin) return;
+    ui.remove.disabled = true;
+    try {
+      await api.deleteSalienceModel(chosen.id);
+      await refreshModels('default');
+      notice.info(`The salience model "${chosen.name}" was deleted.`);
+      if (ui.overlay.value !== 'off') showOverlay();
+    } catch (err) {
+      updateRemove();
+      notice.error(`The model could not be deleted: ${err.message}`);
+    }
   }
 
   async function refreshModels(selected = ui.model.value) {
@@ -345,7 +368,11 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
   }
 
   listen(ui.overlay, 'change', showOverlay);
-  listen(ui.model, 'change', () => { if (ui.overlay.value !== 'off') showOverlay(); });
+  listen(ui.model, 'change', () => {
+    updateRemove();
+    if (ui.overlay.value !== 'off') showOverlay();
+  });
+  listen(ui.remove, 'click', removeModel);
   listen(ui.classes, 'input', fillBrushes);
   listen(ui.brushToggle, 'click', () => {
     brushOn = !brushOn && !!image;

@@ -142,3 +142,9 @@ def test_overlay_brush_training_and_search(page, squares):
     expect(page.locator("#result-body")).to_be_visible(timeout=SERVER_TIMEOUT_MS)
     expect(page.locator("#salience-best")).to_be_visible()
     page.screenshot(path=SCREENSHOT, full_page=True)
+
+    # The trained model can be deleted; the built-in one cannot.
+    page.click("#salience-delete")
+    expect(page.locator("#salience-model")).to_have_value("default", timeout=SERVER_TIMEOUT_MS)
+    assert page.locator("#salience-model option").all_inner_texts() == ["default (built in)"]
+    expect(page.locator("#salience-delete")).to_be_disabled()
