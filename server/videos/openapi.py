@@ -182,7 +182,7 @@ def paths():
                                    **_errors(400, 404, 422)}},
             "get": {"operationId": "listVideoPaintings", "tags": tag,
                     "responses": {**ok("The owner's video paintings.",
-                                       ref("VideoPaintingList"))}}},
+                                       ref("VideoPaintingList")), **_errors()}}},
         "/api/v1/video-paintings/{painting_id}": {
             "get": {"operationId": "getVideoPainting", "tags": tag,
                     "parameters": [painting_id],
