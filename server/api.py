@@ -17,6 +17,7 @@ from .painters import views as painters
 from .paintings import views as paintings
 from .presets import views as presets
 from .regions import views as regions
+from .salience import views as salience
 from .tokens import views as tokens
 from .videos import views as videos
 
@@ -24,7 +25,7 @@ __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
 for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions,
-                 videos):
+                 videos, salience):
     bp.register_blueprint(_feature.bp)
 
 

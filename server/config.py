@@ -103,6 +103,15 @@ DEFAULTS = {
     # VIDEO_CHUNK_OVERLAP frames that are cross-faded; scene cuts split it too.
     "VIDEO_CHUNK_FRAMES": 96,
     "VIDEO_CHUNK_OVERLAP": 6,
+    # Salience (server.salience): longest side the overlays and the training are
+    # computed at; models per owner; analyses kept per process; whether a GA
+    # generation's evaluations are published as a Celery group (else the job's own
+    # worker evaluates them all); seconds between the driver's looks at them.
+    "SALIENCE_MAX_SIZE": 512,
+    "SALIENCE_MAX_MODELS": 20,
+    "SALIENCE_CACHE_SIZE": 4,
+    "SALIENCE_PUBLISH": True,
+    "SALIENCE_POLL": 0.05,
 }
 
 #: The Content-Security-Policy of every answer but downloads: the studio's own

@@ -15,6 +15,7 @@ from .painters import openapi as painters
 from .paintings import openapi as paintings
 from .presets import openapi as presets
 from .regions import openapi as regions
+from .salience import openapi as salience
 from .schema import json_content, ref
 from .tokens import openapi as tokens
 from .videos import openapi as videos
@@ -22,7 +23,8 @@ from .videos import openapi as videos
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
-FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, videos)
+FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, videos,
+            salience)
 
 
 def _schemas():
