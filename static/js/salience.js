@@ -55,7 +55,7 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
     size: el('input', { id: 'salience-brush-size', type: 'range', min: '1', max: '40', value: '6',
       'aria-label': 'Brush size in photo pixels' }),
     brushToggle: el('button', { type: 'button', className: 'button button-secondary', id: 'salience-brush-toggle',
-      'aria-pressed': 'false', textContent: 'Brush' }),
+      'aria-pressed': 'false', textContent: 'Mark examples' }),
     clear: el('button', { type: 'button', className: 'button button-ghost', id: 'salience-clear',
       textContent: 'Clear marks' }),
     name: el('input', { id: 'salience-name', type: 'text', placeholder: 'my-model', 'aria-label': 'Model name' }),

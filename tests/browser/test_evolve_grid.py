@@ -9,6 +9,7 @@ Fixtures and helpers are those of ``test_editor`` / ``test_evolve`` (Debian's Ch
 from __future__ import annotations
 
 import hashlib
+import re
 
 from test_editor import SERVER_TIMEOUT_MS, _expect
 from test_evolve import RENDER_TIMEOUT_MS, _candidate_ids, _expect_all_done, photo  # noqa: F401
@@ -113,6 +114,9 @@ def test_eq15_model_and_use_these_settings_reproduce_the_candidate(page, photo):
 
     page.locator(".evolve-cell").nth(4).get_by_role("button", name="Use this one").click()
     expect(page.locator("#job")).to_have_attribute("data-status", "done", timeout=RENDER_TIMEOUT_MS)
+    # The job reads done a moment before the result image is set.
+    expect(page.locator("#result-image")).to_have_attribute("src", re.compile(r"\S"),
+                                                           timeout=SERVER_TIMEOUT_MS)
     evolved = page.locator("#result-image").get_attribute("src")
     evolved_png = page.request.get(evolved).body()
 
