@@ -56,7 +56,8 @@ def build_parser(prog="painterly"):
     p.add_argument("--max-size", type=int, default=None, metavar="PX",
                    help="shrink the photo so its longest side is at most PX")
     p.add_argument("--ordering", default="random",
-                   help="stroke order: random, rgb-min, rgb-max or hsv:H(min)S(min)V(min)[@deg]")
+                   help="stroke order: random, salience (least salient first), rgb-min, rgb-max "
+                        "or hsv:H(min)S(min)V(min)[@deg]")
     p.add_argument("--svg", default=None, metavar="F", help="also write the strokes as SVG")
     p.add_argument("--strokes", default=None, metavar="F", help="also write the stroke JSON")
     p.add_argument("--no-lighting", action="store_true", help="skip the lighting post-process")

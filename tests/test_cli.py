@@ -2,6 +2,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import painter
@@ -130,3 +131,25 @@ def test_painters_lists_parameters_and_json(capsys):
     doc = json.loads(capsys.readouterr().out)
     names = [p["name"] for p in doc["painters"]]
     assert names[:1] == ["layered"] and "segmentation" in names
+
+
+def test_paint_with_the_salience_ordering(tmp_path, photo, capsys):
+    out, js = tmp_path / "out.png", tmp_path / "s.json"
+    assert main(["paint", str(photo), "-o", str(out), "--ordering", "salience",
+                 "--max-size", "48", "--strokes", str(js)]) == 0
+    from painter.order import stroke_salience
+    from painter.salience import measure_salience
+
+    doc = json.loads(js.read_text())
+    image = painter.load_image(photo.read_bytes())
+    from painter.imageio import resize_to_max
+
+    sal = measure_salience(resize_to_max(image, 48)).salience
+    first = [s for s in doc["strokes"] if s["layer"] == doc["strokes"][0]["layer"]]
+    points = np.concatenate([np.asarray(s["points"], np.float32) for s in first])
+    offsets = np.cumsum([0] + [len(s["points"]) for s in first])
+    keys = stroke_salience(points, offsets, sal)   # (JSON points are rounded to 0.001 px)
+    assert len(keys) > 10 and np.mean(np.diff(keys) >= 0) > 0.95
+    capsys.readouterr()
+    assert main(["paint", str(photo), "-o", str(out), "--ordering", "salient"]) == 2
+    assert "salient" in capsys.readouterr().err

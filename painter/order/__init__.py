@@ -10,9 +10,10 @@ from .rules import (
     all_orderings,
     order_strokes,
     order_within_layers,
+    ordering_salience,
     parse_ordering,
     salience_order,
     stroke_salience,
 )
 
-__all__ = ['Ordering', 'OrderingError', 'parse_ordering', 'all_orderings', 'order_strokes', 'order_within_layers', 'salience_order', 'stroke_salience', 'METHODS', 'EVALUATION_ORDERS', 'HUE_MODES', 'SV_MODES']
+__all__ = ['Ordering', 'OrderingError', 'parse_ordering', 'all_orderings', 'order_strokes', 'order_within_layers', 'ordering_salience', 'salience_order', 'stroke_salience', 'METHODS', 'EVALUATION_ORDERS', 'HUE_MODES', 'SV_MODES']

@@ -19,6 +19,15 @@ of three kinds of rule and then renders the sorted list *in backward order*:
     between ``h_c`` (the warmest hue) and the hue, in [0, 180] (eq 5.6, 5.7):
     ``warm`` puts hues close to ``h_c`` first, ``cool`` puts them last.
     That gives 6 · 4 · 2 · 2 = 96 HSV rules.
+``salience``
+    Not from the thesis: the salience of Collomosse and Hall (seed 000
+    §2.2.2, "least salient first").  Every stroke's key is the mean salience
+    under its control points (:func:`stroke_salience`) in the map that
+    :func:`ordering_salience` measures once per painting on the painter's
+    working image with the built-in model; the least salient stroke is drawn
+    first and the most salient last, so salient detail ends on top.  The
+    painter passes the keys as ``salience=`` to :func:`order_strokes` /
+    :func:`order_within_layers`.
 
 An evaluator "returns 1" when the first colour should come first in the sorted
 list.  Because the thesis renders that list backward, :func:`order_strokes`
@@ -42,6 +51,7 @@ Text form, as accepted by :func:`parse_ordering` and produced by
 :meth:`Ordering.to_string`::
 
     random
+    salience
     rgb-min | rgb-max
     hsv:H(min)S(min)V(min)          letters in any order; H in min|max|warm|cool,
     hsv:S(max)H(warm)V(min)@30      S and V in min|max; "@<degrees>" sets h_c
@@ -66,6 +76,7 @@ __all__ = [
     "all_orderings",
     "order_strokes",
     "order_within_layers",
+    "ordering_salience",
     "salience_order",
     "stroke_salience",
     "METHODS",
@@ -74,7 +85,7 @@ __all__ = [
     "SV_MODES",
 ]
 
-METHODS = ("random", "rgb", "hsv")
+METHODS = ("random", "rgb", "hsv", "salience")
 EVALUATION_ORDERS = tuple("".join(p) for p in itertools.permutations("HSV"))
 HUE_MODES = ("min", "max", "warm", "cool")
 SV_MODES = ("min", "max")
@@ -114,7 +125,7 @@ class Ordering:
 
     Attributes
     ----------
-    method : {"random", "rgb", "hsv"}
+    method : {"random", "rgb", "hsv", "salience"}
     rgb : {"min", "max"}
         RGB rule (``method == "rgb"``).
     order : str
@@ -169,7 +180,7 @@ class Ordering:
                                 f"got {cut!r}", token="hue_cut")
         object.__setattr__(self, "hue_cut", cut + 0.0)  # -0.0 -> 0.0
         # Reset the fields that do not apply, so equal rules compare equal.
-        keep = {"random": (), "rgb": ("rgb",),
+        keep = {"random": (), "salience": (), "rgb": ("rgb",),
                 "hsv": ("order", "hue", "saturation", "value", "hue_cut")}[self.method]
         for f in fields(self):
             if f.name != "method" and f.name not in keep:
@@ -181,8 +192,8 @@ class Ordering:
 
         The ``@<hue_cut>`` suffix is omitted when ``hue_cut`` is 0.
         """
-        if self.method == "random":
-            return "random"
+        if self.method in ("random", "salience"):
+            return self.method
         if self.method == "rgb":
             return f"rgb-{self.rgb}"
         body = "".join(f"{c}({getattr(self, _COMPONENT_FIELD[c])})" for c in self.order)
@@ -217,18 +228,19 @@ class Ordering:
 def _parse_text(text):
     src = text.strip()
     low = src.lower()
-    if low == "random":
-        return Ordering(method="random")
+    if low in ("random", "salience"):
+        return Ordering(method=low)
     if low in ("rgb-min", "rgb-max"):
         return Ordering(method="rgb", rgb=low[4:])
-    if low.startswith(("random", "rgb")):
-        raise OrderingError(f"invalid ordering {text!r}: expected 'random', 'rgb-min' or "
-                            f"'rgb-max' (a '@' hue cut applies to hsv orderings only)",
+    if low.startswith(("random", "rgb", "salience")):
+        raise OrderingError(f"invalid ordering {text!r}: expected 'random', 'salience', "
+                            f"'rgb-min' or 'rgb-max' (a '@' hue cut applies to hsv "
+                            f"orderings only)",
                             token=src)
     if not low.startswith("hsv:"):
         head = re.split(r"[:@(\s]", src, maxsplit=1)[0] or src
         raise OrderingError(f"unknown ordering method {head!r} in {text!r}: expected "
-                            f"random, rgb-min, rgb-max or hsv:H(..)S(..)V(..)", token=head)
+                            f"random, salience, rgb-min, rgb-max or hsv:H(..)S(..)V(..)", token=head)
     body = src[4:]
     cut = 0.0
     if "@" in body:
@@ -281,7 +293,7 @@ def parse_ordering(spec):
     Parameters
     ----------
     spec : str or dict or Ordering
-        Text form (``"random"``, ``"rgb-min"``, ``"rgb-max"``,
+        Text form (``"random"``, ``"salience"``, ``"rgb-min"``, ``"rgb-max"``,
         ``"hsv:H(min)S(min)V(min)"`` with the three components in any order and
         an optional ``"@<hue_cut degrees>"`` suffix; case and spaces are not
         significant), a dict as produced by :meth:`Ordering.to_dict`, or an
@@ -320,6 +332,8 @@ def all_orderings():
     list of Ordering
         99 orderings: ``random``, ``rgb-min``, ``rgb-max`` and the 96 HSV rules
         (6 evaluation orders × 4 hue × 2 saturation × 2 value evaluators).
+        ``salience`` is not among them: it sorts by per-stroke keys that a
+        painter supplies, not by colour.
     """
     result = [Ordering(method="random"), Ordering(method="rgb", rgb="min"),
               Ordering(method="rgb", rgb="max")]
@@ -382,13 +396,32 @@ def _hue_maps(hue, chromatic, hue_cut):
     return map1, map2
 
 
-def _sort_keys(colors, ordering, rng):
+def _check_salience(salience, n):
+    if salience is None:
+        raise OrderingError("the salience ordering needs each stroke's salience: pass "
+                            "salience= (see painter.order.ordering_salience)",
+                            token="salience")
+    values = np.asarray(salience)
+    if values.shape != (n,) or values.dtype.kind not in "biuf":
+        raise OrderingError(f"salience must be an (N,) numeric array matching colors "
+                            f"(N = {n}), got shape {values.shape} dtype {values.dtype}",
+                            token="salience")
+    values = values.astype(np.float64)
+    if not np.all(np.isfinite(values)):
+        raise OrderingError("salience must be finite", token="salience")
+    return values
+
+
+def _sort_keys(colors, ordering, rng, salience=None):
     """Keys for :func:`numpy.lexsort`, primary key LAST, ascending = first in the
     thesis's sorted list."""
     rgb = _check_colors(colors)
     n = len(rgb)
     if ordering.method == "random":
         return [check_random_state(rng).random(n)]
+    if ordering.method == "salience":
+        # The sorted list is drawn backward: most salient first in it, last drawn.
+        return [-_check_salience(salience, n) + 0.0]
 
     def signed(values, larger_first):
         # "+ 0.0" turns -0.0 into 0.0 so that equal magnitudes stay ties.
@@ -410,7 +443,7 @@ def _sort_keys(colors, ordering, rng):
     return [component[c] for c in reversed(ordering.order)]
 
 
-def order_strokes(colors, ordering, *, rng):
+def order_strokes(colors, ordering, *, rng, salience=None):
     """Drawing order of strokes under an ordering rule.
 
     Parameters
@@ -423,6 +456,10 @@ def order_strokes(colors, ordering, *, rng):
     rng : int, numpy.random.Generator or None
         Source of the random depths (see :func:`painter.rng.check_random_state`);
         only the ``random`` method draws from it (``N`` doubles) or checks it.
+    salience : (N,) array_like of float, optional
+        Each stroke's salience (:func:`stroke_salience` over the map of
+        :func:`ordering_salience`); required by, and only read by, the
+        ``salience`` method, which draws the least salient stroke first.
 
     Returns
     -------
@@ -440,12 +477,12 @@ def order_strokes(colors, ordering, *, rng):
         If ``ordering`` or ``colors`` is invalid.
     """
     ordering = parse_ordering(ordering)
-    keys = _sort_keys(colors, ordering, rng)
+    keys = _sort_keys(colors, ordering, rng, salience)
     sorted_list = np.lexsort(keys)
     return np.ascontiguousarray(sorted_list[::-1], dtype=np.int64)
 
 
-def order_within_layers(layers, colors, ordering, *, rng):
+def order_within_layers(layers, colors, ordering, *, rng, salience=None):
     """Drawing order that keeps layers bottom to top and orders each layer.
 
     Parameters
@@ -458,6 +495,9 @@ def order_within_layers(layers, colors, ordering, *, rng):
         Rule applied within each layer (see :func:`order_strokes`).
     rng : int, numpy.random.Generator or None
         Used by the ``random`` method only (``N`` doubles in one draw).
+    salience : (N,) array_like of float, optional
+        Each stroke's salience, for the ``salience`` method (see
+        :func:`order_strokes`).
 
     Returns
     -------
@@ -480,12 +520,37 @@ def order_within_layers(layers, colors, ordering, *, rng):
         raise OrderingError(f"layers must be an (N,) integer array matching colors "
                             f"(N = {n_colors}), got shape {lay.shape} dtype {lay.dtype}",
                             token="layers")
-    keys = _sort_keys(colors, ordering, rng)
+    keys = _sort_keys(colors, ordering, rng, salience)
     # The sorted list is rendered backward, so sort layers descending: after the
     # reversal they run bottom to top and each layer's sorted list is reversed.
     keys.append(-lay.astype(np.int64))
     sorted_list = np.lexsort(keys)
     return np.ascontiguousarray(sorted_list[::-1], dtype=np.int64)
+
+
+def ordering_salience(image, ordering):
+    """The salience map an ordering needs, measured once per painting.
+
+    Parameters
+    ----------
+    image : (H, W, 3) float32 ndarray
+        The painter's working image, RGB in [0, 1].  Not modified.
+    ordering : str or dict or Ordering
+        Anything :func:`parse_ordering` accepts.
+
+    Returns
+    -------
+    (H, W) float32 ndarray or None
+        For the ``salience`` method, the salience map of ``image`` under the
+        built-in ``"default"`` model (:func:`painter.salience.measure_salience`,
+        seed 0, so the same image gives the same map); None for every other
+        method, which needs no map.
+    """
+    if parse_ordering(ordering).method != "salience":
+        return None
+    from ..salience import measure_salience  # heavy; only this method needs it
+
+    return np.asarray(measure_salience(image, model="default").salience, np.float32)
 
 
 def stroke_salience(points, offsets, salience):

@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import PainterError, VideoError
 from ..fields.design.compose import design_field
 from ..fields.tensor import edge_field
-from ..order.rules import order_strokes, parse_ordering
+from ..order.rules import OrderingError, order_strokes, parse_ordering
 from ..painters.layered.painter import _gradient_tensor, _reference
 from ..painters.result import CANVAS_COLOR, Progress
 from ..parameters import ParameterSet, param
@@ -463,6 +463,11 @@ def paint_frames(clip, style=None, *, seed=0, keyframes=None, flow=None, options
     """
     from .io import Clip
 
+    ordering = parse_ordering(ordering)
+    if ordering.method == "salience":
+        raise OrderingError("the 'salience' ordering is not available for videos (a salience "
+                            "map per frame would flicker and cost ~1 s a frame); use random, "
+                            "rgb-* or hsv:...", token="salience")
     if not isinstance(clip, Clip):
         raise VideoError(f"clip must be a painter.video.Clip, got {type(clip).__name__}")
     keyframes = _check_style(style, keyframes)
@@ -470,7 +475,6 @@ def paint_frames(clip, style=None, *, seed=0, keyframes=None, flow=None, options
     opts = VideoOptions() if options is None else options
     if not isinstance(opts, VideoOptions):
         raise VideoError(f"options must be VideoOptions, got {type(opts).__name__}")
-    ordering = parse_ordering(ordering)
     n = len(clip)
     stop = n if stop is None else stop
     if not (isinstance(start, int) and isinstance(stop, int) and 0 <= start < stop <= n):

@@ -122,7 +122,8 @@ def _request(spec):
                                         "is never enlarged)."}
     options = {
         "ordering": {"type": "string", "default": "random", "pattern": ORDERING_PATTERN,
-                     "description": "random, rgb-min, rgb-max or "
+                     "description": "random, salience (least salient strokes first, "
+                                    "by the built-in salience model), rgb-min, rgb-max or "
                                     "hsv:H(min|max|warm|cool)S(min|max)V(min|max) in any "
                                     "letter order, optional @<hue cut deg>."},
         "lighting": {"type": "boolean", "default": True},

@@ -21,7 +21,7 @@ from .painted import check_maps_shape
 from .stored import LAYERED
 
 __all__ = ["check_fit", "painting_parameters", "painter_params", "takes", "check_stroke_budget",
-           "ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
+           "ORDERING_PATTERN", "VIDEO_ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
 
 PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
                    "ordering", "lighting", "regions", "elements", "zero_field_regions",
@@ -101,18 +101,21 @@ def check_fit(params, image):
         raise bad_value(str(exc), f"params.{exc.field}" if exc.field else "params") from None
 
 
-def _ordering_pattern():
+def _ordering_pattern(*, salience=True):
     """The text forms of an ordering: its grammar, exactly (see painter.order)."""
     modes = {"H": "H\\((?:min|max|warm|cool)\\)", "S": "S\\((?:min|max)\\)",
              "V": "V\\((?:min|max)\\)"}
     bodies = "|".join("".join(modes[c] for c in order)
                       for order in itertools.permutations("HSV"))
     degrees = "(?:[0-9]|[1-9][0-9]|[12][0-9]{2}|3[0-5][0-9])(?:\\.[0-9]+)?"
-    return f"^(?:random|rgb-min|rgb-max|hsv:(?:{bodies})(?:@{degrees})?)$"
+    names = "random|salience" if salience else "random"
+    return f"^(?:{names}|rgb-min|rgb-max|hsv:(?:{bodies})(?:@{degrees})?)$"
 
 
 #: A regular expression (ECMA 262 and Python alike) of the accepted orderings.
 ORDERING_PATTERN = _ordering_pattern()
+#: The same for videos, which have no ``salience`` ordering.
+VIDEO_ORDERING_PATTERN = _ordering_pattern(salience=False)
 
 
 def painting_parameters(body):
@@ -169,8 +172,8 @@ def _ordering(ordering):
         raise bad_request(f"'ordering' must be a string, not {type_name(ordering)}.",
                           "ordering")
     if not re.fullmatch(ORDERING_PATTERN, ordering):
-        raise bad_value(f"Invalid 'ordering' {ordering[:80]!r}: expected random, rgb-min, "
-                        "rgb-max or hsv: followed by H(min|max|warm|cool), S(min|max) and "
+        raise bad_value(f"Invalid 'ordering' {ordering[:80]!r}: expected random, salience, "
+                        "rgb-min, rgb-max or hsv: followed by H(min|max|warm|cool), S(min|max) and "
                         "V(min|max) in any order, with an optional @<hue cut in [0, 360)>.",
                         "ordering")
     try:

@@ -50,7 +50,7 @@ def _options_schema():
 def _common():
     from painter.style.presets import PRESETS
 
-    from ..paintings.validation import ORDERING_PATTERN
+    from ..paintings.validation import VIDEO_ORDERING_PATTERN
     from ..validation import MAX_SIZE_RANGE, SEED_MAX
 
     return {"preset": {"type": "string", "enum": list(PRESETS), "default": "impressionist",
@@ -61,7 +61,7 @@ def _common():
             "seed": {"type": "integer", "minimum": 0, "maximum": SEED_MAX},
             "max_size": {"type": "integer", "minimum": MAX_SIZE_RANGE[0],
                          "maximum": MAX_SIZE_RANGE[1]},
-            "ordering": {"type": "string", "pattern": ORDERING_PATTERN},
+            "ordering": {"type": "string", "pattern": VIDEO_ORDERING_PATTERN},
             "lighting": {"type": "boolean"}}
 
 

@@ -79,9 +79,12 @@ def _ordering(body):
     if not isinstance(ordering, str):
         raise bad_request("'ordering' must be a string.", "ordering")
     try:
-        parse_ordering(ordering)
+        method = parse_ordering(ordering).method
     except PainterError as exc:
         raise bad_value(str(exc), "ordering") from None
+    if method == "salience":
+        raise bad_value("The 'salience' ordering is for still paintings, not videos.",
+                        "ordering")
     return ordering
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import io
+import json
 
 import numpy as np
 import pytest
@@ -438,3 +439,37 @@ def test_deleting_the_image_drops_its_kept_overlays(app, client, astronaut_png):
     assert kept() == 3                      # map, classes, class names
     assert client.delete(f"/api/v1/images/{image['id']}").status_code == 204
     assert kept() == 0
+
+
+# ------------------------------------------------------------------ the salience ordering
+def test_salience_ordering_paints_what_the_engine_paints(client, astronaut_png):
+    import re
+
+    from painter.imageio import load_image
+    from painter.painters.layered import paint
+    from painter.style import Style
+    from server.openapi import openapi_document
+    from server.paintings.validation import ORDERING_PATTERN, VIDEO_ORDERING_PATTERN
+
+    assert re.fullmatch(ORDERING_PATTERN, "salience")
+    assert not re.fullmatch(VIDEO_ORDERING_PATTERN, "salience")
+    doc = openapi_document()
+    assert "salience" in json.dumps(doc)
+    image = upload_ok(client, astronaut_png)
+    response = client.post("/api/v1/paintings", json={
+        "image_id": image["id"], "painter": "layered", "ordering": "salience",
+        "seed": 5, "max_size": 64})
+    assert response.status_code == 202, response.get_data(as_text=True)
+    done = wait_for(client, response.get_json()["id"])
+    assert done["status"] == "done", done
+    params = done["parameters"]
+    assert params["ordering"] == "salience"
+    photo = load_image(client.get(image["content_url"]).data)
+    from painter.imageio import resize_to_max
+
+    photo = resize_to_max(photo, 64)
+    expected = paint(photo, Style.from_dict(params["style"]), seed=5, ordering="salience")
+    assert client.get(done["links"]["strokes"]).data.decode() == expected.strokes_json()
+    assert_json_error(client.post("/api/v1/paintings", json={
+        "image_id": image["id"], "painter": "layered", "ordering": "salience@3"}),
+        422, "invalid_value", "ordering")

@@ -28,7 +28,12 @@ from ...errors import PainterError
 from ...fields.gradients import blur, edge_tensor, luminance, sobel_gradients
 from ...fields.tensor import edge_field
 from ...imageio import check_image
-from ...order.rules import order_strokes, parse_ordering
+from ...order.rules import (
+    order_strokes,
+    ordering_salience,
+    parse_ordering,
+    stroke_salience,
+)
 from ...render.implicit import FILTERS, render_implicit
 from ...render.layers import composite_layer
 from ...render.lighting import apply_lighting
@@ -165,6 +170,8 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         painting, byte for byte.
     ordering : str or Ordering, optional
         Stroke order within each layer (see :func:`painter.order.rules.parse_ordering`).
+        ``"salience"`` measures the image's salience once and draws the least
+        salient strokes first (:func:`painter.order.rules.ordering_salience`).
     lighting : bool, optional
         Apply the lighting post-process (it also needs a non-zero brush or
         stroke height in the style).
@@ -210,6 +217,9 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     seed = check_seed(seed)
     ordering = parse_ordering(ordering)
     labels = _labels_of(regions, (h, w))
+    t0 = time.perf_counter()
+    salience_map = ordering_salience(image, ordering)   # None unless "salience"
+    salience_time = time.perf_counter() - t0
     if field is not None and tuple(field.shape) != (h, w):
         raise PainterError(f"edge field has shape {tuple(field.shape)}, the image {(h, w)}")
     n_layers = int(round(style_map.max("layers")))
@@ -222,6 +232,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     report("start", 0)
     layer_rngs = check_random_state(seed).spawn(n_layers)
     timings = dict.fromkeys(("reference", "field", "strokes", "order", "render"), 0.0)
+    timings["order"] = salience_time
 
     def timed(stage, label, fn, *args, **kwargs):
         report(label, 0)                  # announce the stage, then count it done
@@ -262,8 +273,10 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         strokes, params = timed("strokes", f"{tag}: strokes", plan_layer, reference, canvas,
                                 tensor, layer=i, style_map=style_map, rng=rng,
                                 labels=labels, gradient=gradient)
+        keys = (None if salience_map is None
+                else stroke_salience(strokes.points, strokes.offsets, salience_map))
         order = timed("order", f"{tag}: ordering", order_strokes, strokes.color, ordering,
-                      rng=rng)
+                      rng=rng, salience=keys)
         strokes = strokes.take(order)
         if len(strokes):
             params = {k: v[order] for k, v in params.items()}

@@ -27,7 +27,12 @@ from ...errors import StyleError
 from ...fields.gradients import blur, luminance, sobel_gradients
 from ...fields.tensor import edge_field
 from ...imageio import check_image
-from ...order.rules import order_strokes, parse_ordering
+from ...order.rules import (
+    order_strokes,
+    ordering_salience,
+    parse_ordering,
+    stroke_salience,
+)
 from ...render.lit import render_lit
 from ...rng import check_random_state, check_seed
 from ...strokes.strokeset import StrokeSet
@@ -184,6 +189,8 @@ def paint_litwinowicz(image, params=None, *, seed, ordering="random", lighting=T
     ordering : str or Ordering, optional
         Drawing order of the strokes (Litwinowicz's is random; see
         :func:`painter.order.rules.parse_ordering`).
+        ``"salience"`` measures the image's salience once and draws the least
+        salient strokes first (:func:`painter.order.rules.ordering_salience`).
     lighting : bool, optional
         Apply the lighting post-process (it also needs a non-zero brush or
         stroke height).
@@ -223,7 +230,10 @@ def paint_litwinowicz(image, params=None, *, seed, ordering="random", lighting=T
     timings["strokes"] = time.perf_counter() - t0
     report("ordering")
     t0 = time.perf_counter()
-    strokes = strokes.take(order_strokes(strokes.color, ordering, rng=rng))
+    salience_map = ordering_salience(image, ordering)   # None unless "salience"
+    keys = (None if salience_map is None
+            else stroke_salience(strokes.points, strokes.offsets, salience_map))
+    strokes = strokes.take(order_strokes(strokes.color, ordering, rng=rng, salience=keys))
     timings["order"] = time.perf_counter() - t0
     report("rendering")
     canvas, unlit, height, render_timings = render_lit(

@@ -95,7 +95,13 @@ import numpy as np
 
 from ...errors import ImageError, StyleError
 from ...imageio import check_image, resize_to_max
-from ...order.rules import Ordering, order_within_layers, parse_ordering
+from ...order.rules import (
+    Ordering,
+    order_within_layers,
+    ordering_salience,
+    parse_ordering,
+    stroke_salience,
+)
 from ...parameters import ParameterSet, param
 from ...regions.maps import RegionMap
 from ...regions.segmentation import mean_shift
@@ -838,7 +844,7 @@ def _undulate(knots, off, amplitude, wavelength, phase):
     return knots + normal * wave[:, None]
 
 
-def plan_segmented(prepared, params, *, rng, ordering="random"):
+def plan_segmented(prepared, params, *, rng, ordering="random", salience=None):
     """Place, fragment, colour and shape the strokes of one candidate.
 
     Parameters
@@ -851,7 +857,13 @@ def plan_segmented(prepared, params, *, rng, ordering="random"):
     ordering : str or Ordering, optional
         Order of the strokes within each group (interior strokes, then each
         boundary level from the innermost out), by their final colours; see
-        :func:`painter.order.rules.parse_ordering`.
+        :func:`painter.order.rules.parse_ordering`.  ``"salience"`` draws the
+        least salient strokes of each group first.
+    salience : (H, W) float ndarray, optional
+        The salience map of ``prepared.image`` for the ``salience`` ordering
+        (:func:`painter.order.rules.ordering_salience`), so that candidates of
+        one image share one measurement; measured here when omitted.  Ignored
+        by the other orderings.
 
     Returns
     -------
@@ -866,6 +878,12 @@ def plan_segmented(prepared, params, *, rng, ordering="random"):
     ordering = parse_ordering(ordering)
     r_int, r_bnd, r_col, r_und, r_ord = check_random_state(rng).spawn(5)
     h, w = prepared.shape
+    if ordering.method != "salience":
+        salience = None
+    elif salience is None:
+        salience = ordering_salience(prepared.image, ordering)
+    elif np.shape(salience) != (h, w):
+        raise ImageError(f"salience map has shape {np.shape(salience)}, the image {(h, w)}")
     max_turn = math.radians(params.bend_degrees)
 
     # Interior strokes.
@@ -918,7 +936,8 @@ def plan_segmented(prepared, params, *, rng, ordering="random"):
     # Drawing order: interior, then boundary levels from the innermost out,
     # each group sorted by the ordering.
     group = np.where(boundary, MAX_RINGS + 1 - level.astype(np.int64), 0)
-    order = order_within_layers(group, color, ordering, rng=r_ord)
+    keys = None if salience is None else stroke_salience(knots, koff, salience)
+    order = order_within_layers(group, color, ordering, rng=r_ord, salience=keys)
     lengths = lengths[order]
     new_off = np.zeros(n + 1, np.int64)
     np.cumsum(lengths, out=new_off[1:])
@@ -956,7 +975,7 @@ def plan_segmented(prepared, params, *, rng, ordering="random"):
 
 # ============================================================== painting
 def paint_segmented(prepared, params, *, seed, ordering="random", lighting=True,
-                    progress=None):
+                    progress=None, salience=None):
     """Paint one candidate of a prepared image.
 
     Parameters
@@ -975,6 +994,9 @@ def paint_segmented(prepared, params, *, seed, ordering="random", lighting=True,
     progress : callable, optional
         ``progress(fraction, stage)`` after planning, rendering and lighting;
         raising from it cancels the painting.
+    salience : (H, W) float ndarray, optional
+        A salience map of ``prepared.image`` for the ``salience`` ordering
+        (see :func:`plan_segmented`).
 
     Returns
     -------
@@ -998,7 +1020,7 @@ def paint_segmented(prepared, params, *, seed, ordering="random", lighting=True,
     seed = check_seed(seed)
     report = Progress(progress, 3)
     report("start", 0)
-    plan = plan_segmented(prepared, params, rng=seed, ordering=ordering)
+    plan = plan_segmented(prepared, params, rng=seed, ordering=ordering, salience=salience)
     t1 = time.perf_counter()
     report("strokes")
     h, w = prepared.shape
@@ -1040,6 +1062,7 @@ def paint_candidates(prepared, params_list, *, seed, ordering="random", lighting
     """
     seed = check_seed(seed)
     ordering = parse_ordering(ordering)
+    salience = ordering_salience(prepared.image, ordering)   # once for every candidate
     out = []
     for params in params_list:
         if isinstance(params, dict):
@@ -1047,6 +1070,6 @@ def paint_candidates(prepared, params_list, *, seed, ordering="random", lighting
         elif not isinstance(params, SegmentationParams):
             params = SegmentationParams.from_genome(params)
         out.append(paint_segmented(prepared, params, seed=seed, ordering=ordering,
-                                   lighting=lighting))
+                                   lighting=lighting, salience=salience))
     return out
 
