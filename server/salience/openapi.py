@@ -109,6 +109,10 @@ def schemas():
             "updated_at": NULLABLE_TIME}}
     return {
         "SalienceClass": cls,
+        "SalienceOverlayClass": {"allOf": [ref("SalienceClass"), {
+            "type": "object", "required": ["probability_url"],
+            "properties": {"probability_url": {
+                "type": "string", "description": "PNG of the class's probability (alpha)."}}}]},
         "SalienceModel": model,
         "SalienceModelList": {"type": "object", "required": ["models"],
                               "properties": {"models": {"type": "array",
@@ -142,7 +146,8 @@ def schemas():
                          "map_url", "classes_url", "seconds"],
             "properties": {"image_id": ID, "model": {"type": "string"},
                            "model_id": {"type": ["string", "null"]},
-                           "classes": {"type": "array", "items": ref("SalienceClass")},
+                           "classes": {"type": "array",
+                                       "items": ref("SalienceOverlayClass")},
                            "width": {"type": "integer"}, "height": {"type": "integer"},
                            "map_url": {"type": "string"}, "classes_url": {"type": "string"},
                            "seconds": {"type": ["number", "null"],
@@ -185,6 +190,15 @@ def paths():
             "summary": "The class per pixel in the classes' colours (transparent: not "
                        "salient).",
             "parameters": [image_id, model_q],
+            "responses": {**png, **errors(400, 404, 422, texts=TEXTS)}}},
+        "/api/v1/images/{image_id}/salience/probability/{class_name}.png": {"get": {
+            "operationId": "getSalienceProbability", "tags": ["salience"],
+            "summary": "One class's probability as an overlay: the class's colour, alpha "
+                       "its probability (255 = 1).",
+            "parameters": [image_id, {"name": "class_name", "in": "path", "required": True,
+                                      "schema": {"type": "string", "minLength": 1},
+                                      "description": "A class of the model (see the "
+                                                     "overlay's classes)."}, model_q],
             "responses": {**png, **errors(400, 404, 422, texts=TEXTS)}}},
         "/api/v1/salience/models": {
             "get": {"operationId": "listSalienceModels", "tags": ["salience"],

@@ -11,7 +11,7 @@ from sqlalchemy import func, select
 from sqlalchemy.exc import IntegrityError
 
 from ..db import get_db, new_id, read_blob, store_blob
-from ..http import ApiError, bad_value, conflict, iso, owned
+from ..http import ApiError, bad_value, conflict, iso, not_found, owned
 from ..identity import ensure_owner
 from ..images.service import image_pixels
 from ..limits import decode_slot
@@ -186,15 +186,21 @@ def _rgba_png(rgba):
     return buf.getvalue()
 
 
+def _probability_kind(name):
+    return f"probability:{name}"
+
+
 def overlay(owner_id, image, value):
-    """The salience map and classes of ``image`` under a model, computed once and kept
-    as blobs (``cache_key`` per image, model and size).
+    """The salience map, classes and per-class probabilities of ``image`` under a
+    model, computed once and kept as blobs (``cache_key`` per image, model, size and
+    overlay).
 
     Returns
     -------
     dict
-        ``model``, ``classes``, ``width``, ``height`` (of the overlays, at most
-        ``SALIENCE_MAX_SIZE``), ``map_url``, ``classes_url``, ``seconds``.
+        ``model``, ``classes`` (each with its ``probability_url``), ``width``,
+        ``height`` (of the overlays, at most ``SALIENCE_MAX_SIZE``), ``map_url``,
+        ``classes_url``, ``seconds``.
     """
     import numpy as np
 
@@ -203,13 +209,16 @@ def overlay(owner_id, image, value):
     model_id, name = resolve_model(owner_id, value, field="model")
     key = model_key(model_id, name)
     db = get_db()
-    kinds = ("map", "classes")
-    found = {kind: db.scalar(select(Blob.id).where(Blob.cache_key == _overlay_key(image, key,
-                                                                                     kind)))
-             for kind in kinds}
-    meta_key = _overlay_key(image, key, "meta")
+
+    def find(kind):
+        return db.scalar(select(Blob.id).where(Blob.cache_key == _overlay_key(image, key,
+                                                                               kind)))
+
+    meta_id = find("meta")
+    names = read_blob(db, meta_id)[0].decode().split(",") if meta_id else None
+    kinds = ["map", "classes"] + [_probability_kind(n) for n in names or ()]
     seconds = None
-    if not all(found.values()):
+    if names is None or any(find(kind) is None for kind in kinds):
         started = time.perf_counter()
         with decode_slot():
             pixels = _working_pixels(image)
@@ -226,24 +235,34 @@ def overlay(owner_id, image, value):
         classes[..., :3][salient] = colours[result.classes[salient] % len(colours)]
         classes[..., 3][salient] = np.maximum(alpha[salient], 96)
         names = list(result.class_names)
-        for kind, rgba in (("map", heat), ("classes", classes)):
-            blob = store_blob(db, _rgba_png(rgba), kind="salience.overlay",
-                              media_type="image/png", cache_key=_overlay_key(image, key, kind))
-            found[kind] = blob.id
-        store_blob(db, ",".join(names).encode(), kind="salience.overlay",
-                   media_type="text/plain", cache_key=meta_key)
+        overlays = {"map": heat, "classes": classes}
+        for k, class_name in enumerate(names):
+            # The class's colour, alpha its probability (absolute, not stretched).
+            prob = np.empty(sal.shape + (4,), np.uint8)
+            prob[..., :3] = colours[k % len(colours)]
+            prob[..., 3] = np.clip(np.rint(result.probabilities[..., k] * 255.0), 0, 255)
+            overlays[_probability_kind(class_name)] = prob
+        for kind, rgba in overlays.items():
+            if find(kind) is None:
+                store_blob(db, _rgba_png(rgba), kind="salience.overlay",
+                           media_type="image/png", cache_key=_overlay_key(image, key, kind))
+        if meta_id is None:
+            store_blob(db, ",".join(names).encode(), kind="salience.overlay",
+                       media_type="text/plain", cache_key=_overlay_key(image, key, "meta"))
         try:
             db.commit()
         except IntegrityError:      # another request stored them first (same cache keys)
             db.rollback()
         seconds = round(time.perf_counter() - started, 4)
-    meta_id = db.scalar(select(Blob.id).where(Blob.cache_key == meta_key))
-    names = read_blob(db, meta_id)[0].decode().split(",") if meta_id else []
     size = current_app.config["SALIENCE_MAX_SIZE"]
     scale = min(1.0, size / max(image.width, image.height))
     args = {"image_id": image.id, "model": value}
+    listed = _classes(names, CLASS_COLOURS)
+    for entry in listed:
+        entry["probability_url"] = url_for("api.salience.get_probability_png",
+                                           class_name=entry["name"], **args)
     return {"image_id": image.id, "model": name, "model_id": model_id,
-            "classes": _classes(names, CLASS_COLOURS),
+            "classes": listed,
             "width": max(1, round(image.width * scale)),
             "height": max(1, round(image.height * scale)),
             "map_url": url_for("api.salience.get_map_png", **args),
@@ -251,10 +270,20 @@ def overlay(owner_id, image, value):
             "seconds": seconds}
 
 
-def overlay_png(owner_id, image, value, kind):
-    """``(bytes, sha256)`` of one overlay PNG (computed first if needed)."""
+def overlay_png(owner_id, image, value, kind, class_name=None):
+    """``(bytes, sha256)`` of one overlay PNG (computed first if needed).
+
+    ``kind`` is ``"map"``, ``"classes"`` or ``"probability"`` (of ``class_name``;
+    404 when the model has no such class).
+    """
     model_id, name = resolve_model(owner_id, value, field="model")
     db = get_db()
+    if kind == "probability":
+        listed = overlay(owner_id, image, value)["classes"]
+        if class_name not in {c["name"] for c in listed}:
+            raise not_found(f"class {class_name[:40]!r} in model {name!r} (it has: "
+                            f"{', '.join(c['name'] for c in listed)})", "class_name")
+        kind = _probability_kind(class_name)
     cache_key = _overlay_key(image, model_key(model_id, name), kind)
     blob_id = db.scalar(select(Blob.id).where(Blob.cache_key == cache_key))
     if blob_id is None:

@@ -1,5 +1,5 @@
 """Salience over HTTP: overlays of an image (``GET /api/v1/images/{id}/salience``
-and its PNGs), the owner's classifier models (``/api/v1/salience/models``) and
+and its PNGs: map, classes and each class's probability), the owner's classifier models (``/api/v1/salience/models``) and
 salience paintings with the genetic search (``/api/v1/salience/paintings``)."""
 
 from __future__ import annotations
@@ -37,9 +37,10 @@ def get_salience(image_id):
     return jsonify(service.overlay(current_owner_id(), image, _model_arg()))
 
 
-def _overlay(image_id, kind):
+def _overlay(image_id, kind, class_name=None):
     image = owned(Image, image_id, "image")
-    data, sha = service.overlay_png(current_owner_id(), image, _model_arg(), kind)
+    data, sha = service.overlay_png(current_owner_id(), image, _model_arg(), kind,
+                                    class_name)
     return blob_response(data, "image/png", etag=sha, cache_control="private, max-age=300")
 
 
@@ -51,6 +52,11 @@ def get_map_png(image_id):
 @bp.get("/images/<image_id>/salience/classes.png")
 def get_classes_png(image_id):
     return _overlay(image_id, "classes")
+
+
+@bp.get("/images/<image_id>/salience/probability/<class_name>.png")
+def get_probability_png(image_id, class_name):
+    return _overlay(image_id, "probability", class_name)
 
 
 # ------------------------------------------------------------------ models

@@ -1,6 +1,6 @@
 /**
- * The Salience panel (seed 000 §2.2): the salience map or the feature classes of the photo as an overlay on
- * the canvas, a brush to mark training examples by class (or "not salient") and train a named model, and,
+ * The Salience panel (seed 000 §2.2): the salience map, the feature classes or one class's probability of
+ * the photo as an overlay on the canvas, a brush to mark training examples by class (or "not salient") and train a named model, and,
  * for the salience painter, the genetic search with its fitness curves (best and mean per generation) and
  * the best painting so far while it runs.
  *
@@ -43,8 +43,8 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
     model: el('select', { id: 'salience-model', 'aria-label': 'Salience model' }),
     overlay: el('select', { id: 'salience-overlay', 'aria-label': 'Salience overlay' }, [
       el('option', { value: 'off', textContent: 'Off' }),
-      el('option', { value: 'map', textContent: 'Salience map' }),
-      el('option', { value: 'classes', textContent: 'Feature classes' }),
+      el('option', { value: 'map', textContent: 'Salience' }),
+      el('option', { value: 'classes', textContent: 'Classes' }),
     ]),
     remove: el('button', { type: 'button', className: 'button button-ghost', id: 'salience-delete',
       textContent: 'Delete model', disabled: true }),
@@ -117,6 +117,29 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
   function updateRemove() {
     const chosen = models.find((m) => m.name === ui.model.value);
     ui.remove.disabled = !chosen || chosen.builtin;
+    fillOverlays(chosen);
+  }
+
+  /** The overlay choices: off, the map, the classes and one probability per class of the chosen model. */
+  function fillOverlays(chosen) {
+    const keep = ui.overlay.value;
+    const names = chosen ? chosen.classes.map((c) => c.name) : [];
+    ui.overlay.replaceChildren(
+      el('option', { value: 'off', textContent: 'Off' }),
+      el('option', { value: 'map', textContent: 'Salience' }),
+      el('option', { value: 'classes', textContent: 'Classes' }),
+      ...names.map((name) => el('option', { value: `probability:${name}`, textContent: `Probability: ${name}` })),
+    );
+    ui.overlay.value = [...ui.overlay.options].some((o) => o.value === keep) ? keep : 'off';
+  }
+
+  /** The URL of the chosen overlay in a salience response (null if its class is gone). */
+  function overlayUrl(sal, choice) {
+    if (choice === 'map') return sal.map_url;
+    if (choice === 'classes') return sal.classes_url;
+    const name = choice.slice('probability:'.length);
+    const cls = sal.classes.find((c) => c.name === name);
+    return cls ? cls.probability_url : null;
   }
 
   async function removeModel() {
@@ -152,15 +175,22 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
     if (!image || ui.overlay.value === 'off') return;
     ui.legend.textContent = 'Measuring the salience…';
     try {
+      const choice = ui.overlay.value;
       const sal = await api.getSalience(image.id, ui.model.value || 'default');
-      const { blob } = await api.fetchBlob(ui.overlay.value === 'map' ? sal.map_url : sal.classes_url);
+      const source = overlayUrl(sal, choice);
+      if (!source) throw new Error(`the model has no class "${choice.slice('probability:'.length)}"`);
+      const { blob } = await api.fetchBlob(source);
       const url = URL.createObjectURL(blob);
       const img = await loadImage(url);
       if (token !== overlayToken) return;
       overlayImg = img;
-      root.dataset.overlay = ui.overlay.value;
-      ui.legend.replaceChildren(...(ui.overlay.value === 'map'
+      root.dataset.overlay = choice;
+      const probable = sal.classes.find((c) => `probability:${c.name}` === choice);
+      ui.legend.replaceChildren(...(choice === 'map'
         ? ['Orange: salient (opacity = salience).']
+        : probable ? [el('span', { className: 'salience-class', dataset: { name: probable.name } }, [
+          el('span', { className: 'swatch', style: `background: rgb(${probable.color.map((v) => Math.round(v * 255))})` }),
+          ` ${probable.name}: opacity = its probability `])]
         : sal.classes.map((c) => el('span', { className: 'salience-class', dataset: { name: c.name } }, [
           el('span', { className: 'swatch', style: `background: rgb(${c.color.map((v) => Math.round(v * 255))})` }),
           ` ${c.name} `]))));
@@ -369,8 +399,8 @@ export function createSalience(root, { api, overlay, notice, getRequest, onResul
 
   listen(ui.overlay, 'change', showOverlay);
   listen(ui.model, 'change', () => {
-    updateRemove();
-    if (ui.overlay.value !== 'off') showOverlay();
+    updateRemove(); // may turn a probability overlay of a class the new model lacks off
+    showOverlay();
   });
   listen(ui.remove, 'click', removeModel);
   listen(ui.classes, 'input', fillBrushes);

@@ -148,3 +148,25 @@ def test_overlay_brush_training_and_search(page, squares):
     expect(page.locator("#salience-model")).to_have_value("default", timeout=SERVER_TIMEOUT_MS)
     assert page.locator("#salience-model option").all_inner_texts() == ["default (built in)"]
     expect(page.locator("#salience-delete")).to_be_disabled()
+
+
+def test_probability_overlay_of_a_class(page, squares):
+    expect = _expect()
+    page.goto("/")
+    page.set_input_files("#file-input", squares)
+    expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
+    options = page.locator("#salience-overlay option")
+    expect(options.filter(has_text="Probability: edge")).to_have_count(1, timeout=SERVER_TIMEOUT_MS)
+    assert options.all_inner_texts()[:3] == ["Off", "Salience", "Classes"]
+    with page.expect_response(lambda r: "/salience/probability/edge.png" in r.url) as got:
+        page.select_option("#salience-overlay", "probability:edge")
+    assert got.value.status == 200
+    expect(page.locator("#salience")).to_have_attribute("data-overlay", "probability:edge",
+                                                        timeout=SERVER_TIMEOUT_MS)
+    page.wait_for_function(
+        "() => document.getElementById('salience-legend').textContent.includes('probability')")
+    page.wait_for_timeout(200)
+    assert _overlay_has_colour(page) > 0
+    page.select_option("#salience-overlay", "off")
+    page.wait_for_timeout(200)
+    assert _overlay_has_colour(page) == 0

@@ -436,7 +436,10 @@ def test_deleting_the_image_drops_its_kept_overlays(app, client, astronaut_png):
             return get_db().scalar(select(func.count()).select_from(Blob).where(
                 Blob.cache_key.like(f"salience:{image['id']}:%")))
 
-    assert kept() == 3                      # map, classes, class names
+    from painter.salience import load_model
+
+    # map, classes, class names and each class's probability
+    assert kept() == 3 + len(load_model("default").classes)
     assert client.delete(f"/api/v1/images/{image['id']}").status_code == 204
     assert kept() == 0
 
@@ -473,3 +476,31 @@ def test_salience_ordering_paints_what_the_engine_paints(client, astronaut_png):
     assert_json_error(client.post("/api/v1/paintings", json={
         "image_id": image["id"], "painter": "layered", "ordering": "salience@3"}),
         422, "invalid_value", "ordering")
+
+
+def test_probability_overlay_of_each_class(client, squares):
+    png, mask = squares
+    image = upload_ok(client, png)
+    body = client.get(f"/api/v1/images/{image['id']}/salience").get_json()
+    by_name = {c["name"]: c for c in body["classes"]}
+    assert "edge" in by_name and all("probability_url" in c for c in body["classes"])
+    got = client.get(by_name["edge"]["probability_url"])
+    assert got.status_code == 200 and got.mimetype == "image/png"
+    rgba = np.asarray(Image.open(io.BytesIO(got.data)))
+    assert rgba.shape == (64, 64, 4)
+    colour = np.round(np.asarray(by_name["edge"]["color"]) * 255)
+    assert np.all(np.abs(rgba[..., :3].astype(int) - colour.astype(int)) <= 1)
+    alpha = rgba[..., 3].astype(float)
+    outline, flat = mask == 2, mask == 1
+    # Bright on the squares' outlines, dark on the flat insides and ground.
+    assert alpha[outline].mean() > 3 * alpha[flat].mean() + 10, (alpha[outline].mean(),
+                                                                   alpha[flat].mean())
+    # Each class has its own map; a class the model lacks is a 404.
+    others = [c for c in body["classes"] if c["name"] != "edge"]
+    if others:
+        other = client.get(others[0]["probability_url"]).data
+        assert other != got.data
+    base = f"/api/v1/images/{image['id']}/salience/probability"
+    assert_json_error(client.get(f"{base}/nope.png"), 404, "not_found", "class_name")
+    assert_json_error(client.get(f"{base}/edge.png?model=nope"), 422, "invalid_value", "model")
+    assert client.get(f"/api/v1/images/{'0' * 32}/salience/probability/edge.png").status_code == 404
