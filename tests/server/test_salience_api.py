@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import io
+import json
 
 import numpy as np
 import pytest
@@ -435,6 +436,71 @@ def test_deleting_the_image_drops_its_kept_overlays(app, client, astronaut_png):
             return get_db().scalar(select(func.count()).select_from(Blob).where(
                 Blob.cache_key.like(f"salience:{image['id']}:%")))
 
-    assert kept() == 3                      # map, classes, class names
+    from painter.salience import load_model
+
+    # map, classes, class names and each class's probability
+    assert kept() == 3 + len(load_model("default").classes)
     assert client.delete(f"/api/v1/images/{image['id']}").status_code == 204
     assert kept() == 0
+
+
+# ------------------------------------------------------------------ the salience ordering
+def test_salience_ordering_paints_what_the_engine_paints(client, astronaut_png):
+    import re
+
+    from painter.imageio import load_image
+    from painter.painters.layered import paint
+    from painter.style import Style
+    from server.openapi import openapi_document
+    from server.paintings.validation import ORDERING_PATTERN, VIDEO_ORDERING_PATTERN
+
+    assert re.fullmatch(ORDERING_PATTERN, "salience")
+    assert not re.fullmatch(VIDEO_ORDERING_PATTERN, "salience")
+    doc = openapi_document()
+    assert "salience" in json.dumps(doc)
+    image = upload_ok(client, astronaut_png)
+    response = client.post("/api/v1/paintings", json={
+        "image_id": image["id"], "painter": "layered", "ordering": "salience",
+        "seed": 5, "max_size": 64})
+    assert response.status_code == 202, response.get_data(as_text=True)
+    done = wait_for(client, response.get_json()["id"])
+    assert done["status"] == "done", done
+    params = done["parameters"]
+    assert params["ordering"] == "salience"
+    photo = load_image(client.get(image["content_url"]).data)
+    from painter.imageio import resize_to_max
+
+    photo = resize_to_max(photo, 64)
+    expected = paint(photo, Style.from_dict(params["style"]), seed=5, ordering="salience")
+    assert client.get(done["links"]["strokes"]).data.decode() == expected.strokes_json()
+    assert_json_error(client.post("/api/v1/paintings", json={
+        "image_id": image["id"], "painter": "layered", "ordering": "salience@3"}),
+        422, "invalid_value", "ordering")
+
+
+def test_probability_overlay_of_each_class(client, squares):
+    png, mask = squares
+    image = upload_ok(client, png)
+    body = client.get(f"/api/v1/images/{image['id']}/salience").get_json()
+    by_name = {c["name"]: c for c in body["classes"]}
+    assert "edge" in by_name and all("probability_url" in c for c in body["classes"])
+    got = client.get(by_name["edge"]["probability_url"])
+    assert got.status_code == 200 and got.mimetype == "image/png"
+    rgba = np.asarray(Image.open(io.BytesIO(got.data)))
+    assert rgba.shape == (64, 64, 4)
+    colour = np.round(np.asarray(by_name["edge"]["color"]) * 255)
+    assert np.all(np.abs(rgba[..., :3].astype(int) - colour.astype(int)) <= 1)
+    alpha = rgba[..., 3].astype(float)
+    outline, flat = mask == 2, mask == 1
+    # Bright on the squares' outlines, dark on the flat insides and ground.
+    assert alpha[outline].mean() > 3 * alpha[flat].mean() + 10, (alpha[outline].mean(),
+                                                                   alpha[flat].mean())
+    # Each class has its own map; a class the model lacks is a 404.
+    others = [c for c in body["classes"] if c["name"] != "edge"]
+    if others:
+        other = client.get(others[0]["probability_url"]).data
+        assert other != got.data
+    base = f"/api/v1/images/{image['id']}/salience/probability"
+    assert_json_error(client.get(f"{base}/nope.png"), 404, "not_found", "class_name")
+    assert_json_error(client.get(f"{base}/edge.png?model=nope"), 422, "invalid_value", "model")
+    assert client.get(f"/api/v1/images/{'0' * 32}/salience/probability/edge.png").status_code == 404
