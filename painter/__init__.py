@@ -30,18 +30,6 @@ Example
 """
 
 import importlib
-import os
-
-# numba's parallel kernels run on OpenMP (libgomp).  Its default wait policy
-# spins for about 300,000 pause instructions at the end of every parallel
-# loop; on a machine whose cores are shared (other workers, other requests)
-# the spinning thread takes a core from the one still working, and a
-# painting, with a dozen parallel loops per layer, stalls for tens of
-# milliseconds per loop (a one-stroke render_strokes call took 24 ms instead
-# of 2).  Idle threads that sleep at once cost a wake-up of microseconds.
-# Set before libgomp loads (at numba's first parallel call); a value the
-# user chose wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 __all__ = [
     "paint", "Painting", "Style", "Preset", "PRESETS", "get_preset",
