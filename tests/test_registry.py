@@ -15,11 +15,20 @@ from painter.painters.registry import (
 )
 from painter.parameters import Parameter, ParameterSet, param, parameters_of
 
+#: Every registered painter, so a new one is covered by these tests by registering.
+ALL = painter_names()
+
 
 @pytest.fixture(scope="module")
 def photo():
-    from skimage import data, transform
-    return transform.resize(data.coffee(), (61, 83), anti_aliasing=True).astype(np.float32)
+    """A photo from outside skimage.data (tests/data/grace_hopper.jpg) on an odd,
+    non-square canvas."""
+    from pathlib import Path
+
+    from painter.imageio import load_image, resize_area
+
+    image = load_image(Path(__file__).parent / "data" / "grace_hopper.jpg")
+    return resize_area(image, (83, 61))
 
 
 def test_layered_and_segmentation_painters_are_registered():
@@ -35,7 +44,17 @@ def test_layered_and_segmentation_painters_are_registered():
             assert p.min <= p.default <= p.max and p.min <= p.ga_min <= p.ga_max <= p.max
 
 
-@pytest.mark.parametrize("name", ["layered", "segmentation", "stippling", "mosaic"])
+def _tone_correlation(painting, photo, sigma=4.0):
+    """Correlation of the blurred luminances of two (H, W, 3) images."""
+    import cv2
+
+    from painter.fields.gradients import luminance
+
+    a, b = (cv2.GaussianBlur(luminance(x), (0, 0), sigma).ravel() for x in (painting, photo))
+    return float(np.corrcoef(a, b)[0, 1])
+
+
+@pytest.mark.parametrize("name", ALL)
 def test_every_painter_paints_through_one_entry_point(photo, name):
     spec = get_painter(name)
     seen = []
@@ -43,6 +62,9 @@ def test_every_painter_paints_through_one_entry_point(photo, name):
     b = paint_with(name, photo, seed=4)
     assert isinstance(a, painter.Painting) and a.painter == name
     assert a.canvas.shape == photo.shape and a.canvas.dtype == np.float32
+    assert np.isfinite(a.canvas).all() and a.canvas.min() >= 0 and a.canvas.max() <= 1
+    # It paints this photo: at the scale of a few strokes, light and dark follow it.
+    assert _tone_correlation(a.unlit, photo) > 0.4   # the photo upside down: 0.12
     assert a.to_png() == b.to_png()                       # same seed, same bytes
     assert a.to_png() != paint_with(name, photo, seed=5).to_png()
     assert seen and seen[-1] == pytest.approx(1.0)
@@ -55,7 +77,7 @@ def test_every_painter_paints_through_one_entry_point(photo, name):
     assert spec.make_params().to_dict() == spec.params().to_dict()
 
 
-@pytest.mark.parametrize("name", ["layered", "segmentation", "stippling", "mosaic"])
+@pytest.mark.parametrize("name", ALL)
 def test_parameters_change_the_painting(photo, name):
     spec = get_painter(name)
     p = spec.parameters[0]
@@ -118,7 +140,7 @@ def test_a_new_painter_is_one_declaration():
     assert get_painter("segmentation").default_preset is None
 
 
-@pytest.mark.parametrize("name", ["layered", "segmentation"])
+@pytest.mark.parametrize("name", ALL)
 def test_search_spaces_come_from_the_registry(name):
     from painter.search import ParameterSpace
     spec = get_painter(name)
