@@ -108,7 +108,8 @@ def build_parser(prog="painterly"):
     v = sub.add_parser("paint-video", help="paint a video with living strokes")
     v.add_argument("input", help="clip to paint: MP4, WebM, MOV, GIF, a folder or zip of "
                                  "frames, or a still image")
-    v.add_argument("-o", "--output", required=True, help="where to write the painting (MP4)")
+    v.add_argument("-o", "--output", required=True, help="where to write the painting: an MP4, or a WebM (VP8, "
+                        "plays in browsers) when the name ends in .webm")
     vgroup = v.add_mutually_exclusive_group()
     vgroup.add_argument("--preset", default=None, help="the layered painter's preset "
                                                        "(default impressionist)")
@@ -408,11 +409,12 @@ def _paint_video(args):
             _write(os.path.join(args.frames_dir, f"frame_{k:06d}.png"),
                    encode_png(frame.astype("float32") / 255), mkdir=True)
     if not args.quiet:
+        from .video.io import CODEC_NAMES
         seconds = time.perf_counter() - t0
         h, w = clip.shape
         print(f"painted {len(frames)} frames of {w}x{h} in {seconds:.1f} s "
               f"({len(frames) / seconds:.2f} frames/s), codec {codec} "
-              f"({'H.264' if codec == 'avc1' else 'MPEG-4 Part 2'}) -> {args.output}",
+              f"({CODEC_NAMES.get(codec, codec)}) -> {args.output}",
               file=sys.stderr)
     return 0
 

@@ -329,7 +329,9 @@ class VideoPainting(Base):
     The clip is painted in one or more chunks (``video_chunks``), each a task
     of its own; ``frames_done`` counts the painted frame rows of all chunks
     (of ``frames_planned``, overlaps included) and ``chunks_done`` the finished
-    chunks.  ``mp4_blob_id`` / ``zip_blob_id`` are set once it is done.
+    chunks.  ``mp4_blob_id`` / ``webm_blob_id`` / ``zip_blob_id`` are set once it
+    is done (``webm_blob_id`` stays empty for paintings finished before WebMs
+    were written).
     """
 
     __tablename__ = "video_paintings"
@@ -369,6 +371,8 @@ class VideoPainting(Base):
     chunks_done: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
     codec: Mapped[str | None] = mapped_column(String(16))
     mp4_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    webm_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    webm_codec: Mapped[str | None] = mapped_column(String(16))
     zip_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
 
 

@@ -163,6 +163,19 @@ def test_write_video_says_its_codec(tmp_path):
     assert len(back) == 4 and back.shape == (48, 64)
 
 
+def test_a_webm_name_gives_a_vp8_webm_that_reads_back(tmp_path):
+    """A .webm path gets a WebM (what browsers play): EBML magic, VP8 or VP9, and
+    the frames come back in order, close to what was written (lossy)."""
+    frames = pan_frames((48, 64), 5)
+    codec = write_video(frames, tmp_path / "o.webm", fps=8)
+    assert codec in ("VP80", "VP90")
+    assert (tmp_path / "o.webm").read_bytes()[:4] == b"\x1a\x45\xdf\xa3"
+    back = load_video(tmp_path / "o.webm")
+    assert len(back) == 5 and back.shape == (48, 64)
+    err = np.abs(back.frames.astype(np.float32) - np.asarray(frames, np.float32)).mean()
+    assert err < 12, err            # a lossy codec, but the same pictures
+
+
 # ------------------------------------------------------------------- flow
 def test_flow_of_a_pan_and_its_store(tmp_path, pan_clip, pan_flow):
     inner = pan_flow.forward[:, 8:-8, 8:-8].astype(np.float32)
@@ -495,6 +508,10 @@ def test_cli_paint_video(tmp_path, mp4, capsys):
     err = capsys.readouterr().err
     assert "codec" in err and ("avc1" in err or "mp4v" in err)
     assert len(load_video(out)) == 8
+    webm = tmp_path / "out.webm"
+    assert main(["paint-video", str(tmp_path / "f"), "-o", str(webm), "--fps", "8",
+                 "--seed", "2", "--set", "stroke_size=8"]) == 0
+    assert "VP8" in capsys.readouterr().err and len(load_video(webm)) == 8
     assert len(list((tmp_path / "f").iterdir())) == 8
     assert len(zipfile.ZipFile(tmp_path / "f.zip").namelist()) == 8
     doc = json.loads((tmp_path / "s" / "frame_000007.json").read_text())
@@ -561,3 +578,16 @@ def test_direction_field_is_averaged_over_five_frames():
         mean = np.mean([fields.raw(j, 1)[2] for j in window], axis=0)
         assert np.allclose(smoothed, mean, atol=1e-5)
         assert not np.allclose(smoothed, fields.raw(k, 1)[2], atol=1e-3)
+
+
+def test_the_frames_zip_has_the_same_bytes_whenever_it_is_made(monkeypatch):
+    """No wall-clock time in the zip: a resumed job's zip equals an uninterrupted one's."""
+    import time as _time
+
+    frames = [np.full((6, 8, 3), v, np.float32) for v in (0.2, 0.7)]
+    first = frames_zip(frames)
+    monkeypatch.setattr(_time, "localtime", lambda *a: _time.struct_time(
+        (2031, 5, 6, 7, 8, 10, 0, 126, 0)))
+    assert frames_zip(frames) == first
+    names = zipfile.ZipFile(io.BytesIO(first)).namelist()
+    assert names == ["frame_000000.png", "frame_000001.png"]

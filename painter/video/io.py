@@ -42,10 +42,17 @@ from ..errors import (
 from ..imageio import encode_png, inspect_image, load_image, resized_shape, to_uint8
 
 __all__ = ["VideoLimits", "VideoInfo", "Clip", "load_video", "probe_video", "still_clip",
-           "write_video", "frames_zip", "VIDEO_CODECS", "FRAME_SUFFIXES"]
+           "write_video", "frames_zip", "VIDEO_CODECS", "WEBM_CODECS", "CODEC_NAMES",
+           "FRAME_SUFFIXES"]
 
-#: Codecs :func:`write_video` tries, in order: H.264, then MPEG-4 Part 2.
+#: Codecs :func:`write_video` tries for an MP4, in order: H.264, then MPEG-4 Part 2.
 VIDEO_CODECS = ("avc1", "mp4v")
+#: Codecs tried for a WebM (``.webm``), in order: VP8, then VP9.  Every browser plays
+#: both; VP8 comes first because OpenCV's FFmpeg encodes it five times faster
+#: (about 35 ms a 640 x 360 frame against 150-230 ms) at a similar size.
+WEBM_CODECS = ("VP80", "VP90")
+#: What each codec is called, for messages and the API.
+CODEC_NAMES = {"avc1": "H.264", "mp4v": "MPEG-4 Part 2", "VP80": "VP8", "VP90": "VP9"}
 #: File names read as frames in a folder or zip.
 FRAME_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".bmp", ".tif", ".tiff")
 _IMAGE_MAGIC = (b"\x89PNG", b"\xff\xd8\xff", b"BM", b"II*\x00", b"MM\x00*")
@@ -501,19 +508,30 @@ def _quiet_stderr():
         os.close(saved)
 
 
+def _codecs_for(path):
+    """The codecs to try for ``path``: WebM's for a ``.webm`` name, else MP4's."""
+    return WEBM_CODECS if os.fspath(path).lower().endswith(".webm") else VIDEO_CODECS
+
+
 def _open_writer(path, fps, size):
-    for i, codec in enumerate(VIDEO_CODECS):
-        with _quiet_stderr() if i < len(VIDEO_CODECS) - 1 else contextlib.nullcontext():
+    codecs = _codecs_for(path)
+    for i, codec in enumerate(codecs):
+        with _quiet_stderr() if i < len(codecs) - 1 else contextlib.nullcontext():
             writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*codec), float(fps), size)
         if writer.isOpened():
             return writer, codec
         writer.release()
-    raise VideoError(f"cannot open an MP4 writer for {path!r} (tried {', '.join(VIDEO_CODECS)})")
+    kind = "WebM" if codecs is WEBM_CODECS else "MP4"
+    raise VideoError(f"cannot open a {kind} writer for {path!r} (tried {', '.join(codecs)})")
 
 
 class VideoSink:
-    """Write frames to an MP4 one at a time; :attr:`codec` says which codec was used
-    (``"avc1"`` H.264 when the wheel's FFmpeg has it, else ``"mp4v"``)."""
+    """Write frames to a video file one at a time; :attr:`codec` says which codec was used.
+
+    A ``path`` ending in ``.webm`` gets a WebM (``"VP80"``, else ``"VP90"``), which
+    browsers play; any other an MP4 (``"avc1"`` H.264 when the wheel's FFmpeg has
+    it, else ``"mp4v"``, which browsers do not play).
+    """
 
     def __init__(self, path, *, fps):
         self.path = os.fspath(path)
@@ -545,12 +563,15 @@ class VideoSink:
 
 
 def write_video(frames, path, *, fps):
-    """Write frames ((H, W, 3) float32 or uint8, an iterable) to an MP4 at ``path``.
+    """Write frames ((H, W, 3) float32 or uint8, an iterable) to a video at ``path``.
+
+    A ``.webm`` path gets a WebM (VP8 or VP9), any other an MP4.
 
     Returns
     -------
     str
-        The codec used: ``"avc1"`` (H.264) or ``"mp4v"`` (MPEG-4 Part 2).
+        The codec used: ``"avc1"`` (H.264) or ``"mp4v"`` (MPEG-4 Part 2) in an MP4,
+        ``"VP80"`` or ``"VP90"`` in a WebM; :data:`CODEC_NAMES` names them.
     """
     with VideoSink(path, fps=fps) as sink:
         for frame in frames:
@@ -566,11 +587,14 @@ def frames_zip(frames, *, prefix="frame_"):
     Returns
     -------
     bytes
-        A zip (stored, PNGs are compressed already) of ``frame_000000.png`` ...
+        A zip (stored, PNGs are compressed already) of ``frame_000000.png`` ...,
+        with fixed timestamps, so the same frames always give the same bytes.
     """
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as zf:
         for i, frame in enumerate(frames):
             png = frame if isinstance(frame, (bytes, bytearray)) else encode_png(frame)
-            zf.writestr(f"{prefix}{i:06d}.png", bytes(png))
+            # A fixed timestamp: the same frames give the same bytes, whenever zipped.
+            info = zipfile.ZipInfo(f"{prefix}{i:06d}.png", date_time=(1980, 1, 1, 0, 0, 0))
+            zf.writestr(info, bytes(png))
     return buf.getvalue()

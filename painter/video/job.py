@@ -169,12 +169,16 @@ def read_frames(directory, start, stop):
 
 
 def assemble_video(frames, *, fps, mp4=None, zip_path=None):
-    """Write painted frames ((T, H, W, 3) uint8) as an MP4 and/or a PNG zip.
+    """Write painted frames ((T, H, W, 3) uint8) as a video and/or a PNG zip.
+
+    ``mp4`` is the video's path: a WebM when it ends in ``.webm``, else an MP4
+    (see :class:`painter.video.io.VideoSink`).
 
     Returns
     -------
     str or None
-        The MP4's codec (``"avc1"`` or ``"mp4v"``), None without ``mp4``.
+        The video's codec (``"avc1"``, ``"mp4v"``, ``"VP80"`` or ``"VP90"``), None
+        without ``mp4``.
     """
     codec = None
     if mp4 is not None:

@@ -131,6 +131,9 @@ def schemas():
                 "chunks_done": nonneg,
                 "codec": {"type": ["string", "null"], "enum": ["avc1", "mp4v", None]},
                 "codec_name": {"type": ["string", "null"]},
+                "webm_codec": {"type": ["string", "null"], "enum": ["VP80", "VP90", None],
+                               "description": "Codec of the WebM (links.webm)."},
+                "webm_codec_name": {"type": ["string", "null"]},
                 "links": {"type": "object",
                           "additionalProperties": {"type": "string"}}}},
         "VideoPaintingList": {"type": "object", "required": ["video_paintings"],
@@ -205,6 +208,11 @@ def paths():
             "operationId": "getVideoPaintingMp4", "tags": tag, "parameters": [painting_id],
             "responses": {**file_response("The painted clip (H.264 or MPEG-4 Part 2).",
                                           "video/mp4"), **_errors(404, 409)}}},
+        "/api/v1/video-paintings/{painting_id}/video.webm": {"get": {
+            "operationId": "getVideoPaintingWebm", "tags": tag, "parameters": [painting_id],
+            "responses": {**file_response("The painted clip as a WebM (VP8 or VP9), which "
+                                          "browsers play.", "video/webm"),
+                          **_errors(404, 409)}}},
         "/api/v1/video-paintings/{painting_id}/frames.zip": {"get": {
             "operationId": "getVideoPaintingZip", "tags": tag, "parameters": [painting_id],
             "responses": {**file_response("The painted frames as PNGs.", "application/zip"),

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from flask import jsonify, url_for
 
+from painter.video.io import CODEC_NAMES
+
 from ..http import iso
 
-__all__ = ["video_resource", "painting_resource", "accepted", "CODEC_NAMES"]
-
-CODEC_NAMES = {"avc1": "H.264", "mp4v": "MPEG-4 Part 2"}
+__all__ = ["video_resource", "painting_resource", "accepted"]
 
 
 def video_resource(video):
@@ -43,9 +43,11 @@ def painting_resource(job):
         "frames_done": job.frames_done, "frames_planned": job.frames_planned,
         "chunks": job.chunks, "chunks_done": job.chunks_done,
         "codec": job.codec, "codec_name": CODEC_NAMES.get(job.codec),
+        "webm_codec": job.webm_codec, "webm_codec_name": CODEC_NAMES.get(job.webm_codec),
         "links": {"self": link("api.videos.get_painting"),
                   "video": url_for("api.videos.get_video", video_id=job.video_id),
                   "mp4": link("api.videos.get_painting_mp4"),
+                  "webm": link("api.videos.get_painting_webm"),
                   "zip": link("api.videos.get_painting_zip"),
                   "frame": link("api.videos.get_painting_frame", index="0")
                   .replace("/0.png", "/{index}.png"),

@@ -170,7 +170,7 @@ def delete_painting(job_id):
     frames = db.execute(select(VideoFrame.blob_id, VideoFrame.strokes_blob_id)
                         .where(VideoFrame.painting_id == job_id)).all()
     blob_ids = [b for row in frames for b in row if b]
-    blob_ids += [b for b in (job.mp4_blob_id, job.zip_blob_id) if b]
+    blob_ids += [b for b in (job.mp4_blob_id, job.webm_blob_id, job.zip_blob_id) if b]
     blob_ids += [b for b in db.scalars(select(VideoChunk.state_blob_id)
                                        .where(VideoChunk.painting_id == job_id)) if b]
     db.execute(delete(VideoFrame).where(VideoFrame.painting_id == job_id))

@@ -187,6 +187,15 @@ def get_painting_mp4(painting_id):
     return _result(painting_id, "mp4_blob_id", "video.mp4")
 
 
+@bp.get("/video-paintings/<painting_id>/video.webm")
+def get_painting_webm(painting_id):
+    job = owned(VideoPainting, painting_id, "video painting")
+    if job.status == "done" and job.webm_blob_id is None:
+        raise not_found("WebM of this video painting (it was painted before WebMs were "
+                        "written; download the MP4 or the PNG frames)")
+    return _result(painting_id, "webm_blob_id", "video.webm")
+
+
 @bp.get("/video-paintings/<painting_id>/frames.zip")
 def get_painting_zip(painting_id):
     return _result(painting_id, "zip_blob_id", "frames.zip")

@@ -11,7 +11,7 @@ its claim: its heartbeat) and the painting (conditional on it still running:
 how it notices a cancellation).  A new attempt therefore resumes after the
 chunk's last stored frame, from its stored strokes, and paints what an
 uninterrupted attempt paints.  The chunk that finishes last (a guarded update
-on ``chunks_done``) cross-fades the overlaps and writes the MP4 and the zip.
+on ``chunks_done``) cross-fades the overlaps and writes the MP4, the WebM and the zip.
 """
 
 from __future__ import annotations
@@ -159,7 +159,10 @@ def _mix(earlier, later, weight):
 
 def _assemble(job, fps):
     """Cross-fade the chunks' overlaps (into the earlier chunk's rows) and return the
-    MP4 and PNG-zip bytes of the frames, and the MP4's codec."""
+    MP4 and the WebM (each as bytes and codec) and the PNG-zip bytes of the frames.
+
+    The WebM (VP8) is what browsers play: the MP4 is H.264 only where the
+    wheel's FFmpeg has an H.264 encoder, else MPEG-4 Part 2."""
     from painter.imageio import encode_png, load_image, to_uint8
     from painter.video.io import VideoSink, frames_zip
 
@@ -191,17 +194,28 @@ def _assemble(job, fps):
     for (chunk, index), row in sorted(rows.items()):
         owner.setdefault(index, row)
     pngs = [read_blob(db, owner[k].blob_id)[0] for k in sorted(owner)]
-    fd, path = tempfile.mkstemp(suffix=".mp4")
-    os.close(fd)
+    paths = {}
+    for suffix in (".mp4", ".webm"):
+        fd, paths[suffix] = tempfile.mkstemp(suffix=suffix)
+        os.close(fd)
+    videos = {}
     try:
-        with VideoSink(path, fps=fps) as sink:
+        sinks = {suffix: VideoSink(path, fps=fps) for suffix, path in paths.items()}
+        try:
             for png in pngs:
-                sink.write(to_uint8(load_image(png)))
-        with open(path, "rb") as fh:
-            mp4 = fh.read()
+                frame = to_uint8(load_image(png))       # decoded once for both files
+                for sink in sinks.values():
+                    sink.write(frame)
+        finally:
+            for sink in sinks.values():
+                sink.close()
+        for suffix, path in paths.items():
+            with open(path, "rb") as fh:
+                videos[suffix] = (fh.read(), sinks[suffix].codec)
     finally:
-        os.unlink(path)
-    return mp4, frames_zip(pngs), sink.codec
+        for path in paths.values():
+            os.unlink(path)
+    return videos[".mp4"], videos[".webm"], frames_zip(pngs)
 
 
 def _maybe_assemble(job_id):
@@ -217,13 +231,15 @@ def _maybe_assemble(job_id):
         return "done"
     job = db.get(P, job_id)
     video = db.get(Video, job.video_id)
-    mp4, zipped, codec = _assemble(job, video.fps)
+    (mp4, codec), (webm, webm_codec), zipped = _assemble(job, video.fps)
     mp4_blob = store_blob(db, mp4, kind="video.mp4", media_type="video/mp4")
+    webm_blob = store_blob(db, webm, kind="video.webm", media_type="video/webm")
     zip_blob = store_blob(db, zipped, kind="video.zip", media_type="application/zip")
     db.flush()
     result = db.execute(update(P).where(P.id == job_id, P.status == "running")
                         .values(status="done", progress=1.0, stage="done", codec=codec,
-                                mp4_blob_id=mp4_blob.id, zip_blob_id=zip_blob.id,
+                                mp4_blob_id=mp4_blob.id, webm_blob_id=webm_blob.id,
+                                webm_codec=webm_codec, zip_blob_id=zip_blob.id,
                                 finished_at=utcnow()))
     if result.rowcount != 1:
         db.rollback()

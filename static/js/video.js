@@ -7,9 +7,9 @@
  * state, the draft drawn by regions/drawing.js) on a canvas over the frame; the element kinds and their
  * patterns are field.js's. The keyframes and the JSON they become are video-keys.js's.
  *
- * Talks to the server only through `api.js`. The result plays in a <video> when the server wrote H.264
- * (`avc1`); an MPEG-4 Part 2 (`mp4v`) file, which browsers do not decode, is played frame by frame from the
- * painted PNG frames instead (and can still be downloaded).
+ * Talks to the server only through `api.js`. The result plays in a <video> from the WebM (VP8) the server
+ * writes beside the MP4, or from the MP4 when it is H.264 (`avc1`); a painting that has only an MPEG-4
+ * Part 2 (`mp4v`) MP4, which browsers do not decode, is played frame by frame from its PNG frames.
  */
 
 import { createApi } from './api.js';
@@ -465,16 +465,24 @@ function main() {
   function play(job) {
     el.player.hidden = false;
     stopPlayer();
-    if (job.codec === 'avc1') {
+    // The WebM (VP8) plays in every browser; an H.264 MP4 too. An MPEG-4 Part 2 MP4 alone
+    // (a painting made before WebMs were written) is stepped through frame by frame.
+    const src = job.webm_codec ? job.links.webm : (job.codec === 'avc1' ? job.links.mp4 : null);
+    if (src) {
       el.playerFrames.hidden = true;
       el.playerVideo.hidden = false;
-      el.playerVideo.src = job.links.mp4;
+      el.playerVideo.onerror = () => playFrames(job, 'The browser could not play the video');
+      el.playerVideo.src = src;
       return;
     }
+    playFrames(job, `The MP4 is ${job.codec_name ?? job.codec}, which browsers do not play`);
+  }
+
+  function playFrames(job, why) {
+    stopPlayer();
     el.playerVideo.hidden = true;
     el.playerFrames.hidden = false;
-    el.playerNote.textContent = `The MP4 is ${job.codec_name ?? job.codec}, which browsers do not play: `
-      + 'shown here frame by frame.';
+    el.playerNote.textContent = `${why}: shown here frame by frame.`;
     let k = 0;
     const fps = Math.min(30, state.video.fps || 12);
     const step = () => {
@@ -515,7 +523,9 @@ function main() {
       el.job.hidden = true;
       el.paint.disabled = false;
       el.links.innerHTML = '';
-      for (const [label, href] of [['Download MP4', job.links.mp4], ['PNG frames (zip)', job.links.zip]]) {
+      const files = [['Download MP4', job.links.mp4], ['PNG frames (zip)', job.links.zip]];
+      if (job.webm_codec) files.splice(1, 0, ['Download WebM', job.links.webm]);
+      for (const [label, href] of files) {
         const a = document.createElement('a');
         a.href = href;
         a.textContent = label;

@@ -47,15 +47,15 @@ def test_video_page_keyframes_preview_paint_and_play(page, clip):
     page.click("#key-preview")
     expect(page.locator("#frame-caption")).to_contain_text("Frame 3 painted")
     assert page.locator("#frame-view").evaluate("i => i.complete && i.naturalWidth") == 80
-    # paint the clip; the result plays (a <video> for H.264, frame by frame otherwise)
+    # paint the clip; the result plays in a <video> from the WebM (VP8), which Chromium decodes
     page.click("#video-paint")
     expect(page.locator("#player")).to_be_visible(timeout=PAINT_TIMEOUT_MS)
-    expect(page.locator("#video-links a")).to_have_count(2)
-    codec_note = page.locator("#player-note").text_content()
-    if page.locator("#player-frames").is_visible():
-        assert "frame by frame" in codec_note
-        page.wait_for_function(
-            "() => document.getElementById('player-image').naturalWidth === 80")
-    else:
-        expect(page.locator("#player-video")).to_be_visible()
+    expect(page.locator("#video-links a")).to_have_count(3)
+    expect(page.locator("#video-links a").nth(1)).to_have_text("Download WebM")
+    expect(page.locator("#player-video")).to_be_visible()
+    expect(page.locator("#player-frames")).to_be_hidden()
+    # the browser really decoded it: the video knows its size and can play
+    page.wait_for_function("() => { const v = document.getElementById('player-video');"
+                           " return v.readyState >= 2 && v.videoWidth === 80; }",
+                           timeout=PAINT_TIMEOUT_MS)
     page.screenshot(path=SCREENSHOT, full_page=True)

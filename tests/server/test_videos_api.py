@@ -92,6 +92,11 @@ def test_video_painting_with_keyframes(client, video):
     assert mp4.status_code == 200 and mp4.mimetype == "video/mp4"
     from painter.video import load_video
     assert len(load_video(mp4.data)) == 6
+    # the WebM beside it is what the studio's player plays
+    assert done["webm_codec"] in ("VP80", "VP90") and done["webm_codec_name"] in ("VP8", "VP9")
+    webm = client.get(done["links"]["webm"])
+    assert webm.status_code == 200 and webm.mimetype == "video/webm"
+    assert webm.data[:4] == b"\x1a\x45\xdf\xa3" and len(load_video(webm.data)) == 6
     z = zipfile.ZipFile(io.BytesIO(client.get(done["links"]["zip"]).data))
     assert len(z.namelist()) == 6
     frame = client.get(done["links"]["frame"].replace("{index}", "3"))
@@ -205,6 +210,7 @@ def test_openapi_lists_the_video_operations(client):
     doc = client.get("/api/v1/openapi.json").get_json()
     for path in ("/api/v1/videos", "/api/v1/video-paintings",
                  "/api/v1/video-paintings/{painting_id}/video.mp4",
+                 "/api/v1/video-paintings/{painting_id}/video.webm",
                  "/api/v1/videos/{video_id}/preview"):
         assert path in doc["paths"]
     assert "VideoOptions" in doc["components"]["schemas"]
