@@ -6,7 +6,7 @@
    worst-only; see that module) rates one candidate per generation, judging by the per-gene RMS distance of
    a candidate's genome to the target; a session counts the ratings given before a candidate within
    ``--reach`` (0.15) RMS of the target is shown ("0.15 RMS of the hidden look"), capped at
-   ``--max-ratings``.  Printed per model (``gp``, the default, and ``eq15``, the paper's) and user type:
+   ``--max-ratings``; the sessions run in ``--jobs`` processes.  Printed per model (``gp``, the default, and ``eq15``, the paper's) and user type:
    median, quartiles and worst of that count, and how many targets were reached within the cap (a target
    not reached counts as cap + 1).  Also a random-display baseline (nine uniform genomes a round, no
    search).  Issue 15's targets: median <= 15 per type, no type worse than 25.
@@ -29,9 +29,11 @@ The numbers of a shared machine are noisy; the search figures (1, 2) do not depe
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +43,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from painter.imageio import resize_area, to_float
 from painter.search import InteractiveGA, ParameterSpace
-from painter.search.simulated import USER_TYPES, SimulatedUser, make_user, rms_distance, run_session
+from painter.search.simulated import (
+    USER_TYPES,
+    SimulatedUser,
+    make_user,
+    rms_distance,
+    run_session,
+)
 
 
 def _summary(counts, cap):
@@ -79,18 +87,27 @@ def bench_users(args):
     for model in args.models.split(","):
         t0 = time.perf_counter()
         rated = 0
+        jobs = [(args.space, model, kind, i, target, args.seed, cap, args.reach)
+                for kind in USER_TYPES for i, target in enumerate(targets)]
+        with ProcessPoolExecutor(max(1, args.jobs)) as pool:
+            results = list(pool.map(_session, jobs, chunksize=4))
         for kind in USER_TYPES:
-            counts = []
-            for i, target in enumerate(targets):
-                ga = InteractiveGA(space, seed=args.seed + 100 + i, model=model)
-                r = run_session(ga, make_user(kind, target), max_ratings=cap, reach=args.reach,
-                                rng=args.seed + i)
-                counts.append(cap + 1 if r["ratings"] is None else r["ratings"])
-                rated += len(r["closest"]) - 1
+            counts = [n for job, (n, r) in zip(jobs, results) if job[2] == kind]
+            rated += sum(r for job, (n, r) in zip(jobs, results) if job[2] == kind)
             print(f"  {model:5s} {kind:16s} {_summary(counts, cap)}", flush=True)
         seconds = time.perf_counter() - t0
-        print(f"  ({model}: {seconds:.1f} s for {len(USER_TYPES)} user types, "
-              f"{1000 * seconds / max(rated, 1):.0f} ms per rating: fit, breed, choose the nine)")
+        print(f"  ({model}: {seconds:.1f} s for {len(USER_TYPES)} user types in {args.jobs} "
+              f"processes, {1000 * seconds * args.jobs / max(rated, 1):.0f} ms per rating and "
+              f"process: fit, breed, choose the nine)")
+
+
+def _session(job):
+    """One simulated session (a process pool's task): (ratings to reach or cap + 1, ratings given)."""
+    name, model, kind, i, target, seed, cap, reach = job
+    space = _space(name)
+    ga = InteractiveGA(space, seed=seed + 100 + i, model=model)
+    r = run_session(ga, make_user(kind, target), max_ratings=cap, reach=reach, rng=seed + i)
+    return (cap + 1 if r["ratings"] is None else r["ratings"]), len(r["closest"]) - 1
 
 
 def _lab(painting, *, blur=8):
@@ -240,6 +257,8 @@ def main(argv=None):
     parser.add_argument("--size", type=int, default=192)
     parser.add_argument("--image", default="coffee")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                        help="processes the simulated sessions run in (default: one per core)")
     parser.add_argument("--server-generations", type=int, default=4,
                         help="generations timed through the API per space (0: skip)")
     parser.add_argument("--spaces", default="segmentation,layered:impressionist,layered:van-gogh")

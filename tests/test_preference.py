@@ -68,6 +68,44 @@ def test_noise_is_learnt_from_inconsistent_ratings():
     assert shaky.noise > calm.noise
 
 
+def test_the_noise_prior_keeps_a_few_noisy_ratings_from_being_read_as_exact():
+    """Six ratings of a rater with sd 0.25 of error, 30 times: the marginal likelihood alone
+    often calls them noiseless (and the model then bends through every error); with the prior
+    it hardly ever does, and predicts the rater's true opinion no worse."""
+    rng = np.random.default_rng(11)
+    exact = {"plain": 0, "prior": 0}
+    error = {"plain": 0.0, "prior": 0.0}
+    for _ in range(30):
+        target, x, z = rng.random(8), rng.random((6, 8)), rng.random((100, 8))
+        truth = 1 - 2 * np.clip(rms_distance(z, target) / 0.8, 0, 1)
+        y = np.clip(1 - 2 * rms_distance(x, target) / 0.8 + rng.normal(0, 0.25, 6), -1, 1)
+        for name, model in (("plain", PreferenceModel(x, y, noise_prior=None)),
+                            ("prior", PreferenceModel(x, y))):
+            exact[name] += model.noise / model.signal < 0.05
+            error[name] += float(np.mean((model.predict(z)[0] - truth) ** 2))
+    assert exact["plain"] >= 5 and exact["prior"] <= 1, exact
+    assert error["prior"] <= 1.1 * error["plain"], error
+    with pytest.raises(ValueError, match="noise_prior"):
+        PreferenceModel(np.empty((0, 8)), [], noise_prior=(0.0, 1.0))
+    with pytest.raises(ValueError, match="noise_prior"):
+        InteractiveGA(SEG, seed=1, noise_prior="wide")
+
+
+def test_sessions_searched_before_the_noise_prior_replay_without_it():
+    ga = InteractiveGA(SEG, seed=6, population_size=120, noise_prior=None)
+    for cid, score in (("g0c2", 0.6), ("g1c4", -0.4), ("g2c0", 0.3)):
+        ga.rate(cid, score)
+    state = json.loads(json.dumps(ga.to_dict()))
+    del state["options"]["noise_prior"]                 # as written before the option
+    again = InteractiveGA.from_dict(state)
+    assert again.options["noise_prior"] is None
+    assert [c.genome.tolist() for c in again.candidates] == \
+        [c.genome.tolist() for c in ga.candidates]
+    # a new session has the prior, and its state keeps it
+    fresh = InteractiveGA(SEG, seed=6, population_size=120)
+    assert InteractiveGA.from_dict(fresh.to_dict()).options["noise_prior"] == [0.25, 1.0]
+
+
 def test_expected_improvement():
     ei = expected_improvement(np.array([0.0, 0.5, 0.5]), np.array([0.0, 0.0, 0.2]),
                               incumbent=0.2)
@@ -167,7 +205,7 @@ def test_state_of_format_1_replays_as_eq15():
         ga.rate(cid, score)
     state = json.loads(json.dumps(ga.to_dict()))
     state["format"] = 1
-    for key in ("model", "acquisition", "beta"):
+    for key in ("model", "acquisition", "beta", "noise_prior"):
         del state["options"][key]
     again = InteractiveGA.from_dict(state)
     assert again.model_name == "eq15"

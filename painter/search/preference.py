@@ -30,7 +30,7 @@ from .checks import check_count, check_real
 
 __all__ = ["PreferenceModel", "select_batch", "upper_confidence_bound",
            "expected_improvement", "ACQUISITIONS", "LENGTH_SCALES", "NOISE_RATIOS",
-           "TREND_WEIGHTS"]
+           "TREND_WEIGHTS", "NOISE_PRIOR", "check_noise_prior"]
 
 #: How :func:`select_batch` ranks the candidates after its best guess:
 #: ``'mixed'`` (Thompson draws and upper confidence bounds in turn), upper
@@ -47,6 +47,15 @@ TREND_WEIGHTS = (0.0, 0.3, 1.0, 3.0, 10.0)
 #: Log-normal prior on the length scale (median, sd of its log): keeps a model
 #: fitted to two or three ratings from locking onto an extreme scale.
 _SCALE_PRIOR = (0.22, 0.6)
+#: Default log-normal prior on the noise ratio (median, sd of its log), the
+#: ``noise_prior`` of :class:`PreferenceModel`: a rater is seldom perfectly
+#: consistent, and with a few ratings the marginal likelihood alone often
+#: picks the smallest noise and then interpolates a noisy rater's errors
+#: (the model chases one lucky +0.9 and the grid collapses around it).  The prior is weak: a consistent rater's history
+#: still drives the ratio down within a few ratings.  Over 40 hidden targets
+#: (seeds not those of the bench) it took the noisy and harsh-noisy users'
+#: median from 18 and 24 ratings to 16 and 16 (harsh, lenient within +-1).
+NOISE_PRIOR = (0.25, 1.0)
 #: Smallest signal variance, in score units squared (scores lie in [-1, 1]).
 _MIN_SIGNAL = 0.02
 
@@ -66,6 +75,10 @@ class PreferenceModel:
         the model below what unexplored genomes are believed, so the search
         moves away from it even when every rating is negative.  None: the
         generalised least-squares mean of the scores.
+    noise_prior : (median, log_sd) or None
+        Log-normal prior on the noise ratio (noise over signal variance),
+        default :data:`NOISE_PRIOR`; None: the marginal likelihood alone
+        (the model of sessions written before the prior existed).
 
     Attributes
     ----------
@@ -85,11 +98,12 @@ class PreferenceModel:
     Kernel ``k(a, b) = signal * exp(-|a - b|^2 / (2 D length_scale^2))``.
     For each (length scale, noise ratio) pair of :data:`LENGTH_SCALES` x
     :data:`NOISE_RATIOS` the constant mean and the signal variance have closed
-    forms; the pair of largest marginal likelihood (times the length-scale
-    prior) is kept.  Without ratings the model is the prior: mean 0, sd 0.5.
+    forms; the pair of largest marginal likelihood (times the priors on the
+    length scale and on the noise ratio) is kept.  Without ratings the model
+    is the prior: mean 0, sd 0.5.
     """
 
-    def __init__(self, rated, scores, *, prior_mean=0.0):
+    def __init__(self, rated, scores, *, prior_mean=0.0, noise_prior=NOISE_PRIOR):
         x = np.asarray(rated, dtype=np.float64)
         y = np.asarray(scores, dtype=np.float64).reshape(-1)
         if x.ndim != 2 or x.shape[0] != y.shape[0]:
@@ -97,6 +111,7 @@ class PreferenceModel:
                              f"{y.shape}")
         self._x, self._y = x, y
         self.dim = x.shape[1]
+        noise_log_prior = _log_prior(noise_prior, NOISE_RATIOS)
         if len(y) == 0:
             self.length_scale, self.trend_weight, self.noise, self.signal, self.prior_mean = \
                 _SCALE_PRIOR[0], 0.0, 0.0, 0.25, float(prior_mean or 0.0)
@@ -114,8 +129,9 @@ class PreferenceModel:
                     fit = _fit(corr, y, ratio, prior_mean)
                     if fit is None:
                         continue
-                    if best is None or fit[0] + prior > best[0]:
-                        best = (fit[0] + prior, scale, weight, ratio, *fit[1:])
+                    score = fit[0] + prior + noise_log_prior[ratio]
+                    if best is None or score > best[0]:
+                        best = (score, scale, weight, ratio, *fit[1:])
         _, scale, weight, ratio, mean, signal, chol, alpha = best
         self.length_scale, self.trend_weight, self.noise, self.signal, self.prior_mean = \
             scale, weight, ratio * signal, signal, mean
@@ -326,6 +342,38 @@ def _thompson_draws(pool, model, mean, sd, n, beta, rng):
     out = np.full((n, p), -np.inf)
     out[:, subset] = mean[subset] + rng.standard_normal((n, len(subset))) @ factor.T
     return out
+
+
+def check_noise_prior(prior):
+    """``prior`` as ``[median, log_sd]`` (floats > 0), or None.
+
+    Raises
+    ------
+    ValueError
+        Naming ``noise_prior`` and the bad value.
+    """
+    if prior is None:
+        return None
+    if isinstance(prior, (str, bytes)):
+        raise ValueError(f"noise_prior must be (median, log_sd) or None, got {prior!r:.40}")
+    try:
+        median, log_sd = (float(v) for v in prior)
+    except (TypeError, ValueError):
+        raise ValueError(f"noise_prior must be (median, log_sd) or None, got {prior!r}") \
+            from None
+    if not (median > 0 and log_sd > 0 and math.isfinite(median) and math.isfinite(log_sd)):
+        raise ValueError(f"noise_prior must have a median and log_sd > 0, got {prior!r}")
+    return [median, log_sd]
+
+
+def _log_prior(prior, values):
+    """Log-normal log density (up to a constant) of each of ``values`` under ``prior``
+    ``(median, sd of the log)``, or 0 for all if ``prior`` is None."""
+    prior = check_noise_prior(prior)
+    if prior is None:
+        return dict.fromkeys(values, 0.0)
+    median, log_sd = prior
+    return {v: -0.5 * (math.log(v / median) / log_sd) ** 2 for v in values}
 
 
 def _trend(a, b):

@@ -30,7 +30,9 @@ from .operators import (
 )
 from .preference import (
     ACQUISITIONS,
+    NOISE_PRIOR,
     PreferenceModel,
+    check_noise_prior,
     select_batch,
     upper_confidence_bound,
 )
@@ -192,6 +194,11 @@ class InteractiveGA:
         :func:`~painter.search.preference.select_batch`).
     beta : float
         ``'gp'``: exploration weight of the upper confidence bound, >= 0.
+    noise_prior : (median, log_sd) or None
+        ``'gp'``: the prior on how inconsistent the rater is (see
+        :class:`~painter.search.preference.PreferenceModel`); default
+        :data:`~painter.search.preference.NOISE_PRIOR`.  State written before
+        this option replays with None, the model it was searched with.
 
     Notes
     -----
@@ -207,7 +214,8 @@ class InteractiveGA:
 
     def __init__(self, space, *, seed, model="gp", population_size=1000, around=None,
                  spread=0.15, sigma=None, display_size=9, min_distance=None, mutation_sd=0.1,
-                 selection="rank", pressure=1.5, acquisition="mixed", beta=2.0):
+                 selection="rank", pressure=1.5, acquisition="mixed", beta=2.0,
+                 noise_prior=NOISE_PRIOR):
         if not isinstance(space, ParameterSpace):
             raise ValueError(f"space must be a ParameterSpace, got {type(space).__name__}")
         if model not in MODELS:
@@ -248,6 +256,7 @@ class InteractiveGA:
         self._mutation_sd = float(mutation_sd)
         self._acquisition = acquisition
         self._beta = float(beta)
+        self._noise_prior = check_noise_prior(noise_prior)
         self._ratings = []
         self._steps = []                  # ratings per generation step, for undo
         self._fitted = None               # (number of ratings, PreferenceModel)
@@ -279,7 +288,7 @@ class InteractiveGA:
             "display_size": self._display, "min_distance": self._min_distance,
             "mutation_sd": self._mutation_sd, "selection": self._selection,
             "pressure": self._pressure, "acquisition": self._acquisition,
-            "beta": self._beta,
+            "beta": self._beta, "noise_prior": self._noise_prior,
         }
 
     @property
@@ -526,6 +535,8 @@ class InteractiveGA:
             options = dict(data["options"])
             if data["format"] == 1:
                 options["model"] = "eq15"
+            # Searched before the noise prior existed: replay the model it was searched with.
+            options.setdefault("noise_prior", None)
             ga = cls(space, seed=data["seed"], **options)
             ratings = list(data["ratings"])
         except (KeyError, TypeError) as exc:
@@ -581,7 +592,8 @@ class InteractiveGA:
         if self._fitted is None or self._fitted[0] != len(self._ratings) \
                 or self._fitted[1] is not last:
             rated, scores = self._rated()
-            self._fitted = (len(self._ratings), last, PreferenceModel(rated, scores))
+            self._fitted = (len(self._ratings), last,
+                            PreferenceModel(rated, scores, noise_prior=self._noise_prior))
         return self._fitted[2]
 
     def _first_generation(self):

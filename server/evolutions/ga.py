@@ -150,6 +150,7 @@ def search_of(evo):
     options.pop("around", None)
     if evo.state.get("format") == 1:
         options["model"] = "eq15"
+    options.setdefault("noise_prior", None)      # searched before the option: none
     return options
 
 

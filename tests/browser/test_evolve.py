@@ -34,9 +34,11 @@ def _candidate_ids(page):
 
 def _expect_all_done(expect, page):
     expect(page.locator(".evolve-cell[data-status=done]")).to_have_count(9, timeout=RENDER_TIMEOUT_MS)
-    loaded = page.locator(".evolve-image").evaluate_all(
-        "imgs => imgs.map((i) => i.complete && i.naturalWidth > 0)")
-    assert loaded == [True] * 9
+    # A cell reads done when its image URL is set; the image itself loads a moment later (longer on a
+    # loaded machine), so wait for all nine to have decoded pixels rather than read them once.
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('.evolve-image')].filter((i) => i.complete"
+        " && i.naturalWidth > 0).length === 9", timeout=SERVER_TIMEOUT_MS)
 
 
 def test_evolve_rate_and_paint_the_chosen_one(page, photo):  # noqa: F811  (fixture)
