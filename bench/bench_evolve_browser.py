@@ -10,12 +10,14 @@ printed too, with the load average before and after: on a shared machine the abs
 with the load, the split between render time and the rest (queue, polling, transfer) much less.
 
 Run: ``.venv/bin/python bench/bench_evolve_browser.py [--spaces segmentation,layered:van-gogh,
-layered:impressionist] [--generations 3] [--image coffee]`` (needs /usr/bin/chromium).
+layered:impressionist] [--generations 3] [--image coffee] [--quick]`` (needs /usr/bin/chromium;
+says so and exits 0 without it).
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import statistics
 import sys
@@ -60,6 +62,7 @@ def run(args):
     from playwright.sync_api import sync_playwright
     from werkzeug.serving import make_server
 
+    logging.getLogger("werkzeug").setLevel(logging.WARNING)     # no line per request
     from server import create_app
     from server.db import database
     from server.embedded import EmbeddedWorker
@@ -86,7 +89,7 @@ def run(args):
                 page.wait_for_selector("#stage[data-photo=loaded]", timeout=120_000)
                 page.locator("#evolve-toggle").click()
                 for space in args.spaces.split(","):
-                    _bench_space(page, space, args)
+                    _bench_space(page, base, space, args)
                 browser.close()
         finally:
             httpd.shutdown()
@@ -95,7 +98,7 @@ def run(args):
         print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
-def _bench_space(page, space, args):
+def _bench_space(page, base, space, args):
     painter, _, preset = space.partition(":")
     options = page.locator("#evolve-space option").evaluate_all(
         "os => os.map((o) => o.value)")
@@ -123,7 +126,7 @@ def _bench_space(page, space, args):
         evo_id = page.evaluate("() => JSON.parse(localStorage.getItem('painterly.evolution') "
                                "|| 'null')?.id")
         if evo_id:
-            body = page.request.get(f"/api/v1/evolutions/{evo_id}").json()
+            body = page.request.get(f"{base}/api/v1/evolutions/{evo_id}").json()
             renders += [c["render_seconds"] for c in body["candidates"] if c.get("render_seconds")]
     shown = page.locator(".evolve-image").first.evaluate(
         "i => [i.naturalWidth, i.naturalHeight, Math.round(i.getBoundingClientRect().width), "
@@ -143,10 +146,14 @@ def main(argv=None):
     parser.add_argument("--image", default="coffee")
     parser.add_argument("--seed", type=int, default=3)
     parser.add_argument("--timeout", type=float, default=300.0)
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke run: the segmentation space, one rating")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.spaces, args.generations = "segmentation", 1
     if not os.access(CHROMIUM, os.X_OK):
-        print(f"needs Debian's Chromium at {CHROMIUM}", file=sys.stderr)
-        return 2
+        print(f"skipped: needs Debian's Chromium at {CHROMIUM}")
+        return 0
     run(args)
     return 0
 

@@ -29,26 +29,33 @@ Two user models (``InteractiveGA(model=...)``):
   paper's literal algorithm.
 
 Measured with the simulated users of :mod:`painter.search.simulated`
-(``bench/bench_evolve.py``: ratings until a candidate within 0.15 per-gene RMS
-of the hidden target is shown, 20 random targets in the segmentation painter's
-8-D space, cap 30; median ratings, targets reached):
+(``bench/bench_evolve.py --targets 40 --seed 9001``: ratings until a candidate
+within 0.15 per-gene RMS of the hidden target is shown, 40 random targets in
+the segmentation painter's 8-D space, seeds not used while developing, cap 30,
+a target not reached counts 31; median, quartiles, worst, targets reached):
 
-=================  ==============  ==============
-user               ``gp``          ``eq15``
-=================  ==============  ==============
-lenient            5.5, 20 of 20   3, 20 of 20
-harsh              8.5, 20 of 20   17.5, 15 of 20
-noisy (sd 0.25)    18.5, 13 of 20  6.5, 14 of 20
-harsh and noisy    16.5, 13 of 20  26, 10 of 20
-extreme (+-1)      7.5, 19 of 20   11, 19 of 20
-best-only          5.5, 20 of 20   5, 20 of 20
-worst-only         10, 20 of 20    22, 10 of 20
-=================  ==============  ==============
+=================  ===========================  ===========================
+user               ``gp``                       ``eq15``
+=================  ===========================  ===========================
+lenient            7.5 (5-12), 17, 40 of 40     4 (3-5), 9, 40 of 40
+harsh              7.5 (5-11), 25, 40 of 40     18 (8-31), >30, 27 of 40
+noisy (sd 0.25)    11 (8-22.5), >30, 35 of 40   9.5 (5-31), >30, 29 of 40
+harsh and noisy    18 (11-26), >30, 32 of 40    24.5 (12-31), >30, 24 of 40
+extreme (+-1)      9 (5-16.5), 27, 40 of 40     12.5 (6-18), >30, 38 of 40
+best-only          5 (4-7), 16, 40 of 40        4 (3-6), 14, 40 of 40
+worst-only         10.5 (6-13), 25, 40 of 40    31 (9-31), >30, 16 of 40
+=================  ===========================  ===========================
 
-(nine random genomes a round, no search: 7 of 20 within 30.)  ``gp`` reaches
-every target of the harsh, extreme and worst-only users that eq. 15 misses;
-users whose every rating carries a random error of sd 0.25 remain the
-hardest (a third of their targets not within 30 ratings, under both models).
+(nine random genomes a round, no search: median 31, 17 of 40 within 30.)
+``gp`` reaches every target of the harsh, extreme and worst-only users and
+more of the noisy ones than eq. 15; eq. 15 is quicker for the lenient and
+best-only users, whose ratings are mostly positive.  Users whose every
+rating carries a random error of sd 0.25 remain the hardest, the harsh ones
+most (median 18: their ratings are mostly the clipped -1 of far candidates,
+which says little about where the target is).  The ``gp`` model's weak prior
+on the noise ratio (:data:`~painter.search.preference.NOISE_PRIOR`) took the
+noisy and harsh-noisy medians from 18 and 24 to 16 and 16 on development
+targets.
 
 The search knows nothing about painters: it works on a :class:`ParameterSpace`,
 which maps genomes to parameters and back (:meth:`ParameterSpace.for_painter`

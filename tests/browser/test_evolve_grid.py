@@ -36,6 +36,9 @@ def test_keyboard_multi_rating_history_zoom_and_reload(page, photo):  # noqa: F8
     started = _start(page, expect, photo)
     assert "search" not in started.request.post_data_json          # the default model: gp
     assert started.json()["search"]["model"] == "gp"
+    # Multi-rating is off by default: a rating moves on at once (below), "Next generation" is hidden.
+    expect(page.get_by_label("Rate several before going on")).not_to_be_checked()
+    expect(page.get_by_role("button", name="Next generation")).to_be_hidden()
 
     # Larger candidates: each frame at least 200 px wide at this viewport (1440 x 900).
     widths = page.locator(".evolve-frame").evaluate_all("fs => fs.map((f) => f.getBoundingClientRect().width)")
