@@ -91,6 +91,40 @@ def test_the_noise_prior_keeps_a_few_noisy_ratings_from_being_read_as_exact():
         InteractiveGA(SEG, seed=1, noise_prior="wide")
 
 
+def test_the_fast_hyper_parameter_choice_is_that_of_scoring_every_triple_by_cholesky():
+    """Stored sessions replay only if every fit chooses as before: the eigendecomposition
+    shortlist must pick the very triple the exhaustive Cholesky loop picks, ties (one rating)
+    included, and so give the same predictions bit for bit."""
+    import math
+
+    from painter.search import preference as pm
+
+    def exhaustive(x, y, noise_prior, prior_mean):
+        d2, trend, dim = pm._sq_dist(x, x), pm._trend(x, x), x.shape[1]
+        noise = pm._log_prior(noise_prior, pm.NOISE_RATIOS)
+        best = None
+        for scale in pm.LENGTH_SCALES:
+            local = np.exp(-d2 / (2.0 * dim * scale * scale))
+            prior = -0.5 * (math.log(scale / pm._SCALE_PRIOR[0]) / pm._SCALE_PRIOR[1]) ** 2
+            for weight in pm.TREND_WEIGHTS:
+                for ratio in pm.NOISE_RATIOS:
+                    fit = pm._fit(local + weight * trend, y, ratio, prior_mean)
+                    if fit is not None and (best is None or fit[0] + prior + noise[ratio] > best[0]):
+                        best = (fit[0] + prior + noise[ratio], scale, weight, ratio, fit[2], fit[4])
+        return best[1:]
+
+    rng = np.random.default_rng(8)
+    for n in (1, 1, 2, 3, 7, 15, 28):
+        x = rng.random((n, 8))
+        y = np.clip(rng.normal(0, 0.6, n), -1, 1)
+        for noise_prior, prior_mean in ((None, 0.0), (pm.NOISE_PRIOR, 0.0), (pm.NOISE_PRIOR, None)):
+            m = PreferenceModel(x, y, noise_prior=noise_prior, prior_mean=prior_mean)
+            scale, weight, ratio, signal, alpha = exhaustive(x, y, noise_prior, prior_mean)
+            assert (m.length_scale, m.trend_weight, m.noise, m.signal) == \
+                (scale, weight, ratio * signal, signal)
+            assert np.array_equal(m._alpha, alpha)
+
+
 def test_sessions_searched_before_the_noise_prior_replay_without_it():
     ga = InteractiveGA(SEG, seed=6, population_size=120, noise_prior=None)
     for cid, score in (("g0c2", 0.6), ("g1c4", -0.4), ("g2c0", 0.3)):

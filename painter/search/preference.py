@@ -56,6 +56,9 @@ _SCALE_PRIOR = (0.22, 0.6)
 #: (seeds not those of the bench) it took the noisy and harsh-noisy users'
 #: median from 18 and 24 ratings to 16 and 16 (harsh, lenient within +-1).
 NOISE_PRIOR = (0.25, 1.0)
+#: Log marginal likelihoods (from one eigendecomposition) this close to the
+#: best are re-scored by Cholesky before one is chosen.
+_SHORTLIST = 1e-6
 #: Smallest signal variance, in score units squared (scores lie in [-1, 1]).
 _MIN_SIGNAL = 0.02
 
@@ -119,20 +122,34 @@ class PreferenceModel:
             return
         d2 = _sq_dist(x, x)
         trend = _trend(x, x)
-        best = None
+        # One eigendecomposition per (length scale, trend weight) scores every
+        # noise ratio (the correlation + ratio I shares its eigenvectors).  The
+        # triples within _SHORTLIST of the best are then scored by Cholesky as
+        # they always were, in the same order, so the choice (and a stored
+        # session's replay) is that of scoring all 150 by Cholesky, even on ties.
+        scored, ratios = [], np.asarray(NOISE_RATIOS) + 1e-9
         for scale in LENGTH_SCALES:
             local = np.exp(-d2 / (2.0 * self.dim * scale * scale))
             prior = -0.5 * ((math.log(scale / _SCALE_PRIOR[0])) / _SCALE_PRIOR[1]) ** 2
             for weight in TREND_WEIGHTS:
                 corr = local + weight * trend
-                for ratio in NOISE_RATIOS:
-                    fit = _fit(corr, y, ratio, prior_mean)
-                    if fit is None:
-                        continue
-                    score = fit[0] + prior + noise_log_prior[ratio]
-                    if best is None or score > best[0]:
-                        best = (score, scale, weight, ratio, *fit[1:])
-        _, scale, weight, ratio, mean, signal, chol, alpha = best
+                lml = _lml_per_ratio(corr, y, ratios, prior_mean)
+                for ratio, value in zip(NOISE_RATIOS, lml.tolist()):
+                    scored.append((value + prior + noise_log_prior[ratio], prior, scale,
+                                   weight, ratio, corr))
+        top = max(v[0] for v in scored)
+        best = None
+        for value, prior, scale, weight, ratio, corr in scored:
+            if math.isfinite(top) and not value >= top - _SHORTLIST:
+                continue
+            fit = _fit(corr, y, ratio, prior_mean)
+            if fit is None:
+                continue
+            score = fit[0] + prior + noise_log_prior[ratio]
+            if best is None or score > best[0]:
+                best = (score, scale, weight, ratio, fit)
+        _, scale, weight, ratio, fit = best
+        _, mean, signal, chol, alpha = fit
         self.length_scale, self.trend_weight, self.noise, self.signal, self.prior_mean = \
             scale, weight, ratio * signal, signal, mean
         self._chol, self._alpha = chol, alpha      # of the correlation matrix + ratio I
@@ -354,13 +371,13 @@ def check_noise_prior(prior):
     """
     if prior is None:
         return None
-    if isinstance(prior, (str, bytes)):
-        raise ValueError(f"noise_prior must be (median, log_sd) or None, got {prior!r:.40}")
     try:
-        median, log_sd = (float(v) for v in prior)
+        values = [] if isinstance(prior, (str, bytes)) else [float(v) for v in prior]
     except (TypeError, ValueError):
-        raise ValueError(f"noise_prior must be (median, log_sd) or None, got {prior!r}") \
-            from None
+        values = []
+    if len(values) != 2:
+        raise ValueError(f"noise_prior must be (median, log_sd) or None, got {prior!r:.40}")
+    median, log_sd = values
     if not (median > 0 and log_sd > 0 and math.isfinite(median) and math.isfinite(log_sd)):
         raise ValueError(f"noise_prior must have a median and log_sd > 0, got {prior!r}")
     return [median, log_sd]
@@ -405,6 +422,27 @@ def _fit(corr, y, ratio, mean):
     logdet = 2.0 * np.log(np.diag(chol)).sum() + n * math.log(signal)
     lml = -0.5 * float(resid @ alpha_unit) / signal - 0.5 * logdet
     return lml, mean, signal, chol, alpha_unit
+
+
+def _lml_per_ratio(corr, y, ratios, mean):
+    """:func:`_fit`'s log marginal likelihood for each of ``ratios`` (-inf where the matrix
+    is not positive definite), from one eigendecomposition of ``corr``."""
+    n = len(y)
+    evals, vecs = np.linalg.eigh(corr)
+    d = evals[None, :] + ratios[:, None]                           # (R, N)
+    ok = (d > 0).all(axis=1)
+    d = np.where(d > 0, d, 1.0)
+    qy = vecs.T @ y
+    if mean is None:
+        q1 = vecs.T @ np.ones(n)
+        means = ((q1 * qy) / d).sum(axis=1) / ((q1 * q1) / d).sum(axis=1)
+        qr = qy[None, :] - means[:, None] * q1[None, :]
+    else:
+        qr = np.broadcast_to(qy - float(mean) * vecs.T @ np.ones(n), d.shape)
+    quad = (qr * qr / d).sum(axis=1)
+    signal = np.maximum(quad / n, _MIN_SIGNAL)
+    logdet = np.log(d).sum(axis=1) + n * np.log(signal)
+    return np.where(ok, -0.5 * quad / signal - 0.5 * logdet, -np.inf)
 
 
 def _solve_lower(chol, b):
