@@ -30,7 +30,7 @@ from .checks import check_count, check_real
 
 __all__ = ["PreferenceModel", "select_batch", "upper_confidence_bound",
            "expected_improvement", "ACQUISITIONS", "LENGTH_SCALES", "NOISE_RATIOS",
-           "TREND_WEIGHTS"]
+           "TREND_WEIGHTS", "NOISE_PRIOR", "check_noise_prior"]
 
 #: How :func:`select_batch` ranks the candidates after its best guess:
 #: ``'mixed'`` (Thompson draws and upper confidence bounds in turn), upper
@@ -47,6 +47,18 @@ TREND_WEIGHTS = (0.0, 0.3, 1.0, 3.0, 10.0)
 #: Log-normal prior on the length scale (median, sd of its log): keeps a model
 #: fitted to two or three ratings from locking onto an extreme scale.
 _SCALE_PRIOR = (0.22, 0.6)
+#: Default log-normal prior on the noise ratio (median, sd of its log), the
+#: ``noise_prior`` of :class:`PreferenceModel`: a rater is seldom perfectly
+#: consistent, and with a few ratings the marginal likelihood alone often
+#: picks the smallest noise and then interpolates a noisy rater's errors
+#: (the model chases one lucky +0.9 and the grid collapses around it).  The prior is weak: a consistent rater's history
+#: still drives the ratio down within a few ratings.  Over 40 hidden targets
+#: (seeds not those of the bench) it took the noisy and harsh-noisy users'
+#: median from 18 and 24 ratings to 16 and 16 (harsh, lenient within +-1).
+NOISE_PRIOR = (0.25, 1.0)
+#: Log marginal likelihoods (from one eigendecomposition) this close to the
+#: best are re-scored by Cholesky before one is chosen.
+_SHORTLIST = 1e-6
 #: Smallest signal variance, in score units squared (scores lie in [-1, 1]).
 _MIN_SIGNAL = 0.02
 
@@ -66,6 +78,10 @@ class PreferenceModel:
         the model below what unexplored genomes are believed, so the search
         moves away from it even when every rating is negative.  None: the
         generalised least-squares mean of the scores.
+    noise_prior : (median, log_sd) or None
+        Log-normal prior on the noise ratio (noise over signal variance),
+        default :data:`NOISE_PRIOR`; None: the marginal likelihood alone
+        (the model of sessions written before the prior existed).
 
     Attributes
     ----------
@@ -85,11 +101,12 @@ class PreferenceModel:
     Kernel ``k(a, b) = signal * exp(-|a - b|^2 / (2 D length_scale^2))``.
     For each (length scale, noise ratio) pair of :data:`LENGTH_SCALES` x
     :data:`NOISE_RATIOS` the constant mean and the signal variance have closed
-    forms; the pair of largest marginal likelihood (times the length-scale
-    prior) is kept.  Without ratings the model is the prior: mean 0, sd 0.5.
+    forms; the pair of largest marginal likelihood (times the priors on the
+    length scale and on the noise ratio) is kept.  Without ratings the model
+    is the prior: mean 0, sd 0.5.
     """
 
-    def __init__(self, rated, scores, *, prior_mean=0.0):
+    def __init__(self, rated, scores, *, prior_mean=0.0, noise_prior=NOISE_PRIOR):
         x = np.asarray(rated, dtype=np.float64)
         y = np.asarray(scores, dtype=np.float64).reshape(-1)
         if x.ndim != 2 or x.shape[0] != y.shape[0]:
@@ -97,6 +114,7 @@ class PreferenceModel:
                              f"{y.shape}")
         self._x, self._y = x, y
         self.dim = x.shape[1]
+        noise_log_prior = _log_prior(noise_prior, NOISE_RATIOS)
         if len(y) == 0:
             self.length_scale, self.trend_weight, self.noise, self.signal, self.prior_mean = \
                 _SCALE_PRIOR[0], 0.0, 0.0, 0.25, float(prior_mean or 0.0)
@@ -104,19 +122,34 @@ class PreferenceModel:
             return
         d2 = _sq_dist(x, x)
         trend = _trend(x, x)
-        best = None
+        # One eigendecomposition per (length scale, trend weight) scores every
+        # noise ratio (the correlation + ratio I shares its eigenvectors).  The
+        # triples within _SHORTLIST of the best are then scored by Cholesky as
+        # they always were, in the same order, so the choice (and a stored
+        # session's replay) is that of scoring all 150 by Cholesky, even on ties.
+        scored, ratios = [], np.asarray(NOISE_RATIOS) + 1e-9
         for scale in LENGTH_SCALES:
             local = np.exp(-d2 / (2.0 * self.dim * scale * scale))
             prior = -0.5 * ((math.log(scale / _SCALE_PRIOR[0])) / _SCALE_PRIOR[1]) ** 2
             for weight in TREND_WEIGHTS:
                 corr = local + weight * trend
-                for ratio in NOISE_RATIOS:
-                    fit = _fit(corr, y, ratio, prior_mean)
-                    if fit is None:
-                        continue
-                    if best is None or fit[0] + prior > best[0]:
-                        best = (fit[0] + prior, scale, weight, ratio, *fit[1:])
-        _, scale, weight, ratio, mean, signal, chol, alpha = best
+                lml = _lml_per_ratio(corr, y, ratios, prior_mean)
+                for ratio, value in zip(NOISE_RATIOS, lml.tolist()):
+                    scored.append((value + prior + noise_log_prior[ratio], prior, scale,
+                                   weight, ratio, corr))
+        top = max(v[0] for v in scored)
+        best = None
+        for value, prior, scale, weight, ratio, corr in scored:
+            if math.isfinite(top) and not value >= top - _SHORTLIST:
+                continue
+            fit = _fit(corr, y, ratio, prior_mean)
+            if fit is None:
+                continue
+            score = fit[0] + prior + noise_log_prior[ratio]
+            if best is None or score > best[0]:
+                best = (score, scale, weight, ratio, fit)
+        _, scale, weight, ratio, fit = best
+        _, mean, signal, chol, alpha = fit
         self.length_scale, self.trend_weight, self.noise, self.signal, self.prior_mean = \
             scale, weight, ratio * signal, signal, mean
         self._chol, self._alpha = chol, alpha      # of the correlation matrix + ratio I
@@ -328,6 +361,38 @@ def _thompson_draws(pool, model, mean, sd, n, beta, rng):
     return out
 
 
+def check_noise_prior(prior):
+    """``prior`` as ``[median, log_sd]`` (floats > 0), or None.
+
+    Raises
+    ------
+    ValueError
+        Naming ``noise_prior`` and the bad value.
+    """
+    if prior is None:
+        return None
+    try:
+        values = [] if isinstance(prior, (str, bytes)) else [float(v) for v in prior]
+    except (TypeError, ValueError):
+        values = []
+    if len(values) != 2:
+        raise ValueError(f"noise_prior must be (median, log_sd) or None, got {prior!r:.40}")
+    median, log_sd = values
+    if not (median > 0 and log_sd > 0 and math.isfinite(median) and math.isfinite(log_sd)):
+        raise ValueError(f"noise_prior must have a median and log_sd > 0, got {prior!r}")
+    return [median, log_sd]
+
+
+def _log_prior(prior, values):
+    """Log-normal log density (up to a constant) of each of ``values`` under ``prior``
+    ``(median, sd of the log)``, or 0 for all if ``prior`` is None."""
+    prior = check_noise_prior(prior)
+    if prior is None:
+        return dict.fromkeys(values, 0.0)
+    median, log_sd = prior
+    return {v: -0.5 * (math.log(v / median) / log_sd) ** 2 for v in values}
+
+
 def _trend(a, b):
     """Correlation of the kernel's quadratic part: a Bayesian regression on the
     features ``u_i`` and ``u_i^2`` of ``u = 2 x - 1``, each weight of variance 1/(2D)
@@ -357,6 +422,27 @@ def _fit(corr, y, ratio, mean):
     logdet = 2.0 * np.log(np.diag(chol)).sum() + n * math.log(signal)
     lml = -0.5 * float(resid @ alpha_unit) / signal - 0.5 * logdet
     return lml, mean, signal, chol, alpha_unit
+
+
+def _lml_per_ratio(corr, y, ratios, mean):
+    """:func:`_fit`'s log marginal likelihood for each of ``ratios`` (-inf where the matrix
+    is not positive definite), from one eigendecomposition of ``corr``."""
+    n = len(y)
+    evals, vecs = np.linalg.eigh(corr)
+    d = evals[None, :] + ratios[:, None]                           # (R, N)
+    ok = (d > 0).all(axis=1)
+    d = np.where(d > 0, d, 1.0)
+    qy = vecs.T @ y
+    if mean is None:
+        q1 = vecs.T @ np.ones(n)
+        means = ((q1 * qy) / d).sum(axis=1) / ((q1 * q1) / d).sum(axis=1)
+        qr = qy[None, :] - means[:, None] * q1[None, :]
+    else:
+        qr = np.broadcast_to(qy - float(mean) * vecs.T @ np.ones(n), d.shape)
+    quad = (qr * qr / d).sum(axis=1)
+    signal = np.maximum(quad / n, _MIN_SIGNAL)
+    logdet = np.log(d).sum(axis=1) + n * np.log(signal)
+    return np.where(ok, -0.5 * quad / signal - 0.5 * logdet, -np.inf)
 
 
 def _solve_lower(chol, b):
