@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from flask import current_app
 
+from ..http import ApiError
+
 __all__ = ["SEGMENTATION_SPACE", "LAYERED", "space_name", "parse_space", "space_for",
            "space_painter", "new_ga", "load_ga", "remember_ga", "rating_key", "load_space",
            "decoded", "decoded_params", "history", "search_of"]
@@ -82,15 +84,31 @@ def new_ga(painter, preset, seed, options=None):
 def load_ga(evo):
     """The GA of a session row: from the per-process cache when this process wrote or
     read the row's revision last (a copy), else replayed from its state (a few ms per
-    rating)."""
+    rating).
+
+    Raises
+    ------
+    ApiError
+        409 ``session_unreadable`` when the stored state cannot be replayed.
+    """
     import copy
 
     from painter.search import InteractiveGA
 
     from .cache import ga_cache
 
+    def replay():
+        try:
+            return InteractiveGA.from_dict(evo.state)
+        except ValueError as exc:
+            # A state this version cannot replay (written by an incompatible
+            # engine, or damaged): the client's request is fine, the session is not.
+            raise ApiError(409, "session_unreadable",
+                           f"Evolution {evo.id} cannot be resumed by this version of the "
+                           f"server ({exc}); start a new evolution.") from None
+
     key = ("ga", evo.id, evo.revision)
-    ga = ga_cache().get(key, lambda: InteractiveGA.from_dict(evo.state))
+    ga = ga_cache().get(key, replay)
     return copy.deepcopy(ga)
 
 

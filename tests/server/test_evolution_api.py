@@ -426,6 +426,25 @@ def test_converged_is_the_engines_rule(app, client, image_id, monkeypatch):
     assert client.get(f"/api/v1/evolutions/{evo['id']}").get_json()["converged"] is False
 
 
+def test_a_session_this_version_cannot_replay_is_a_409_not_a_500(app, client, image_id):
+    """A stored state the engine cannot replay (an incompatible version or damage) gets a
+    clear 409 on every step that needs the search, never a 500 with a stack trace."""
+    from server.db import database
+    from server.models import Evolution
+
+    evo = _create(client, image_id, seed=4)
+    with database(app).session() as session:
+        row = session.get(Evolution, evo["id"])
+        row.state = {**row.state, "format": 999}
+        row.revision += 1              # not the revision this process has cached
+        session.commit()
+    base = f"/api/v1/evolutions/{evo['id']}"
+    for response in (_rate(client, evo["id"], evo["candidates"][0]["id"], 0.5),
+                     client.post(base + "/finish")):
+        error = assert_json_error(response, 409, "session_unreadable")
+        assert "new evolution" in error["message"]
+
+
 # ------------------------------------------------ issue 15: models, options, steps
 def test_bad_search_options_are_4xx(bare_client, astronaut_png):
     image = upload_ok(bare_client, astronaut_png)["id"]
