@@ -50,8 +50,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from flask import Flask
-
 __all__ = ["create_app", "celery_init_app", "REPO_ROOT"]
 
 #: The repository (or source tree) root holding ``templates/`` and ``static/``.
@@ -79,6 +77,10 @@ def create_app(test_config=None, *, instance_path=None):
     flask.Flask
         With ``app.extensions["celery"]`` set.
     """
+    # Flask is imported here, not at the top: the package is also the home of
+    # the ``painterly`` script, whose engine commands never start a web app.
+    from flask import Flask
+
     from . import api, config, csrf, db, errors, health, pages
     from .celery_app import celery_init_app as _celery_init_app
 

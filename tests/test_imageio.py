@@ -5,6 +5,7 @@ import struct
 import tracemalloc
 import zipfile
 import zlib
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -63,6 +64,9 @@ def crafted_png(width, height, extra=b""):
         + png_chunk(b"IDAT", zlib.compress(b"\0" * 64))
         + png_chunk(b"IEND", b"")
     )
+
+
+GRACE_HOPPER = Path(__file__).parent / "data" / "grace_hopper.jpg"
 
 
 def assert_bare_png(png):
@@ -416,6 +420,25 @@ def test_encode_png_float_gray_and_rgba(astronaut):
     np.testing.assert_array_equal(np.asarray(reopened), to_uint8(gray))
     rgba = np.zeros((2, 2, 4), np.uint8)
     assert Image.open(io.BytesIO(encode_png(rgba))).mode == "RGBA"
+
+
+@pytest.mark.parametrize("level", [0, 1, 6, 9])
+def test_encode_png_every_level_is_lossless_and_bare(level):
+    photo = np.asarray(Image.open(GRACE_HOPPER).convert("RGB"))[:61, :83]
+    rgba = np.dstack([photo, photo[..., 1]])
+    for pixels, mode in ((photo, "RGB"), (rgba, "RGBA"), (photo[..., 0], "L")):
+        png = encode_png(pixels, compress_level=level)
+        assert png == encode_png(pixels.copy(), compress_level=level)
+        assert_bare_png(png)
+        reopened = Image.open(io.BytesIO(png))
+        assert reopened.mode == mode and reopened.size == (83, 61)
+        np.testing.assert_array_equal(np.asarray(reopened), pixels)
+
+
+def test_encode_png_levels_trade_size_for_speed(astronaut):
+    sizes = [len(encode_png(astronaut, compress_level=level)) for level in (0, 1, 9)]
+    assert sizes[0] > sizes[1] > sizes[2]
+    assert sizes[0] >= astronaut.size
 
 
 @pytest.mark.parametrize(

@@ -74,11 +74,16 @@ def test_check_random_state_names_the_bad_value(bad):
 def test_paint_keeps_its_bytes_for_a_seed():
     # Pinned before the seed handling moved into painter.rng; a change here
     # means a seed no longer reproduces the paintings it made.  Update it
-    # only with a deliberate change of the painting algorithm.
+    # only with a deliberate change of the painting algorithm.  The hash is of
+    # the pixels, not of a PNG file (whose bytes depend on the encoder's
+    # settings); the same pixels were pinned as a PNG of sha256 79be32c1...
     result = painter.paint(tiny_photo(), painter.get_preset("van-gogh").style, seed=7)
     assert len(result.strokes) > 0
-    assert hashlib.sha256(result.to_png()).hexdigest() == \
-        "79be32c1069b6b7ee8fc9b93cb664ebd970044cc980a933ed95fb8efc2d00504"
+    pixels = np.ascontiguousarray(painter.to_uint8(result.canvas))
+    assert pixels.shape == (23, 31, 3)
+    assert hashlib.sha256(pixels.tobytes()).hexdigest() == \
+        "663ec0a118e19cc2744ab3d53b1b8c8caf0059d4d78e7412a5b1af088392b558"
+    assert result.to_png() == result.to_png()
 
 
 def test_a_numpy_integer_seed_paints_like_the_int():

@@ -201,6 +201,26 @@ def _discover():
     return dict(sorted(found.items(), key=lambda kv: (kv[1].rank, kv[0])))
 
 
+def _import_named(name):
+    """The painter ``name`` from the subpackage of the same name, without the others.
+
+    A painter is usually declared in ``painter.painters.<its name>``; importing
+    only that subpackage keeps a process that paints with one painter (the
+    CLI, a worker's first job) from importing and loading the kernels of all
+    of them.  None when there is no such subpackage or it declares another
+    name: :func:`available_painters` then looks through all of them.
+    """
+    from .. import painters
+
+    if not isinstance(name, str) or not name.isidentifier():
+        return None
+    if not any(info.ispkg and info.name == name
+               for info in pkgutil.iter_modules(painters.__path__)):
+        return None
+    spec = getattr(importlib.import_module(f"{painters.__name__}.{name}"), "PAINTER", None)
+    return spec if isinstance(spec, PainterSpec) and spec.name == name else None
+
+
 def available_painters():
     """Every registered painter, in listing order.
 
@@ -229,6 +249,9 @@ def get_painter(name):
     """
     if isinstance(name, PainterSpec):
         return name
+    spec = _import_named(name)
+    if spec is not None:
+        return spec
     painters = available_painters()
     try:
         return painters[name]

@@ -84,9 +84,14 @@ class Painting:
         """The painter's parameters (the same object as :attr:`style`)."""
         return self.style
 
-    def to_png(self):
-        """PNG bytes of :attr:`canvas` (deterministic)."""
-        return encode_png(self.canvas)
+    def to_png(self, *, compress_level=1):
+        """PNG bytes of :attr:`canvas` (deterministic, lossless).
+
+        ``compress_level`` is :func:`painter.imageio.encode_png`'s: the
+        default, 1, is the fast one (5-6 times faster than 6 for about 7 %
+        more bytes).
+        """
+        return encode_png(self.canvas, compress_level=compress_level)
 
     @property
     def background(self):
