@@ -5,12 +5,15 @@
     (threads pool, one thread per core) and the watchdog, all in one process.
     With no ``PAINTERLY_BROKER_URL`` the broker is the filesystem transport in
     the instance folder: nothing else needs to run.  On start it publishes
-    again the jobs a previous run left queued.
+    again the jobs a previous run left queued, and warms the engine up in the
+    background (:mod:`server.warmup`; ``GET /healthz`` says ``"engine":
+    "warming"`` until its kernels are loaded).
 
 ``painterly worker [--instance DIR] [--concurrency N] [--loglevel L]``
     A real Celery prefork worker with a watchdog thread, for scaling out:
     point every web server and worker at the same ``PAINTERLY_DATABASE_URL``
-    and ``PAINTERLY_BROKER_URL`` (e.g. ``redis://host:6379/0``).
+    and ``PAINTERLY_BROKER_URL`` (e.g. ``redis://host:6379/0``).  Each pool
+    process warms the engine up in the background as it starts.
 
 ``painterly gc [--instance DIR] [--retention-days N] [--dry-run]``
     Delete anonymous owners (no API token) inactive for longer than
@@ -82,7 +85,8 @@ def serve_command(argv):
     _setup_logging(args.loglevel)
     from . import create_app
     from .celery_app import broker_url, is_filesystem_broker
-    from .embedded import EmbeddedWorker, recover_jobs, warm_up
+    from .embedded import EmbeddedWorker, recover_jobs
+    from .warmup import paint_thumbnails, start_warmup
     from .watchdog import Watchdog
     from .wsgi import make_server
 
@@ -98,7 +102,8 @@ def serve_command(argv):
         watchdog = Watchdog(app)
         watchdog.check_once()
         watchdog.start()
-        warm_up(app)
+        start_warmup(app, painters=app.config["WARMUP_PAINTERS"],
+                     after=lambda: paint_thumbnails(app))
         signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
         log.info("Painterly studio on http://%s:%s/ (instance %s, broker %s)",
                  args.host, server.effective_port, app.instance_path,
@@ -141,9 +146,17 @@ def worker_command(argv):
         # A forked child must not share the parent's database connections.
         database(app).dispose(close=False)
 
+    def warm_pool_process(**kwargs):
+        # Each pool process loads (or, on a fresh install, compiles) the kernels
+        # in the background as soon as it exists, not on its first job.
+        from .warmup import start_warmup
+
+        start_warmup(painters=app.config["WARMUP_PAINTERS"])
+
     signals.worker_ready.connect(start_watchdog, weak=False)
     signals.worker_shutdown.connect(stop_watchdog, weak=False)
     signals.worker_process_init.connect(fresh_pool, weak=False)
+    signals.worker_process_init.connect(warm_pool_process, weak=False)
     database(app).dispose()
     concurrency = args.concurrency or os.cpu_count() or 1
     celery_argv = ["worker", "--pool=prefork", f"--concurrency={concurrency}",

@@ -80,6 +80,10 @@ DEFAULTS = {
     # Retention (server.storage, `painterly gc`): owners without an API token
     # inactive this long are deleted with all they made.
     "ANONYMOUS_RETENTION_DAYS": 30,
+    # Warm-up at start (server.warmup): the painters whose kernels `painterly
+    # serve` and every `painterly worker` process compile or load in the
+    # background (None: every registered painter; [] none).
+    "WARMUP_PAINTERS": None,
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,

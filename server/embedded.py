@@ -14,7 +14,7 @@ import threading
 from .celery_app import is_filesystem_broker
 from .paintings.recovery import requeue_after_restart
 
-__all__ = ["EmbeddedWorker", "recover_jobs", "warm_up"]
+__all__ = ["EmbeddedWorker", "recover_jobs"]
 
 log = logging.getLogger(__name__)
 
@@ -41,35 +41,6 @@ def recover_jobs(app):
     if ids:
         log.info("republished %d queued job(s) left by the last run", len(ids))
     return ids
-
-
-def warm_up(app):
-    """Paint every preset's thumbnail in a background thread.
-
-    The first painting of a process loads the engine's compiled kernels
-    (about two seconds); doing it now, with the thumbnails the editor's
-    gallery asks for first, spares the first visitor both waits.
-
-    Returns
-    -------
-    threading.Thread
-    """
-    def run():
-        from painter.style import PRESETS
-
-        from .presets.thumbnails import thumbnail_png
-
-        try:
-            for preset in PRESETS.values():
-                with app.app_context():
-                    thumbnail_png(preset)
-            log.info("engine warmed up, %d preset thumbnails ready", len(PRESETS))
-        except Exception:
-            log.exception("warming up the engine failed")
-
-    thread = threading.Thread(target=run, name="painterly-warmup", daemon=True)
-    thread.start()
-    return thread
 
 
 class EmbeddedWorker:

@@ -1,4 +1,11 @@
-"""``GET /healthz``: is the database reachable, is the broker reachable."""
+"""``GET /healthz``: is the database reachable, is the broker reachable, is the engine warm.
+
+``engine`` is the warm-up of this process (:mod:`server.warmup`): ``warming``
+while its kernels are being compiled or loaded (the server works, and
+paintings asked for meanwhile are queued and finish), then ``ready`` (or
+``failed``: the first paintings are merely slow).  It never makes the check
+fail.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +15,7 @@ from flask import Blueprint, current_app, jsonify
 from sqlalchemy import text
 
 from .db import database
+from .warmup import warmup_state
 
 __all__ = ["bp", "check_database", "check_broker"]
 
@@ -39,7 +47,9 @@ def healthz():
             log.warning("health check of the %s failed: %s", name, exc)
             report[name] = "unavailable"
     healthy = all(value == "ok" for value in report.values())
-    body = {"status": "ok" if healthy else "unavailable", **report}
+    warmup = warmup_state(app)
+    body = {"status": "ok" if healthy else "unavailable", **report, "engine": warmup["state"],
+            "warmup": warmup}
     if not healthy:
         failing = ", ".join(k for k, v in report.items() if v != "ok")
         body["error"] = {"code": "unavailable", "message": f"Unavailable: {failing}."}

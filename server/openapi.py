@@ -39,10 +39,21 @@ def _schemas():
         "Error": {"type": "object", "required": ["error"],
                   "properties": {"error": ref("ErrorBody")}},
         "ErrorBody": error_body,
-        "Health": {"type": "object", "required": ["status", "database", "broker"],
+        "Health": {"type": "object", "required": ["status", "database", "broker", "engine"],
                    "properties": {"status": {"type": "string", "enum": ["ok", "unavailable"]},
                                   "database": {"type": "string", "enum": ["ok", "unavailable"]},
                                   "broker": {"type": "string", "enum": ["ok", "unavailable"]},
+                                  "engine": {"type": "string",
+                                             "enum": ["warming", "ready", "failed"],
+                                             "description": "The engine's warm-up in this "
+                                                            "process: its kernels compiled or "
+                                                            "loaded (ready) or not yet."},
+                                  "warmup": {"type": "object", "required": ["state"],
+                                             "properties": {
+                                                 "state": {"type": "string"},
+                                                 "done": {"type": "integer"},
+                                                 "total": {"type": "integer"},
+                                                 "seconds": {"type": ["number", "null"]}}},
                                   "error": ref("ErrorBody")}},
     }
 

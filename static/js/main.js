@@ -30,6 +30,7 @@ import { createRegions } from './regions.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
 import { createEvolve } from './evolve.js';
+import { watchWarmup } from './warmup.js';
 
 /** The preset chosen at first when the first painter has it. */
 const DEFAULT_PRESET = 'impressionist';
@@ -632,6 +633,9 @@ listen(evolveUi.evolveToggle, 'click', () => setEvolving(evolveUi.evolve.hidden)
 updatePaintButton();
 loadStyles();
 history.refresh();
+if (root.dataset.healthUrl) {
+  watchWarmup({ url: root.dataset.healthUrl, hint: document.getElementById('warmup-hint') });
+}
 // A reload resumes the evolution that was open (its photo comes back with it).
 evolve.resume().then((resumed) => { if (resumed) setEvolving(true); });
 root.dataset.ready = 'true';

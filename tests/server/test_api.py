@@ -37,7 +37,8 @@ def _png_size(data):
 def test_health_reports_database_and_broker(client):
     response = client.get("/healthz")
     assert response.status_code == 200
-    assert response.get_json() == {"status": "ok", "database": "ok", "broker": "ok"}
+    assert response.get_json() == {"status": "ok", "database": "ok", "broker": "ok",
+                                   "engine": "ready", "warmup": {"state": "ready"}}
 
 
 def test_upload_is_reencoded_and_served(client, astronaut_png):

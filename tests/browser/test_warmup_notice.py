@@ -1,0 +1,61 @@
+"""The studio says "Warming up the painter…" while the server's engine warms up, and stops saying it."""
+
+from __future__ import annotations
+
+import os
+import threading
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def warming(tmp_path_factory):
+    """A live app whose warm-up is held until the test releases it; yields (url, release)."""
+    from werkzeug.serving import make_server
+
+    from server import create_app
+    from server.db import database
+    from server.warmup import start_warmup
+
+    instance = tmp_path_factory.mktemp("instance")
+    with pytest.MonkeyPatch.context() as env:
+        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
+            env.delenv(key)
+        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
+                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
+    release = threading.Event()
+    warmup = start_warmup(app, painters=[], after=lambda: release.wait(120))
+    httpd = make_server("127.0.0.1", 0, app, threaded=True)
+    thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{httpd.server_port}", release
+    finally:
+        release.set()
+        warmup.wait(30)
+        httpd.shutdown()
+        thread.join(10)
+        database(app).dispose()
+
+
+def test_the_warming_up_hint_shows_until_the_engine_is_ready(browser, warming):
+    url, release = warming
+    context = browser.new_context(base_url=url, viewport={"width": 1400, "height": 900})
+    errors = []
+    try:
+        page = context.new_page()
+        page.on("pageerror", lambda exc: errors.append(str(exc)))
+        page.goto("/")
+        hint = page.locator("#warmup-hint")
+        hint.wait_for(state="visible", timeout=15_000)
+        assert "Warming up the painter" in hint.inner_text()
+        assert hint.get_attribute("role") == "status"
+        release.set()
+        hint.wait_for(state="hidden", timeout=15_000)
+        page.reload()
+        page.wait_for_selector("#app[data-ready='true']")
+        page.wait_for_timeout(500)
+        assert not hint.is_visible()
+    finally:
+        context.close()
+    assert not errors, errors
