@@ -63,7 +63,9 @@ def photo(size):
 
     src = data.astronaut()
     interp = cv2.INTER_AREA if size < src.shape[0] else cv2.INTER_CUBIC
-    return (cv2.resize(src, (size, size), interpolation=interp).astype(np.float32) / 255)
+    image = cv2.resize(src, (size, size), interpolation=interp).astype(np.float32)
+    image *= np.float32(1 / 255)               # in place: no second (H, W, 3) float array
+    return image
 
 
 def java_missing():

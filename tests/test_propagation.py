@@ -117,3 +117,18 @@ def test_two_presets_propagate_every_differing_parameter(shape):
     # The maps are float32: the styles read back agree to float32 precision.
     for (row, col), style in (((0, 0), a), ((shape[0] - 1, shape[1] - 1), b)):
         assert smap.style_at(row, col).to_dict() == pytest.approx(style.to_dict(), rel=1e-6)
+
+
+def test_sample_of_named_fields_is_the_full_sample_cut_down():
+    labels = np.repeat(np.arange(83)[None, :] * 2 // 83, 61, axis=0)
+    smap = propagate_styles(labels, {0: get_preset("impressionist").style,
+                                     1: get_preset("pointillist").style})
+    rows, cols = np.array([0, 30, 60]), np.array([0, 41, 82])
+    full = smap.sample(rows, cols)
+    some = smap.sample(rows, cols, names=("threshold", "layers"))
+    assert list(some) == ["threshold", "layers"]
+    for name in some:
+        assert some[name].dtype == full[name].dtype
+        np.testing.assert_array_equal(some[name], full[name])
+    with pytest.raises(ValueError, match="no_such"):
+        smap.sample(rows, cols, names=("no_such",))

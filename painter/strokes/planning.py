@@ -250,7 +250,8 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
         layers = np.full((ny, nx), style_map.max("layers"))
     else:
         probe = np.minimum(origin + grid // 2, (h - 1, w - 1))
-        cell = style_map.sample(probe[..., 0].ravel(), probe[..., 1].ravel())
+        cell = style_map.sample(probe[..., 0].ravel(), probe[..., 1].ravel(),
+                                names=("grid_factor", "stroke_size", "layers"))
         local = np.maximum(1, np.rint(cell["grid_factor"] * cell["stroke_size"] * scale))
         local = local.reshape(ny, nx).astype(np.int64)
         keep = (_on_lattice(origin[..., 0], grid, local)
@@ -266,7 +267,7 @@ def plan_layer(reference, canvas, tensor, *, layer, style_map, rng, labels=None,
         size = 2 * (local // 2) + 1
         mean, worst = block_errors(canvas, reference, centre - local[:, None] // 2, size)
         error = cell_error(mean, size, local)
-        threshold = style_map.sample(centre[:, 0], centre[:, 1])["threshold"]
+        threshold = style_map.sample(centre[:, 0], centre[:, 1], names=("threshold",))["threshold"]
         chosen = error > threshold
         seeds, local = worst[chosen], local[chosen]
     if covered is not None:

@@ -80,22 +80,36 @@ class StyleMap:
         v = self._get(name)
         return float(v) if np.isscalar(v) else float(v.min())
 
-    def sample(self, rows, cols):
+    def sample(self, rows, cols, *, names=None):
         """Parameters at pixels, one array per field.
 
         Parameters
         ----------
         rows, cols : (N,) int ndarray
             Pixel indices inside the canvas.
+        names : iterable of str, optional
+            Only these fields (all by default): sampling every field for
+            millions of grid cells to read one would cost 30 arrays each.
 
         Returns
         -------
         dict of str to (N,) ndarray
             float32 arrays; integer fields are rounded to int64.
+
+        Raises
+        ------
+        ValueError
+            For a name that is not a field of :class:`Style`.
         """
         out = {}
         n = len(rows)
-        for name, v in self.values.items():
+        values = self.values
+        if names is not None:
+            unknown = [name for name in names if name not in values]
+            if unknown:
+                raise ValueError(f"unknown style field {unknown[0]!r}")
+            values = {name: values[name] for name in names}
+        for name, v in values.items():
             if np.isscalar(v):
                 arr = np.full(n, v, np.float32)
             else:
