@@ -231,7 +231,10 @@ def server_env(app, **extra):
 
     env = {k: v for k, v in os.environ.items() if not k.startswith("PAINTERLY_")}
     env["PYTHONPATH"] = str(REPO_ROOT)
-    settings = {"SECRET_KEY": app.config["SECRET_KEY"], "QUEUE_NAME": app.config["QUEUE_NAME"],
+    # The warm-up of every painter (server.warmup) would add a minute of CPU to
+    # each subprocess on a busy machine; the layered painter's is what tests use.
+    settings = {"WARMUP_PAINTERS": '["layered"]',
+                "SECRET_KEY": app.config["SECRET_KEY"], "QUEUE_NAME": app.config["QUEUE_NAME"],
                 "JOB_STALE_AFTER": app.config["JOB_STALE_AFTER"],
                 "WATCHDOG_INTERVAL": app.config["WATCHDOG_INTERVAL"],
                 "PROGRESS_INTERVAL": app.config["PROGRESS_INTERVAL"]}

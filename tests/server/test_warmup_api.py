@@ -82,7 +82,7 @@ def test_painterly_serve_warms_up_at_start(make_app, astronaut_png, tmp_path):
     http = HttpClient(f"http://127.0.0.1:{port}")
     log = tmp_path / "serve.log"
     server = spawn("serve", app, log, "--port", str(port), "--concurrency", "1",
-                   "--loglevel", "INFO", WARMUP_PAINTERS='["layered"]')
+                   "--loglevel", "INFO", WARMUP_PAINTERS='["layered", "oil"]')
     try:
         http.wait_until_up(server)
         seen = set()
