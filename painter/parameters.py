@@ -27,11 +27,16 @@ from dataclasses import dataclass, fields
 
 from .errors import StyleError
 
-__all__ = ["Parameter", "ParameterSet", "param", "parameters_of"]
+__all__ = ["Parameter", "ParameterSet", "param", "parameters_of", "LEVELS"]
+
+
+#: How much of the controls a parameter belongs to: ``basic`` ones are shown,
+#: ``advanced`` ones folded away until asked for.
+LEVELS = ("basic", "advanced")
 
 
 def param(default, lo, hi, group, label, help, *, ga=None, integer=False, unit="",
-          choices=None, scale="linear"):
+          choices=None, scale="linear", notation="", level="basic"):
     """Declare a parameter field of a :class:`ParameterSet`.
 
     Parameters
@@ -52,16 +57,29 @@ def param(default, lo, hi, group, label, help, *, ga=None, integer=False, unit="
     choices : tuple of str, optional
         Names of the integer values ``lo..hi`` of a choice field.
     scale : {'linear', 'log'}
-        How a slider should map its position to the value.
+        How a slider should map its position to the value: ``log`` spends as
+        much of it on each doubling of ``value - lo + offset``, where
+        ``offset`` is 0 for a range with ``lo > 0``, else 1 for integers
+        (lengths counted in points) and a thousandth of the range for reals.
+    notation : str
+        The symbol the source paper uses (``"d_w"``, ``"f_c"``), shown as a
+        hint beside the plain ``label``; empty when there is none.
+    level : {'basic', 'advanced'}
+        ``advanced`` parameters are folded away in the controls.
     """
     if choices is not None and (not integer or len(choices) != hi - lo + 1):
         raise ValueError(f"choices {choices!r} must name every integer in [{lo}, {hi}]")
     if scale not in ("linear", "log"):
         raise ValueError(f"scale must be 'linear' or 'log', got {scale!r}")
+    if level not in LEVELS:
+        raise ValueError(f"level must be one of {', '.join(LEVELS)}, got {level!r}")
+    if unit == "px" and lo < 0:
+        raise ValueError(f"a size in px cannot go below 0, got lo={lo!r}")
     return dataclasses.field(default=default, metadata={
         "range": (lo, hi), "ga_range": ga if ga is not None else (lo, hi),
         "group": group, "label": label, "help": help, "integer": integer,
         "unit": unit, "choices": tuple(choices) if choices else None, "scale": scale,
+        "notation": notation, "level": level,
     })
 
 
@@ -82,6 +100,8 @@ class Parameter:
     unit: str = ""
     choices: tuple | None = None
     scale: str = "linear"
+    notation: str = ""
+    level: str = "basic"
 
     def to_dict(self):
         """JSON-compatible dict (``choices`` a list or None)."""
@@ -147,7 +167,8 @@ def parameters_of(cls):
             name=f.name, default=f.default, min=m["range"][0], max=m["range"][1],
             ga_min=m["ga_range"][0], ga_max=m["ga_range"][1], group=m["group"],
             label=m["label"], help=m["help"], integer=m["integer"], unit=m["unit"],
-            choices=m["choices"], scale=m["scale"]))
+            choices=m["choices"], scale=m["scale"], notation=m["notation"],
+            level=m["level"]))
     return tuple(out)
 
 
@@ -176,6 +197,42 @@ class ParameterSet:
         if unknown:
             raise StyleError(f"unknown {self.kind} {unknown[0]!r}", field=unknown[0])
         return dataclasses.replace(self, **changes)
+
+    def scaled(self, factor):
+        """The parameters for the same painting made ``factor`` times as large.
+
+        Every size in pixels (``unit="px"``) is multiplied by ``factor``,
+        rounded for integers and clamped to its range; everything else is
+        kept.  A preview painted at a quarter of a painting's size with
+        ``scaled(0.25)`` has strokes of the same size relative to the picture.
+        Subclasses whose fields constrain each other override
+        :meth:`_fit_scaled` to keep the result valid.
+
+        Parameters
+        ----------
+        factor : float
+            Positive and finite.
+
+        Returns
+        -------
+        ParameterSet
+            Of the same class.
+        """
+        if isinstance(factor, bool) or not isinstance(factor, numbers.Real) or \
+                not math.isfinite(factor) or factor <= 0:
+            raise ValueError(f"factor must be a positive finite number, got {factor!r}")
+        values = self.to_dict()
+        for p in parameters_of(type(self)):
+            if p.unit != "px" or p.choices:
+                continue
+            value = min(p.max, max(p.min, values[p.name] * float(factor)))
+            values[p.name] = int(round(value)) if p.integer else value
+        return type(self)(**self._fit_scaled(values))
+
+    def _fit_scaled(self, values):
+        """Adjust the values :meth:`scaled` computed so they satisfy
+        :meth:`_check_joint` (default: as they are)."""
+        return values
 
     def to_dict(self):
         """The values as a plain JSON-compatible dict, in declaration order."""

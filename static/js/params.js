@@ -6,7 +6,11 @@
  * with `choices` is a select of its named values (it is sent as the integer `min + index`); any other is a
  * slider with an exact number input beside it, in integer steps for `integer`, logarithmic along the
  * slider for `scale: "log"` (a size from 1 to 256 px spends as much of the slider on 1-16 as on 16-256),
- * with its `unit` shown and its `help` under it and as its tooltip. Data first: `values` holds the numbers
+ * with its `unit` shown and its `help` under it and as its tooltip. A range starting at 0 is logarithmic in
+ * `value + offset` (`logOffset`: 1 for integers, a thousandth of the range for reals), so a length from 0 to
+ * 256 points still spends half the slider below 16. The plain `label` is the name (and the control's
+ * accessible name); the paper's `notation` (d_w, f_c) follows it as a hint with a tooltip. Parameters of `level: "advanced"` are folded into an "Advanced" section of
+ * their group, closed until opened (or until one of them is refused). Data first: `values` holds the numbers
  * and the inputs only show them. Only values that differ from the base (the preset's, or the painter's
  * defaults) are handed out by `overrides()`, as the painting request's "style" or "params".
  */
@@ -25,8 +29,20 @@ const FEW_PARAMETERS = 12;
 /** Positions of a logarithmic slider from its minimum to its maximum. */
 export const LOG_POSITIONS = 500;
 
-/** Whether a parameter's slider is logarithmic (it needs a positive range for that). */
-export const isLog = (param) => param.scale === 'log' && param.min > 0 && param.max > param.min;
+/**
+ * What a logarithmic slider adds to a range that starts at or below 0 before taking the logarithm: 1 for
+ * integers (counts, lengths in points), a thousandth of the range for reals; 0 for a positive range.
+ */
+export function logOffset(param) {
+  if (param.min > 0) return 0;
+  return param.integer ? 1 : (param.max - param.min) / 1000;
+}
+
+/** The shifted value whose logarithm the slider follows (positive over the whole range). */
+const logBase = (param, value) => (param.min > 0 ? value : value - param.min + logOffset(param));
+
+/** Whether a parameter's slider is logarithmic. */
+export const isLog = (param) => param.scale === 'log' && param.max > param.min;
 
 /** Whether a parameter is one of a few named values. */
 export const isChoice = (param) => Array.isArray(param.choices) && param.choices.length > 0;
@@ -59,12 +75,17 @@ export function roundValue(param, value) {
 /** The slider position (0 .. LOG_POSITIONS) of a value of a logarithmic parameter. */
 export function logPosition(param, value) {
   const clamped = Math.min(param.max, Math.max(param.min, value));
-  return Math.round((LOG_POSITIONS * Math.log(clamped / param.min)) / Math.log(param.max / param.min));
+  const lo = logBase(param, param.min);
+  return Math.round((LOG_POSITIONS * Math.log(logBase(param, clamped) / lo))
+    / Math.log(logBase(param, param.max) / lo));
 }
 
 /** The value at a position of a logarithmic parameter's slider. */
 export function logValue(param, position) {
-  return param.min * (param.max / param.min) ** (position / LOG_POSITIONS);
+  const lo = logBase(param, param.min);
+  const shifted = lo * (logBase(param, param.max) / lo) ** (position / LOG_POSITIONS);
+  const value = param.min > 0 ? shifted : shifted + param.min - logOffset(param);
+  return Math.min(param.max, Math.max(param.min, value));
 }
 
 function sameValue(a, b) {
@@ -102,7 +123,7 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
   // name -> {param, range (the slider, or the select of a choice), number (null for a choice), reset, row,
   // message, log (whether the slider is logarithmic)}
   const rows = new Map();
-  const groups = new Map(); // group -> {details, fieldset, count}
+  const groups = new Map(); // group -> {details, fieldset, count, advanced (a details, or null), advancedCount}
   const removers = [];
 
   const order = [...Object.keys(GROUP_TITLES), ...new Set(parameters.map((p) => p.group))]
@@ -119,7 +140,16 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       el('summary', {}, [el('span', { textContent: titleOf(group) }), count]),
       fieldset,
     ]);
-    groups.set(group, { details, fieldset, count });
+    const members = parameters.filter((p) => p.group === group);
+    let advanced = null;
+    let advancedCount = null;
+    if (members.some((p) => p.level === 'advanced')) {
+      advancedCount = el('span', { className: 'group-count' });
+      advanced = el('details', { className: 'param-advanced', dataset: { group } }, [
+        el('summary', {}, [el('span', { textContent: 'Advanced' }), advancedCount]),
+      ]);
+    }
+    groups.set(group, { details, fieldset, count, advanced, advancedCount });
   }
   container.replaceChildren(...[...groups.values()].map((g) => g.details));
 
@@ -152,7 +182,14 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       className: `param${choice ? ' param-choice' : ''}`, dataset: { name: param.name },
     }, [
       el('div', { className: 'param-head' }, [
-        el('label', { for: id, textContent: param.label, title: param.help }),
+        el('span', { className: 'param-name' }, [
+          el('label', { for: id, textContent: param.label, title: param.help }),
+          // The paper's symbol is a hint beside the name, not part of the control's accessible name.
+          param.notation ? el('span', {
+            className: 'notation', title: `Written ${param.notation} in the source paper`,
+            textContent: `(${param.notation})`,
+          }) : null,
+        ]),
         reset,
       ]),
       el('div', { className: 'param-inputs' }, [
@@ -165,7 +202,9 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       el('p', { className: 'help', id: helpId, textContent: param.help }),
       message,
     ]);
-    groups.get(param.group).fieldset.append(row);
+    const home = groups.get(param.group);
+    if (param.level === 'advanced' && home.advanced) home.advanced.append(row);
+    else home.fieldset.append(row);
     rows.set(param.name, { param, range, number, reset, row, message, log });
 
     if (choice) {
@@ -204,6 +243,9 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
       range.focus(); // the reset button is disabled now and would drop the focus
     }));
   }
+
+  // Each group's advanced section closes it.
+  for (const { fieldset, advanced } of groups.values()) if (advanced) fieldset.append(advanced);
 
   function check(param, text) {
     if (text.trim() === '') return `${param.label} needs a value.`;
@@ -252,9 +294,14 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
 
   function summarise() {
     const changed = new Set(changedNames());
-    for (const [group, { count }] of groups) {
+    for (const [group, { count, advancedCount }] of groups) {
       const n = parameters.filter((p) => p.group === group && changed.has(p.name)).length;
       count.textContent = n ? `${n} changed` : '';
+      if (advancedCount) {
+        const m = parameters.filter((p) => p.group === group && p.level === 'advanced'
+          && changed.has(p.name)).length;
+        advancedCount.textContent = m ? `${m} changed` : '';
+      }
     }
     onChange(changed.size);
   }
@@ -318,7 +365,9 @@ export function createParams(container, parameters, { onChange = () => {} } = {}
     flag(name, message) {
       const entry = rows.get(name);
       if (!entry) return false;
-      groups.get(entry.param.group).details.open = true;
+      const home = groups.get(entry.param.group);
+      home.details.open = true;
+      if (home.advanced && entry.param.level === 'advanced') home.advanced.open = true;
       showProblem(name, message);
       entry.range.focus();
       return true;

@@ -146,6 +146,7 @@ def test_polygon_region_gets_its_own_style(page, astronaut_png):
     page.locator(f".preset[data-preset={INSIDE_PRESET}]").click()
     colour = page.locator(".param-group[data-group=colour] > summary")
     colour.click()
+    page.locator(".param-group[data-group=colour] .param-advanced > summary").click()
     page.get_by_label("Saturation shift, exact value").fill(str(SATURATION_SHIFT))
     page.keyboard.press("Tab")
     expect(selected).to_contain_text(f"{INSIDE_PRESET} + 1 edit")
@@ -216,7 +217,10 @@ def test_center_element_is_placed_dragged_and_painted(page, astronaut_png):
     first = _preview_digest(page)
     assert first
 
-    # Drag it by its centre to a new place: the preview follows.
+    # Drag it by its centre to a new place: the preview follows. (A notice closing by itself mid-drag would
+    # move the canvas under the pointer: let the upload's notice go first.)
+    expect(page.locator("#notice")).not_to_have_attribute("data-kind", re.compile("."),
+                                                          timeout=SERVER_TIMEOUT_MS)
     page.mouse.move(*_screen(page, 256, 300))
     page.mouse.down()
     page.mouse.move(*_screen(page, 180, 200), steps=8)

@@ -44,7 +44,7 @@ def _layered_parameters(page):
 def _open_photo(page, photo):
     expect = _expect()
     page.goto("/")
-    expect(page.locator(".preset").first).to_be_visible()
+    expect(page.locator(".preset").first).to_be_visible(timeout=SERVER_TIMEOUT_MS)
     page.set_input_files("#file-input", photo)
     expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
 
@@ -106,15 +106,25 @@ def test_a_log_scale_parameter_has_a_logarithmic_slider(page):
     expect(page.locator(".param").first).to_be_visible()
     logs = [p for p in _layered_parameters(page).values() if p["scale"] == "log"]
     assert logs, "the layered painter has a log-scale parameter"
+    assert any(p["min"] == 0 for p in logs), "a log-scale length starting at 0"
+    for closed in (".param-group:not([open]) > summary", ".param-advanced:not([open]) > summary"):
+        while page.locator(closed).count():             # every group open, the advanced parts too
+            page.locator(closed).first.click()
     for param in logs:
         slider = page.get_by_role("slider", name=param["label"], exact=True)
         number = page.get_by_label(f"{param['label']}, exact value")
         expect(slider).to_have_attribute("data-scale", "log")
-        # Halfway along the slider is the geometric mean of the range, not the arithmetic one.
+        # Halfway along the slider is the geometric mean of the range, not the arithmetic one (of the
+        # range shifted by 1 for an integer range from 0, by a thousandth of it for a real one).
         slider.evaluate("r => { r.value = String(Number(r.max) / 2);"
                         " r.dispatchEvent(new Event('input', {bubbles: true})); }")
         middle = float(number.input_value())
-        assert middle == pytest.approx(math.sqrt(param["min"] * param["max"]), rel=0.02)
+        if param["min"] > 0:
+            expected = math.sqrt(param["min"] * param["max"])
+        else:
+            offset = 1 if param["integer"] else (param["max"] - param["min"]) / 1000
+            expected = math.sqrt(offset * (param["max"] - param["min"] + offset)) + param["min"] - offset
+        assert middle == pytest.approx(round(expected) if param["integer"] else expected, rel=0.02), param
         assert middle < (param["min"] + param["max"]) / 4
         slider.focus()
         page.keyboard.press("End")
@@ -152,7 +162,8 @@ def test_the_segmentation_painter_has_its_own_controls_and_paints_a_changed_p4(p
     layered, segmentation = painters["layered"], painters["segmentation"]
     picker = page.get_by_label("Painter", exact=True)
     expect(picker.locator("option")).to_have_text([p["label"] for p in painters.values()])
-    assert _shown_parameters(page) == [p["name"] for p in layered["parameters"]]
+    # Every parameter, basic ones first in each group, then its advanced ones.
+    assert sorted(_shown_parameters(page)) == sorted(p["name"] for p in layered["parameters"])
 
     # Its eight parameters p1..p8 and nothing of the layered painter's; its description; its presets.
     picker.select_option(label=segmentation["label"])
@@ -223,7 +234,7 @@ def test_without_the_registry_the_studio_offers_the_layered_painter(page, consol
     presets = page.request.get("/api/v1/presets").json()
     expect(page.locator(".preset")).to_have_count(len(presets["presets"]))
     expect(page.get_by_label("Painter", exact=True).locator("option")).to_have_count(1)
-    assert _shown_parameters(page) == [p["name"] for p in presets["parameters"]]
+    assert sorted(_shown_parameters(page)) == sorted(p["name"] for p in presets["parameters"])
     expect(page.locator("#regions-unused")).to_be_hidden()
     spaces = page.locator("#evolve-space option").evaluate_all("os => os.map((o) => o.value)")
     assert spaces[0] == "segmentation" and set(spaces[1:]) == {p["name"] for p in presets["presets"]}
