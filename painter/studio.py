@@ -283,7 +283,7 @@ def designed_field(pixels, source_shape, *, elements=(), zero_field_regions=()):
 
 def paint_designed(image, style, *, seed, max_size=None, regions=None, region_styles=None,
                    elements=(), zero_field_regions=(), ordering="random", lighting=True,
-                   progress=None):
+                   progress=None, source_shape=None):
     """Paint with region styles and a designed field, both given at the photo's size.
 
     The image is reduced to ``max_size`` and the design taken there by
@@ -306,6 +306,10 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
         As for :func:`resample_design`.
     ordering, lighting, progress
         As for :func:`painter.painters.layered.painter.paint`.
+    source_shape : (int, int), optional
+        ``(H, W)`` of the photo the design was made on, when ``image`` is a
+        reduced copy of it (a preview reuses the photo it keeps at its
+        size); default ``image``'s own.
 
     Returns
     -------
@@ -315,7 +319,8 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
     pixels = image if max_size is None else resize_to_max(image, max_size)
     elements = as_elements(elements)
     zero_field_regions = tuple(zero_field_regions)
-    design = resample_design(image.shape[:2], pixels.shape[:2], regions=regions,
+    source_shape = image.shape[:2] if source_shape is None else source_shape
+    design = resample_design(source_shape, pixels.shape[:2], regions=regions,
                              region_styles=region_styles, elements=elements,
                              zero_field_regions=zero_field_regions)
     field = None

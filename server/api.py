@@ -16,6 +16,7 @@ from .images import views as images
 from .painters import views as painters
 from .paintings import views as paintings
 from .presets import views as presets
+from .previews import views as previews
 from .regions import views as regions
 from .salience import views as salience
 from .tokens import views as tokens
@@ -24,8 +25,8 @@ from .videos import views as videos
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
-for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions,
-                 videos, salience):
+for _feature in (tokens, images, presets, painters, paintings, previews, regions, field,
+                 evolutions, videos, salience):
     bp.register_blueprint(_feature.bp)
 
 

@@ -83,6 +83,17 @@ DEFAULTS = {
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,
+    # Studio previews (server.previews): longest side of a preview (default and
+    # most), of a per-photo preset thumbnail, the seed of a preview without one,
+    # and the admission of preview work on request threads (server.previews.gate).
+    "PREVIEW_SIZE": 320,
+    "PREVIEW_MAX_SIZE": 512,
+    "PREVIEW_THUMBNAIL_SIZE": 128,
+    "PREVIEW_SEED": 1,
+    "PREVIEW_CONCURRENCY": 2,
+    "PREVIEW_PER_OWNER": 3,
+    "PREVIEW_WAIT": 3.0,
+    "PREVIEW_TIME_LIMIT": 8.0,
     # Evolutions: longest side of the candidate previews (the studio shows them at
     # about this size), GA population size (seed 000), prepared images and search
     # states kept per process.

@@ -14,6 +14,7 @@ from .images import openapi as images
 from .painters import openapi as painters
 from .paintings import openapi as paintings
 from .presets import openapi as presets
+from .previews import openapi as previews
 from .regions import openapi as regions
 from .salience import openapi as salience
 from .schema import json_content, ref
@@ -23,8 +24,8 @@ from .videos import openapi as videos
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
-FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, videos,
-            salience)
+FEATURES = (tokens, images, presets, painters, paintings, previews, regions, field, evolutions,
+            videos, salience)
 
 
 def _schemas():

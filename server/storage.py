@@ -122,13 +122,19 @@ def _cancel_active(db, where):
                        finished_at=utcnow()))
 
 
+#: Prefixes of the cache keys of blobs made of one image: ``<prefix><image id>:...``
+#: (``server.salience``'s overlays, ``server.previews``' preset thumbnails).
+IMAGE_CACHE_PREFIXES = ("salience:", "preset-thumb:")
+
+
 def _salience_overlays(db, image_ids):
-    """The kept salience overlays of images (``server.salience``: blobs keyed
-    ``salience:<image id>:...``)."""
+    """The kept blobs made of images: salience overlays and preset thumbnails (blobs
+    keyed ``<prefix><image id>:...``, :data:`IMAGE_CACHE_PREFIXES`)."""
     found = set()
     for image_id in image_ids:
-        found |= set(db.scalars(select(Blob.id)
-                                .where(Blob.cache_key.like(f"salience:{image_id}:%"))).all())
+        for prefix in IMAGE_CACHE_PREFIXES:
+            found |= set(db.scalars(select(Blob.id).where(
+                Blob.cache_key.like(f"{prefix}{image_id}:%"))).all())
     return found
 
 

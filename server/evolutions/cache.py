@@ -11,7 +11,7 @@ import threading
 
 from flask import current_app
 
-__all__ = ["PreviewCache", "init_app", "preview_cache", "ga_cache"]
+__all__ = ["PreviewCache", "init_app", "preview_cache", "preview_pixels", "ga_cache"]
 
 _KEY = "painterly.evolve_cache"
 _GA_KEY = "painterly.evolve_ga_cache"
@@ -27,6 +27,20 @@ def init_app(app):
 def preview_cache(app=None):
     """The per-image cache of ``app`` (default: the current app)."""
     return (app or current_app).extensions[_KEY]
+
+
+def preview_pixels(image, size):
+    """The photo of ``image`` (an ``images`` row) reduced to ``size`` px, read-only,
+    decoded once per process and size (evolution candidates and studio previews
+    share it)."""
+    from ..images.service import image_pixels
+
+    def compute():
+        pixels = image_pixels(image, max_size=size)
+        pixels.setflags(write=False)
+        return pixels
+
+    return preview_cache().get(("pixels", image.id, size), compute)
 
 
 def ga_cache(app=None):

@@ -9,9 +9,8 @@ import time
 from sqlalchemy import update
 
 from ..db import get_db, store_blob
-from ..images.service import image_pixels
 from ..models import Evolution, EvolutionCandidate, Image
-from .cache import preview_cache
+from .cache import preview_cache, preview_pixels
 from .ga import decoded, load_space, space_painter
 
 __all__ = ["render_candidate", "SEGMENTATION"]
@@ -20,20 +19,11 @@ __all__ = ["render_candidate", "SEGMENTATION"]
 SEGMENTATION = "segmentation"
 
 
-def _preview_pixels(image, size):
-    def compute():
-        pixels = image_pixels(image, max_size=size)
-        pixels.setflags(write=False)
-        return pixels
-
-    return preview_cache().get(("pixels", image.id, size), compute)
-
-
 def _prepared(image, size):
     from painter.painters.segmentation import prepare
 
     return preview_cache().get(("segmented", image.id, size),
-                               lambda: prepare(_preview_pixels(image, size), max_size=size))
+                               lambda: prepare(preview_pixels(image, size), max_size=size))
 
 
 def _render(evo, image, genome):
@@ -54,7 +44,7 @@ def _render(evo, image, genome):
 
         painting = paint_segmented(_prepared(image, evo.preview_size), params, seed=evo.seed)
     else:
-        painting = paint_with(painter, _preview_pixels(image, evo.preview_size), params,
+        painting = paint_with(painter, preview_pixels(image, evo.preview_size), params,
                               seed=evo.seed)
     return encode_png(painting.canvas)
 

@@ -31,14 +31,12 @@ from sqlalchemy import update
 from sqlalchemy.exc import IntegrityError
 
 from ..db import get_db, new_id
-from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
-from ..regions.service import stored_region_map
 from ..salience.worker import SALIENCE, paint_salience
-from .painted import MAP_FIELDS, base_map
+from .painting import PaintingInputs, paint_inputs
 from .results import encode_painting, store_results
 from .scheduling import fair_choice
-from .stored import LAYERED, stored_painting
+from .stored import stored_painting
 
 __all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
 
@@ -192,70 +190,18 @@ class Heartbeat:
 
 
 def _paint(job, reporter):
-    """Decode the job's image and run its painter; returns the Painting.
-
-    The layered painter paints through :func:`painter.studio.paint_designed`
-    (region styles, designed field); every other painter through the
-    registry, on the photo reduced to ``max_size``, with the designed field
-    (:func:`painter.studio.designed_field`) when it takes one and the painted
-    maps it takes (``weights``, ``density``) rasterised at that size.
-    """
-    from painter.imageio import resize_to_max
-    from painter.painters.registry import get_painter, paint_with
-    from painter.regions import paint_weight_map
-    from painter.studio import designed_field, paint_designed
-    from painter.style import Style
-
+    """Decode the job's image and paint it (:func:`.painting.paint_inputs`; a
+    salience job with a model or a search through :func:`paint_salience`)."""
     db = get_db()
     image = db.get(Image, job.image_id)
     stored = stored_painting(job)
-    spec = get_painter(stored.painter)
-    if spec.name == SALIENCE:
+    if stored.painter == SALIENCE:
         painting = paint_salience(job, image, reporter, hostname=job.worker)
         if painting is not None:
             return painting
-    reporter(0.0, "loading")
-    pixels = image_pixels(image)
-    if spec.name == LAYERED:
-        return paint_designed(pixels, Style.from_dict(stored.params), seed=job.seed,
-                              max_size=job.max_size, ordering=job.ordering,
-                              lighting=job.lighting, progress=reporter,
-                              **_design_inputs(db, job.design, image))
-    options = {"ordering": job.ordering, "lighting": job.lighting}
-    pixels = resize_to_max(pixels, job.max_size)
-    if "field" in spec.options and job.design:
-        reporter(0.02, "field design")
-        field = designed_field(pixels, (image.height, image.width),
-                               elements=job.design.get("elements") or [],
-                               zero_field_regions=job.design.get("zero_field_regions") or [])
-        if field is not None:
-            options["field"] = field
-    for name in MAP_FIELDS:
-        painted = (job.design or {}).get(name)
-        if name in spec.options and painted:
-            options[name] = paint_weight_map(pixels.shape[:2], painted["strokes"],
-                                             base=base_map(db, painted, pixels.shape[:2]),
-                                             source_shape=(image.height, image.width))
-    return paint_with(spec, pixels, stored.params, seed=job.seed, progress=reporter,
-                      **{k: v for k, v in options.items() if k in spec.options})
-
-
-def _design_inputs(db, design, image):
-    """The stored region styles and field design of a job, as
-    :func:`painter.studio.paint_designed` takes them (at the image's size)."""
-    from painter.style import Style
-
-    if not design:
-        return {}
-    regions = region_styles = None
-    if design.get("labels_blob_id"):
-        regions = stored_region_map(db, design["labels_blob_id"], (image.height, image.width))
-        if design.get("regions"):
-            region_styles = {int(k): Style.from_dict(v["style"])
-                             for k, v in design["regions"]["styles"].items()}
-    return {"regions": regions, "region_styles": region_styles,
-            "elements": design.get("elements") or [],
-            "zero_field_regions": design.get("zero_field_regions") or []}
+    return paint_inputs(db, image, PaintingInputs(
+        painter=stored.painter, params=stored.params, seed=job.seed, max_size=job.max_size,
+        ordering=job.ordering, lighting=job.lighting, design=job.design), progress=reporter)
 
 
 def _store_result(job_id, claim, painting, outputs, timings):

@@ -191,6 +191,29 @@ export function createApi(root) {
       return (await request('POST', '/paintings', { json: params })).body;
     },
 
+    /**
+     * Paint the settings of a painting request small, now (the studio's instant preview).
+     *
+     * @param {object} params a createPainting body plus `session` (a newer preview of the same session
+     *   supersedes this one) and `size` (longest side in px)
+     * @returns {Promise<{blob: Blob, response: Response}>} the PNG; an ApiError "superseded" (409) when a
+     *   newer preview of the session was asked for first
+     */
+    createPreview(params, { signal } = {}) {
+      return requestBlob('POST', '/previews', { json: params, signal });
+    },
+
+    /**
+     * A preset of a painter painted from the photo `imageId`, as a painting of `maxSize` px would look.
+     *
+     * @returns {Promise<{blob: Blob, response: Response}>}
+     */
+    photoThumbnail(imageId, painter, preset, maxSize, { signal } = {}) {
+      const query = maxSize ? `?max_size=${Number(maxSize)}` : '';
+      return binary('GET', `${base}/images/${id(imageId)}/thumbnails/${id(painter)}/${id(preset)}.png${query}`,
+        { signal });
+    },
+
     async getPainting(paintingId, { signal } = {}) {
       return (await request('GET', `/paintings/${id(paintingId)}`, { signal })).body;
     },

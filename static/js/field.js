@@ -97,9 +97,10 @@ const degrees = (radians) => Math.round(((radians * 180) / Math.PI) * 10) / 10;
 /**
  * @param {HTMLElement} container the panel body; its contents are replaced
  * @param {{api: object, overlay: ReturnType<import('./overlay.js').createOverlay>, stage: HTMLCanvasElement,
- *          notice: ReturnType<import('./notice.js').createNotice>, onArm?: (kind: string|null) => void}} options
+ *          notice: ReturnType<import('./notice.js').createNotice>, onArm?: (kind: string|null) => void,
+ *          onChange?: () => void}} options `onChange`: the elements or zero-field regions changed
  */
-export function createField(container, { api, overlay, stage, notice, onArm = () => {} }) {
+export function createField(container, { api, overlay, stage, notice, onArm = () => {}, onChange = () => {} }) {
   const state = {
     image: null,
     elements: [], // {id, kind, x, y, rotation, radius, strength}
@@ -388,6 +389,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   function changed() {
     render();
     schedulePreview();
+    onChange();
   }
 
   // --- the preview ------------------------------------------------------------------------------------

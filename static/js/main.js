@@ -30,6 +30,9 @@ import { createRegions } from './regions.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
 import { createEvolve } from './evolve.js';
+import { createBlend } from './blend.js';
+import { createPreview } from './preview.js';
+import { loadPhotoThumbnails } from './thumbnails.js';
 
 /** The preset chosen at first when the first painter has it. */
 const DEFAULT_PRESET = 'impressionist';
@@ -47,6 +50,7 @@ const ui = byIds([
   'job-label', 'job-percent', 'job-progress', 'job-cancel', 'result-empty', 'result-body', 'result-image',
   'result-caption', 'result-reuse', 'download-png', 'download-svg', 'download-json', 'result-facts',
   'history-list', 'history-empty', 'history-refresh', 'painter-select', 'painter-description',
+  'preview-badge', 'blend-slider', 'blend-value',
 ]);
 
 const studio = byIds(['stage-overlay', 'regions', 'field', 'salience', 'regions-card', 'field-card', 'regions-unused',
@@ -86,6 +90,7 @@ const field = createField(studio.field, {
     regions?.setTool('select');
     painted.disarm();
   },
+  onChange: () => preview.schedule(),
 });
 // The Detail / Density brush (painted.js): the map of the chosen painter's `weights` or `density` option.
 const painted = createPainted(studio.painted, {
@@ -95,7 +100,10 @@ const painted = createPainted(studio.painted, {
     regions?.setTool('select');
     field.setEditable(false);
   },
-  onChange: () => updatePaintButton(),
+  onChange: () => {
+    updatePaintButton();
+    preview.schedule();
+  },
 });
 const salience = createSalience(studio.salience, {
   api, overlay, notice,
@@ -114,6 +122,30 @@ const salience = createSalience(studio.salience, {
   },
 });
 const compare = createCompare({ container: ui.compare, slider: ui.compareSlider }, viewer);
+const blend = createBlend({ slider: ui.blendSlider, output: ui.blendValue }, viewer);
+// The instant preview (preview.js) of the settings Paint would send, after every change of them.
+const preview = createPreview({
+  api, viewer, stage: ui.stage, badge: ui.previewBadge,
+  getRequest: () => {
+    if (!state.image || !currentPainter()) return null;
+    const read = options.read();
+    return read.ok ? paintingRequest(read.values) : null;
+  },
+  onShow: () => compare.show(true),
+});
+let thumbnails = null; // the preset thumbnails painted from the photo (thumbnails.js) on their way
+
+/** Paint the chosen painter's presets from the photo, one by one, over the sample thumbnails. */
+function loadThumbnails() {
+  thumbnails?.cancel();
+  thumbnails = null;
+  const painter = currentPainter();
+  if (!state.image || !painter || !state.registry || !painter.presets.length) return;
+  thumbnails = loadPhotoThumbnails(ui.presetGallery, {
+    api, imageId: state.image.id, painter: painter.name, presets: painter.presets,
+    maxSize: Number(ui.maxSizeInput.value) || undefined,
+  });
+}
 const result = createResultView({
   empty: ui.resultEmpty, body: ui.resultBody, image: ui.resultImage, caption: ui.resultCaption,
   png: ui.downloadPng, svg: ui.downloadSvg, json: ui.downloadJson, facts: ui.resultFacts,
@@ -172,6 +204,7 @@ function updatePaintButton() {
 function clearResult() {
   state.shown = null;
   result.clear();
+  preview.clear();
   viewer.setPainting(null);
   compare.show(false);
 }
@@ -188,6 +221,8 @@ function showPhoto(image, img) {
   ui.dropHint.hidden = true;
   ui.photoInfo.textContent = `${image.name} · ${image.width} × ${image.height} px`;
   updatePaintButton();
+  loadThumbnails();
+  preview.schedule();
 }
 
 // --- photo ----------------------------------------------------------------------------------------------
@@ -239,6 +274,7 @@ function describeChanges(count) {
   if (regions?.hasSelection()) regions.assign({ preset: state.shownPreset, style: params.overrides() });
   else state.globalStyle = params.overrides();
   updatePaintButton();
+  preview.schedule();
 }
 
 /** The full parameters a preset of the chosen painter gives (its defaults for null). */
@@ -333,6 +369,8 @@ function choosePainter(name, { preset } = {}) {
   applyPainterOptions(painter);
   summariseParams(0);
   updatePaintButton();
+  loadThumbnails();
+  preview.schedule();
   return true;
 }
 
@@ -343,6 +381,7 @@ function createRegionsPanel(parameters) {
     onChange: () => {
       field.setRegions(regions.current());
       updatePaintButton();
+      preview.schedule();
     },
     onToolChange: (tool) => {
       field.setEditable(tool === 'select');
@@ -381,6 +420,8 @@ async function showResult(painting) {
   const img = await result.show(painting, { presetLabel: paintingLabel(painting) });
   state.shown = painting;
   if (state.image?.id === painting.parameters?.image_id) {
+    preview.showFull();
+    blend.reset();
     viewer.setPainting(img);
     compare.show(true);
   }
@@ -544,6 +585,13 @@ function reuseSettings() {
 
 setupUpload({ input: ui.fileInput, dropTarget: ui.stageWrap, onFile: handleFile });
 listen(ui.paintForm, 'submit', paint);
+// Any other control of the form (options, seed, size, ordering, lighting, presets) changes the preview.
+for (const type of ['input', 'change']) {
+  listen(ui.paintForm, type, (event) => {
+    if (event.target !== ui.fileInput) preview.schedule();
+  });
+}
+listen(ui.maxSizeInput, 'change', loadThumbnails);
 listen(ui.jobCancel, 'click', cancelPainting);
 listen(ui.paramsReset, 'click', () => params?.reset());
 // Clicking the preset already shown fires no change; for a selected region it still means "this style".

@@ -31,6 +31,7 @@ export function createViewer(canvas, { onViewChange = () => {} } = {}) {
     photo: null, // HTMLImageElement
     painting: null, // HTMLImageElement, drawn at the photo's size right of the split
     split: 0.5, // fraction of the canvas width where the painting starts
+    blend: 0, // how much of the photo shows through the painting, 0..1 (blend.js)
     view: { scale: 1, offsetX: 0, offsetY: 0 },
     fitted: true, // refit when the canvas is resized, until the person zooms or pans
     size: { width: canvas.clientWidth || 1, height: canvas.clientHeight || 1 },
@@ -116,6 +117,11 @@ export function createViewer(canvas, { onViewChange = () => {} } = {}) {
     ctx.clip();
     toImage();
     ctx.drawImage(painting, 0, 0, width, height);
+    if (state.blend > 0) {
+      ctx.globalAlpha = state.blend;
+      ctx.drawImage(photo, 0, 0, width, height);
+      ctx.globalAlpha = 1;
+    }
     ctx.restore();
 
     toScreen();
@@ -225,6 +231,12 @@ export function createViewer(canvas, { onViewChange = () => {} } = {}) {
       schedule();
     },
 
+    /** @param {number} fraction 0 shows the painting as it is, 1 the photo in its place */
+    setBlend(fraction) {
+      state.blend = Math.min(1, Math.max(0, Number(fraction) || 0));
+      schedule();
+    },
+
     zoomIn: () => zoom(ZOOM_STEP),
     zoomOut: () => zoom(1 / ZOOM_STEP),
     fit,
@@ -249,6 +261,7 @@ export function createViewer(canvas, { onViewChange = () => {} } = {}) {
         painting: state.painting
           ? { width: state.painting.naturalWidth, height: state.painting.naturalHeight } : null,
         split: state.split,
+        blend: state.blend,
         view: { ...state.view },
         fitted: state.fitted,
       };

@@ -12,6 +12,7 @@ binary or the Python package every browser test is skipped with the reason.
 from __future__ import annotations
 
 import os
+import re
 import threading
 
 import pytest
@@ -100,6 +101,10 @@ class ConsoleErrors:
     error fails the test.
     """
 
+    #: Refusals the studio expects and handles itself: a preview or a photo's preset thumbnail the server
+    #: refuses (settings it cannot paint, busy, too slow) is a note on the canvas, not an error.
+    HANDLED = (re.compile(r"/api/v1/previews$"), re.compile(r"/api/v1/images/[0-9a-f]+/thumbnails/.+\.png$"))
+
     def __init__(self):
         self.seen = []  # (text, url)
         self._refused = []
@@ -114,8 +119,10 @@ class ConsoleErrors:
 
     def unexpected(self):
         def expected(text, url):
+            path_of = url.split("?")[0]
             return (text.startswith("Failed to load resource")
-                    and any(url.split("?")[0].endswith(path) for path in self._refused))
+                    and (any(path_of.endswith(path) for path in self._refused)
+                         or any(pattern.search(path_of) for pattern in self.HANDLED)))
 
         return [f"{text} ({url})" for text, url in self.seen if not expected(text, url)]
 
