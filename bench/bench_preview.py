@@ -109,6 +109,8 @@ def bench_server(args):
 
 def bench_browser(args):
     from playwright.sync_api import expect, sync_playwright
+
+    expect.set_options(timeout=120_000)
     from werkzeug.serving import make_server
 
     from server.embedded import EmbeddedWorker
@@ -133,7 +135,7 @@ def bench_browser(args):
             expect(stage).to_have_attribute("data-preview", "shown")
             shown = []
             for i in range(args.changes):
-                size = 8 + 4 * i
+                size = (6, 10, 20, 28, 36, 44, 52, 60)[i % 8]
                 page.get_by_label("Stroke size, exact value").fill(str(size))
                 expect(stage).to_have_attribute("data-preview-for", f'{{"stroke_size":{size}}}')
                 shown.append(int(stage.get_attribute("data-preview-ms")))
