@@ -36,7 +36,7 @@ def photo(tmp_path_factory):
 def _open_photo(page, photo):
     expect = _expect()
     page.goto("/")
-    expect(page.locator(".preset").first).to_be_visible()
+    expect(page.locator(".preset").first).to_be_visible(timeout=SERVER_TIMEOUT_MS)
     page.set_input_files("#file-input", photo)
     expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
 
@@ -114,7 +114,7 @@ def test_a_stale_preview_is_never_shown_over_a_newer_one(page, photo):
     expect(stage).to_have_attribute("data-preview", "shown", timeout=SERVER_TIMEOUT_MS)
 
     _set_stroke_size(page, SLOW_STROKE_SIZE)
-    page.wait_for_function("size => window.__previewBodies.some(b => b.params && b.params.stroke_size === size)",
+    page.wait_for_function("size => window.__previewBodies.some((b) => b.params?.stroke_size === size)",
                            arg=SLOW_STROKE_SIZE, timeout=SERVER_TIMEOUT_MS)
     _set_stroke_size(page, 6)
     expect(stage).to_have_attribute("data-preview-for", '{"stroke_size":6}', timeout=SERVER_TIMEOUT_MS)
@@ -140,7 +140,7 @@ def test_preset_thumbnails_are_painted_from_the_uploaded_photo(page, photo):
     expect = _expect()
     page.goto("/")
     card = page.locator(".preset").first
-    expect(card).to_be_visible()
+    expect(card).to_be_visible(timeout=SERVER_TIMEOUT_MS)
     name = card.get_attribute("data-preset")
     sample = page.request.get(f"/api/v1/presets/{name}/thumbnail.png")
     assert sample.ok
@@ -209,16 +209,18 @@ def test_the_blend_slider_shows_the_photo_through_the_result(page, photo):
 def test_advanced_parameters_are_folded_and_notation_is_a_hint(page):
     expect = _expect()
     page.goto("/")
-    expect(page.locator(".param").first).to_be_visible()
+    expect(page.locator(".param").first).to_be_visible(timeout=SERVER_TIMEOUT_MS)
     params = {p["name"]: p for p in page.request.get("/api/v1/painters/layered").json()["parameters"]}
     basic = [n for n, p in params.items() if p["level"] == "basic"]
     advanced = [n for n, p in params.items() if p["level"] == "advanced"]
     assert basic and advanced
     strokes = page.locator(".param-group[data-group=strokes]")
     expect(strokes.locator("[data-name=stroke_size]")).to_be_visible()
-    expect(strokes.locator("[data-name=stroke_size] .notation")).to_have_text(f"({params['stroke_size']['notation']})")
+    notation = params["stroke_size"]["notation"]
+    expect(strokes.locator("[data-name=stroke_size] .notation")).to_have_text(f"({notation})")
     expect(strokes.locator("[data-name=stroke_size] .unit")).to_have_text("px")
     expect(strokes.locator("[data-name=curvature_filter]")).to_be_hidden()
     strokes.locator(".param-advanced > summary").click()
     expect(strokes.locator("[data-name=curvature_filter]")).to_be_visible()
-    expect(strokes.locator("[data-name=curvature_filter] label")).to_have_text(params["curvature_filter"]["label"])
+    label = params["curvature_filter"]["label"]
+    expect(strokes.locator("[data-name=curvature_filter] label")).to_have_text(label)
