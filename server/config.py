@@ -59,6 +59,8 @@ DEFAULTS = {
     # files in BLOB_DIR (default <instance>/blobs; shared storage when scaled out).
     "EXPORT_INLINE_STROKES": 100_000,
     "EXPORT_RETRY_AFTER": 2,
+    # Strokes an export writes per piece (its memory beyond the stroke set).
+    "EXPORT_CHUNK": 20_000,
     "BLOB_INLINE_MAX": 16 * MiB,
     "BLOB_DIR": None,
     "JOB_SOFT_TIME_LIMIT": 600,

@@ -124,7 +124,7 @@ def test_a_new_painter_is_one_declaration():
                                 timings={}, style=params, seed=seed, ordering=None)
 
     spec = PainterSpec(name="flat", label="Flat", description="", source="",
-                       params=Flat, run=run)
+                       params=Flat, run=run, estimate_strokes=lambda params, shape: 0)
     out = spec.paint(np.zeros((5, 6, 3), np.float32), {"grey": 0.25, "mode": "dark"}, seed=0)
     assert out.canvas.max() == 0.25 and out.style.mode == 1 and out.painter == "flat"
     info = {p.name: p for p in parameters_of(Flat)}
@@ -132,10 +132,16 @@ def test_a_new_painter_is_one_declaration():
     with pytest.raises(StyleError, match="flat parameter 'grey' must lie in"):
         Flat(grey=2.0)
     with pytest.raises(TypeError):
-        PainterSpec(name="x", label="", description="", source="", params=dict, run=run)
+        PainterSpec(name="x", label="", description="", source="", params=dict, run=run,
+                    estimate_strokes=len)
+    with pytest.raises(TypeError):          # a painter must bound its strokes
+        PainterSpec(name="x", label="", description="", source="", params=Flat, run=run)
+    with pytest.raises(TypeError, match="estimate_strokes"):
+        PainterSpec(name="x", label="", description="", source="", params=Flat, run=run,
+                    estimate_strokes=None)
     with pytest.raises(ValueError, match="default preset 'nope'"):
         PainterSpec(name="x", label="", description="", source="", params=Flat, run=run,
-                    default_preset="nope")
+                    estimate_strokes=len, default_preset="nope")
     assert get_painter("layered").default_preset == "impressionist"
     assert get_painter("segmentation").default_preset is None
 
@@ -164,3 +170,33 @@ def test_search_space_of_a_subset_with_a_preset_base():
     out = seg.decode(np.zeros(2))
     assert out.pleasure == 0.0 and out.colour_jitter == 0.1
     assert ParameterSpace.from_dict(seg.to_dict()) == seg
+
+
+def _marks(painting):
+    return len(painting.shapes if painting.shapes is not None else painting.strokes)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_every_painter_bounds_its_strokes_before_painting(photo, name):
+    """``estimate_strokes`` is declared by every painter and bounds what it paints:
+    its defaults, every preset and parameter sets drawn from its search space,
+    on the photo and on a smaller odd canvas; the bound grows with the image."""
+    from painter.imageio import resize_area
+    from painter.search import ParameterSpace
+
+    spec = get_painter(name)
+    assert callable(spec.estimate_strokes)
+    space = ParameterSpace.for_painter(name)
+    rng = np.random.default_rng(11)
+    presets = [preset.params for preset in spec.presets.values()]
+    candidates = [spec.make_params(preset=spec.default_preset), *presets[:2],
+                  space.decode(rng.random(space.dim)), space.decode(rng.random(space.dim))]
+    small = resize_area(photo, (29, 47))
+    for index, params in enumerate(candidates):
+        image = photo if index % 2 == 0 else small
+        bound = spec.stroke_bound(params, image.shape[:2])
+        count = _marks(paint_with(name, image, params, seed=3))
+        assert count <= bound, (params, image.shape, count, bound)
+        assert spec.stroke_bound(params, (830, 610)) >= spec.stroke_bound(params, (83, 61))
+    with pytest.raises(ValueError, match="shape"):
+        spec.stroke_bound(None, (0, 5))

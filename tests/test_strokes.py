@@ -44,3 +44,20 @@ def test_invalid_data_is_rejected():
         StrokeSet.from_dict(doc)
     with pytest.raises(ValueError):
         StrokeSet(np.zeros((2, 2)), [0, 3], [1], [[0, 0, 0, 1]], [0], [0], width=4, height=4)
+
+
+def test_the_json_in_pieces_is_the_json_and_ranges_are_views():
+    rng = np.random.default_rng(5)
+    n = 97
+    offsets = np.concatenate([[0], np.cumsum(rng.integers(1, 5, n))])
+    strokes = StrokeSet(rng.random((offsets[-1], 2)) * 50, offsets, rng.random(n) + 1,
+                        rng.random((n, 4)), rng.integers(0, 4, n), rng.integers(0, 99, n),
+                        width=83, height=61)
+    for chunk in (1, 10, 97, 1000):
+        assert "".join(strokes.iter_json(chunk=chunk)) == strokes.to_json()
+    empty = StrokeSet.empty(width=3, height=2)
+    assert json.loads("".join(empty.iter_json())) == json.loads(empty.to_json())
+    part = strokes.take_range(10, 20)
+    assert part == strokes.take(np.arange(10, 20))
+    assert np.shares_memory(part.points, strokes.points)
+    assert len(strokes.take_range(90, 200)) == 7 and len(strokes.take_range(5, 2)) == 0

@@ -164,3 +164,32 @@ def test_a_uniform_ground_is_the_colour_rectangle():
 def test_bad_ground_image_is_refused(bad):
     with pytest.raises(ValueError, match="ground|background"):
         strokes_to_svg(sample_set(), background=bad)
+
+
+def _random_set(n, seed=3):
+    rng = np.random.default_rng(seed)
+    lengths = rng.integers(1, 6, n)
+    offsets = np.zeros(n + 1, np.int64)
+    np.cumsum(lengths, out=offsets[1:])
+    return StrokeSet(rng.random((offsets[-1], 2)) * 80, offsets, rng.random(n) * 5 + 0.5,
+                     rng.random((n, 4)), rng.integers(0, 3, n), rng.integers(0, 9, n),
+                     width=83, height=61)
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 500])
+def test_the_svg_in_pieces_is_the_svg(chunk):
+    from painter.render.svg import iter_svg
+
+    strokes = _random_set(211)
+    ground = np.random.default_rng(1).random((61, 83, 3)).astype(np.float32)
+    for background in ((0.2, 0.4, 0.6), ground):
+        pieces = list(iter_svg(strokes, background=background, chunk=chunk))
+        assert "".join(pieces) == strokes_to_svg(strokes, background=background)
+        assert len(pieces) == 2 + -(-len(strokes) // chunk)
+        assert all(p.count("<path") <= chunk for p in pieces[1:-1])
+    assert "".join(iter_svg(strokes.take_range(0, 0))) == strokes_to_svg(
+        StrokeSet.empty(width=83, height=61))
+    with pytest.raises(ValueError, match="chunk"):
+        iter_svg(strokes, chunk=0)
+    with pytest.raises(ValueError, match="background"):
+        iter_svg(strokes, background=(2.0, 0.0, 0.0))

@@ -80,6 +80,13 @@ class PainterSpec:
         CLI and the API); None starts from the parameters' defaults.
     rank : int
         Position in listings (lower first).
+    estimate_strokes : callable
+        ``estimate_strokes(params, shape) -> int``: an upper bound of the
+        strokes (or shapes) a painting of an image of ``shape`` ``(H, W)``
+        with ``params`` (an instance of ``params``) can have, from the
+        parameters and the size alone and in microseconds (no image is
+        looked at).  Required: the server refuses a painting whose bound is
+        over its limit before any work (see :meth:`stroke_bound`).
     fits : callable or None
         ``fits(params, shape)``: raises :class:`StyleError` (naming the
         parameter) when ``params`` cannot paint an image of ``shape``
@@ -94,6 +101,7 @@ class PainterSpec:
     source: str
     params: type
     run: Callable = field(repr=False)
+    estimate_strokes: Callable = field(repr=False)
     presets: Mapping = field(default_factory=dict)
     options: frozenset = frozenset()
     default_preset: str | None = None
@@ -103,6 +111,9 @@ class PainterSpec:
     def __post_init__(self):
         if not (isinstance(self.params, type) and issubclass(self.params, ParameterSet)):
             raise TypeError(f"painter {self.name!r}: params must be a ParameterSet class")
+        if not callable(self.estimate_strokes):
+            raise TypeError(f"painter {self.name!r}: estimate_strokes must be a function "
+                            "estimate_strokes(params, shape) -> int")
         unknown = set(self.options) - set(OPTIONS)
         if unknown:
             raise ValueError(f"painter {self.name!r}: unknown options {sorted(unknown)}")
@@ -148,6 +159,25 @@ class PainterSpec:
         """
         if self.fits is not None:
             self.fits(self.make_params(params), tuple(int(v) for v in shape[:2]))
+
+    def stroke_bound(self, params, shape):
+        """The most strokes (or shapes) ``params`` can paint on an image of ``shape``.
+
+        Parameters
+        ----------
+        params : dict or instance of ``params``
+        shape : (int, int)
+            ``(H, W)`` of the image as it will be painted, both positive.
+
+        Returns
+        -------
+        int
+            An upper bound (:attr:`estimate_strokes`), as a Python int.
+        """
+        h, w = (int(v) for v in shape[:2])
+        if h < 1 or w < 1:
+            raise ValueError(f"shape must be two positive sizes, got {shape!r}")
+        return int(self.estimate_strokes(self.make_params(params), (h, w)))
 
     def get_preset(self, name):
         """The preset called ``name``; a :class:`StyleError` lists the known ones."""

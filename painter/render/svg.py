@@ -32,7 +32,10 @@ import numpy as np
 from ..imageio import to_uint8
 from ..strokes.spline import strokes_to_bezier
 
-__all__ = ["strokes_to_svg"]
+__all__ = ["strokes_to_svg", "iter_svg"]
+
+#: Strokes written per piece by :func:`iter_svg`.
+SVG_CHUNK = 20_000
 
 _TAIL = ('" fill="none" stroke="#%s" stroke-opacity="%.3f" stroke-width="%.2f" '
          'stroke-linecap="round" stroke-linejoin="round"/>\n')
@@ -143,17 +146,59 @@ def strokes_to_svg(strokes, *, background=(1.0, 1.0, 1.0)):
         If ``background`` is neither three numbers in [0, 1] nor an image of
         the painting's size with values in [0, 1].
     """
+    return "".join(iter_svg(strokes, background=background, chunk=max(len(strokes), 1)))
+
+
+def iter_svg(strokes, *, background=(1.0, 1.0, 1.0), chunk=SVG_CHUNK):
+    """The SVG of :func:`strokes_to_svg` as pieces of text, a few strokes at a time.
+
+    Joined, the pieces are exactly :func:`strokes_to_svg`'s document; each
+    holds at most ``chunk`` strokes' paths, so writing them to a file as they
+    come keeps the memory of an export at that of ``chunk`` strokes however
+    many the painting has.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        Strokes in drawing order.
+    background : (3,) sequence of float, or (H, W, 3) ndarray, optional
+        As for :func:`strokes_to_svg`.
+    chunk : int, optional
+        Strokes per piece, positive.
+
+    Yields
+    ------
+    str
+        The head (document, background and group opening), then the paths of
+        strokes ``[i, i + chunk)`` for ``i = 0, chunk, ...``, then the foot.
+
+    Raises
+    ------
+    ValueError
+        For a bad ``background`` (before anything is yielded) or ``chunk``.
+    """
+    chunk = int(chunk)
+    if chunk < 1:
+        raise ValueError(f"chunk must be a positive number of strokes, got {chunk!r}")
     w, h = int(strokes.width), int(strokes.height)
     head = (f'<?xml version="1.0" encoding="UTF-8"?>\n'
             f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{w}" height="{h}" '
             f'viewBox="0 0 {w} {h}">\n'
             f'{_background(background, w, h)}'
             f'<g transform="translate(0.5 0.5)">\n')
-    foot = "</g>\n</svg>\n"
-    n = len(strokes)
-    if n == 0:
-        return head + foot
+    return _pieces(head, strokes, chunk)
 
+
+def _pieces(head, strokes, chunk):
+    yield head
+    for start in range(0, len(strokes), chunk):
+        yield _paths(strokes.take_range(start, start + chunk))
+    yield "</g>\n</svg>\n"
+
+
+def _paths(strokes):
+    """The ``<path>`` elements of a (non-empty) stroke set, in order."""
+    n = len(strokes)
     bez, seg_off = strokes_to_bezier(strokes.points, strokes.offsets)
     nseg = np.diff(seg_off)
     # A dab: one control point, or several that all coincide.
@@ -197,5 +242,4 @@ def strokes_to_svg(strokes, *, background=(1.0, 1.0, 1.0)):
     values[tail] = _hex_colours(strokes.color[:, :3].astype(np.float64))
     values[tail + 1] = _clean(np.clip(np.nan_to_num(strokes.color[:, 3], nan=0.0), 0, 1), 3)
     values[tail + 2] = _clean(2.0 * strokes.radius.astype(np.float64), 2)
-    body = "".join(templates.tolist()) % tuple(values.tolist())
-    return head + body + foot
+    return "".join(templates.tolist()) % tuple(values.tolist())

@@ -165,6 +165,20 @@ class StrokeSet:
                          self.layer[index], self.texture[index],
                          width=self.width, height=self.height)
 
+    def take_range(self, start, stop):
+        """Return strokes ``start`` to ``stop`` (clipped to the set) as a new set.
+
+        A view of this set's arrays (nothing is copied but the offsets), so a
+        writer can walk a large set in pieces.
+        """
+        start, stop, _ = slice(start, stop).indices(len(self))
+        stop = max(start, stop)
+        lo, hi = int(self.offsets[start]), int(self.offsets[stop])
+        return StrokeSet(self.points[lo:hi], self.offsets[start:stop + 1] - lo,
+                         self.radius[start:stop], self.color[start:stop],
+                         self.layer[start:stop], self.texture[start:stop],
+                         width=self.width, height=self.height)
+
     @classmethod
     def concatenate(cls, sets, *, width, height):
         """Join stroke sets in order."""
@@ -213,6 +227,37 @@ class StrokeSet:
     def to_json(self):
         """Serialise to compact JSON text (deterministic)."""
         return json.dumps(self.to_dict(), separators=(",", ":"))
+
+    def iter_json(self, *, chunk=20_000):
+        """:meth:`to_json`'s text as pieces of at most ``chunk`` strokes each.
+
+        Joined, the pieces are exactly :meth:`to_json`; writing them as they
+        come keeps an export's memory at that of ``chunk`` strokes.
+
+        Parameters
+        ----------
+        chunk : int, optional
+            Strokes per piece, positive.
+
+        Yields
+        ------
+        str
+        """
+        chunk = int(chunk)
+        if chunk < 1:
+            raise ValueError(f"chunk must be a positive number of strokes, got {chunk!r}")
+        return self._json_pieces(chunk)
+
+    def _json_pieces(self, chunk):
+        head = self.take_range(0, 0).to_dict()
+        text = json.dumps(head, separators=(",", ":"))
+        assert text.endswith("[]}")            # "strokes" is the last key
+        yield text[:-2]
+        for start in range(0, len(self), chunk):
+            part = json.dumps(self.take_range(start, start + chunk).to_dict()["strokes"],
+                              separators=(",", ":"))
+            yield ("," if start else "") + part[1:-1]
+        yield "]}"
 
     @classmethod
     def from_dict(cls, data):

@@ -1,14 +1,23 @@
-"""Large exports (SVG, stroke JSON) built once, by a worker, and stored as files.
+"""Large exports (SVG, stroke JSON) built once, by a worker, written as they are built.
 
 A painting's SVG and stroke JSON are derived from its stored stroke set
 (:mod:`.results`).  For a small painting that happens on its first download;
 for one of more than ``EXPORT_INLINE_STROKES`` strokes it would hold a
 request thread for minutes and gigabytes, and every concurrent first download
-would build it again.  So its download answers 202 ``{"status": "building"}``
-with ``Retry-After`` at once, and one export task (deduplicated by a marker
-row, republished when older than ``JOB_TIME_LIMIT``) builds it in a worker;
-the file is stored once (in the blob folder, outside the database row, when
-larger than ``BLOB_INLINE_MAX``) and later downloads stream it.
+would build it again.  So its download answers 202 ``{"status": "building",
+"progress": ...}`` with ``Retry-After`` at once, and one export task
+(deduplicated by a marker row, republished when older than
+``JOB_TIME_LIMIT``) builds it in a worker.
+
+The builder writes the engine's pieces (:func:`painter.render.svg.iter_svg`,
+:meth:`StrokeSet.iter_json`, ``EXPORT_CHUNK`` strokes each) to a file of the
+blob folder as they come, hashing as it goes, so its memory is the stroke
+set's arrays plus one piece, whatever the size of the text (a 1M-stroke SVG
+of 300 MB is built in about 100 MB more than the stroke set).  After each
+piece the marker row's ``size`` counts the strokes written: the 202 body's
+``progress`` (0..1) is that over the painting's stroke count.  The file is
+then a file-backed blob (or, when no larger than ``BLOB_INLINE_MAX``, read
+back into a row) and later downloads stream it.
 """
 
 from __future__ import annotations
@@ -26,7 +35,7 @@ from sqlalchemy.exc import IntegrityError
 from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import blob_folder, get_db, new_id, store_blob, store_blob_file
 from ..models import Blob, Result, utcnow
-from .results import RESULT_KINDS, derived_bytes, result_blob_id
+from .results import RESULT_KINDS, result_blob_id, stored_strokeset
 
 __all__ = ["EXPORT_TASK", "EXPORT_KINDS", "built_by_worker", "request_export", "build_export"]
 
@@ -82,25 +91,62 @@ def request_export(job, kind):
             db.execute(delete(Blob).where(Blob.cache_key == key))
             db.commit()
             raise
-    started = db.scalar(select(Blob.created_at).where(Blob.cache_key == key))
+    started, written = db.execute(select(Blob.created_at, Blob.size)
+                                  .where(Blob.cache_key == key)).first() or (None, 0)
+    total = job.stroke_count or 0
     return {"status": "building", "kind": kind, "painting_id": job.id,
             "stroke_count": job.stroke_count,
+            "strokes_written": int(written or 0),
+            "progress": round(min(1.0, (written or 0) / total), 4) if total else 0.0,
             "started_at": None if started is None else started.isoformat().replace(
                 "+00:00", "Z"),
             "retry_after": int(current_app.config["EXPORT_RETRY_AFTER"])}
 
 
-def _store(db, job_id, kind, data):
-    media_type = RESULT_KINDS[kind][0]
-    if len(data) <= current_app.config["BLOB_INLINE_MAX"]:
-        return store_blob(db, data, kind=f"result.{kind}", media_type=media_type), None
+def _pieces(strokes, background, kind, chunk):
+    from painter.render.svg import iter_svg
+
+    if kind == "svg":
+        return iter_svg(strokes, background=background, chunk=chunk)
+    return strokes.iter_json(chunk=chunk)
+
+
+def _write(db, job_id, kind, strokes, background):
+    """Write the export to a temporary file of the blob folder, piece by piece, and
+    count the strokes written in the marker row; returns ``(path, sha256, size)``."""
+    chunk = int(current_app.config["EXPORT_CHUNK"])
     folder = blob_folder()
     os.makedirs(folder, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=".export-")
-    with os.fdopen(fd, "wb") as fh:
-        fh.write(data)
+    digest, size, key = hashlib.sha256(), 0, _marker(job_id, kind)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            for index, piece in enumerate(_pieces(strokes, background, kind, chunk)):
+                data = piece.encode("utf-8")
+                fh.write(data)
+                digest.update(data)
+                size += len(data)
+                if index >= 1:               # piece 0 is the head, then one piece a chunk
+                    done = min(len(strokes), index * chunk)
+                    db.execute(update(Blob).where(Blob.cache_key == key).values(size=done))
+                    db.commit()
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return tmp, digest.hexdigest(), size
+
+
+def _store(db, kind, tmp, sha256, size):
+    """The blob of a written export: its file moved into the blob folder, or its
+    bytes in the row when small."""
+    media_type = RESULT_KINDS[kind][0]
+    if size <= current_app.config["BLOB_INLINE_MAX"]:
+        with open(tmp, "rb") as fh:
+            data = fh.read()
+        os.unlink(tmp)
+        return store_blob(db, data, kind=f"result.{kind}", media_type=media_type), None
     blob = store_blob_file(db, tmp, kind=f"result.{kind}", media_type=media_type,
-                           sha256=hashlib.sha256(data).hexdigest(), size=len(data))
+                           sha256=sha256, size=size)
     return blob, blob.path
 
 
@@ -112,13 +158,15 @@ def build_export(job_id, kind):
     """
     db = get_db()
     try:
-        if result_blob_id(db, job_id, kind) is not None:
+        if result_blob_id(db, job_id, kind) is not None or kind not in EXPORT_KINDS:
             return "skipped"
-        data = derived_bytes(db, job_id, kind)
-        if data is None:
+        source = stored_strokeset(db, job_id)
+        if source is None:
             return "skipped"
-        blob, path = _store(db, job_id, kind, data)
-        del data
+        strokes, background = source
+        tmp, sha256, size = _write(db, job_id, kind, strokes, background)
+        del strokes, background, source
+        blob, path = _store(db, kind, tmp, sha256, size)
         try:
             db.flush()
             db.add(Result(job_id=job_id, kind=kind, blob_id=blob.id))

@@ -214,6 +214,10 @@ def _building(what):
                            "kind": {"type": "string", "enum": ["svg", "strokes"]},
                            "painting_id": {"type": "string"},
                            "stroke_count": {"type": ["integer", "null"]},
+                           "strokes_written": {"type": "integer", "minimum": 0},
+                           "progress": {"type": "number", "minimum": 0, "maximum": 1,
+                                        "description": "Fraction of the strokes written "
+                                                       "so far."},
                            "started_at": {"type": ["string", "null"], "format": "date-time"},
                            "retry_after": {"type": "integer"}}})}}
 

@@ -31,7 +31,7 @@ from ..db import get_db, read_blob, store_blob
 from ..models import Result
 
 __all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob", "result_blob_id",
-           "derived_bytes"]
+           "stored_strokeset"]
 
 #: Downloadable kind -> (media type, file name).
 RESULT_KINDS = {
@@ -117,12 +117,12 @@ def result_blob_id(db, job_id, kind):
     return _blob_id(db, job_id, kind)
 
 
-def derived_bytes(db, job_id, kind):
-    """The SVG or stroke JSON of a job's stored stroke set (not stored), or None."""
+def stored_strokeset(db, job_id):
+    """``(StrokeSet, background)`` of a job's stored stroke set, or None."""
     source_id = _blob_id(db, job_id, _STROKESET)
-    if source_id is None or kind not in RESULT_KINDS:
+    if source_id is None:
         return None
-    return _derive(kind, read_blob(db, source_id)[0])
+    return _load_strokeset(read_blob(db, source_id)[0])
 
 
 def result_blob(job, kind):

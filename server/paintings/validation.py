@@ -21,6 +21,7 @@ from .painted import check_maps_shape
 from .stored import LAYERED
 
 __all__ = ["check_fit", "painting_parameters", "painter_params", "takes", "check_stroke_budget",
+           "stroke_bound",
            "ORDERING_PATTERN", "VIDEO_ORDERING_PATTERN", "PAINTING_FIELDS", "OPTION_FIELDS"]
 
 PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
@@ -182,30 +183,68 @@ def _ordering(ordering):
         raise bad_value(f"Invalid 'ordering': {exc}", "ordering") from None
 
 
-def check_stroke_budget(painter, params, design, image_shape, max_size):
-    """422 ``too_many_strokes`` (naming ``max_size``) before any work when a layered
-    painting could seed more than ``MAX_STROKES`` strokes
-    (:func:`painter.strokes.planning.max_stroke_count` at its working size, with
-    the finest of its own and its regions' styles).  Other painters' counts are
-    checked when painted (the job fails ``too_many_strokes``)."""
+def _coarser(spec, params, shape, bound):
+    """The painter's parameters whose other end lowers the bound most, best first,
+    as ``(name, value, bound there)`` (at most two)."""
+    found = []
+    for p in spec.parameters:
+        if p.choices:
+            continue
+        for value in (p.min, p.max):
+            if value == params.get(p.name):
+                continue
+            try:
+                there = spec.stroke_bound({**params, p.name: value}, shape)
+            except ValueError:
+                continue
+            if there < bound:
+                found.append((there, p.name, value))
+    best = {}
+    for there, name, value in sorted(found):
+        best.setdefault(name, (name, value, there))
+    return list(best.values())[:2]
+
+
+def stroke_bound(painter, params, design, shape):
+    """The most strokes a painting can have at its working ``shape`` (the painter's
+    ``estimate_strokes``; a layered painting with region styles at the finest of
+    its own and its regions' styles)."""
+    from painter.painters.registry import get_painter
+
+    spec = get_painter(painter)
+    if painter == LAYERED:
+        styles = [params] + [entry.get("style") or {} for entry in
+                             ((design or {}).get("regions") or {}).get("styles", {}).values()]
+        styles = [{**params, **s} for s in styles if s]
+        params = {**params, "stroke_size": min(s["stroke_size"] for s in styles),
+                  "grid_factor": min(s["grid_factor"] for s in styles),
+                  "layers": max(s["layers"] for s in styles)}
+    return spec, params, spec.stroke_bound(params, shape)
+
+
+def check_stroke_budget(painter, params, design, image_shape, max_size, *, per="painting",
+                        factor=1):
+    """422 ``too_many_strokes`` before any work when a painting could have more than
+    ``MAX_STROKES`` strokes (its painter's ``estimate_strokes`` at its working size,
+    times ``factor``), naming the parameter that lowers the bound most (else
+    ``max_size``) and saying what the bound is at a coarser value of it."""
     from flask import current_app
 
     from painter.imageio import resized_shape
-    from painter.strokes.planning import max_stroke_count
 
-    if painter != LAYERED:
-        return
-    styles = [params] + [entry.get("style") or {} for entry in
-                         ((design or {}).get("regions") or {}).get("styles", {}).values()]
-    styles = [s for s in styles if s]
-    estimate = max_stroke_count(resized_shape(image_shape, max_size),
-                                stroke_size=min(s["stroke_size"] for s in styles),
-                                grid_factor=min(s["grid_factor"] for s in styles),
-                                layers=max(s["layers"] for s in styles))
+    shape = resized_shape(image_shape, max_size)
+    spec, params, bound = stroke_bound(painter, params, design, shape)
+    estimate = bound * int(factor)
     limit = current_app.config["MAX_STROKES"]
-    if estimate > limit:
-        raise ApiError(422, "too_many_strokes",
-                       f"This painting could have up to {estimate:,} strokes at max_size "
-                       f"{max_size}, more than the limit of {limit:,}: use a smaller "
-                       "max_size, a larger stroke_size or grid_factor, or fewer layers.",
-                       field="max_size")
+    if estimate <= limit:
+        return
+    hints = _coarser(spec, params, shape, bound)
+    advice = "; ".join(f"{name} {value:g} gives up to {there * int(factor):,}"
+                       for name, value, there in hints)
+    raise ApiError(422, "too_many_strokes",
+                   f"This {per} could have up to {estimate:,} strokes ({painter} painter at "
+                   f"{shape[1]} x {shape[0]} px, max_size {max_size}), more than the limit of "
+                   f"{limit:,}: use a smaller max_size"
+                   + (f" or change {' or '.join(repr(h[0]) for h in hints)} ({advice})."
+                      if hints else "."),
+                   field=hints[0][0] if hints else "max_size")

@@ -12,6 +12,8 @@ from ..db import get_db, read_blob
 from ..http import ApiError, bad_value, blob_response, not_found, owned
 from ..identity import current_owner_id, ensure_owner
 from ..models import Video, VideoFrame, VideoPainting
+from ..paintings.stored import LAYERED
+from ..paintings.validation import check_stroke_budget
 from ..validation import read_json_object
 from . import service
 from .resources import accepted, painting_resource, video_resource
@@ -113,6 +115,11 @@ def post_painting():
     video = owned(Video, req["video_id"], "video", field="video_id")
     check_keyframes(req["keyframes"], req["style"],
                     resized_shape((video.height, video.width), req["max_size"]))
+    # A frame keeps at most ``capacity`` strokes in each cell of a layer's grid and
+    # adds at most one where the cell is uncovered.
+    check_stroke_budget(LAYERED, req["style"], None, (video.height, video.width),
+                        req["max_size"], per="video frame",
+                        factor=req["options"]["capacity"] + 1)
     seed = req["seed"] if req["seed"] is not None else secrets.randbits(32)
     job = service.create_painting(owner_id, video, req, seed)
     service.submit(job)

@@ -83,3 +83,44 @@ def test_a_worker_builds_the_export_the_download_asked_for(make_app, astronaut_p
             time.sleep(0.05)
     assert response.status_code == 200 and response.mimetype == "application/json"
     assert len(response.get_json()["strokes"]) == painting["stroke_count"]
+
+
+def test_an_export_is_written_piece_by_piece_and_its_202_reports_the_progress(
+        make_app, astronaut_png, monkeypatch):
+    from server.paintings import exports
+
+    app = make_app(EXPORT_INLINE_STROKES=0, EXPORT_CHUNK=7, BLOB_INLINE_MAX=100)
+    client = app.test_client()
+    painting = _done_painting(app, client, astronaut_png)
+    total = painting["stroke_count"]
+    assert total > 3 * 7
+    monkeypatch.setattr(exports, "_publish", lambda *args: None)
+    first = client.get(painting["links"]["strokes"]).get_json()
+    assert first["progress"] == 0.0 and first["strokes_written"] == 0
+
+    seen, sizes = [], []
+    pieces = exports._pieces
+
+    def watched(strokes, background, kind, chunk):
+        for piece in pieces(strokes, background, kind, chunk):
+            body = client.get(painting["links"]["strokes"]).get_json()
+            seen.append((body["strokes_written"], body["progress"]))
+            sizes.append(len(piece))
+            yield piece
+
+    monkeypatch.setattr(exports, "_pieces", watched)
+    with app.app_context():
+        assert exports.build_export(painting["id"], "strokes") == "done"
+    written = [w for w, _ in seen]
+    # Each piece is written (and counted) before the next is made: the count
+    # climbs one chunk a piece, the fraction with it, and no piece holds more
+    # than a chunk of strokes.
+    assert written == [0, 0] + [min(total, 7 * k) for k in range(1, len(seen) - 1)]
+    assert written[-1] == total
+    assert all(abs(p - w / total) < 1e-3 for w, p in seen)
+    assert len(seen) == 2 + -(-total // 7)
+    response = client.get(painting["links"]["strokes"])
+    assert response.status_code == 200
+    document = response.get_json()
+    assert len(document["strokes"]) == total
+    assert max(sizes) < len(response.get_data()) / 3

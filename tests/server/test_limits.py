@@ -9,6 +9,8 @@ import time
 import pytest
 from serverkit import assert_json_error, upload, upload_ok
 
+from painter.painters.registry import painter_names
+
 
 @pytest.fixture
 def never_drawn(monkeypatch):
@@ -161,7 +163,11 @@ def test_a_layered_painting_over_the_stroke_budget_is_refused_before_it_starts(m
     image = upload_ok(client, astronaut_png)          # 96 x 96
     response = client.post("/api/v1/paintings", json={"image_id": image["id"],
                                                       "preset": "pointillist", "max_size": 96})
-    error = assert_json_error(response, 422, "too_many_strokes", "max_size")
+    error = response.get_json()["error"]
+    assert response.status_code == 422 and error["code"] == "too_many_strokes"
+    # It names the parameter that lowers the bound most, and what it gives there.
+    assert error["field"] in ("stroke_size", "grid_factor", "layers")
+    assert f"'{error['field']}'" in error["message"] and "max_size" in error["message"]
     assert "up to 11,520 strokes" in error["message"] and "5,000" in error["message"]
     assert _count(app, Job) == 0
     # Coarser, or smaller: within the budget.
@@ -171,16 +177,37 @@ def test_a_layered_painting_over_the_stroke_budget_is_refused_before_it_starts(m
                            ).status_code == 202
 
 
-def test_another_painters_painting_over_the_budget_fails_clearly(make_app, astronaut_png):
-    from server.paintings.worker import Outcome, run_job
+@pytest.mark.parametrize("name", painter_names())
+def test_every_painters_painting_over_the_budget_is_refused_before_it_starts(make_app,
+                                                                            astronaut_png,
+                                                                            name):
+    from test_quotas import _count
+
+    from painter.painters.registry import get_painter
+    from server.models import Job
 
     app = make_app(MAX_STROKES=3)
     client = app.test_client()
     image = upload_ok(client, astronaut_png)
+    response = client.post("/api/v1/paintings", json={"image_id": image["id"],
+                                                      "painter": name, "max_size": 48})
+    error = response.get_json()["error"]
+    assert response.status_code == 422 and error["code"] == "too_many_strokes", error
+    names = {p.name for p in get_painter(name).parameters}
+    assert error["field"] in names | {"max_size"} and "limit of 3" in error["message"]
+    assert _count(app, Job) == 0
+
+
+def test_a_painting_past_the_budget_when_painted_still_fails_clearly(make_app, astronaut_png):
+    from server.paintings.worker import Outcome, run_job
+
+    client = make_app().test_client()
+    image = upload_ok(client, astronaut_png)
     job = client.post("/api/v1/paintings", json={"image_id": image["id"],
                                                  "painter": "segmentation", "max_size": 48})
     assert job.status_code == 202, job.get_data(as_text=True)
-    with app.app_context():
+    strict = make_app(MAX_STROKES=3)          # the limit lowered after it was queued
+    with strict.app_context():
         assert run_job(job.get_json()["id"]) == Outcome.FAILED
     body = client.get(job.get_json()["links"]["self"]).get_json()
-    assert body["status"] == "failed" and body["error"]["code"] == "too_many_strokes"
+    assert body["error"]["code"] == "too_many_strokes"

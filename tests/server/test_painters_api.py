@@ -212,6 +212,7 @@ def flat_painter(monkeypatch):
     spec = registry.PainterSpec(
         name="flat", label="Flat wash", description="The photo washed toward grey.",
         source="this test", params=FlatParams, run=_run_flat,
+        estimate_strokes=lambda params, shape: 0,
         presets={"strong": _Preset("strong", "Strong", "A strong wash.", "this test",
                                    FlatParams(wash=0.8))}, rank=50)
     known = registry.available_painters

@@ -4,6 +4,8 @@ Registered as ``litwinowicz``: its parameters are the fields of
 :class:`LitwinowiczParams`, its presets :data:`PRESETS`.
 """
 
+import math
+
 from ..registry import PainterSpec
 from .clipping import clip_strokes
 from .painter import (
@@ -25,6 +27,13 @@ def _run(image, params, *, seed, progress=None, ordering="random", lighting=True
                              progress=progress)
 
 
+def _estimate(params, shape):
+    """One stroke per cell of the jittered grid (``grid_centres``); clipping at edges
+    shortens strokes, never splits them."""
+    h, w = shape
+    return math.ceil(h / params.spacing) * math.ceil(w / params.spacing)
+
+
 PAINTER = PainterSpec(
     name="litwinowicz", label="Short strokes (Litwinowicz)",
     description="One layer of short straight strokes on a jittered grid, each coloured "
@@ -34,5 +43,5 @@ PAINTER = PainterSpec(
                 "and stops at an edge it would cross, and strokes are drawn in random "
                 "order.",
     source="Litwinowicz 1997, in Hertzmann's survey (seed 001)",
-    params=LitwinowiczParams, run=_run, presets=PRESETS,
+    params=LitwinowiczParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
     options=frozenset({"ordering", "lighting"}), default_preset="classic", rank=20)

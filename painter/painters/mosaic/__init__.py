@@ -5,7 +5,7 @@ Registered as ``mosaic``: its parameters are the fields of :class:`MosaicParams`
 
 from ..registry import PainterPreset, PainterSpec
 from .features import feature_map, orientation_field
-from .painter import REFERENCE_SIZE, MosaicParams, MosaicPlan, mosaic, plan_mosaic
+from .painter import MIN_TILE, REFERENCE_SIZE, MosaicParams, MosaicPlan, mosaic, plan_mosaic
 from .tiles import initial_centres, relax_tiles, tile_polygons
 
 __all__ = ["MosaicParams", "MosaicPlan", "mosaic", "plan_mosaic", "feature_map",
@@ -34,11 +34,20 @@ def _run(image, params, *, seed, progress=None):
     return mosaic(image, params, seed=seed, progress=progress)
 
 
+def _estimate(params, shape):
+    """One tile per point of the starting grid of pitch ``tile + grout``
+    (``initial_centres``); relaxing and cutting only drop tiles."""
+    h, w = shape
+    s = max(h, w) / REFERENCE_SIZE
+    pitch = max(params.tile_size * s, MIN_TILE) + params.grout_width * s
+    return max(1, round(w / pitch)) * max(1, round(h / pitch))
+
+
 PAINTER = PainterSpec(
     name="mosaic", label="Tile mosaic",
     description="Square tiles laid in rows along the photo's edges by centroidal Voronoi "
                 "relaxation, never across an edge, each the mean colour under it, with "
                 "grout between them.",
     source="Hausner 2001, in Hertzmann's survey (seed 001)",
-    params=MosaicParams, run=_run, presets=PRESETS, default_preset="opus-vermiculatum",
+    params=MosaicParams, run=_run, estimate_strokes=_estimate, presets=PRESETS, default_preset="opus-vermiculatum",
     rank=40)

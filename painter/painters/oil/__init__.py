@@ -43,6 +43,13 @@ def _fits(params, shape):
     partition(shape, params.cells)
 
 
+def _estimate(params, shape):
+    """One stroke per point of the point map: ``round(|B| / k)`` with ``|B|`` the
+    edge pixels, at most all of them."""
+    h, w = shape
+    return int(round(h * w / float(params.k)))
+
+
 PAINTER = PainterSpec(
     name="oil", label="Oil paint",
     description="Randomly generated oil-paint strokes: large ones in flat areas and "
@@ -51,5 +58,5 @@ PAINTER = PainterSpec(
                 "shading and at most four colours mixed per pixel; k sets the "
                 "abstraction.",
     source="Synthesis of Oil-Style Paintings, seed 004",
-    params=OilParams, run=_run, presets=PRESETS, default_preset="oil", rank=20,
+    params=OilParams, run=_run, estimate_strokes=_estimate, presets=PRESETS, default_preset="oil", rank=20,
     fits=_fits)

@@ -9,10 +9,20 @@ unpainted pixels).  See :mod:`.relax` for the proposals and the incremental
 scoring, :mod:`.painter` for the run.
 """
 
+from ...strokes.planning import max_stroke_count
 from ..registry import PainterSpec
 from .painter import START_PRESETS, RelaxationParams, paint_relaxed
 
 __all__ = ["RelaxationParams", "paint_relaxed", "START_PRESETS", "PAINTER"]
+
+
+def _estimate(params, shape):
+    """The start painting's bound (its layered preset's) plus one stroke a proposal
+    (a proposal adds at most one)."""
+    style = params.start_preset.style
+    return max_stroke_count(shape, stroke_size=style.stroke_size,
+                            grid_factor=style.grid_factor, layers=style.layers) + \
+        int(params.iterations)
 
 
 PAINTER = PainterSpec(
@@ -23,5 +33,5 @@ PAINTER = PainterSpec(
                 "likeness (weighted toward edges) and penalises paint, strokes and "
                 "bare canvas.",
     source="Hertzmann 2001 (paint by relaxation); seed 000 §2.1; seed 001",
-    params=RelaxationParams, run=paint_relaxed,
+    params=RelaxationParams, run=paint_relaxed, estimate_strokes=_estimate,
     options=frozenset({"ordering", "lighting", "weights"}), rank=20)

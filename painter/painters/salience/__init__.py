@@ -31,6 +31,7 @@ from .painter import (
     plan_strokes,
     random_genome,
     render_genome,
+    stroke_count,
 )
 from .params import PRESETS, REFERENCE_SIZE, SalienceParams
 
@@ -47,6 +48,11 @@ def _run(image, params, *, seed, progress=None, lighting=True, salience_model="d
                          progress=progress)
 
 
+def _estimate(params, shape):
+    """``strokes`` per 512² by area (``stroke_count``), for one pass and the search."""
+    return stroke_count(params, shape)
+
+
 PAINTER = PainterSpec(
     name="salience", label="Salience-adaptive strokes",
     description="A trainable salience measure (rarity, visibility, feature class) decides "
@@ -54,5 +60,5 @@ PAINTER = PainterSpec(
                 "broad ones elsewhere, grown along the image gradient with noisy hops and "
                 "laid least salient first; a genetic search can refine it.",
     source="Collomosse and Hall, seed 000 §2.2",
-    params=SalienceParams, run=_run, presets=PRESETS,
+    params=SalienceParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
     options=frozenset({"lighting", "salience_model"}), default_preset="sketchy", rank=20)

@@ -47,11 +47,16 @@ def _run(image, params, *, seed, progress=None, density=None):
     return stipple(image, params, seed=seed, progress=progress, density=density)
 
 
+def _estimate(params, shape):
+    """Exactly ``dots`` dots are placed (fewer never more)."""
+    return int(params.dots)
+
+
 PAINTER = PainterSpec(
     name="stippling", label="Stippling",
     description="Dots placed by centroidal Voronoi relaxation: Secord's weighted "
                 "stippling crowds them where the photo is dark, Lloyd's method spaces "
                 "them evenly and sizes them by tone.",
     source="Hertzmann's survey (seed 001): Lloyd's method, Deussen et al., Secord",
-    params=StipplingParams, run=_run, presets=PRESETS,
+    params=StipplingParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
     options=frozenset({"density"}), default_preset="secord", rank=30)

@@ -6,6 +6,8 @@ photo's tensor edge field, or the designed field of the studio's field
 designer (the ``field`` option).
 """
 
+import math
+
 from ..registry import PainterSpec
 from .painter import TAPER_STEPS, line_strokes, paint_streamlines, place_streamlines
 from .params import COLOR_SOURCES, PRESETS, StreamlineParams
@@ -21,6 +23,15 @@ def _run(image, params, *, seed, progress=None, field=None, lighting=True):
                              progress=progress)
 
 
+def _estimate(params, shape):
+    """Every line's seed is at least ``d_sep`` from every earlier line's points, so
+    the seeds are ``d_sep`` apart: at most one in each square of side
+    ``d_sep / sqrt 2``."""
+    h, w = shape
+    cell = params.d_sep / math.sqrt(2.0)
+    return math.ceil(h / cell) * math.ceil(w / cell)
+
+
 PAINTER = PainterSpec(
     name="streamlines", label="Evenly spaced streamlines",
     description="Long tapered lines that follow the photo's edge field (or a field "
@@ -29,5 +40,5 @@ PAINTER = PainterSpec(
                 "until it comes too close to another; coloured from the photo along "
                 "the line, or in one ink colour with the width following the tone.",
     source="Jobard and Lefer 1997, in Hertzmann's survey (seed 001)",
-    params=StreamlineParams, run=_run, presets=PRESETS,
+    params=StreamlineParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
     options=frozenset({"field", "lighting"}), default_preset="brushed", rank=30)
