@@ -13,6 +13,7 @@ import threading
 
 from .celery_app import is_filesystem_broker
 from .paintings.recovery import requeue_after_restart
+from .videos.recovery import republish_stranded_chunks
 
 __all__ = ["EmbeddedWorker", "recover_jobs", "warm_up"]
 
@@ -38,6 +39,10 @@ def recover_jobs(app):
             conn.default_channel.queue_purge(app.config["QUEUE_NAME"])
     with app.app_context():
         ids = requeue_after_restart()
+        # The purge dropped the video chunks' messages too.
+        chunks = republish_stranded_chunks(older_than=0)["republished"]
+    if chunks:
+        log.info("republished %d video chunk(s) left by the last run", len(chunks))
     if ids:
         log.info("republished %d queued job(s) left by the last run", len(ids))
     return ids

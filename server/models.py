@@ -399,6 +399,10 @@ class VideoChunk(Base):
     worker: Mapped[str | None] = mapped_column(String(255))
     frames_done: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
     state_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    # When its message was last published (server.videos.recovery republishes a chunk
+    # queued, or running without a heartbeat, for longer than JOB_REPUBLISH_AFTER);
+    # NULL in rows of databases older than the column, which count as stranded.
+    queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime, default=utcnow)
 
 
 class VideoFrame(Base):

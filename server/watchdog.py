@@ -1,6 +1,6 @@
 """The watchdog: a thread that runs :func:`server.paintings.recovery.check_jobs` (stale
-and stranded jobs) and :func:`server.evolutions.recovery.republish_stranded_renders`
-periodically.
+and stranded jobs), :func:`server.evolutions.recovery.republish_stranded_renders` and
+:func:`server.videos.recovery.republish_stranded_chunks` (video chunks) periodically.
 
 ``painterly serve`` runs one beside its embedded worker and ``painterly
 worker`` one in each worker's main process; their checks are conditional
@@ -14,6 +14,7 @@ import threading
 
 from .evolutions.recovery import republish_stranded_renders
 from .paintings.recovery import check_jobs
+from .videos.recovery import republish_stranded_chunks
 
 __all__ = ["Watchdog"]
 
@@ -44,6 +45,7 @@ class Watchdog:
             with self.app.app_context():
                 report = check_jobs(now=now)
                 report["renders"] = republish_stranded_renders(now=now)
+                report["video_chunks"] = republish_stranded_chunks(now=now)
                 return report
         except Exception:
             log.exception("watchdog check failed")

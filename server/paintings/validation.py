@@ -212,6 +212,8 @@ def stroke_bound(painter, params, design, shape):
     from painter.painters.registry import get_painter
 
     spec = get_painter(painter)
+    if not isinstance(params, dict):           # a ParameterSet (a video's Style)
+        params = params.to_dict()
     if painter == LAYERED:
         styles = [params] + [entry.get("style") or {} for entry in
                              ((design or {}).get("regions") or {}).get("styles", {}).values()]

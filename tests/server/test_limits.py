@@ -211,3 +211,32 @@ def test_a_painting_past_the_budget_when_painted_still_fails_clearly(make_app, a
         assert run_job(job.get_json()["id"]) == Outcome.FAILED
     body = client.get(job.get_json()["links"]["self"]).get_json()
     assert body["error"]["code"] == "too_many_strokes"
+
+
+def test_a_video_painting_over_the_budget_per_frame_is_refused_before_it_starts(make_app,
+                                                                               tmp_path):
+    import io
+
+    from test_quotas import _count
+    from video_synth import pan_frames, write_mp4
+
+    from server.models import VideoPainting
+
+    app = make_app(MAX_STROKES=2_000)
+    client = app.test_client()
+    clip = write_mp4(tmp_path / "pan.mp4", pan_frames((37, 53), 3)).read_bytes()
+    video = client.post("/api/v1/videos", data={"file": (io.BytesIO(clip), "pan.mp4")},
+                        content_type="multipart/form-data").get_json()
+    body = {"video_id": video["id"], "preset": "pointillist", "max_size": 53}
+    response = client.post("/api/v1/video-paintings", json=body)
+    error = response.get_json()["error"]
+    assert response.status_code == 422 and error["code"] == "too_many_strokes"
+    assert "video frame" in error["message"] and error["field"] in (
+        "stroke_size", "grid_factor", "layers")
+    # capacity multiplies the bound: a coarser style within budget at capacity 1 ...
+    coarse = {**body, "params": {"stroke_size": 16}}
+    assert client.post("/api/v1/video-paintings", json=coarse).status_code == 202
+    # ... is refused at capacity 16.
+    crowded = {**coarse, "options": {"capacity": 16}}
+    assert client.post("/api/v1/video-paintings", json=crowded).status_code == 422
+    assert _count(app, VideoPainting) == 1

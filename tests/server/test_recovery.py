@@ -108,3 +108,53 @@ def test_a_broker_still_down_leaves_the_job_queued_for_the_next_pass(make_app, a
     assert _rows(app, Job, [job_id])[0].status == "queued"          # not failed
     monkeypatch.undo()
     assert Watchdog(app).check_once(now=now + dt.timedelta(seconds=62))["republished"] == [job_id]
+
+
+@BACKENDS
+def test_lost_video_chunk_messages_are_published_again_once(make_app, tmp_path):
+    """A video painting's chunks whose messages were lost (Redis emptied, queue files
+    removed) are republished by the watchdog once past the bound, by one of several
+    watchdogs, and the painting then finishes with each chunk painted once; a chunk
+    whose worker died (running, no heartbeat) is republished and resumed too."""
+    import io
+
+    from video_synth import pan_frames, write_mp4
+
+    from server.models import VideoChunk, VideoPainting, utcnow
+    from server.watchdog import Watchdog
+
+    app = make_app(JOB_REPUBLISH_AFTER=30, VIDEO_CHUNK_FRAMES=3, VIDEO_CHUNK_OVERLAP=1)
+    client = app.test_client()
+    clip = write_mp4(tmp_path / "pan.mp4", pan_frames((36, 52), 5)).read_bytes()
+    video = client.post("/api/v1/videos", data={"file": (io.BytesIO(clip), "pan.mp4")},
+                        content_type="multipart/form-data").get_json()
+    job = client.post("/api/v1/video-paintings", json={"video_id": video["id"], "seed": 3,
+                                                       "max_size": 48}).get_json()
+    assert job["chunks"] == 2
+    assert _lose_messages(app) == 2
+
+    watchdog = Watchdog(app)
+    assert watchdog.check_once()["video_chunks"] == {"republished": [], "failed": []}
+    later = utcnow() + dt.timedelta(seconds=31)
+    report = watchdog.check_once(now=later)["video_chunks"]
+    assert report == {"republished": [[job["id"], 0], [job["id"], 1]], "failed": []}
+    assert Watchdog(app).check_once(now=later)["video_chunks"]["republished"] == []
+    assert _lose_messages(app) == 2                 # each published once, then lost again
+
+    # Chunk 0 claimed by a worker that died: running, its heartbeat old.
+    from server.db import database
+
+    with database(app).session() as session:
+        chunk = session.get(VideoChunk, (job["id"], 0))
+        chunk.status, chunk.attempts = "running", 1
+        chunk.heartbeat_at = later - dt.timedelta(seconds=60)
+        session.commit()
+    report = watchdog.check_once(now=later + dt.timedelta(seconds=31))["video_chunks"]
+    assert sorted(report["republished"]) == [[job["id"], 0], [job["id"], 1]]
+    with worker_for(app):
+        painting = _wait(app, VideoPainting, [job["id"]])[0]
+    assert painting.status == "done"
+    with database(app).session() as session:
+        attempts = [session.get(VideoChunk, (job["id"], n)).attempts for n in (0, 1)]
+    assert attempts == [2, 1]
+    assert client.get(f"/api/v1/video-paintings/{job['id']}/video.mp4").status_code == 200
