@@ -303,6 +303,9 @@ class EvolutionCandidate(Base):
     # When its render was last published (the watchdog publishes it again after
     # JOB_REPUBLISH_AFTER seconds still queued); null in older rows: created_at.
     queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    # When its render was claimed (fair scheduling: an owner's last start; a render
+    # "running" longer than JOB_STALE_AFTER lost its worker and may be claimed again).
+    started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
 
 
 class Video(Base):

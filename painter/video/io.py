@@ -566,11 +566,13 @@ def frames_zip(frames, *, prefix="frame_"):
     Returns
     -------
     bytes
-        A zip (stored, PNGs are compressed already) of ``frame_000000.png`` ...
+        A zip (stored, PNGs are compressed already) of ``frame_000000.png`` ...;
+        every entry dated 1980-01-01, so the same frames give the same bytes.
     """
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as zf:
         for i, frame in enumerate(frames):
             png = frame if isinstance(frame, (bytes, bytearray)) else encode_png(frame)
-            zf.writestr(f"{prefix}{i:06d}.png", bytes(png))
+            entry = zipfile.ZipInfo(f"{prefix}{i:06d}.png", date_time=(1980, 1, 1, 0, 0, 0))
+            zf.writestr(entry, bytes(png), compress_type=zipfile.ZIP_STORED)
     return buf.getvalue()

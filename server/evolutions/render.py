@@ -1,20 +1,27 @@
 """The worker body of a candidate's preview: render it at ``evo.preview_size`` and
 store the PNG, idempotently (the update is conditional on the candidate not
-being done yet)."""
+being done yet).
+
+A render message is a token of the fair scheduler (:mod:`server.scheduling`):
+its delivery runs the fairest queued work, a render or a painting of any
+owner, which is its own candidate when its owner's turn has come."""
 
 from __future__ import annotations
 
+import datetime as dt
 import time
 
-from sqlalchemy import update
+from flask import current_app
+from sqlalchemy import and_, or_, update
 
 from ..db import get_db, store_blob
 from ..images.service import image_pixels
-from ..models import Evolution, EvolutionCandidate, Image
+from ..models import Evolution, EvolutionCandidate, Image, utcnow
+from ..scheduling import JOB, RENDER, fair_choice
 from .cache import preview_cache
 from .ga import decoded, load_space, space_painter
 
-__all__ = ["render_candidate", "SEGMENTATION"]
+__all__ = ["render_candidate", "claim_render", "render_claimed", "SEGMENTATION"]
 
 #: The painter whose candidates share the image's cached segmentation.
 SEGMENTATION = "segmentation"
@@ -60,25 +67,58 @@ def _render(evo, image, genome):
 
 
 def render_candidate(candidate_id):
-    """Render one candidate's preview and store it (idempotent).
+    """One delivery of a render message: run the fairest queued work
+    (:func:`server.scheduling.fair_choice`), this candidate's render when its
+    owner's turn has come.
 
     Returns
     -------
     str
-        ``"done"``, ``"failed"``, or ``"skipped"`` (missing or done already,
-        or stored meanwhile by a duplicate delivery).
+        ``"done"``, ``"failed"``, ``"skipped"`` (nothing to render: missing, done
+        already, being rendered, or stored meanwhile by a duplicate delivery), or
+        ``"painted"`` when the token ran another owner's painting.
     """
+    for kind, item in fair_choice(RENDER, candidate_id):
+        own = (kind, item) == (RENDER, candidate_id)
+        if kind == JOB:
+            from ..paintings.worker import Outcome, run_job
+
+            if run_job(item, fair=False) not in (Outcome.SKIPPED, Outcome.BUSY):
+                return "painted"
+        elif claim_render(item, redelivery=own):
+            return render_claimed(item)
+    return "skipped"
+
+
+def claim_render(candidate_id, *, redelivery=False):
+    """Mark a queued candidate as rendering (conditional: one claim wins); with
+    ``redelivery``, also one that failed or whose render lost its worker (running
+    longer than ``JOB_STALE_AFTER``), as a message delivered again may find it."""
+    db = get_db()
+    now = utcnow()
+    cand = EvolutionCandidate
+    if redelivery:
+        stale = now - dt.timedelta(seconds=current_app.config["JOB_STALE_AFTER"])
+        claimable = or_(cand.status.in_(("queued", "failed")),
+                        and_(cand.status == "running",
+                             or_(cand.started_at.is_(None), cand.started_at < stale)))
+    else:
+        claimable = cand.status == "queued"
+    result = db.execute(update(cand).where(cand.id == candidate_id, claimable)
+                        .values(status="running", started_at=now))
+    db.commit()
+    return result.rowcount == 1
+
+
+def render_claimed(candidate_id):
+    """Render a claimed candidate and store its PNG; returns ``"done"``,
+    ``"failed"`` or ``"skipped"`` (gone, or stored meanwhile)."""
     from painter.errors import PainterError
 
     db = get_db()
     cand = db.get(EvolutionCandidate, candidate_id)
     if cand is None or cand.status == "done":
         return "skipped"
-    db.execute(update(EvolutionCandidate)
-               .where(EvolutionCandidate.id == candidate_id,
-                      EvolutionCandidate.status != "done")
-               .values(status="running"))
-    db.commit()
     evo = db.get(Evolution, cand.evolution_id)
     image = db.get(Image, evo.image_id) if evo is not None else None
     if image is None:

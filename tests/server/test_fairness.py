@@ -19,18 +19,21 @@ def _rows(app):
 
 
 def test_the_fair_order_takes_turns_between_owners(bare_app, astronaut_png):
-    from server.paintings.scheduling import fair_order
     from server.paintings.worker import Outcome, run_job
+    from server.scheduling import fair_order
 
     heavy, light = bare_app.test_client(), bare_app.test_client()
     heavy_image = upload_ok(heavy, astronaut_png)["id"]
     heavy_jobs = [start_painting(heavy, heavy_image, max_size=16)["id"] for _ in range(5)]
     light_job = start_painting(light, upload_ok(light, astronaut_png)["id"], max_size=16)["id"]
     with bare_app.app_context():
-        assert fair_order() == heavy_jobs + [light_job]      # nobody started yet: by age
+        def order():
+            return [item for _, item, _ in fair_order()]
+
+        assert order() == heavy_jobs + [light_job]      # nobody started yet: by age
         assert run_job(heavy_jobs[0]) == Outcome.DONE
         # The heavy owner just had a turn: the light owner's job is next.
-        assert fair_order()[0] == light_job
+        assert order()[0] == light_job
         # A delivery of the heavy owner's second job runs the light owner's job.
         assert run_job(heavy_jobs[1]) == Outcome.DONE
     rows = _rows(bare_app)
@@ -38,7 +41,7 @@ def test_the_fair_order_takes_turns_between_owners(bare_app, astronaut_png):
     with bare_app.app_context():
         # The message of the job already run is a token for the next one.
         assert run_job(light_job) == Outcome.DONE
-        assert fair_order() == heavy_jobs[2:]
+        assert order() == heavy_jobs[2:]
     assert _rows(bare_app)[heavy_jobs[1]].status == "done"
 
 
@@ -65,3 +68,74 @@ def test_an_owner_flood_does_not_hold_back_a_light_user(make_app, astronaut_png)
     assert order.index(light_id) == 1, [("light" if i == light_id else "heavy") for i in order]
     assert order[0] == heavy_ids[0]
     assert sum(rows[i].attempts for i in order) == len(order)         # each ran once
+
+
+def _candidates(app):
+    from sqlalchemy import select
+
+    from server.db import database
+    from server.models import EvolutionCandidate
+
+    with database(app).session() as session:
+        return {c.id: c for c in session.scalars(select(EvolutionCandidate))}
+
+
+def test_an_owners_evolution_renders_take_turns_with_other_owners_work(bare_app,
+                                                                      astronaut_png):
+    """Render messages are tokens of the same fair order as paintings: behind a heavy
+    owner's queued renders, a light owner's painting and renders run next."""
+    from server.evolutions.render import render_candidate
+    from server.paintings.worker import Outcome, run_job
+    from server.scheduling import JOB, RENDER, fair_order
+
+    heavy, light = bare_app.test_client(), bare_app.test_client()
+    heavy_evo = heavy.post("/api/v1/evolutions", json={
+        "image_id": upload_ok(heavy, astronaut_png)["id"], "seed": 1}).get_json()
+    heavy_ids = [c["id"] for c in heavy_evo["candidates"]]
+    assert len(heavy_ids) >= 6
+    light_image = upload_ok(light, astronaut_png)["id"]
+    light_job = start_painting(light, light_image, max_size=16)["id"]
+    with bare_app.app_context():
+        # Nobody started yet: by age, the heavy owner's renders first.
+        assert [item for _, item, _ in fair_order()][:len(heavy_ids)] == heavy_ids
+        assert render_candidate(heavy_ids[0]) == "done"
+        # The heavy owner just had a turn: the next render token paints the light job.
+        assert fair_order()[0][:2] == (JOB, light_job)
+        assert render_candidate(heavy_ids[1]) == "painted"
+        assert _rows(bare_app)[light_job].status == "done"
+        # The light owner's renders too take turns with the heavy owner's.
+        light_evo = light.post("/api/v1/evolutions", json={"image_id": light_image,
+                                                            "seed": 2}).get_json()
+        light_ids = [c["id"] for c in light_evo["candidates"]]
+        assert render_candidate(heavy_ids[2]) == "done"      # heavy: last started longest ago
+        assert fair_order()[0][0] == RENDER and fair_order()[0][1] in light_ids
+        assert render_candidate(heavy_ids[3]) == "done"
+        cands = _candidates(bare_app)
+        assert cands[light_ids[0]].status == "done" and cands[heavy_ids[3]].status == "queued"
+        # A painting message is a token for renders as well (its job ran already).
+        assert run_job(light_job) == Outcome.RENDERED
+        cands = _candidates(bare_app)
+        assert [cands[i].status for i in heavy_ids[:4]] == ["done", "done", "done", "queued"]
+
+
+def test_a_heavy_evolution_does_not_hold_back_a_light_users_painting(make_app,
+                                                                     astronaut_png):
+    """One worker thread, a heavy owner's evolution of many queued renders, then a light
+    owner's painting: it starts after at most two of those renders."""
+    app = make_app(EVOLVE_PREVIEW_SIZE=64)
+    heavy, light = app.test_client(), app.test_client()
+    evo = heavy.post("/api/v1/evolutions", json={
+        "image_id": upload_ok(heavy, astronaut_png)["id"], "seed": 3}).get_json()
+    light_id = start_painting(light, upload_ok(light, astronaut_png)["id"], max_size=16)["id"]
+    renders = [c["id"] for c in evo["candidates"]]
+    with worker_for(app, concurrency=1):
+        deadline = time.monotonic() + 300
+        while _rows(app)[light_id].status not in ("done", "failed"):
+            assert time.monotonic() < deadline, "the light painting did not finish"
+            time.sleep(0.05)
+    started = _rows(app)[light_id].started_at
+    cands = _candidates(app)
+    before = [i for i in renders if cands[i].started_at is not None
+              and cands[i].started_at < started]
+    assert _rows(app)[light_id].status == "done"
+    assert len(before) <= 2, f"{len(before)} of {len(renders)} renders ran first"
