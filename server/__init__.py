@@ -88,6 +88,7 @@ def create_app(test_config=None, *, instance_path=None):
     from .paintings import tasks as _paint_tasks  # noqa: F401
     from .salience import tasks as _salience_tasks  # noqa: F401
     from .videos import tasks as _video_tasks  # noqa: F401
+    from .work import tasks as _work_tasks  # noqa: F401
 
     app = Flask(__name__, instance_path=os.fspath(instance_path) if instance_path else None,
                 instance_relative_config=True,

@@ -20,12 +20,13 @@ from .regions import views as regions
 from .salience import views as salience
 from .tokens import views as tokens
 from .videos import views as videos
+from .work import views as work
 
 __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
 for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions,
-                 videos, salience):
+                 videos, salience, work):
     bp.register_blueprint(_feature.bp)
 
 

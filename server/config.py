@@ -45,6 +45,9 @@ DEFAULTS = {
     # Work on request threads (server.limits): concurrent decodes per process and
     # how long a request waits for one (then 503), drawn shapes per request.
     "DECODE_CONCURRENCY": 2,
+    # Segmentations and field previews of larger images are deferred to a worker
+    # (202 + GET /api/v1/work/{id}); smaller ones are answered in the request.
+    "SYNC_MAX_PIXELS": 1_000_000,
     "DECODE_WAIT": 3.0,
     "MAX_SHAPES": 1000,
     "MAX_SHAPE_POINTS": 100_000,

@@ -211,6 +211,31 @@ class Result(Base):
                                          nullable=False)
 
 
+class Work(Base):
+    """A request's expensive part run by a worker (:mod:`server.work`): a segmentation
+    or a field preview of a large image.  ``params`` are what the request asked
+    (checked), ``result`` what the endpoint answers once done (or the id it made).
+    """
+
+    __tablename__ = "work"
+    __table_args__ = (Index("ix_work_status", "status", "queued_at"),)
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    kind: Mapped[str] = mapped_column(String(32), nullable=False)
+    params: Mapped[dict] = mapped_column(JSON, nullable=False)
+    status: Mapped[str] = mapped_column(String(16), nullable=False, default="queued")
+    result: Mapped[dict | None] = mapped_column(JSON)
+    error_code: Mapped[str | None] = mapped_column(String(64))
+    error_message: Mapped[str | None] = mapped_column(Text)
+    error_field: Mapped[str | None] = mapped_column(String(200))
+    attempts: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime, default=utcnow)
+    started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    finished_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+
+
 class Segmentation(Base):
     """A region map of an image: the label PNG (16-bit, value = region id) in a blob
     and the regions' metadata (id, name, colour, area) as JSON."""

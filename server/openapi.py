@@ -19,12 +19,13 @@ from .salience import openapi as salience
 from .schema import json_content, ref
 from .tokens import openapi as tokens
 from .videos import openapi as videos
+from .work import openapi as work
 
 __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
 FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, videos,
-            salience)
+            salience, work)
 
 
 def _schemas():

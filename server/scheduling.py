@@ -32,7 +32,7 @@ from sqlalchemy import func, select
 from .db import get_db
 from .models import Evolution, EvolutionCandidate, Job, utcnow
 
-__all__ = ["JOB", "RENDER", "fair_order", "fair_choice", "CANDIDATES"]
+__all__ = ["JOB", "RENDER", "fair_order", "fair_choice", "run_token", "CANDIDATES"]
 
 #: The kinds of work a token may run.
 JOB, RENDER = "job", "render"
@@ -118,3 +118,30 @@ def fair_choice(kind, item_id):
     if own is not None and own[2] == order[0][2]:
         return [(kind, item_id)] + [row[:2] for row in order[:3] if row[:2] != (kind, item_id)]
     return [row[:2] for row in order[:3]] + [(kind, item_id)]
+
+
+def run_token(kind, item_id, *, hostname=None):
+    """One delivery of the message of ``(kind, item_id)``: run the fairest queued work
+    (:func:`fair_choice`), a painting (:func:`server.paintings.worker.run_job`) or a
+    candidate render (:func:`server.evolutions.render.claim_render`).
+
+    Returns
+    -------
+    (str, str, str)
+        ``(kind, id, outcome)`` of what ran: a :class:`~server.paintings.worker.Outcome`
+        for a painting, ``"done"`` / ``"failed"`` / ``"skipped"`` for a render; the
+        message's own work with its outcome (``busy``: a live attempt holds it)
+        when nothing else could be claimed.
+    """
+    from .evolutions.render import claim_render, render_claimed
+    from .paintings.worker import Outcome, run_job
+
+    for other, item in fair_choice(kind, item_id):
+        own = (other, item) == (kind, item_id)
+        if other == JOB:
+            outcome = run_job(item, hostname=hostname)
+            if own or outcome not in (Outcome.SKIPPED, Outcome.BUSY):
+                return JOB, item, outcome
+        elif claim_render(item, redelivery=own):
+            return RENDER, item, render_claimed(item)
+    return kind, item_id, "skipped"

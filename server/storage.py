@@ -36,6 +36,7 @@ from .models import (
     Result,
     Segmentation,
     Token,
+    Work,
     utcnow,
 )
 
@@ -195,6 +196,7 @@ def delete_owner(db, owner_id):
     db.execute(delete(Segmentation).where(Segmentation.owner_id == owner_id))
     db.execute(delete(Image).where(Image.owner_id == owner_id))
     db.execute(delete(Token).where(Token.owner_id == owner_id))
+    db.execute(delete(Work).where(Work.owner_id == owner_id))
     db.execute(delete(Owner).where(Owner.id == owner_id))
     return _drop_blobs(db, blobs)
 

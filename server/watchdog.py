@@ -15,6 +15,7 @@ import threading
 from .evolutions.recovery import republish_stranded_renders
 from .paintings.recovery import check_jobs
 from .videos.recovery import republish_stranded_chunks
+from .work.service import republish_stranded_work
 
 __all__ = ["Watchdog"]
 
@@ -46,6 +47,7 @@ class Watchdog:
                 report = check_jobs(now=now)
                 report["renders"] = republish_stranded_renders(now=now)
                 report["video_chunks"] = republish_stranded_chunks(now=now)
+                report["work"] = republish_stranded_work(now=now)
                 return report
         except Exception:
             log.exception("watchdog check failed")

@@ -2,7 +2,7 @@
 store the PNG, idempotently (the update is conditional on the candidate not
 being done yet).
 
-A render message is a token of the fair scheduler (:mod:`server.scheduling`):
+A render message is a token of the fair scheduler (:func:`server.scheduling.run_token`):
 its delivery runs the fairest queued work, a render or a painting of any
 owner, which is its own candidate when its owner's turn has come."""
 
@@ -17,7 +17,6 @@ from sqlalchemy import and_, or_, update
 from ..db import get_db, store_blob
 from ..images.service import image_pixels
 from ..models import Evolution, EvolutionCandidate, Image, utcnow
-from ..scheduling import JOB, RENDER, fair_choice
 from .cache import preview_cache
 from .ga import decoded, load_space, space_painter
 
@@ -67,27 +66,18 @@ def _render(evo, image, genome):
 
 
 def render_candidate(candidate_id):
-    """One delivery of a render message: run the fairest queued work
-    (:func:`server.scheduling.fair_choice`), this candidate's render when its
-    owner's turn has come.
+    """Render one candidate's preview and store it (idempotent; a message's delivery
+    goes through :func:`server.scheduling.run_token`, which picks the fairest work).
 
     Returns
     -------
     str
-        ``"done"``, ``"failed"``, ``"skipped"`` (nothing to render: missing, done
-        already, being rendered, or stored meanwhile by a duplicate delivery), or
-        ``"painted"`` when the token ran another owner's painting.
+        ``"done"``, ``"failed"``, or ``"skipped"`` (missing or done already, being
+        rendered, or stored meanwhile by a duplicate delivery).
     """
-    for kind, item in fair_choice(RENDER, candidate_id):
-        own = (kind, item) == (RENDER, candidate_id)
-        if kind == JOB:
-            from ..paintings.worker import Outcome, run_job
-
-            if run_job(item, fair=False) not in (Outcome.SKIPPED, Outcome.BUSY):
-                return "painted"
-        elif claim_render(item, redelivery=own):
-            return render_claimed(item)
-    return "skipped"
+    if not claim_render(candidate_id, redelivery=True):
+        return "skipped"
+    return render_claimed(candidate_id)
 
 
 def claim_render(candidate_id, *, redelivery=False):

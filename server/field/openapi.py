@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..schema import ID, errors, id_param, json_content, ok, ref
+from ..work.openapi import deferred
 
 __all__ = ["schemas", "paths"]
 
@@ -73,5 +74,5 @@ def paths():
             "requestBody": {"required": True,
                             "content": json_content(ref("FieldPreviewRequest"))},
             "responses": {**ok("The preview.", ref("FieldPreview")),
-                          **errors(400, 404, 413, 415, 422)}}},
+                          **deferred("preview"), **errors(400, 404, 413, 415, 422)}}},
     }

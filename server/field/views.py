@@ -3,18 +3,17 @@ over the photo, as a painting at the preview's size would paint with it."""
 
 from __future__ import annotations
 
-import base64
-
 from flask import Blueprint, jsonify
 
 from ..db import get_db
-from ..http import bad_request, bad_value, owned
-from ..images.service import image_pixels
-from ..limits import decode_slot
+from ..http import bad_request, owned
 from ..models import Image
 from ..regions.service import load_region_map, owned_segmentation
 from ..regions.validation import check_id_list_shape, check_region_ids
 from ..validation import check_fields, preview_size_field, read_json_object, type_name
+from ..work.resources import accepted
+from ..work.service import defer, should_defer
+from .service import preview_body
 from .validation import check_elements, check_elements_shape
 
 __all__ = ["bp"]
@@ -26,10 +25,6 @@ _FIELDS = ("elements", "segmentation_id", "zero_field_regions", "max_size")
 
 @bp.post("/images/<image_id>/field-preview")
 def post_field_preview(image_id):
-    from painter.fields.design import DesignError
-    from painter.imageio import encode_png
-    from painter.studio import field_preview
-
     image = owned(Image, image_id, "image")
     body = read_json_object()
     check_fields(body, _FIELDS)
@@ -42,22 +37,15 @@ def post_field_preview(image_id):
     zero = body.get("zero_field_regions", [])
     check_id_list_shape(zero, "zero_field_regions")
     max_size = preview_size_field(body)
-    region_map, labels, count = None, None, 1
+    labels, count = None, 1
     if seg_id is not None:
         seg = owned_segmentation(image, seg_id, field="segmentation_id")
         region_map = load_region_map(get_db(), seg)
         labels, count = region_map.labels, region_map.count
-    parsed = check_elements(elements, (image.height, image.width), labels)
-    zero = check_region_ids(zero, count, "zero_field_regions")
-    try:
-        with decode_slot():
-            preview, points = field_preview(image_pixels(image), max_size=max_size,
-                                            regions=region_map, elements=parsed,
-                                            zero_field_regions=zero)
-    except DesignError as exc:
-        field = exc.field or "elements"
-        raise bad_value(f"{field}: {exc}", field) from None
-    png = encode_png(preview, compress_level=1)
-    return jsonify({"preview_url": "data:image/png;base64," + base64.b64encode(png).decode(),
-                    "width": int(preview.shape[1]), "height": int(preview.shape[0]),
-                    "singularities": points})
+    check_elements(elements, (image.height, image.width), labels)      # 422 before any work
+    params = {"image_id": image.id, "elements": elements, "segmentation_id": seg_id,
+              "zero_field_regions": check_region_ids(zero, count, "zero_field_regions"),
+              "max_size": max_size}
+    if should_defer(image):                       # a large photo: a worker draws it
+        return accepted(defer(image.owner_id, "field_preview", params))
+    return jsonify(preview_body(params))

@@ -1,11 +1,14 @@
-"""The painting task: thin, the work is :func:`server.paintings.worker.run_job`."""
+"""The painting task: thin, its delivery is a token of the fair scheduler
+(:func:`server.scheduling.run_token`, which paints with
+:func:`server.paintings.worker.run_job`)."""
 
 from __future__ import annotations
 
 from celery import shared_task
 
+from ..scheduling import JOB, run_token
 from .exports import EXPORT_TASK, build_export
-from .worker import Outcome, run_job
+from .worker import Outcome
 
 __all__ = ["PAINT_TASK", "paint_task", "EXPORT_TASK", "export_task"]
 
@@ -18,8 +21,8 @@ def paint_task(self, job_id):
     """Paint one job."""
     from flask import current_app
 
-    outcome = run_job(job_id, hostname=self.request.hostname)
-    if outcome == Outcome.BUSY:
+    kind, item, outcome = run_token(JOB, job_id, hostname=self.request.hostname)
+    if (kind, item, outcome) == (JOB, job_id, Outcome.BUSY):
         # Delivered again while the row says running: a redelivery after the
         # worker died (or a duplicate).  Look again once a live attempt would
         # have beaten; the attempt counter caps how often a job is redone.

@@ -35,7 +35,6 @@ from ..images.service import image_pixels
 from ..models import Image, Job, utcnow
 from ..regions.service import stored_region_map
 from ..salience.worker import SALIENCE, paint_salience
-from ..scheduling import JOB, fair_choice
 from .painted import MAP_FIELDS, base_map
 from .results import encode_painting, store_results
 from .stored import LAYERED, stored_painting
@@ -53,7 +52,6 @@ class Outcome:
     STOPPED = "stopped"    # cancelled, or the claim was lost mid-way
     SKIPPED = "skipped"    # nothing to do (finished, cancelled or missing)
     BUSY = "busy"          # another live attempt holds it: try again later
-    RENDERED = "rendered"  # the token ran another owner's candidate render
 
 
 class _Stop(Exception):
@@ -286,11 +284,9 @@ def _store_result(job_id, claim, painting, outputs, timings):
     return True
 
 
-def run_job(job_id, *, hostname=None, fair=True):
-    """Run one delivery of a job to its end: the fairest queued work
-    (:func:`server.scheduling.fair_choice`), which is ``job_id`` unless another
-    owner's turn comes first (their painting, or their candidate render);
-    ``fair=False`` runs ``job_id`` itself (a render token chose it).
+def run_job(job_id, *, hostname=None):
+    """Run a job to its end (a message's delivery goes through
+    :func:`server.scheduling.run_token`, which picks the fairest queued work).
 
     Returns
     -------
@@ -301,18 +297,7 @@ def run_job(job_id, *, hostname=None, fair=True):
 
     from painter.errors import PainterError, PaintingCancelled
 
-    # The message is a token for the fairest queued work (server.scheduling).
-    for kind, item in fair_choice(JOB, job_id) if fair else [(JOB, job_id)]:
-        if kind != JOB:
-            from ..evolutions.render import claim_render, render_claimed
-
-            if claim_render(item):
-                render_claimed(item)
-                return Outcome.RENDERED
-            continue
-        claim, job = _claim(item, hostname)
-        if claim is not None or item == job_id:
-            break
+    claim, job = _claim(job_id, hostname)
     if claim is None:
         return job
     job_id = job.id

@@ -13,6 +13,7 @@ from ..schema import (
     ok,
     ref,
 )
+from ..work.openapi import deferred
 
 __all__ = ["schemas", "paths"]
 
@@ -137,6 +138,7 @@ def paths():
             "parameters": [image_id],
             "requestBody": {"required": True, "content": json_content(ref("SegmentationRequest"))},
             "responses": {**ok("The segmentation.", seg, 201, LOCATION),
+                          **deferred("segmentation (by method)"),
                           **errors(400, 404, 413, 415, 422)}}},
         base + "/{seg_id}": {
             "get": {"operationId": "getSegmentation", "tags": ["regions"],

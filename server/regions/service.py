@@ -111,3 +111,30 @@ def segment_image(image, method, granularity):
                            max_size=SEGMENT_MAX_SIZE)
     except RegionError as exc:
         raise region_error(exc, "method") from None
+
+
+def new_segmentation(image, region_map, *, method, granularity):
+    """A new segmentation row of ``image`` holding ``region_map`` (stored, committed)."""
+    from ..db import new_id
+
+    now = utcnow()
+    seg = Segmentation(id=new_id(), owner_id=image.owner_id, image_id=image.id,
+                       width=image.width, height=image.height, created_at=now,
+                       updated_at=now, method=method, granularity=granularity, regions=[])
+    seg.blob_id = None
+    return save(seg, region_map, method=method, granularity=granularity)
+
+
+def create_segmentation(params):
+    """The deferred work of ``POST .../segmentations`` by ``method`` (a worker runs it,
+    :mod:`server.work`): ``params`` ``{"image_id", "method", "granularity"}``; returns
+    ``{"image_id", "segmentation_id"}`` (the image gone: 404)."""
+    from ..models import Image
+
+    image = get_db().get(Image, params["image_id"])
+    if image is None:
+        raise not_found("image")
+    region_map = segment_image(image, params["method"], params["granularity"])
+    seg = new_segmentation(image, region_map, method=params["method"],
+                           granularity=params["granularity"])
+    return {"image_id": image.id, "segmentation_id": seg.id}

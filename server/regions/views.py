@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 from flask import Blueprint, current_app, jsonify, request, url_for
 
-from ..db import get_db, new_id, read_blob
+from ..db import get_db, read_blob
 from ..http import ApiError, bad_request, bad_value, blob_response, iso, owned
 from ..limits import decode_slot
-from ..models import Image, Job, Segmentation, utcnow
+from ..models import Image, Job
 from ..paintings.stored import LAYERED, stored_painting
 from ..quotas import check_storage_quota
 from ..storage import delete_segmentation
@@ -21,6 +21,8 @@ from ..validation import (
     read_json_object,
     type_name,
 )
+from ..work.resources import accepted
+from ..work.service import defer, should_defer
 from . import service
 from .service import load_region_map, owned_segmentation
 from .validation import (
@@ -75,13 +77,11 @@ def post_segmentation(image_id):
         method, granularity = "shapes", None
     else:
         method, granularity = request_["method"], request_["granularity"]
+        if should_defer(image):                    # a large photo: a worker segments it
+            return accepted(defer(image.owner_id, "segmentation", {
+                "image_id": image.id, "method": method, "granularity": granularity}))
         region_map = service.segment_image(image, method, granularity)
-    now = utcnow()
-    seg = Segmentation(id=new_id(), owner_id=image.owner_id, image_id=image.id,
-                       width=image.width, height=image.height, created_at=now,
-                       updated_at=now, method=method, granularity=granularity, regions=[])
-    seg.blob_id = None
-    service.save(seg, region_map, method=method, granularity=granularity)
+    seg = service.new_segmentation(image, region_map, method=method, granularity=granularity)
     response = jsonify(segmentation_resource(seg))
     response.status_code = 201
     response.headers["Location"] = url_for("api.regions.get_segmentation", image_id=image.id,

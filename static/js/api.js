@@ -4,6 +4,10 @@
  * Every error the server sends is JSON `{"error": {"code", "message", "field"?}}`; `request` (JSON answers) and
  * `requestBlob` / `fetchBlob` (binary answers: images) turn it (and network failures, and any non-JSON error a
  * proxy may give) into an `ApiError` whose `message` can be shown to a person as it is.
+ *
+ * Work on a large image (a segmentation, a field preview) may be deferred by the server to a worker: it answers
+ * 202 with a work resource (`work_url`), and `request` polls that until it holds the answer, so callers see the
+ * same result either way.
  */
 
 /** An API call that did not succeed. `status` is 0 when the server could not be reached. */
@@ -86,6 +90,50 @@ async function send(method, url, { json, form, signal, accept, cache } = {}) {
   }
 }
 
+/** Status of the ApiError of deferred work that failed, by its error code. */
+const WORK_ERROR_STATUS = { not_found: 404, busy: 503, unavailable: 503 };
+
+/** Whether a 202 body is deferred work (GET /api/v1/work/{id}), not an accepted job. */
+function isWork(data) {
+  return Boolean(data) && typeof data.work_url === 'string'
+    && ['queued', 'running', 'done', 'failed'].includes(data.status);
+}
+
+function pause(ms, signal) {
+  return new Promise((resolve, reject) => {
+    if (signal?.aborted) { reject(new DOMException('Aborted', 'AbortError')); return; }
+    const timer = setTimeout(resolve, ms);
+    signal?.addEventListener('abort', () => {
+      clearTimeout(timer);
+      reject(new DOMException('Aborted', 'AbortError'));
+    }, { once: true });
+  });
+}
+
+/**
+ * Poll deferred work until it is done (its result, as the request would have answered) or failed (its error,
+ * thrown). Polls every 250 ms at first, slowing to the server's Retry-After.
+ */
+async function awaitWork(work, response, signal) {
+  let delay = 250;
+  for (;;) {
+    if (work.status === 'done') return { body: work.result, response };
+    if (work.status === 'failed') {
+      const error = work.error || {};
+      throw new ApiError(WORK_ERROR_STATUS[error.code] ?? 422, error.code || 'failed',
+        error.message || 'The server could not do this.', error.field ?? null);
+    }
+    const retry = Number(response.headers.get('Retry-After')) * 1000 || 1000;
+    await pause(Math.min(delay, retry), signal);
+    delay *= 2;
+    response = await send('GET', work.work_url, { signal, accept: 'application/json', cache: 'no-store' });
+    const data = await readBody(response);
+    if (!response.ok) throw refusal(response, data);
+    if (!isWork(data)) throw new ApiError(response.status, 'bad_response', 'The server sent an unexpected answer.');
+    work = data;
+  }
+}
+
 /** A request whose answer is binary: its Blob, or the ApiError of a refusal. */
 async function binary(method, url, { json, signal } = {}) {
   const response = await send(method, url, { json, signal, cache: 'no-store' });
@@ -116,6 +164,7 @@ export function createApi(root) {
     if (data === undefined) {
       throw new ApiError(response.status, 'bad_response', 'The server sent an answer that is not JSON.');
     }
+    if (response.status === 202 && isWork(data)) return awaitWork(data, response, signal);
     return { body: data, response };
   }
 

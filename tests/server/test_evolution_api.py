@@ -383,41 +383,21 @@ def test_finish_is_once_and_ends_the_session(client, image_id):
 
 
 def test_render_task_is_idempotent(bare_app, bare_client, astronaut_png):
-    """A render message is a token (server.scheduling): its own candidate first, and a
-    duplicate delivery renders nothing twice but the next queued candidate."""
-    from sqlalchemy import update
-
-    from server.db import database
     from server.evolutions.render import render_candidate
-    from server.models import EvolutionCandidate
 
     image = upload_ok(bare_client, astronaut_png)["id"]
     evo = _create(bare_client, image, seed=9)
-    ids = [c["id"] for c in evo["candidates"]]
-
-    def rows():
-        with database(bare_app).session() as session:
-            return {i: session.get(EvolutionCandidate, i) for i in ids}
-
+    cid = evo["candidates"][0]["id"]
     with bare_app.app_context():
-        assert render_candidate(ids[3]) == "done"           # its own, not the oldest
-        assert [i for i, r in rows().items() if r.status == "done"] == [ids[3]]
-        blob = rows()[ids[3]].blob_id
-        assert render_candidate(ids[3]) == "done"           # a duplicate: the next one
-        done = rows()
-        assert done[ids[3]].blob_id == blob and done[ids[0]].status == "done"
-        assert render_candidate("0" * 32) == "done"         # any token: the next one
+        assert render_candidate(cid) == "done"
+        assert render_candidate(cid) == "skipped"
+        assert render_candidate("0" * 32) == "skipped"
         cache = bare_app.extensions["painterly.evolve_cache"]
+        assert render_candidate(evo["candidates"][1]["id"]) == "done"
         assert cache.hits >= 1          # the prepared segmentation is reused
-        assert rows()[ids[1]].status == "done"
-        with database(bare_app).session() as session:
-            session.execute(update(EvolutionCandidate).where(
-                EvolutionCandidate.id.in_(ids), EvolutionCandidate.status == "queued")
-                .values(status="failed"))
-            session.commit()
-        assert render_candidate(ids[3]) == "skipped"        # nothing left to render
     first = bare_client.get(evo["candidates"][0]["image_url"])
     assert first.status_code == 200
+    assert_json_error(bare_client.get(evo["candidates"][2]["image_url"]), 409, "not_ready")
     pixels = np.asarray(Image.open(io.BytesIO(first.data)))
     assert pixels.shape == (PREVIEW, PREVIEW, 3)
 

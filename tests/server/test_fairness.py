@@ -19,8 +19,13 @@ def _rows(app):
 
 
 def test_the_fair_order_takes_turns_between_owners(bare_app, astronaut_png):
-    from server.paintings.worker import Outcome, run_job
-    from server.scheduling import fair_order
+    from server.paintings.worker import Outcome
+    from server.scheduling import JOB, fair_order, run_token
+
+    def run_job(job_id):                        # one delivery of the job's message
+        kind, _, outcome = run_token(JOB, job_id)
+        assert kind == JOB
+        return outcome
 
     heavy, light = bare_app.test_client(), bare_app.test_client()
     heavy_image = upload_ok(heavy, astronaut_png)["id"]
@@ -84,9 +89,12 @@ def test_an_owners_evolution_renders_take_turns_with_other_owners_work(bare_app,
                                                                       astronaut_png):
     """Render messages are tokens of the same fair order as paintings: behind a heavy
     owner's queued renders, a light owner's painting and renders run next."""
-    from server.evolutions.render import render_candidate
-    from server.paintings.worker import Outcome, run_job
-    from server.scheduling import JOB, RENDER, fair_order
+    from server.paintings.worker import Outcome
+    from server.scheduling import JOB, RENDER, fair_order, run_token
+
+    def render_candidate(candidate_id):          # one delivery of the render's message
+        kind, _, outcome = run_token(RENDER, candidate_id)
+        return "painted" if kind == JOB and outcome == Outcome.DONE else outcome
 
     heavy, light = bare_app.test_client(), bare_app.test_client()
     heavy_evo = heavy.post("/api/v1/evolutions", json={
@@ -113,7 +121,7 @@ def test_an_owners_evolution_renders_take_turns_with_other_owners_work(bare_app,
         cands = _candidates(bare_app)
         assert cands[light_ids[0]].status == "done" and cands[heavy_ids[3]].status == "queued"
         # A painting message is a token for renders as well (its job ran already).
-        assert run_job(light_job) == Outcome.RENDERED
+        assert run_token(JOB, light_job)[:2] == (RENDER, heavy_ids[1])
         cands = _candidates(bare_app)
         assert [cands[i].status for i in heavy_ids[:4]] == ["done", "done", "done", "queued"]
 

@@ -3,8 +3,9 @@ published again by the watchdog once queued longer than ``JOB_REPUBLISH_AFTER``,
 every mode, once per period, and then run exactly once.
 
 "Redis restarted empty" is played by deleting the test's own queue key on the
-shared Redis (the service itself is not restarted: other tests use it); the
-embedded broker loses its queue files."""
+shared Redis (the service itself is not restarted: other tests use it), and for
+real by a private redis-server of one test on its own port, killed and started
+again empty; the embedded broker loses its queue files."""
 
 from __future__ import annotations
 
@@ -158,3 +159,77 @@ def test_lost_video_chunk_messages_are_published_again_once(make_app, tmp_path):
         attempts = [session.get(VideoChunk, (job["id"], n)).attempts for n in (0, 1)]
     assert attempts == [2, 1]
     assert client.get(f"/api/v1/video-paintings/{job['id']}/video.mp4").status_code == 200
+
+
+@pytest.fixture
+def private_redis(tmp_path):
+    """A redis-server of this test on a free port (no persistence): ``restart()`` stops it
+    and starts it again on the same port, empty, as a crashed broker comes back."""
+    import shutil
+    import socket
+    import subprocess
+
+    binary = shutil.which("redis-server")
+    if binary is None:
+        pytest.skip("no redis-server binary")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    args = [binary, "--port", str(port), "--bind", "127.0.0.1", "--save", "",
+            "--appendonly", "no", "--dir", str(tmp_path)]
+    state = {}
+
+    def start():
+        import redis
+
+        state["process"] = subprocess.Popen(args, stdout=subprocess.DEVNULL,
+                                            stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + 20
+        while True:
+            try:
+                redis.Redis(host="127.0.0.1", port=port, socket_timeout=1).ping()
+                return
+            except redis.ConnectionError:
+                assert time.monotonic() < deadline, "redis-server did not start"
+                time.sleep(0.05)
+
+    def stop():
+        process = state.pop("process", None)
+        if process is not None:
+            process.kill()
+            process.wait(10)
+
+    def restart():
+        stop()
+        start()
+
+    start()
+    yield type("PrivateRedis", (), {"url": f"redis://127.0.0.1:{port}/0", "port": port,
+                                    "restart": staticmethod(restart)})
+    stop()
+
+
+def test_a_real_redis_restart_strands_no_job(make_app, astronaut_png, private_redis):
+    """A private redis-server really restarted (killed, started again empty) loses the
+    queued messages; the database is the truth: the watchdog publishes them again and
+    every job runs once."""
+    import redis
+
+    from server.models import Job, utcnow
+    from server.watchdog import Watchdog
+
+    app = make_app(BROKER_URL=private_redis.url, QUEUE_NAME="painterly-private",
+                   JOB_REPUBLISH_AFTER=30)
+    client = app.test_client()
+    image = upload_ok(client, astronaut_png)
+    ids = [start_painting(client, image["id"], max_size=32, seed=i)["id"] for i in range(2)]
+    broker = redis.Redis(host="127.0.0.1", port=private_redis.port)
+    assert broker.llen("painterly-private") == 2
+    private_redis.restart()
+    assert broker.llen("painterly-private") == 0            # the messages are gone
+    later = utcnow() + dt.timedelta(seconds=31)
+    assert Watchdog(app).check_once(now=later)["republished"] == ids
+    assert broker.llen("painterly-private") == 2
+    with worker_for(app):
+        jobs = _wait(app, Job, ids)
+    assert [(j.status, j.attempts) for j in jobs] == [("done", 1)] * 2
