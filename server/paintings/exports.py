@@ -12,8 +12,9 @@ would build it again.  So its download answers 202 ``{"status": "building",
 The builder writes the engine's pieces (:func:`painter.render.svg.iter_svg`,
 :meth:`StrokeSet.iter_json`, ``EXPORT_CHUNK`` strokes each) to a file of the
 blob folder as they come, hashing as it goes, so its memory is the stroke
-set's arrays plus one piece, whatever the size of the text (a 1M-stroke SVG
-of 300 MB is built in about 100 MB more than the stroke set).  After each
+set's arrays plus one piece, whatever the size of the text (measured by
+``bench/bench_exports.py``: the 432 MB SVG of 1M strokes peaks 130 MiB above
+the process's footprint, against 3.9 GiB when built whole).  After each
 piece the marker row's ``size`` counts the strokes written: the 202 body's
 ``progress`` (0..1) is that over the painting's stroke count.  The file is
 then a file-backed blob (or, when no larger than ``BLOB_INLINE_MAX``, read

@@ -49,5 +49,6 @@ PAINTER = PainterSpec(
                 "relaxation, never across an edge, each the mean colour under it, with "
                 "grout between them.",
     source="Hausner 2001, in Hertzmann's survey (seed 001)",
-    params=MosaicParams, run=_run, estimate_strokes=_estimate, presets=PRESETS, default_preset="opus-vermiculatum",
+    params=MosaicParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
+    default_preset="opus-vermiculatum",
     rank=40)

@@ -58,5 +58,6 @@ PAINTER = PainterSpec(
                 "shading and at most four colours mixed per pixel; k sets the "
                 "abstraction.",
     source="Synthesis of Oil-Style Paintings, seed 004",
-    params=OilParams, run=_run, estimate_strokes=_estimate, presets=PRESETS, default_preset="oil", rank=20,
+    params=OilParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
+    default_preset="oil", rank=20,
     fits=_fits)
