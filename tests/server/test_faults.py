@@ -216,7 +216,8 @@ def test_watchdog_requeues_a_stale_job_and_it_is_redone(make_app, astronaut_png)
              started_at=_ago(stale), heartbeat_at=_ago(stale))
     report = Watchdog(app).check_once()
     assert report == {"failed": [], "requeued": [painting["id"]], "republished": [],
-                      "renders": []}
+                      "renders": [], "video_chunks": {"republished": [], "failed": []},
+                      "work": []}
     with worker_for(app, concurrency=1):
         body = wait_for(client, painting["id"])
     assert body["status"] == "done" and body["attempts"] == 2
