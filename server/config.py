@@ -45,6 +45,9 @@ DEFAULTS = {
     # Work on request threads (server.limits): concurrent decodes per process and
     # how long a request waits for one (then 503), drawn shapes per request.
     "DECODE_CONCURRENCY": 2,
+    # Segmentations and field previews of larger images are deferred to a worker
+    # (202 + GET /api/v1/work/{id}); smaller ones are answered in the request.
+    "SYNC_MAX_PIXELS": 1_000_000,
     "DECODE_WAIT": 3.0,
     "MAX_SHAPES": 1000,
     "MAX_SHAPE_POINTS": 100_000,
@@ -59,6 +62,8 @@ DEFAULTS = {
     # files in BLOB_DIR (default <instance>/blobs; shared storage when scaled out).
     "EXPORT_INLINE_STROKES": 100_000,
     "EXPORT_RETRY_AFTER": 2,
+    # Strokes an export writes per piece (its memory beyond the stroke set).
+    "EXPORT_CHUNK": 20_000,
     "BLOB_INLINE_MAX": 16 * MiB,
     "BLOB_DIR": None,
     "JOB_SOFT_TIME_LIMIT": 600,

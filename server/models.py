@@ -211,6 +211,31 @@ class Result(Base):
                                          nullable=False)
 
 
+class Work(Base):
+    """A request's expensive part run by a worker (:mod:`server.work`): a segmentation
+    or a field preview of a large image.  ``params`` are what the request asked
+    (checked), ``result`` what the endpoint answers once done (or the id it made).
+    """
+
+    __tablename__ = "work"
+    __table_args__ = (Index("ix_work_status", "status", "queued_at"),)
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    kind: Mapped[str] = mapped_column(String(32), nullable=False)
+    params: Mapped[dict] = mapped_column(JSON, nullable=False)
+    status: Mapped[str] = mapped_column(String(16), nullable=False, default="queued")
+    result: Mapped[dict | None] = mapped_column(JSON)
+    error_code: Mapped[str | None] = mapped_column(String(64))
+    error_message: Mapped[str | None] = mapped_column(Text)
+    error_field: Mapped[str | None] = mapped_column(String(200))
+    attempts: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime, default=utcnow)
+    started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    finished_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+
+
 class Segmentation(Base):
     """A region map of an image: the label PNG (16-bit, value = region id) in a blob
     and the regions' metadata (id, name, colour, area) as JSON."""
@@ -303,6 +328,9 @@ class EvolutionCandidate(Base):
     # When its render was last published (the watchdog publishes it again after
     # JOB_REPUBLISH_AFTER seconds still queued); null in older rows: created_at.
     queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
+    # When its render was claimed (fair scheduling: an owner's last start; a render
+    # "running" longer than JOB_STALE_AFTER lost its worker and may be claimed again).
+    started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime)
 
 
 class Video(Base):
@@ -403,6 +431,10 @@ class VideoChunk(Base):
     worker: Mapped[str | None] = mapped_column(String(255))
     frames_done: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
     state_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    # When its message was last published (server.videos.recovery republishes a chunk
+    # queued, or running without a heartbeat, for longer than JOB_REPUBLISH_AFTER);
+    # NULL in rows of databases older than the column, which count as stranded.
+    queued_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime, default=utcnow)
 
 
 class VideoFrame(Base):

@@ -35,7 +35,6 @@ from ..models import Image, Job, utcnow
 from ..salience.worker import SALIENCE, paint_salience
 from .painting import PaintingInputs, paint_inputs
 from .results import encode_painting, store_results
-from .scheduling import fair_choice
 from .stored import stored_painting
 
 __all__ = ["run_job", "Outcome", "ProgressReporter", "Heartbeat"]
@@ -232,9 +231,8 @@ def _store_result(job_id, claim, painting, outputs, timings):
 
 
 def run_job(job_id, *, hostname=None):
-    """Run one delivery of a job to its end: the fairest queued job
-    (:func:`.scheduling.fair_choice`), which is ``job_id`` unless another owner's
-    turn comes first.
+    """Run a job to its end (a message's delivery goes through
+    :func:`server.scheduling.run_token`, which picks the fairest queued work).
 
     Returns
     -------
@@ -245,11 +243,7 @@ def run_job(job_id, *, hostname=None):
 
     from painter.errors import PainterError, PaintingCancelled
 
-    # The message is a token for the fairest queued job (.scheduling).
-    for candidate in fair_choice(job_id):
-        claim, job = _claim(candidate, hostname)
-        if claim is not None or candidate == job_id:
-            break
+    claim, job = _claim(job_id, hostname)
     if claim is None:
         return job
     job_id = job.id
