@@ -159,7 +159,7 @@ def resample_design(source_shape, shape, *, regions=None, region_styles=None, el
         tuple(int(new_id[rid]) for rid in zero if new_id[rid] >= 0))
 
 
-def painting_style(design, style):
+def painting_style(design, style, *, feather=0):
     """What to paint ``design`` with: ``style``, or the region styles propagated.
 
     Parameters
@@ -168,6 +168,9 @@ def painting_style(design, style):
     style : Style
         The painting's own style, used everywhere when no region with a
         style survived the resize (or none was given).
+    feather : int, optional
+        Blend width in pixels across region borders (see
+        :func:`painter.style.propagation.propagate_styles`).
 
     Returns
     -------
@@ -177,10 +180,10 @@ def painting_style(design, style):
         raise ValueError(f"style must be a painter.Style, got {type(style).__name__}")
     if design.labels is None or not design.region_styles:
         return style
-    return propagate_styles(design.labels, design.region_styles)
+    return propagate_styles(design.labels, design.region_styles, feather=feather)
 
 
-def style_map_preview(style, param, shape, *, regions=None, region_styles=None):
+def style_map_preview(style, param, shape, *, regions=None, region_styles=None, feather=0):
     """One parameter of the style a painting of ``shape`` would be painted with.
 
     Parameters
@@ -194,6 +197,8 @@ def style_map_preview(style, param, shape, *, regions=None, region_styles=None):
     regions : RegionMap, optional
         At the source image's size.
     region_styles : mapping of int to Style, optional
+    feather : int, optional
+        Blend width in pixels (at ``shape``) across region borders.
 
     Returns
     -------
@@ -205,7 +210,7 @@ def style_map_preview(style, param, shape, *, regions=None, region_styles=None):
     shape = check_shape(shape, "shape")
     source = shape if regions is None else tuple(regions.shape)
     design = resample_design(source, shape, regions=regions, region_styles=region_styles)
-    chosen = painting_style(design, style)
+    chosen = painting_style(design, style, feather=feather)
     if isinstance(chosen, Style):
         chosen = StyleMap.uniform(chosen, shape)
     return chosen.preview(param)
@@ -283,7 +288,7 @@ def designed_field(pixels, source_shape, *, elements=(), zero_field_regions=()):
 
 def paint_designed(image, style, *, seed, max_size=None, regions=None, region_styles=None,
                    elements=(), zero_field_regions=(), ordering="random", lighting=True,
-                   progress=None):
+                   progress=None, feather=0):
     """Paint with region styles and a designed field, both given at the photo's size.
 
     The image is reduced to ``max_size`` and the design taken there by
@@ -306,6 +311,10 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
         As for :func:`resample_design`.
     ordering, lighting, progress
         As for :func:`painter.painters.layered.painter.paint`.
+    feather : int, optional
+        Width in pixels of the painting (at ``max_size``) over which region
+        styles blend across borders and strokes of both sides may paint
+        (:mod:`painter.regions.feather`); 0 keeps hard borders.
 
     Returns
     -------
@@ -323,8 +332,9 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
         if progress is not None:
             progress(0.02, "field design")
         field = _field(pixels, design)
-    return paint(pixels, painting_style(design, style), seed=seed, ordering=ordering,
-                 lighting=lighting, progress=progress, regions=design.labels, field=field)
+    return paint(pixels, painting_style(design, style, feather=feather), seed=seed,
+                 ordering=ordering, lighting=lighting, progress=progress,
+                 regions=design.labels, field=field, feather=feather)
 
 
 # -- helpers --------------------------------------------------------------------

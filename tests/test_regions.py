@@ -395,3 +395,33 @@ def test_resize_labels_keeps_ids_and_maps_pixel_centres():
             resize_labels(bad, (2, 2))
     with pytest.raises(RegionError, match="shape"):
         resize_labels(labels, (0, 2))
+
+
+def test_shapes_drawn_over_a_base_map_cut_new_regions_out_of_it():
+    labels = np.zeros((61, 83), np.int32)
+    labels[:, 30:] = 1
+    labels[40:, :] = 2
+    base = RegionMap.from_labels(labels, names=["sky", "sea", "sand"])
+    kept = base.labels.copy()
+    square = [[10, 10], [40, 10], [40, 30], [10, 30]]
+    edited = RegionMap.from_shapes([{"type": "polygon", "points": square, "name": "boat"}],
+                                   shape=(61, 83), base=base)
+    assert [r.name for r in edited.regions] == ["sky", "sea", "sand", "boat"]
+    assert [r.color for r in edited.regions[:3]] == [r.color for r in base.regions]
+    assert edited.labels[20, 20] == 3 and edited.labels[5, 5] == 0
+    assert edited.labels[5, 60] == 1 and edited.labels[50, 50] == 2
+    assert np.array_equal(base.labels, kept)
+    # Brushing into a base region grows it; erasing gives pixels back to the base.
+    grown = RegionMap.from_shapes([{"type": "polygon", "points": square},
+                                   {"type": "brush", "points": [[70, 50]], "radius": 3,
+                                    "region": 0},
+                                   {"type": "eraser", "points": [[20, 20]], "radius": 3}],
+                                  shape=(61, 83), base=base)
+    assert grown.labels[50, 70] == 0 and grown.labels[20, 20] == 0 and grown.labels[12, 38] == 3
+    # A region the shapes cover entirely is dropped, and the ids renumbered.
+    whole = [[-0.5, 39.5], [82.5, 39.5], [82.5, 60.5], [-0.5, 60.5]]
+    covered = RegionMap.from_shapes([{"type": "polygon", "points": whole, "name": "beach"}],
+                                    shape=(61, 83), base=base)
+    assert [r.name for r in covered.regions] == ["sky", "sea", "beach"]
+    with pytest.raises(RegionError, match="base has shape"):
+        RegionMap.from_shapes([], shape=(60, 83), base=base)

@@ -29,7 +29,9 @@ Shape JSON (a list, replayed in order, later shapes on top)::
 Every shape may give ``"region"``: ``"new"`` (the default) creates a region,
 an int adds the shape's pixels to a region created earlier in the replay
 (``0`` is the background, then ``1, 2, ...`` in order of creation).  Eraser
-strokes return pixels to the background.  Regions left without pixels are
+strokes return pixels to the background.  Shapes may also be drawn over an
+existing map (``base=``, an automatic segmentation): its regions come first
+in the replay, and an eraser gives pixels back to them.  Regions left without pixels are
 dropped and the remaining ids renumbered in order.
 """
 
@@ -444,8 +446,8 @@ class RegionMap:
         return cls(inverse.reshape(arr.shape).astype(np.int32), regions)
 
     @classmethod
-    def from_shapes(cls, shapes, *, shape):
-        """Rasterise drawn shapes into a region map.
+    def from_shapes(cls, shapes, *, shape, base=None):
+        """Rasterise drawn shapes into a region map, or over one.
 
         Parameters
         ----------
@@ -467,12 +469,19 @@ class RegionMap:
             (``"new"`` or the id of a region created earlier in the replay).
         shape : (int, int)
             ``(H, W)`` of the image.
+        base : RegionMap, optional
+            A map to draw over (an automatic segmentation, say), of ``shape``:
+            its regions are ids ``0 .. K-1`` of the replay, with their names
+            and colours, new shapes are cut out of them as new regions (or
+            added to one of them with ``"region"``), and an eraser gives its
+            pixels back to the regions of ``base``.  Not modified.
 
         Returns
         -------
         region_map : RegionMap
-            Pixels no shape covers form region 0, ``"background"``; the other
-            regions follow in order of creation, default names
+            Pixels no shape covers form region 0, ``"background"`` (with a
+            ``base``: keep their region of ``base``); the other regions
+            follow in order of creation, default names
             ``"region 1"``, ``"region 2"``, ...  Regions left without pixels
             (covered or erased) are dropped and the ids renumbered in order.
 
@@ -486,14 +495,31 @@ class RegionMap:
         height, width = _check_shape(shape)
         if isinstance(shapes, (str, bytes, Mapping)) or not hasattr(shapes, "__iter__"):
             raise RegionError(f"shapes must be a list of shape objects, got {type(shapes).__name__}")
-        canvas = np.zeros((height, width), dtype=np.int32)
-        names = ["background"]
+        if base is None:
+            canvas = np.zeros((height, width), dtype=np.int32)
+            names = ["background"]
+            colors = [None]
+        else:
+            if not isinstance(base, RegionMap):
+                raise RegionError(f"base must be a RegionMap, got {type(base).__name__}")
+            if base.shape != (height, width):
+                raise RegionError(f"base has shape {base.shape}, the image {(height, width)}")
+            canvas = np.array(base.labels, dtype=np.int32, copy=True)
+            names = [r.name for r in base.regions]
+            colors = [r.color for r in base.regions]
         for index, item in enumerate(shapes):
             kind, points, radius, target, name = _parse_shape(index, item, width, height,
                                                               len(names))
+            if kind == "eraser" and base is not None:
+                erased = np.zeros((height, width), dtype=np.int32)
+                _paint_capsules(erased, points, float(radius), np.int32(1))
+                hit = erased.astype(bool)
+                canvas[hit] = base.labels[hit]
+                continue
             if target is None:
                 target = len(names)
                 names.append(name if name is not None else _default_name(target - 1))
+                colors.append(None)
                 if len(names) > MAX_REGIONS:
                     raise RegionError(f"shape {index}: more than {MAX_REGIONS} regions")
             if kind in ("polygon", "lasso"):
@@ -505,7 +531,13 @@ class RegionMap:
         present = areas > 0
         new_ids = (np.cumsum(present) - 1).astype(np.int32)
         kept = [n for n, keep in zip(names, present.tolist()) if keep]
-        return cls(new_ids[canvas], _default_regions(len(kept), kept))
+        regions = _default_regions(len(kept), kept)
+        if base is not None:
+            # Regions of the base keep their colours; new ones take the palette's.
+            kept_colors = [c for c, keep in zip(colors, present.tolist()) if keep]
+            regions = tuple(Region(r.id, r.name, c if c is not None else r.color)
+                            for r, c in zip(regions, kept_colors))
+        return cls(new_ids[canvas], regions)
 
     # -- editing ----------------------------------------------------------
 

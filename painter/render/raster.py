@@ -479,8 +479,8 @@ def _shade(nt, t_pix, t_d, t_s, t_u, par, nqf, nw, tab, tabj, acc, acc_h, trans,
         if a <= zero:
             continue
         p = t_pix[k]
-        if region >= 0 and clip[p] != region:
-            continue            # clipped at the boundary of the stroke's region
+        if region >= 0 and clip[p] != region and clip[p] >= 0:
+            continue            # clipped at the boundary of the stroke's region (-1: open)
         t0 = trans[p]
         wgt = t0 * a
         shown[stroke] += wgt
@@ -682,7 +682,8 @@ def _as_input(arr):
 
 
 def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
-                   brush_height=0.5, stroke_height=0.5, clip=None, return_alpha=False,
+                   brush_height=0.5, stroke_height=0.5, clip=None, clip_open=None,
+                   return_alpha=False,
                    return_shown=False):
     """Draw strokes over a canvas and its height field.
 
@@ -709,6 +710,9 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
         Region labels: each stroke paints only pixels of the region that
         holds its first control point (its seed), so it is clipped at the
         region's boundary (Kagaya §5.4.1).
+    clip_open : (H, W) bool ndarray, optional
+        With ``clip``: pixels every stroke may paint whatever its region, the
+        blend band of feathered borders (:func:`painter.regions.feather.feather_band`).
     return_alpha : bool, optional
         Also return the strokes' combined opacity.
     return_shown : bool, optional
@@ -791,6 +795,12 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
         regions = np.ascontiguousarray(clip_flat[rows * w + cols], np.int32)
         if regions.min(initial=0) < 0:
             raise ValueError("clip labels must be non-negative")
+        if clip_open is not None:
+            clip_open = np.asarray(clip_open, bool)
+            if clip_open.shape != (h, w):
+                raise ValueError(f"clip_open must have shape {(h, w)}, got {clip_open.shape}")
+            if clip_open.any():
+                clip_flat = np.where(clip_open.reshape(-1), np.int32(-1), clip_flat)
     n_items = max(1, min(numba.get_num_threads(), (h + _BAND_ROWS - 1) // _BAND_ROWS))
     out = np.zeros((h, w, 3), np.float32)
     out_h = np.zeros((h, w), np.float32)

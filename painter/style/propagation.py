@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import StyleError
 from ..fields.diffusion import diffuse
+from ..regions.feather import check_feather, feather_planes
 from .parameters import Style
 
 __all__ = ["StyleMap", "propagate_styles", "NUMERIC_FIELDS", "CHOICE_FIELDS"]
@@ -138,7 +139,7 @@ class StyleMap:
         return (bgr[..., ::-1].astype(np.float32) / 255.0), lo, hi
 
 
-def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
+def propagate_styles(labels, styles, *, iterations=30, smooth_size=256, feather=0):
     """Fill a per-pixel style map from the styles of some regions.
 
     Parameters
@@ -154,6 +155,11 @@ def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
         Finer pyramid levels than this are interpolated, not iterated: the
         filled values are smooth between sources, so this costs little
         accuracy and makes large canvases fast.  ``None`` iterates every level.
+    feather : int, optional
+        Width in pixels of the blend band across region borders
+        (:func:`painter.regions.feather.feather_planes`): the numeric fields
+        change over about ``feather`` pixels instead of at the border; choice
+        fields stay whole per region.  0 (the default) keeps the hard borders.
 
     Returns
     -------
@@ -163,7 +169,8 @@ def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
         (:data:`CHOICE_FIELDS`, e.g. the renderer) is not blended: a region
         without a style takes the choice that most of its pixels would round
         to after diffusion (the nearest sources, by heat), the same on all of
-        its pixels.
+        its pixels.  With a ``feather``, pixels within the band take the
+        mean of their window instead (still within the sources' range).
 
     Raises
     ------
@@ -183,6 +190,7 @@ def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
         if not isinstance(style, Style):
             raise StyleError(f"region {rid!r}: expected a Style, got {type(style).__name__}",
                              field="regions")
+    feather = check_feather(feather)
     shape = labels.shape
     dicts = {rid: s.to_dict() for rid, s in styles.items()}
     distinct = {tuple(d.values()) for d in dicts.values()}
@@ -211,6 +219,10 @@ def propagate_styles(labels, styles, *, iterations=30, smooth_size=256):
                 region_index = region_index.reshape(shape)
             planes[i] = _majority_per_region(planes[i], region_index)
         values[name] = planes[i]
+    if feather:
+        blended = feather_planes({n: values[n] for n in varying if n not in CHOICE_FIELDS},
+                                 labels, feather)
+        values.update(blended)
     return StyleMap(shape, values)
 
 

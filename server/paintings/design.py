@@ -17,6 +17,7 @@ from ..regions.validation import (
     check_id_list_shape,
     check_region_ids,
     check_region_styles_shape,
+    feather_field,
     region_styles,
 )
 from ..validation import check_fields, type_name
@@ -24,7 +25,7 @@ from .painted import MAP_FIELDS, painted_maps
 
 __all__ = ["check_design_shape", "design_parameters", "painting_design", "public_design"]
 
-REGIONS_FIELDS = ("segmentation_id", "styles")
+REGIONS_FIELDS = ("segmentation_id", "styles", "feather")
 
 
 def check_design_shape(body):
@@ -52,6 +53,7 @@ def check_design_shape(body):
                               f"{type_name(regions['segmentation_id'])}.",
                               "regions.segmentation_id")
         check_region_styles_shape(regions["styles"], "regions.styles")
+        feather_field(regions, "regions.feather")
     elements = body.get("elements", [])
     check_elements_shape(elements)
     zero = body.get("zero_field_regions", [])
@@ -91,6 +93,9 @@ def design_parameters(design, *, shape, region_map, preset, base_style):
         regions = {"segmentation_id": design["regions"]["segmentation_id"],
                    "styles": {str(rid): {"preset": name, "style": style.to_dict()}
                               for rid, (name, style) in sorted(styles.items())}}
+        feather = feather_field(design["regions"], "regions.feather")
+        if feather:
+            regions["feather"] = feather
     elements = check_elements(design["elements"], shape, labels)
     zero = check_region_ids(design["zero_field_regions"], count, "zero_field_regions")
     return {"regions": regions, "elements": elements, "zero_field_regions": zero}

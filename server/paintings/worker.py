@@ -254,6 +254,7 @@ def _design_inputs(db, design, image):
             region_styles = {int(k): Style.from_dict(v["style"])
                              for k, v in design["regions"]["styles"].items()}
     return {"regions": regions, "region_styles": region_styles,
+            "feather": (design.get("regions") or {}).get("feather", 0),
             "elements": design.get("elements") or [],
             "zero_field_regions": design.get("zero_field_regions") or []}
 

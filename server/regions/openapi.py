@@ -30,9 +30,15 @@ def _region_styles_schema():
 
 def schemas():
     from painter.regions import METHODS, SHAPE_TYPES
+    from painter.regions.feather import MAX_FEATHER
     from painter.style import NUMERIC_FIELDS, PRESETS
 
     number = {"type": "number"}
+    feather = {"type": "integer", "minimum": 0, "maximum": MAX_FEATHER, "default": 0,
+               "description": "Feathered region borders: the width in pixels of the "
+                              "painting of the band across each border over which the "
+                              "regions' styles blend and both sides' strokes may paint "
+                              "(painter.regions.feather). 0: hard borders."}
     point = {"type": "array", "items": number, "minItems": 2, "maxItems": 2,
              "description": "[x, y] in image pixels (pixel centres at integers)."}
     return {
@@ -78,17 +84,23 @@ def schemas():
                                                 {"type": "integer", "minimum": 0}]}}},
         "SegmentationRequest": {
             "type": "object", "additionalProperties": False,
-            "description": "Either method (+ granularity) or shapes.",
+            "description": "Either method (+ granularity) or shapes (+ base).",
             "properties": {"method": {"type": "string", "enum": list(METHODS),
                                       "default": "mean_shift"},
                            "granularity": {"type": "number", "minimum": 0, "maximum": 1,
                                            "default": 0.5,
                                            "description": "0 = few regions, 1 = many."},
-                           "shapes": {"type": "array", "items": ref("Shape")}}},
+                           "shapes": {"type": "array", "items": ref("Shape")},
+                           "base": {**ID, "description": "A segmentation of the same image to draw "
+                                   "over: its regions come first in the replay, new shapes are "
+                                   "cut out of them, an eraser gives pixels back to them."}}},
         "ShapesRequest": {"type": "object", "required": ["shapes"],
                           "additionalProperties": False,
                           "properties": {"shapes": {"type": "array",
-                                                    "items": ref("Shape")}}},
+                                                    "items": ref("Shape")},
+                                         "base": {**ID, "description": "A segmentation of the same image to draw "
+                                   "over: its regions come first in the replay, new shapes are "
+                                   "cut out of them, an eraser gives pixels back to them."}}},
         "MergeRequest": {"type": "object", "required": ["regions"],
                          "additionalProperties": False,
                          "properties": {"regions": {"type": "array", "minItems": 1,
@@ -100,7 +112,8 @@ def schemas():
         "RegionsSpec": {"type": "object", "required": ["segmentation_id", "styles"],
                         "additionalProperties": False,
                         "properties": {"segmentation_id": ID,
-                                       "styles": _region_styles_schema()}},
+                                       "styles": _region_styles_schema(),
+                                       "feather": feather}},
         "StyleMapRequest": {
             "type": "object", "required": ["segmentation_id", "styles", "param"],
             "additionalProperties": False,
@@ -110,7 +123,8 @@ def schemas():
                                       "default": "impressionist"},
                            "style": ref("StyleOverrides"),
                            "max_size": {"type": "integer", "minimum": 16, "maximum": 2048,
-                                        "default": 512}}},
+                                        "default": 512},
+                           "feather": feather}},
     }
 
 

@@ -88,13 +88,18 @@ def save(seg, region_map, *, method, granularity):
     return seg
 
 
-def from_shapes(shapes, image):
-    """The region map drawn by ``shapes`` on ``image`` (422 naming the bad shape)."""
+def from_shapes(shapes, image, base=None):
+    """The region map drawn by ``shapes`` on ``image`` (422 naming the bad shape),
+    over the segmentation ``base`` of the image when given (its id; 404 / 422
+    naming ``base`` when it is not the owner's or another image's)."""
     from painter.regions import RegionError, RegionMap
 
     check_shape_work(shapes, (image.height, image.width))
+    base_map = None
+    if base is not None:
+        base_map = load_region_map(get_db(), owned_segmentation(image, base, field="base"))
     try:
-        return RegionMap.from_shapes(shapes, shape=(image.height, image.width))
+        return RegionMap.from_shapes(shapes, shape=(image.height, image.width), base=base_map)
     except RegionError as exc:
         raise region_error(exc, "shapes") from None
 

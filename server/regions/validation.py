@@ -8,11 +8,11 @@ import re
 from ..http import ApiError, bad_request, bad_value
 from ..validation import as_int, check_fields, check_style_shape, is_number, type_name
 
-__all__ = ["segmentation_request", "check_shapes", "region_error", "check_region_styles_shape",
+__all__ = ["segmentation_request", "check_shapes", "check_base", "feather_field", "region_error", "check_region_styles_shape",
            "region_styles", "check_id_list_shape", "check_region_ids", "style_param",
            "REGION_STYLE_FIELDS"]
 
-SEGMENT_FIELDS = ("method", "granularity", "shapes")
+SEGMENT_FIELDS = ("method", "granularity", "shapes", "base")
 REGION_STYLE_FIELDS = ("preset", "style")
 
 
@@ -22,7 +22,7 @@ def segmentation_request(body):
     Returns
     -------
     dict
-        ``{"shapes": [...]}`` or ``{"method": str, "granularity": float}``.
+        ``{"shapes": [...], "base"?: str}`` or ``{"method": str, "granularity": float}``.
     """
     from painter.regions import METHODS
 
@@ -32,7 +32,13 @@ def segmentation_request(body):
             if key in body:
                 raise bad_request(f"Give either 'shapes' or 'method' and 'granularity', "
                                   f"not both (field {key}).", key)
-        return {"shapes": check_shapes(body["shapes"])}
+        out = {"shapes": check_shapes(body["shapes"])}
+        if "base" in body:
+            out["base"] = check_base(body["base"])
+        return out
+    if "base" in body:
+        raise bad_request("'base' needs 'shapes': the shapes drawn over that segmentation.",
+                          "base")
     method = body.get("method", "mean_shift")
     if not isinstance(method, str):
         raise bad_request(f"'method' must be a string, not {type_name(method)}.", "method")
@@ -48,6 +54,31 @@ def segmentation_request(body):
         raise bad_value(f"'granularity' must lie in [0, 1], got {granularity!r}.",
                         "granularity")
     return {"method": method, "granularity": granularity}
+
+
+def check_base(base):
+    """400 unless ``base`` (the segmentation shapes are drawn over) is an id string."""
+    if not isinstance(base, str):
+        raise bad_request(f"'base' must be a segmentation id string, not {type_name(base)}.",
+                          "base")
+    return base
+
+
+def feather_field(body, field="feather"):
+    """The optional feather width of ``body`` in pixels (0 when absent): 400 unless an
+    integer, 422 outside ``[0, MAX_FEATHER]``."""
+    from painter.regions.feather import MAX_FEATHER
+
+    if field.rsplit(".", 1)[-1] not in body:
+        return 0
+    value = body[field.rsplit(".", 1)[-1]]
+    width = as_int(value)
+    if width is None:
+        raise bad_request(f"'{field}' must be an integer number of pixels, not "
+                          f"{type_name(value)}.", field)
+    if not 0 <= width <= MAX_FEATHER:
+        raise bad_value(f"'{field}' must lie in [0, {MAX_FEATHER}] pixels, got {width}.", field)
+    return width
 
 
 def check_shapes(shapes):

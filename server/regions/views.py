@@ -24,10 +24,12 @@ from ..validation import (
 from . import service
 from .service import load_region_map, owned_segmentation
 from .validation import (
+    check_base,
     check_id_list_shape,
     check_region_ids,
     check_region_styles_shape,
     check_shapes,
+    feather_field,
     region_error,
     region_styles,
     segmentation_request,
@@ -39,7 +41,8 @@ __all__ = ["bp", "segmentation_resource"]
 bp = Blueprint("regions", __name__)
 
 _OVERLAY_ALPHA = 115          # ~0.45 of 255
-_STYLE_MAP_FIELDS = ("segmentation_id", "styles", "param", "max_size", "preset", "style")
+_STYLE_MAP_FIELDS = ("segmentation_id", "styles", "param", "max_size", "preset", "style",
+                     "feather")
 
 
 def segmentation_resource(seg):
@@ -71,7 +74,7 @@ def post_segmentation(image_id):
     check_storage_quota(image.owner_id)
     request_ = segmentation_request(read_json_object())
     if "shapes" in request_:
-        region_map = service.from_shapes(request_["shapes"], image)
+        region_map = service.from_shapes(request_["shapes"], image, request_.get("base"))
         method, granularity = "shapes", None
     else:
         method, granularity = request_["method"], request_["granularity"]
@@ -119,13 +122,18 @@ def put_segmentation(image_id, seg_id):
     else:
         body = read_json_object()
         for key in body:
-            if key != "shapes":
+            if key not in ("shapes", "base"):
                 raise bad_request(f"Unknown field {key!r}; a JSON replacement takes only "
-                                  "'shapes' (or send a label PNG as image/png).", key)
+                                  "'shapes' and 'base' (or send a label PNG as image/png).",
+                                  key)
         if "shapes" not in body:
             raise bad_request("'shapes' is required (or send a label PNG as image/png).",
                               "shapes")
-        region_map = service.from_shapes(check_shapes(body["shapes"]), image)
+        base = check_base(body["base"]) if "base" in body else None
+        if base == seg.id:
+            raise bad_value("'base' must be another segmentation: this one is replaced.",
+                            "base")
+        region_map = service.from_shapes(check_shapes(body["shapes"]), image, base)
         method = "shapes"
     service.save(seg, region_map, method=method, granularity=None)
     return jsonify(segmentation_resource(seg))
@@ -220,6 +228,7 @@ def post_style_map(image_id):
     preset, base = preset_and_style(body)
     param = style_param(body["param"])
     max_size = preview_size_field(body)
+    feather = feather_field(body)
     seg = owned_segmentation(image, body["segmentation_id"], field="segmentation_id")
     with decode_slot():
         region_map = load_region_map(get_db(), seg)
@@ -227,7 +236,8 @@ def post_style_map(image_id):
                            preset=preset.name, base_style=base)
     shape = work_shape((image.height, image.width), max_size)
     return _style_map_png(base, param, shape, regions=region_map,
-                          region_styles={rid: s for rid, (_, s) in styles.items()})
+                          region_styles={rid: s for rid, (_, s) in styles.items()},
+                          feather=feather)
 
 
 @bp.get("/paintings/<painting_id>/style-map")
@@ -260,4 +270,5 @@ def get_painting_style_map(painting_id):
         region_map = service.stored_region_map(get_db(), design["labels_blob_id"],
                                                (image.height, image.width))
     styles = {int(k): Style.from_dict(v["style"]) for k, v in regions["styles"].items()}
-    return _style_map_png(style, param, shape, regions=region_map, region_styles=styles)
+    return _style_map_png(style, param, shape, regions=region_map, region_styles=styles,
+                          feather=regions.get("feather", 0))

@@ -34,6 +34,7 @@ from ...order.rules import (
     parse_ordering,
     stroke_salience,
 )
+from ...regions.feather import check_feather, feather_band
 from ...render.implicit import FILTERS, render_implicit
 from ...render.layers import composite_layer
 from ...render.lighting import apply_lighting
@@ -99,7 +100,7 @@ def _value(style_map, name):
 
 
 def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, scale, labels,
-                  reference):
+                  reference, clip_open=None):
     """Draw one layer's ordered strokes with the renderer each one's style names.
 
     Spline strokes are rasterised (:func:`painter.render.raster.render_strokes`):
@@ -121,6 +122,8 @@ def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, 
                       texture_scale=params["texture_scale"][spline],
                       brush_height=params["brush_height"][spline],
                       stroke_height=params["stroke_height"][spline], clip=labels)
+        if clip_open is not None:
+            kwargs["clip_open"] = clip_open
         if layer == 0 or np.max(params["falloff"][spline]) <= 0:
             canvas, height = render_strokes(sub, canvas=canvas, height=height, **kwargs)
         else:
@@ -154,7 +157,7 @@ def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, 
 
 
 def paint(image, style, *, seed, ordering="random", lighting=True, progress=None,
-          regions=None, field=None):
+          regions=None, field=None, feather=0):
     """Paint an image with curved brush strokes.
 
     Parameters
@@ -181,6 +184,14 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     regions : (H, W) int ndarray or RegionMap, optional
         Region labels; strokes stop where they would leave their seed's
         region, so one region's style does not bleed into another.
+    feather : int, optional
+        With ``regions``: width in pixels of the band across region borders
+        where spline strokes of both sides may paint
+        (:func:`painter.regions.feather.feather_band`), so the borders are
+        not hard seams; give the style map the same feather
+        (:func:`painter.style.propagation.propagate_styles`).  Implicit
+        strokes keep to their region.  0 (the default): strokes are clipped
+        at the border.
     field : EdgeField, optional
         Stroke orientation field for every layer (e.g. a designed field from
         :func:`painter.fields.design.design_field`); it overrides the style's
@@ -217,6 +228,8 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
     seed = check_seed(seed)
     ordering = parse_ordering(ordering)
     labels = _labels_of(regions, (h, w))
+    feather = check_feather(feather)
+    clip_open = feather_band(labels, feather) if labels is not None and feather else None
     t0 = time.perf_counter()
     salience_map = ordering_salience(image, ordering)   # None unless "salience"
     salience_time = time.perf_counter() - t0
@@ -289,7 +302,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
             canvas, height = timed("render", f"{tag}: rendering", _render_layer, strokes,
                                    params, canvas, height, follow, style_map=style_map,
                                    layer=i, scale=scale, labels=labels,
-                                   reference=reference)
+                                   reference=reference, clip_open=clip_open)
         else:
             report(f"{tag}: rendering")
         layers.append(strokes)
