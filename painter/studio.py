@@ -23,6 +23,7 @@ and a painting of the same size share:
 :func:`painting_style`   the style (or propagated style map) to paint with
 :func:`style_map_preview`  one propagated parameter as a colour map
 :func:`field_preview`    the designed field over the photo, singularities
+:func:`field_report`     the same, with how much the design turns the field
 :func:`designed_field`   the designed field at a working size, for any painter
 :func:`paint_designed`   a painting with region styles and a designed field
 =======================  ===============================================
@@ -35,6 +36,7 @@ Example
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -49,6 +51,7 @@ from .fields.design import (
 )
 from .fields.design.elements import check_region_id
 from .fields.lic import field_preview as lic_preview
+from .fields.tensor import edge_field
 from .imageio import check_image, check_shape, resize_to_max, resized_shape
 from .painters.layered.painter import paint
 from .regions.maps import RegionMap
@@ -56,8 +59,8 @@ from .style.parameters import Style
 from .style.propagation import StyleMap, propagate_styles
 
 __all__ = ["work_shape", "ResampledDesign", "resample_design",
-           "painting_style", "style_map_preview", "field_preview", "designed_field",
-           "paint_designed"]
+           "painting_style", "style_map_preview", "field_preview", "field_report",
+           "FieldReport", "designed_field", "paint_designed", "IMAGE_WEIGHT"]
 
 
 #: The ``(H, W)`` an image of ``shape`` is painted or previewed at for a
@@ -216,18 +219,81 @@ def style_map_preview(style, param, shape, *, regions=None, region_styles=None, 
     return chosen.preview(param)
 
 
-def _field(pixels, design):
+#: The weight of the photo's own field against the elements' (design_field's
+#: ``image_weight``: the 95th percentile of its magnitude; an element has 1 at
+#: its centre).
+IMAGE_WEIGHT = 0.5
+#: Directions that differ by more than this (degrees) count as changed by the design.
+_CHANGED_DEGREES = 20.0
+#: A designed singularity within this many preview pixels of one of the photo's
+#: own (of the same kind) is the photo's.
+_SAME_POINT = 4.0
+
+
+def _field(pixels, design, *, image_weight=IMAGE_WEIGHT, base=None):
     """The designed field of ``pixels`` (at ``design.shape``): what previews show
     and paintings paint with."""
     return design_field(pixels, elements=design.elements, regions=design.labels,
-                        zero_field_regions=design.zero_field_regions)
+                        zero_field_regions=design.zero_field_regions, base=base,
+                        image_weight=image_weight)
 
 
-def field_preview(image, *, max_size=512, regions=None, elements=(), zero_field_regions=()):
-    """The designed stroke field drawn over the photo (LIC), and its singularities.
+@dataclass(frozen=True)
+class FieldReport:
+    """What :func:`field_report` finds about a designed field.
+
+    Attributes
+    ----------
+    preview : (h, w, 3) float32 ndarray
+        The field drawn over the photo (LIC), RGB in [0, 1].
+    singularities : list of dict
+        The field's degenerate points (:func:`painter.fields.design.degenerate_points`)
+        in the pixels of the source photo, each with ``"source"``:
+        ``"photo"`` when the photo's own field has one of the same kind there,
+        else ``"design"`` (made by the elements or the zero field).
+    changed : float
+        The fraction of the picture whose stroke direction the design turns
+        by more than 20° from the photo's own field (0 without a design).
+    """
+
+    preview: np.ndarray
+    singularities: list
+    changed: float
+
+
+def _orientation_change(designed, photo):
+    """Fraction of pixels where two tensor fields' directions differ by > 20°."""
+    a, b = designed.tensor, photo.tensor
+    dot = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+    norm = np.hypot(a[..., 0], a[..., 1]) * np.hypot(b[..., 0], b[..., 1])
+    valid = norm > 0
+    if not valid.any():
+        return 0.0
+    # The tensors hold the doubled angle: a turn of d degrees is 2d between them.
+    limit = np.cos(np.radians(2 * _CHANGED_DEGREES))
+    return float(np.mean(dot[valid] < limit * norm[valid]))
+
+
+def _tag_sources(points, photo_points):
+    """Each designed singularity tagged "photo" or "design" (see :class:`FieldReport`)."""
+    out = []
+    for p in points:
+        own = any(q["kind"] == p["kind"] and math.hypot(q["x"] - p["x"], q["y"] - p["y"])
+                  <= _SAME_POINT for q in photo_points)
+        out.append({**p, "source": "photo" if own else "design"})
+    return out
+
+
+def field_report(image, *, max_size=512, regions=None, elements=(), zero_field_regions=(),
+                 image_weight=IMAGE_WEIGHT):
+    """The designed stroke field drawn over the photo, its singularities and how
+    much the design changes.
 
     The field is the one a painting of ``image`` at ``max_size`` paints with
-    (:func:`paint_designed`).
+    (:func:`paint_designed`); it is compared with the photo's own field
+    (:func:`painter.fields.tensor.edge_field` of the same reduced photo) to
+    tell the design's singularities from the photo's and to measure how much
+    of the picture the design turns.
 
     Parameters
     ----------
@@ -237,26 +303,53 @@ def field_preview(image, *, max_size=512, regions=None, elements=(), zero_field_
         Longest side of the preview.
     regions, elements, zero_field_regions
         As for :func:`resample_design`.
+    image_weight : float, optional
+        Weight of the photo's own field against the elements (> 0; see
+        :func:`painter.fields.design.design_field`).
+
+    Returns
+    -------
+    FieldReport
+    """
+    image = check_image(image)
+    small = resize_to_max(image, max_size)
+    design = resample_design(image.shape[:2], small.shape[:2], regions=regions,
+                             elements=elements, zero_field_regions=zero_field_regions)
+    photo = edge_field(small)
+    field = _field(small, design, image_weight=image_weight, base=photo)
+    preview = lic_preview(small, field, max_size=max_size)
+    points = degenerate_points(field, min_separation=3)
+    changed = 0.0
+    if design.elements or design.zero_field_regions:
+        points = _tag_sources(points, degenerate_points(photo, min_separation=3))
+        changed = _orientation_change(field, photo)
+    else:
+        points = [{**p, "source": "photo"} for p in points]
+    return FieldReport(preview, points_to_source(points, image.shape[:2], small.shape[:2]),
+                       changed)
+
+
+def field_preview(image, *, max_size=512, regions=None, elements=(), zero_field_regions=(),
+                  image_weight=IMAGE_WEIGHT):
+    """The designed stroke field drawn over the photo (LIC), and its singularities.
+
+    :func:`field_report` without the comparison's figure.
 
     Returns
     -------
     preview : (h, w, 3) float32 ndarray
         RGB in [0, 1].
     singularities : list of dict
-        :func:`painter.fields.design.degenerate_points` of the field, positions in
-        the pixels of ``image``.
+        The field's degenerate points in the pixels of ``image``, each with
+        its ``"source"`` (see :class:`FieldReport`).
     """
-    image = check_image(image)
-    small = resize_to_max(image, max_size)
-    design = resample_design(image.shape[:2], small.shape[:2], regions=regions,
-                             elements=elements, zero_field_regions=zero_field_regions)
-    field = _field(small, design)
-    preview = lic_preview(small, field, max_size=max_size)
-    points = degenerate_points(field, min_separation=3)
-    return preview, points_to_source(points, image.shape[:2], small.shape[:2])
+    report = field_report(image, max_size=max_size, regions=regions, elements=elements,
+                          zero_field_regions=zero_field_regions, image_weight=image_weight)
+    return report.preview, report.singularities
 
 
-def designed_field(pixels, source_shape, *, elements=(), zero_field_regions=()):
+def designed_field(pixels, source_shape, *, elements=(), zero_field_regions=(),
+                   image_weight=IMAGE_WEIGHT):
     """The designed field a painter with the ``field`` option follows.
 
     The same field :func:`field_preview` shows and :func:`paint_designed`
@@ -271,6 +364,8 @@ def designed_field(pixels, source_shape, *, elements=(), zero_field_regions=()):
         ``(H, W)`` of the photo the design was made on.
     elements, zero_field_regions
         As for :func:`resample_design`, in the pixels of the source photo.
+    image_weight : float, optional
+        Weight of the photo's own field against the elements (> 0).
 
     Returns
     -------
@@ -283,12 +378,12 @@ def designed_field(pixels, source_shape, *, elements=(), zero_field_regions=()):
                              zero_field_regions=zero_field_regions)
     if not (design.elements or design.zero_field_regions):
         return None
-    return _field(pixels, design)
+    return _field(pixels, design, image_weight=image_weight)
 
 
 def paint_designed(image, style, *, seed, max_size=None, regions=None, region_styles=None,
                    elements=(), zero_field_regions=(), ordering="random", lighting=True,
-                   progress=None, feather=0):
+                   progress=None, feather=0, image_weight=IMAGE_WEIGHT):
     """Paint with region styles and a designed field, both given at the photo's size.
 
     The image is reduced to ``max_size`` and the design taken there by
@@ -315,6 +410,9 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
         Width in pixels of the painting (at ``max_size``) over which region
         styles blend across borders and strokes of both sides may paint
         (:mod:`painter.regions.feather`); 0 keeps hard borders.
+    image_weight : float, optional
+        Weight of the photo's own field against the elements (> 0; see
+        :func:`painter.fields.design.design_field`).
 
     Returns
     -------
@@ -331,7 +429,7 @@ def paint_designed(image, style, *, seed, max_size=None, regions=None, region_st
     if elements or zero_field_regions:
         if progress is not None:
             progress(0.02, "field design")
-        field = _field(pixels, design)
+        field = _field(pixels, design, image_weight=image_weight)
     return paint(pixels, painting_style(design, style, feather=feather), seed=seed,
                  ordering=ordering, lighting=lighting, progress=progress,
                  regions=design.labels, field=field, feather=feather)

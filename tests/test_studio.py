@@ -131,7 +131,9 @@ def test_design_preview_takes_a_design_to_its_size_as_paintings_do(monkeypatch, 
     assert painted.shape == previewed.shape == studio.work_shape(shape, 48)
     assert np.array_equal(painted.tensor, previewed.tensor)
     assert np.array_equal(painted.strong, previewed.strong)
-    assert painted_points == preview_points
+    # The studio also tells the design's points from the photo's; the points are the same.
+    assert [{k: v for k, v in p.items() if k != "source"} for p in painted_points] \
+        == preview_points
 
 
 def test_style_map_preview_of_two_regions_at_an_odd_size():
@@ -172,3 +174,44 @@ def test_region_styles_paint_each_region_in_its_own_style_at_an_odd_size():
     radius = painting.strokes.radius
     xs = np.array([painting.strokes.points[o, 0] for o in painting.strokes.offsets[:-1]])
     assert radius[xs < 40].mean() > radius[xs > 50].mean()
+
+
+@pytest.fixture(scope="module")
+def hopper_small():
+    from pathlib import Path
+
+    from painter import load_image
+    return resize_to_max(load_image(Path(__file__).parent / "data" / "grace_hopper.jpg"), 151)
+
+
+def test_field_report_tells_the_designs_singularities_from_the_photos(hopper_small):
+    height, width = hopper_small.shape[:2]
+    bare = studio.field_report(hopper_small, max_size=151)
+    assert bare.changed == 0.0
+    assert len(bare.singularities) > 10            # a photo has many degenerate points
+    assert {p["source"] for p in bare.singularities} == {"photo"}
+    wedge = {"kind": "wedge", "x": width * 0.3, "y": height * 0.7, "radius": 30.0}
+    designed = studio.field_report(hopper_small, max_size=151, elements=[wedge],
+                                   zero_field_regions=[0])
+    ours = [p for p in designed.singularities if p["source"] == "design"]
+    assert any(p["kind"] == "wedge" and math.hypot(p["x"] - wedge["x"], p["y"] - wedge["y"]) < 4
+               for p in ours), ours
+    assert len(ours) < len(bare.singularities)
+    # The photo's own field pulls the strokes back: a heavier photo field, less changed.
+    light = studio.field_report(hopper_small, max_size=151, elements=[wedge], image_weight=0.1)
+    heavy = studio.field_report(hopper_small, max_size=151, elements=[wedge], image_weight=2.0)
+    assert 0 < heavy.changed < light.changed < designed.changed <= 1
+    with pytest.raises(DesignError, match="image_weight"):
+        studio.field_report(hopper_small, elements=[wedge], image_weight=0)
+
+
+def test_image_weight_reaches_the_painting(hopper_small):
+    height, width = hopper_small.shape[:2]
+    wedge = {"kind": "center", "x": width * 0.5, "y": height * 0.5, "radius": 40.0}
+    style = get_preset("impressionist").style
+    kwargs = {"seed": 2, "elements": [wedge], "lighting": False}
+    default = studio.paint_designed(hopper_small, style, **kwargs)
+    same = studio.paint_designed(hopper_small, style, image_weight=studio.IMAGE_WEIGHT, **kwargs)
+    light = studio.paint_designed(hopper_small, style, image_weight=0.05, **kwargs)
+    assert same.canvas.tobytes() == default.canvas.tobytes()
+    assert light.canvas.tobytes() != default.canvas.tobytes()

@@ -44,12 +44,23 @@ def schemas():
                                                   "items": {"type": "integer",
                                                             "minimum": 0}},
                            "max_size": {"type": "integer", "minimum": 16, "maximum": 2048,
-                                        "default": 512}}},
+                                        "default": 512},
+                           "image_weight": {"type": "number", "minimum": 0.01, "maximum": 4, "default": 0.5,
+                                            "description": "Weight of the photo's own "
+                                                           "edge field against the elements' "
+                                                           "(an element has 1 at its centre); "
+                                                           "switch it off with "
+                                                           "zero_field_regions."}}},
         "Singularity": {"type": "object", "required": ["x", "y", "kind", "index"],
                         "properties": {"x": number, "y": number,
                                        "kind": {"type": "string",
                                                 "enum": ["wedge", "trisector", "other"]},
-                                       "index": number}},
+                                       "index": number,
+                                       "source": {"type": "string",
+                                                  "enum": ["design", "photo"],
+                                                  "description": "photo: the photo's own "
+                                                                 "field has one of the same "
+                                                                 "kind there."}}},
         "FieldPreview": {
             "type": "object", "required": ["preview_url", "width", "height", "singularities"],
             "properties": {"preview_url": {"type": "string",
@@ -58,7 +69,12 @@ def schemas():
                            "height": {"type": "integer", "minimum": 1},
                            "singularities": {"type": "array",
                                              "items": ref("Singularity"),
-                                             "description": "In IMAGE pixels."}}},
+                                             "description": "In IMAGE pixels."},
+                           "changed": {"type": "number", "minimum": 0, "maximum": 1,
+                                       "description": "Fraction of the picture whose stroke "
+                                                      "direction the design turns by more "
+                                                      "than 20 degrees."},
+                           "image_weight": number}},
     }
 
 

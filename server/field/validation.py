@@ -6,9 +6,33 @@ from __future__ import annotations
 from ..http import bad_request, bad_value
 from ..validation import as_int, check_fields, is_number, type_name
 
-__all__ = ["check_elements_shape", "check_elements", "ELEMENT_FIELDS"]
+__all__ = ["check_elements_shape", "check_elements", "image_weight_field", "ELEMENT_FIELDS",
+           "IMAGE_WEIGHT_RANGE"]
+
+#: The weights of the photo's own field a request may give (0 would be the zero
+#: field, which ``zero_field_regions`` says).
+IMAGE_WEIGHT_RANGE = (0.01, 4.0)
 
 ELEMENT_FIELDS = ("kind", "x", "y", "rotation", "radius", "decay", "strength", "region")
+
+
+def image_weight_field(body):
+    """The request's ``image_weight`` (default
+    :data:`painter.studio.IMAGE_WEIGHT`): 400 unless a number, 422 outside
+    :data:`IMAGE_WEIGHT_RANGE`."""
+    from painter.studio import IMAGE_WEIGHT
+
+    if "image_weight" not in body:
+        return IMAGE_WEIGHT
+    value = body["image_weight"]
+    if not is_number(value):
+        raise bad_request(f"'image_weight' must be a number, not {type_name(value)}.",
+                          "image_weight")
+    lo, hi = IMAGE_WEIGHT_RANGE
+    if not lo <= value <= hi:
+        raise bad_value(f"'image_weight' must lie in [{lo}, {hi}], got {value!r} (to switch "
+                        "the photo's field off, give zero_field_regions).", "image_weight")
+    return float(value)
 
 
 def check_elements_shape(elements, name="elements"):

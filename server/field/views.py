@@ -15,20 +15,20 @@ from ..models import Image
 from ..regions.service import load_region_map, owned_segmentation
 from ..regions.validation import check_id_list_shape, check_region_ids
 from ..validation import check_fields, preview_size_field, read_json_object, type_name
-from .validation import check_elements, check_elements_shape
+from .validation import check_elements, check_elements_shape, image_weight_field
 
 __all__ = ["bp"]
 
 bp = Blueprint("field", __name__)
 
-_FIELDS = ("elements", "segmentation_id", "zero_field_regions", "max_size")
+_FIELDS = ("elements", "segmentation_id", "zero_field_regions", "max_size", "image_weight")
 
 
 @bp.post("/images/<image_id>/field-preview")
 def post_field_preview(image_id):
     from painter.fields.design import DesignError
     from painter.imageio import encode_png
-    from painter.studio import field_preview
+    from painter.studio import field_report
 
     image = owned(Image, image_id, "image")
     body = read_json_object()
@@ -42,6 +42,7 @@ def post_field_preview(image_id):
     zero = body.get("zero_field_regions", [])
     check_id_list_shape(zero, "zero_field_regions")
     max_size = preview_size_field(body)
+    image_weight = image_weight_field(body)
     region_map, labels, count = None, None, 1
     if seg_id is not None:
         seg = owned_segmentation(image, seg_id, field="segmentation_id")
@@ -51,13 +52,15 @@ def post_field_preview(image_id):
     zero = check_region_ids(zero, count, "zero_field_regions")
     try:
         with decode_slot():
-            preview, points = field_preview(image_pixels(image), max_size=max_size,
-                                            regions=region_map, elements=parsed,
-                                            zero_field_regions=zero)
+            report = field_report(image_pixels(image), max_size=max_size,
+                                  regions=region_map, elements=parsed,
+                                  zero_field_regions=zero, image_weight=image_weight)
     except DesignError as exc:
         field = exc.field or "elements"
         raise bad_value(f"{field}: {exc}", field) from None
+    preview = report.preview
     png = encode_png(preview, compress_level=1)
     return jsonify({"preview_url": "data:image/png;base64," + base64.b64encode(png).decode(),
                     "width": int(preview.shape[1]), "height": int(preview.shape[0]),
-                    "singularities": points})
+                    "singularities": report.singularities,
+                    "changed": round(report.changed, 4), "image_weight": image_weight})

@@ -10,7 +10,7 @@ result, with full styles and canonical elements.
 from __future__ import annotations
 
 from ..db import get_db
-from ..field.validation import check_elements, check_elements_shape
+from ..field.validation import check_elements, check_elements_shape, image_weight_field
 from ..http import bad_request
 from ..regions.service import load_region_map, owned_segmentation
 from ..regions.validation import (
@@ -22,6 +22,9 @@ from ..regions.validation import (
 )
 from ..validation import check_fields, type_name
 from .painted import MAP_FIELDS, painted_maps
+
+#: The photo's field weight when a request gives none (painter.studio.IMAGE_WEIGHT).
+IMAGE_WEIGHT = 0.5
 
 __all__ = ["check_design_shape", "design_parameters", "painting_design", "public_design"]
 
@@ -37,7 +40,8 @@ def check_design_shape(body):
         The three fields as given (``regions`` None when absent), or None when
         the body has none of them.
     """
-    if not any(key in body for key in ("regions", "elements", "zero_field_regions")):
+    if not any(key in body for key in ("regions", "elements", "zero_field_regions",
+                                       "image_weight")):
         return None
     regions = body.get("regions")
     if regions is not None:
@@ -58,7 +62,8 @@ def check_design_shape(body):
     check_elements_shape(elements)
     zero = body.get("zero_field_regions", [])
     check_id_list_shape(zero, "zero_field_regions")
-    return {"regions": regions, "elements": elements, "zero_field_regions": zero}
+    return {"regions": regions, "elements": elements, "zero_field_regions": zero,
+            "image_weight": image_weight_field(body)}
 
 
 def design_parameters(design, *, shape, region_map, preset, base_style):
@@ -98,7 +103,10 @@ def design_parameters(design, *, shape, region_map, preset, base_style):
             regions["feather"] = feather
     elements = check_elements(design["elements"], shape, labels)
     zero = check_region_ids(design["zero_field_regions"], count, "zero_field_regions")
-    return {"regions": regions, "elements": elements, "zero_field_regions": zero}
+    out = {"regions": regions, "elements": elements, "zero_field_regions": zero}
+    if design.get("image_weight", IMAGE_WEIGHT) != IMAGE_WEIGHT:
+        out["image_weight"] = design["image_weight"]
+    return out
 
 
 def painting_design(params, image):
@@ -142,4 +150,5 @@ def public_design(design):
     design = design or {}
     return {"regions": design.get("regions"), "elements": design.get("elements", []),
             "zero_field_regions": design.get("zero_field_regions", []),
+            "image_weight": design.get("image_weight", IMAGE_WEIGHT),
             **{name: design.get(name) for name in MAP_FIELDS}}

@@ -231,6 +231,9 @@ def _design_request_properties():
                                               "of the image field (ids of the 'regions' "
                                               "segmentation; without it only 0, the whole "
                                               "image)."},
+        "image_weight": {"type": "number", "minimum": 0.01, "maximum": 4, "default": 0.5,
+                         "description": "Weight of the photo's own edge field against the "
+                                        "elements' (painter.fields.design.design_field)."},
     }
 
 
@@ -285,6 +288,7 @@ def _design_parameter_properties():
                                                           "minimum": 1}}}]},
         "elements": {"type": "array", "items": ref("DesignElementStored")},
         "zero_field_regions": {"type": "array", "items": {"type": "integer"}},
+        "image_weight": {"type": "number"},
         **{name: {"oneOf": [{"type": "null"}, ref("PaintedMap")],
                   "description": "The painted map (null when none was given)."}
            for name in ("weights", "density")},

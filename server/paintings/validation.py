@@ -25,13 +25,14 @@ __all__ = ["check_fit", "painting_parameters", "painter_params", "takes", "check
 
 PAINTING_FIELDS = ("image_id", "painter", "preset", "params", "style", "seed", "max_size",
                    "ordering", "lighting", "regions", "elements", "zero_field_regions",
-                   "weights", "density", "salience_model")
+                   "image_weight", "weights", "density", "salience_model")
 
 #: Request fields that are painter options, and the registry options each needs
 #: (:data:`painter.painters.registry.OPTIONS`).
 OPTION_FIELDS = {"ordering": ("ordering",), "lighting": ("lighting",),
                  "regions": ("regions", "style_map"), "elements": ("field",),
-                 "zero_field_regions": ("field",), "weights": ("weights",),
+                 "zero_field_regions": ("field",), "image_weight": ("field",),
+                 "weights": ("weights",),
                  "density": ("density",), "salience_model": ("salience_model",)}
 #: The design inputs only the layered painter takes: region styles are its
 #: styles (:func:`painter.studio.paint_designed` paints them).  The designed

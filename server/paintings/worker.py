@@ -203,7 +203,7 @@ def _paint(job, reporter):
     from painter.imageio import resize_to_max
     from painter.painters.registry import get_painter, paint_with
     from painter.regions import paint_weight_map
-    from painter.studio import designed_field, paint_designed
+    from painter.studio import IMAGE_WEIGHT, designed_field, paint_designed
     from painter.style import Style
 
     db = get_db()
@@ -227,7 +227,8 @@ def _paint(job, reporter):
         reporter(0.02, "field design")
         field = designed_field(pixels, (image.height, image.width),
                                elements=job.design.get("elements") or [],
-                               zero_field_regions=job.design.get("zero_field_regions") or [])
+                               zero_field_regions=job.design.get("zero_field_regions") or [],
+                               image_weight=job.design.get("image_weight", IMAGE_WEIGHT))
         if field is not None:
             options["field"] = field
     for name in MAP_FIELDS:
@@ -243,6 +244,7 @@ def _paint(job, reporter):
 def _design_inputs(db, design, image):
     """The stored region styles and field design of a job, as
     :func:`painter.studio.paint_designed` takes them (at the image's size)."""
+    from painter.studio import IMAGE_WEIGHT
     from painter.style import Style
 
     if not design:
@@ -255,6 +257,7 @@ def _design_inputs(db, design, image):
                              for k, v in design["regions"]["styles"].items()}
     return {"regions": regions, "region_styles": region_styles,
             "feather": (design.get("regions") or {}).get("feather", 0),
+            "image_weight": design.get("image_weight", IMAGE_WEIGHT),
             "elements": design.get("elements") or [],
             "zero_field_regions": design.get("zero_field_regions") or []}
 
