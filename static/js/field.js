@@ -12,6 +12,12 @@
  * drawing maths, radius in pixels, strength); `toJSON` turns it into what is sent as "elements", the
  * rotation in degrees like every angle of the API. Glyphs, handles, the list and the inspector are
  * drawn from it. The preview (POST /images/{id}/field-preview, debounced) follows every change.
+ *
+ * Every change of the design (elements placed, moved, edited, removed, cleared; zero-field regions) can be
+ * undone: the design before it goes on `undoStack`. The preview marks the degenerate points the design
+ * makes; the photo's own (hundreds on a photo) only on request. When the photo's own edges hold the
+ * strokes (the design turns little of the picture), the panel says so and offers to switch the photo's
+ * field off; the weight of the photo's field is a slider (the request's "image_weight").
  */
 
 import { el } from './dom.js';
@@ -33,6 +39,11 @@ const DEFAULT_RADIUS = 40;
 const HIT = 10; // CSS pixels around a centre or a handle that catch the pointer
 const HANDLE_MIN = 26; // CSS pixels: handles never sit closer than this to the centre
 const WHOLE = '\u0000whole photo'; // the key of "zero field everywhere" while there are no regions
+/** The server's default weight of the photo's own field (painter.studio.IMAGE_WEIGHT). */
+export const IMAGE_WEIGHT = 0.5;
+/** Below this fraction of the picture turned by the design, the photo's field is said to override it. */
+const OVERRIDDEN = 0.2;
+const UNDO_LIMIT = 100;
 
 /**
  * The direction (radians) of an element's pattern at an offset (dx, dy) from its position.
@@ -112,7 +123,10 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     drag: null, // {mode: 'move'|'rotate'|'radius', id, dx, dy}
     editable: true, // false while a Regions drawing tool has the pointer
     used: true, // false while the chosen painter takes no field: nothing is drawn, placed or sent
-    markSingular: true,
+    markSingular: true, // the design's degenerate points
+    photoSingular: false, // the photo's own as well
+    imageWeight: IMAGE_WEIGHT,
+    undoStack: [], // earlier designs: {elements, zero}
     nextId: 1,
   };
   let timer = 0;
@@ -136,6 +150,18 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     strength: el('input', { type: 'number', id: 'element-strength', step: 0.1, min: 0.01 }),
   };
   const removeButton = el('button', { type: 'button', className: 'button button-ghost', id: 'element-remove', textContent: 'Remove element' });
+  const undoButton = el('button', { type: 'button', className: 'link-button', id: 'field-undo', textContent: 'Undo', disabled: true });
+  const clearButton = el('button', { type: 'button', className: 'link-button', id: 'field-clear', textContent: 'Clear all', disabled: true });
+  const overrideText = el('span', { id: 'field-override-text' });
+  const overrideButton = el('button', { type: 'button', className: 'button button-secondary', id: 'field-override-switch' });
+  const overrideHint = el('div', { className: 'field-override', id: 'field-override', role: 'status', hidden: true }, [
+    overrideText, overrideButton,
+  ]);
+  const weight = el('input', {
+    type: 'range', id: 'field-image-weight', min: 0.05, max: 2, step: 0.05, value: IMAGE_WEIGHT,
+    'aria-describedby': 'field-image-weight-help', 'aria-valuetext': `${IMAGE_WEIGHT} (default)`,
+  });
+  const weightOut = el('output', { for: 'field-image-weight', className: 'regions-out', textContent: '0.50' });
   const inspectorTitle = el('p', { className: 'element-title', id: 'element-title' });
   const inspector = el('fieldset', { className: 'element-inspector', id: 'element-inspector', hidden: true }, [
     el('legend', { className: 'visually-hidden', textContent: 'Selected element' }),
@@ -151,6 +177,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   ]);
   const showPreview = el('input', { type: 'checkbox', id: 'field-show-preview' });
   const markSingular = el('input', { type: 'checkbox', id: 'field-mark-singular', checked: true });
+  const photoSingular = el('input', { type: 'checkbox', id: 'field-photo-singular' });
   const previewImage = el('img', { className: 'field-preview-thumb', id: 'field-preview-image', alt: 'Field preview', decoding: 'async' });
   const previewInfo = el('p', { className: 'help', id: 'field-preview-info', 'aria-live': 'polite' });
   const zeroList = el('div', { className: 'zero-list', id: 'field-zero-list', role: 'group', 'aria-label': 'Field per region' });
@@ -159,10 +186,22 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     el('div', { className: 'palette', role: 'toolbar', 'aria-label': 'Design elements to place' }, [...paletteButtons.values()]),
     placeHelp,
     list,
+    el('div', { className: 'regions-actions' }, [undoButton, clearButton]),
     inspector,
+    overrideHint,
+    el('div', { className: 'regions-grid' }, [
+      el('label', { for: 'field-image-weight', textContent: 'Photo’s edges' }),
+      el('span', { className: 'regions-range' }, [weight, weightOut]),
+    ]),
+    el('p', {
+      className: 'help', id: 'field-image-weight-help',
+      textContent: 'How strongly the photo’s own edges orient the strokes against the elements (an element '
+        + 'counts 1 at its centre). Lower lets the elements reach further.',
+    }),
     el('div', { className: 'regions-toggles' }, [
       el('label', { className: 'check' }, [showPreview, ' Show the field over the photo']),
-      el('label', { className: 'check' }, [markSingular, ' Mark degenerate points']),
+      el('label', { className: 'check' }, [markSingular, ' Mark the design’s degenerate points']),
+      el('label', { className: 'check' }, [photoSingular, ' Also the photo’s own']),
     ]),
     el('figure', { className: 'field-preview' }, [previewImage, el('figcaption', {}, [previewInfo])]),
     el('h3', { className: 'subhead', textContent: 'Field per region' }),
@@ -173,6 +212,66 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
 
   const selectedElement = () => state.elements.find((e) => e.id === state.selected) ?? null;
 
+  const snapshot = () => ({ elements: state.elements.map((e) => ({ ...e })), zero: new Set(state.zero) });
+
+  /** Keep the design as it is now (or `before`), to come back to with Undo (before a change). */
+  function remember(before = snapshot()) {
+    state.undoStack.push(before);
+    if (state.undoStack.length > UNDO_LIMIT) state.undoStack.shift();
+  }
+
+  function undo() {
+    const before = state.undoStack.pop();
+    if (!before) return;
+    state.elements = before.elements;
+    state.zero = before.zero;
+    if (!state.elements.some((e) => e.id === state.selected)) state.selected = null;
+    state.drag = null;
+    renderZero();
+    changed();
+  }
+
+  function clearAll() {
+    if (!state.elements.length) return;
+    remember();
+    const count = state.elements.length;
+    state.elements = [];
+    state.selected = null;
+    notice.info(`${count} ${count === 1 ? 'element was' : 'elements were'} removed; Undo brings them back.`);
+    changed();
+  }
+
+  /** Whether every region (or the whole photo) starts from the zero field: only the elements orient. */
+  function photoFieldOff() {
+    const names = state.regions ? state.regions.regions.map((r) => r.name) : [WHOLE];
+    return names.every((name) => state.zero.has(name));
+  }
+
+  /** The one-click switch: the photo's field off everywhere, or back on everywhere. */
+  function togglePhotoField() {
+    remember();
+    const names = state.regions ? state.regions.regions.map((r) => r.name) : [WHOLE];
+    if (photoFieldOff()) state.zero.clear();
+    else names.forEach((name) => state.zero.add(name));
+    renderZero();
+    changed();
+  }
+
+  /** The hint saying that the photo's own edges hold the strokes, from the last preview. */
+  function renderOverride() {
+    const changedPart = state.preview?.changed;
+    const off = photoFieldOff();
+    const show = state.used && state.elements.length > 0 && typeof changedPart === 'number'
+      && (off || changedPart < OVERRIDDEN);
+    overrideHint.hidden = !show;
+    if (!show) return;
+    const percent = Math.round(changedPart * 100);
+    overrideText.textContent = off
+      ? 'Only the elements orient the strokes now; the photo’s own edges are off.'
+      : `The photo’s own edges hold the strokes: the elements turn only ${percent} % of the picture, `
+        + 'so they barely change the painting.';
+    overrideButton.textContent = off ? 'Bring the photo’s edges back' : 'Use only the elements';
+  }
   function toJSON(element) {
     return {
       kind: element.kind, x: round2(element.x), y: round2(element.y),
@@ -194,6 +293,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   }
 
   function place(kind, point) {
+    remember();
     const element = {
       id: state.nextId, kind, x: point.x, y: point.y, rotation: 0, radius: DEFAULT_RADIUS, strength: 1,
     };
@@ -218,6 +318,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   function removeSelected() {
     const element = selectedElement();
     if (!element) return;
+    remember();
     state.elements = state.elements.filter((e) => e !== element);
     state.selected = null;
     notice.info(`The ${element.kind} element was removed.`);
@@ -317,7 +418,10 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       ctx.globalAlpha = 0.9;
       ctx.drawImage(state.preview.img, 0, 0, image.width, image.height);
       ctx.globalAlpha = 1;
-      if (state.markSingular) for (const s of state.preview.singularities) drawSingularity(ctx, s, px);
+      for (const s of state.preview.singularities) {
+        const shown = s.source === 'photo' ? state.photoSingular : state.markSingular;
+        if (shown) drawSingularity(ctx, s, px);
+      }
     }
     for (const element of state.elements) drawGlyph(ctx, element, px);
   }
@@ -368,6 +472,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     zeroList.replaceChildren(...regions.map((region) => {
       const input = el('input', { type: 'checkbox', checked: state.zero.has(region.name), dataset: { region: String(region.id) } });
       removers.push(listen(input, 'change', () => {
+        remember();
         if (input.checked) state.zero.add(region.name);
         else state.zero.delete(region.name);
         changed();
@@ -381,6 +486,9 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   function render() {
     renderList();
     renderInspector();
+    undoButton.disabled = !state.undoStack.length;
+    clearButton.disabled = !state.elements.length;
+    renderOverride();
     stage.dataset.fieldElements = String(state.elements.length);
     overlay.redraw();
   }
@@ -408,6 +516,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     if (state.regions) body.segmentation_id = state.regions.segmentationId;
     const zero = zeroIds();
     if (zero.length) body.zero_field_regions = zero;
+    if (state.imageWeight !== IMAGE_WEIGHT) body.image_weight = state.imageWeight;
     previewInfo.textContent = 'Computing the field…';
     try {
       const answer = (await api.request('POST', `/images/${encodeURIComponent(state.image.id)}/field-preview`,
@@ -417,13 +526,21 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       await img.decode();
       if (wanted !== previewTicket) return;
       const singularities = Array.isArray(answer.singularities) ? answer.singularities : [];
-      state.preview = { img, singularities, width: answer.width, height: answer.height };
+      state.preview = {
+        img, singularities, width: answer.width, height: answer.height,
+        changed: typeof answer.changed === 'number' ? answer.changed : null,
+      };
       previewImage.src = answer.preview_url;
       previewInfo.classList.remove('is-error');
-      const wedges = singularities.filter((s) => s.kind === 'wedge').length;
-      const trisectors = singularities.filter((s) => s.kind === 'trisector').length;
-      previewInfo.textContent = `${singularities.length} degenerate ${singularities.length === 1 ? 'point' : 'points'}`
-        + ` (${wedges} wedge, ${trisectors} trisector): ▲ wedge, Y trisector.`;
+      const ours = singularities.filter((s) => s.source !== 'photo');
+      const photos = singularities.length - ours.length;
+      const wedges = ours.filter((s) => s.kind === 'wedge').length;
+      const trisectors = ours.filter((s) => s.kind === 'trisector').length;
+      previewInfo.textContent = `The design makes ${ours.length} degenerate ${ours.length === 1 ? 'point' : 'points'}`
+        + ` (${wedges} wedge, ${trisectors} trisector): ▲ wedge, Y trisector.`
+        + (photos ? ` The photo’s own field has ${photos} more${state.photoSingular ? '' : ' (not marked)'}.` : '');
+      stage.dataset.fieldSingular = String(ours.length);
+      renderOverride();
       overlay.redraw();
     } catch (err) {
       if (err.name === 'AbortError' || wanted !== previewTicket) return;
@@ -438,6 +555,8 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   }
 
   // --- pointer ----------------------------------------------------------------------------------------
+
+  let dragBefore = null; // the design when a drag of an existing element began
 
   function hit(point) {
     const px = overlay.pixelSize();
@@ -476,6 +595,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       }
       const found = hit(point);
       if (!found) return false;
+      dragBefore = snapshot(); // a drag is one change, kept once the element really moves
       state.selected = found.element.id;
       state.drag = { mode: found.mode, id: found.element.id, dx: found.element.x - point.x, dy: found.element.y - point.y };
       render();
@@ -484,6 +604,10 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     move(point) {
       const element = state.drag && state.elements.find((e) => e.id === state.drag.id);
       if (!element) return;
+      if (dragBefore) {
+        remember(dragBefore);
+        dragBefore = null;
+      }
       if (state.drag.mode === 'move') {
         element.x = point.x + state.drag.dx;
         element.y = point.y + state.drag.dy;
@@ -496,6 +620,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       changed();
     },
     up() {
+      dragBefore = null;
       if (!state.drag) return;
       state.drag = null;
       changed();
@@ -510,10 +635,15 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     return false; // the Regions panel may still select a region
   }
 
+  let editing = false; // the inspector's edit in progress is one change until its input loses the focus
   function fromInput(name) {
     const element = selectedElement();
     const value = inputs[name].valueAsNumber;
     if (!element || !Number.isFinite(value)) return;
+    if (!editing) {
+      remember();
+      editing = true;
+    }
     if (name === 'rotation') element.rotation = (value * Math.PI) / 180;
     else if (name === 'radius' || name === 'strength') {
       if (value <= 0) return;
@@ -547,6 +677,21 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     })),
     ...Object.keys(inputs).map((name) => listen(inputs[name], 'input', () => fromInput(name))),
     ...Object.keys(inputs).map((name) => listen(inputs[name], 'change', renderInspector)),
+    ...Object.keys(inputs).map((name) => listen(inputs[name], 'blur', () => { editing = false; })),
+    listen(undoButton, 'click', undo),
+    listen(clearButton, 'click', clearAll),
+    listen(overrideButton, 'click', togglePhotoField),
+    listen(weight, 'input', () => {
+      state.imageWeight = Number(weight.value);
+      const text = state.imageWeight.toFixed(2);
+      weightOut.textContent = text;
+      weight.setAttribute('aria-valuetext', state.imageWeight === IMAGE_WEIGHT ? `${text} (default)` : text);
+      schedulePreview();
+    }),
+    listen(photoSingular, 'change', () => {
+      state.photoSingular = photoSingular.checked;
+      overlay.redraw();
+    }),
     listen(removeButton, 'click', () => {
       removeSelected();
       stage.focus();
@@ -562,7 +707,10 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
     }),
     listen(stage, 'keydown', (event) => {
       if (event.defaultPrevented || !state.used) return;
-      if ((event.key === 'Delete' || event.key === 'Backspace') && selectedElement()) {
+      if ((event.key === 'z' || event.key === 'Z') && (event.ctrlKey || event.metaKey) && state.undoStack.length) {
+        event.preventDefault();
+        undo();
+      } else if ((event.key === 'Delete' || event.key === 'Backspace') && selectedElement()) {
         event.preventDefault();
         removeSelected();
       } else if (event.key === 'Escape' && state.armed) {
@@ -583,6 +731,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       previewTicket += 1;
       state.image = image ? { id: image.id, width: image.width, height: image.height } : null;
       state.elements = [];
+      state.undoStack = [];
       state.selected = null;
       state.preview = null;
       previewImage.removeAttribute('src');
@@ -637,6 +786,7 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       if (state.elements.length) part.elements = state.elements.map(toJSON);
       const zero = zeroIds();
       if (zero.length) part.zero_field_regions = zero;
+      if (part.elements && state.imageWeight !== IMAGE_WEIGHT) part.image_weight = state.imageWeight;
       return part;
     },
 

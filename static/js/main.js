@@ -27,6 +27,8 @@ import { createOverlay } from './overlay.js';
 import { createPainted, MAPS, paintedOption } from './painted.js';
 import { createSalience } from './salience.js';
 import { createRegions } from './regions.js';
+import { createScope } from './scope.js';
+import { setupKeys } from './keys.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
 import { createEvolve } from './evolve.js';
@@ -257,6 +259,7 @@ function choosePreset(name) {
 
 /** Show a region's style in the gallery and the parameters (null: the whole picture's). */
 function showStyle(entry) {
+  refreshScope();
   const name = entry?.preset ?? state.presetName;
   if (!params || (name !== null && !presetNamed(name))) return;
   const style = entry ? entry.style : state.globalStyle;
@@ -298,6 +301,22 @@ function applyPainterOptions(painter) {
     `${painter.label} does not use a painted detail or density map: it decides by itself how much detail `
     + 'each part of the photo gets. Maps painted here are kept for the painters that use them.');
   if (!map) studio.paintedHeading.textContent = `${MAPS.weights.title} / ${MAPS.density.title}`;
+  refreshScope();
+}
+
+// The Style card's scope switch (scope.js): the whole picture, or the selected region.
+const scope = createScope(document.getElementById('style-scope'), {
+  onWhole: () => regions?.deselect(),
+  onRegion: (name) => regions?.selectName(name),
+});
+
+function refreshScope() {
+  const painter = currentPainter();
+  scope.update({
+    selected: regions?.selectedNames() ?? [],
+    exists: (name) => Boolean(regions?.hasRegion(name)),
+    used: Boolean(painter && takes(painter, 'regions') && takes(painter, 'style_map')),
+  });
 }
 
 /**
@@ -342,6 +361,7 @@ function createRegionsPanel(parameters) {
     onSelect: showStyle,
     onChange: () => {
       field.setRegions(regions.current());
+      refreshScope();
       updatePaintButton();
     },
     onToolChange: (tool) => {
@@ -544,6 +564,14 @@ function reuseSettings() {
 
 setupUpload({ input: ui.fileInput, dropTarget: ui.stageWrap, onFile: handleFile });
 listen(ui.paintForm, 'submit', paint);
+setupKeys({
+  form: ui.paintForm, paintButton: ui.paintButton,
+  onEscape: () => {
+    if (!regions?.hasSelection()) return false;
+    regions.deselect();
+    return true;
+  },
+});
 listen(ui.jobCancel, 'click', cancelPainting);
 listen(ui.paramsReset, 'click', () => params?.reset());
 // Clicking the preset already shown fires no change; for a selected region it still means "this style".

@@ -80,6 +80,14 @@ export function createRegions(container, {
       ui.granularityOut.textContent = text;
       ui.granularity.setAttribute('aria-valuetext', text);
     }),
+    listen(ui.feather, 'input', () => {
+      state.feather = Number(ui.feather.value);
+      const text = state.feather ? `${state.feather} px` : 'sharp';
+      ui.featherOut.textContent = text;
+      ui.feather.setAttribute('aria-valuetext', text);
+      onChange();
+      if (state.showMap) styleMap.schedule();
+    }),
     listen(ui.brushSize, 'input', () => {
       ui.brushOut.textContent = `${ui.brushSize.value} px`;
       ui.brushSize.setAttribute('aria-valuetext', `${ui.brushSize.value} px`);
@@ -154,6 +162,19 @@ export function createRegions(container, {
     /** Name of the region whose style is shown, or null. */
     selectedName: () => state.selected[0] ?? null,
 
+    /** The names of the selected regions (the first is the one whose style is shown). */
+    selectedNames: () => [...state.selected],
+
+    /** Whether the current segmentation has a region of this name. */
+    hasRegion: (name) => regionList(state).some((r) => r.name === name),
+
+    /** Select one region by name; false when there is no such region. */
+    selectName(name) {
+      if (!regionList(state).some((r) => r.name === name)) return false;
+      select(name);
+      return true;
+    },
+
     /**
      * Give every selected region a style (a preset and the values changed from it).
      *
@@ -170,7 +191,9 @@ export function createRegions(container, {
       if (!state.used) return null;
       const styles = stylesById(state);
       if (!state.segmentation || !Object.keys(styles).length) return null;
-      return { segmentation_id: state.segmentation.id, styles };
+      const part = { segmentation_id: state.segmentation.id, styles };
+      if (state.feather) part.feather = state.feather;
+      return part;
     },
 
     /** Regions for the Field panel: {segmentationId, regions: [{id, name, color}]} or null. */

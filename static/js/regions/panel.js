@@ -54,6 +54,11 @@ export function buildPanel(container, parameters) {
     showMap: el('input', { type: 'checkbox', id: 'regions-show-map' }),
     mapParam: el('select', { id: 'regions-map-param', 'aria-label': 'Parameter shown on the map' }),
     mapLegend: el('p', { className: 'help', id: 'regions-map-legend', 'aria-live': 'polite' }),
+    feather: el('input', {
+      type: 'range', id: 'regions-feather', min: 0, max: 32, step: 1, value: 0,
+      'aria-valuetext': 'sharp', 'aria-describedby': 'regions-feather-help',
+    }),
+    featherOut: el('output', { for: 'regions-feather', className: 'regions-out', textContent: 'sharp' }),
   };
 
   container.replaceChildren(
@@ -85,6 +90,15 @@ export function buildPanel(container, parameters) {
       ui.mapParam,
     ]),
     ui.mapLegend,
+    el('div', { className: 'regions-grid' }, [
+      el('label', { for: 'regions-feather', textContent: 'Soft borders' }),
+      el('span', { className: 'regions-range' }, [ui.feather, ui.featherOut]),
+    ]),
+    el('p', {
+      className: 'help', id: 'regions-feather-help',
+      textContent: 'Blend the region styles over this many pixels of the painting across each border; '
+        + 'sharp: each region stops at its border.',
+    }),
   );
   fillMapParameters(ui, parameters);
   return ui;
@@ -151,9 +165,10 @@ export function renderPanel(ui, state, { pick, clearStyle }) {
 
   const count = regionList(state).length;
   const styled = styledCount(state);
+  const over = state.base && state.segmentation?.id !== state.base.id ? ' (drawn over the automatic segmentation)' : '';
   ui.summary.textContent = !state.segmentation
     ? 'No regions: the whole photo is painted in one style. Segment it or draw a region.'
-    : `${count} ${count === 1 ? 'region' : 'regions'}, ${styled} with a style of ${styled === 1 ? 'its' : 'their'} own. `
+    : `${count} ${count === 1 ? 'region' : 'regions'}${over}, ${styled} with a style of ${styled === 1 ? 'its' : 'their'} own. `
       + 'Select one, then pick a style or change parameters.';
   ui.undo.disabled = !(state.mode === 'shapes' && state.shapes.length);
   ui.merge.disabled = state.selected.length < 2;

@@ -147,19 +147,30 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
       const sent = [...state.shapes];
       try {
         let resource;
+        const { base } = state;
+        const edited = state.segmentation && state.segmentation.id !== base?.id ? state.segmentation : null;
         if (!sent.length) {
+          state.merges = [];
+          if (base) {
+            // Every shape drawn over the automatic segmentation is taken back: it is shown again.
+            state.mode = 'auto';
+            state.base = null;
+            await load(base, stale);
+            if (edited) forget(edited);
+            return;
+          }
           state.segmentation = null;
           state.mode = null;
-          state.merges = [];
           clearDisplay();
           return;
         }
-        const replace = state.mode === 'shapes' && state.segmentation;
+        const json = base ? { shapes: sent, base: base.id } : { shapes: sent };
+        const replace = state.mode === 'shapes' && edited;
         if (replace) {
-          resource = (await api.request('PUT', `${imagePath()}/${encodeURIComponent(state.segmentation.id)}`,
-            { json: { shapes: sent } })).body;
+          resource = (await api.request('PUT', `${imagePath()}/${encodeURIComponent(edited.id)}`,
+            { json })).body;
         } else {
-          resource = (await api.request('POST', imagePath(), { json: { shapes: sent } })).body;
+          resource = (await api.request('POST', imagePath(), { json })).body;
         }
         if (stale()) return;
         if (!replace) state.mode = 'shapes';
@@ -175,6 +186,11 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
         overlay.redraw();
       }
     });
+  }
+
+  /** Delete a segmentation nothing shows any more (the shapes once drawn over a base); failures are moot. */
+  function forget(resource) {
+    api.request('DELETE', `${imagePath()}/${encodeURIComponent(resource.id)}`).catch(() => {});
   }
 
   function addShape(shape) {
@@ -201,6 +217,7 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
       const resource = (await api.request('POST', imagePath(), { json: body })).body;
       if (stale()) return;
       state.mode = 'auto';
+      state.base = null;
       state.shapes = [];
       state.merges = [];
       state.styles.clear();
@@ -232,6 +249,7 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
     state.pending = [];
     state.segmentation = null;
     state.mode = null;
+    state.base = null;
     state.shapes = [];
     state.merges = [];
     state.draft = null;

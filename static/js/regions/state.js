@@ -4,7 +4,9 @@
  *
  * `state` holds the segmentation resource the server answered, the shapes drawn (replayed by the server
  * with RegionMap.from_shapes, so the label map is always rebuilt from this list), the merges made on top of
- * them, the selection and the per-region styles.
+ * them, the selection and the per-region styles. Shapes drawn over an automatic segmentation are replayed
+ * over it (`base`, the automatic segmentation's resource, kept as it was): they cut new regions out of its
+ * segments, and taking the last one back shows the segmentation again.
  *
  * Per-region styles are kept by region *name*: ids are renumbered whenever the shapes are replayed, names
  * are not (every drawn region gets a unique name here). They become ids only in the painting request
@@ -17,6 +19,7 @@ export function createState() {
     image: null, // {id, width, height}
     segmentation: null, // the server's resource
     mode: null, // 'auto' | 'shapes'
+    base: null, // the automatic segmentation the shapes are drawn over, or null
     shapes: [],
     merges: [], // [[name, ...]] replayed after the shapes
     labels: null, // {width, height, labels: Uint16Array} of the current segmentation
@@ -29,6 +32,7 @@ export function createState() {
     hover: null, // the image point under the pointer while a drawing tool is chosen
     showRegions: true,
     showMap: false,
+    feather: 0, // the painting's soft region borders, in pixels of the painting
     nextName: 1,
     // How many times the panel was reset (a new photo, "Remove regions"). Server work stamps it when it is
     // asked for, and an answer stamped before the last reset is dropped: it belongs to a photo or a set of
@@ -63,9 +67,12 @@ export function regionAt(state, point) {
   return regionList(state).find((r) => r.id === id) ?? null;
 }
 
-/** Region ids as the shapes replay numbers them before renumbering (0 background, then by creation). */
+/**
+ * Region ids as the shapes replay numbers them before renumbering: the base segmentation's regions (or 0,
+ * the background, without one), then the drawn ones by creation.
+ */
 export function replayId(state, name) {
-  const created = ['background'];
+  const created = state.base ? state.base.regions.map((r) => r.name) : ['background'];
   for (const shape of state.shapes) {
     if (shape.type !== 'eraser' && (shape.region === undefined || shape.region === 'new')) created.push(shape.name);
   }
@@ -75,12 +82,14 @@ export function replayId(state, name) {
 
 /** A region name no region and no shape has yet ("Region 3"). */
 export function newName(state) {
-  const taken = new Set([...regionNames(state), ...state.shapes.map((s) => s.name).filter(Boolean)]);
+  // Case-blind: an automatic segmentation names its regions "region 1", "region 2", ...
+  const taken = new Set([...regionNames(state), ...state.shapes.map((s) => s.name).filter(Boolean)]
+    .map((n) => n.toLowerCase()));
   let name;
   do {
     name = `Region ${state.nextName}`;
     state.nextName += 1;
-  } while (taken.has(name));
+  } while (taken.has(name.toLowerCase()));
   return name;
 }
 

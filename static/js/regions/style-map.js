@@ -30,7 +30,10 @@ export function createStyleMap(state, { api, pictures, ui, stage, overlay, notic
     const param = ui.mapParam.value;
     try {
       const { blob, response } = await api.requestBlob('POST', `/images/${encodeURIComponent(state.image.id)}/style-map`, {
-        json: { ...baseStyle(), segmentation_id: state.segmentation.id, styles, param, max_size: 512 },
+        json: {
+          ...baseStyle(), segmentation_id: state.segmentation.id, styles, param, max_size: 512,
+          ...(state.feather ? { feather: state.feather } : {}),
+        },
       });
       const bitmap = await createImageBitmap(blob);
       if (!current() || !state.showMap) return;

@@ -78,8 +78,11 @@ export function createTools(state, { overlay, stage, notice, ui, addShape, selec
     down(point) {
       if (!drawing()) return false;
       if (state.mode === 'auto' && state.segmentation && !state.shapes.length && !state.draft) {
-        notice.info('Drawn regions replace the automatic segmentation.');
-        state.mode = null;
+        // Drawn shapes edit the automatic segmentation: they are replayed over it, which stays as it was.
+        notice.info('Drawing over the automatic segmentation: the shape becomes a region of its own cut out '
+          + 'of the segments (the brush adds to the selected segment). “Undo shape” takes it back.');
+        state.base = state.segmentation;
+        state.mode = 'shapes';
       }
       const at = clampPoint(point);
       if (state.tool === 'polygon') {
