@@ -158,3 +158,29 @@ def test_a_feathered_border_mixes_both_styles_near_it(hopper):
     assert saturation(hard, near_grey) < 0.01   # a hard seam: no colour crosses
     assert saturation(soft, near_grey) > saturation(hard, near_grey) + 0.03
     assert saturation(soft, far_grey) < 0.02
+
+
+def test_implicit_strokes_paint_in_the_band_and_fade_between_renderers(hopper):
+    h, w = hopper.shape[:2]
+    split = w // 2 + 1
+    labels = _halves((h, w), split)
+    regions = RegionMap.from_labels(labels)
+    implicit = get_preset("impressionist-implicit").style.replace(shift_saturation=-1.0)
+    spline = get_preset("impressionist").style.replace(shift_saturation=0.6)
+    kwargs = {"seed": 4, "regions": regions, "region_styles": {0: implicit, 1: spline},
+              "lighting": False}
+    hard = paint_designed(hopper, spline, **kwargs)
+    assert paint_designed(hopper, spline, feather=0, **kwargs).canvas.tobytes() \
+        == hard.canvas.tobytes()
+    soft = paint_designed(hopper, spline, feather=10, **kwargs)
+    band = feather_band(labels, 10)
+    changed = np.abs(soft.unlit - hard.unlit).max(axis=2) > 1e-4
+    assert changed[band].mean() > 0.3                 # the border is repainted ...
+    far = np.zeros((h, w), bool)
+    far[:, : split - 12] = True
+    sat = rgb_to_hsv(soft.unlit.reshape(-1, 3))[:, 1].reshape(h, w)
+    assert sat[far].mean() < 0.02                     # ... and the grey side stays grey away from it
+    near = np.zeros((h, w), bool)
+    near[:, split - 3: split] = True
+    hard_sat = rgb_to_hsv(hard.unlit.reshape(-1, 3))[:, 1].reshape(h, w)
+    assert sat[near].mean() > hard_sat[near].mean() + 0.03

@@ -158,8 +158,8 @@ def _draw_discs(img, key, cx, cy, radius, color, seeds, tscale, regions, clip, h
         rank = np.float32(i + 1)
         for y in range(r0, r1 + 1):
             for x in range(c0, c1 + 1):
-                if has_clip and clip[y, x] != regions[i]:
-                    continue
+                if has_clip and clip[y, x] != regions[i] and clip[y, x] >= 0:
+                    continue                # outside the stroke's region (-1: open to all)
                 d = np.sqrt((x - x0) ** 2 + (y - y0) ** 2)
                 cov = min(max(wh - d, 0.0), 1.0)
                 if cov <= 0.0:
@@ -246,8 +246,10 @@ def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref
                 nx = int(np.floor(sx + 0.5))
                 ny = int(np.floor(sy + 0.5))
                 inside = 0 <= nx < w and 0 <= ny < h
+                # A pixel pulls paint from its own region; one of an open band
+                # (label -1, feathered borders) from either side.
                 own = labels[y, x] if has_labels else 0
-                inside = inside and (not has_labels or labels[ny, nx] == own)
+                inside = inside and (not has_labels or own < 0 or labels[ny, nx] == own)
                 kw = kj[d, ny, nx] if inside else zero
                 if linear:
                     x0 = int(np.floor(sx))
@@ -261,7 +263,7 @@ def _advect(j, kj, init, key, vx, vy, disp, thr, linear, labels, has_labels, ref
                         tx = x0 + k % 2
                         wt = (fx if k % 2 else one - fx) * (fy if k // 2 else one - fy)
                         if (0 <= ty < h and 0 <= tx < w
-                                and (not has_labels or labels[ty, tx] == own)):
+                                and (not has_labels or own < 0 or labels[ty, tx] == own)):
                             wa = wt * jd[ty, tx, _A]
                             px[_A] += wa
                             for c in range(_A):
@@ -366,7 +368,7 @@ def _image_like(image, shape, name):
 
 def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filter="linear",
                     texture_scale=1.0, clip=None, reference=None, canvas=None,
-                    tolerance=0.1):
+                    tolerance=0.1, clip_open=None):
     """Paint one layer's strokes at once by warping them along the field.
 
     Parameters
@@ -390,6 +392,10 @@ def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filte
         Spacing of each stroke's height texture (pp2), > 0.
     clip : (H, W) int ndarray, optional
         Region labels: a stroke paints only its seed's region.
+    clip_open : (H, W) bool ndarray, optional
+        With ``clip``: pixels any stroke may paint, and whose paint may come
+        from either side, the blend band of feathered borders
+        (:func:`painter.regions.feather.feather_band`).
     reference : (H, W, 3) float32 ndarray, optional
         The layer's reference image.  With it a stroke stops growing where
         its colour is farther from the reference (Euclidean RGB distance)
@@ -466,6 +472,13 @@ def render_implicit(strokes, tensor, *, warp_length, steps, threshold=0.3, filte
         rows = np.clip(np.rint(seeds[:, 1]), 0, h - 1).astype(np.int64)
         regions = (labels[rows, cols] if labels is not None
                    else np.zeros(n, np.int32)).astype(np.int32)
+    if labels is not None and clip_open is not None:
+        clip_open = np.asarray(clip_open, bool)
+        if clip_open.shape != shape:
+            raise ValueError(f"clip_open must have shape {shape}, got {clip_open.shape}")
+        if clip_open.any():
+            labels = np.where(clip_open, np.int32(-1), labels).astype(np.int32)
+    if n:
         color = np.clip(strokes.color[:, :3], 0, 1).astype(np.float32)
         _draw_discs(init, key, np.ascontiguousarray(seeds[:, 0]),
                     np.ascontiguousarray(seeds[:, 1]), strokes.radius, color,

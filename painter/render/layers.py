@@ -102,9 +102,11 @@ def composite_layer(canvas, height, color, alpha, layer_height, *, opacity, fall
     bottom : bool, optional
         The bottom layer is copied wherever it has paint (its alpha, not
         α_init, is the blend: the bare canvas shows only in its gaps).
-    mask : (H, W) bool ndarray, optional
+    mask : (H, W) bool or float ndarray, optional
         Pixels the layer may change (e.g. the regions painted by this
-        renderer); the others keep the canvas.
+        renderer); the others keep the canvas.  A float mask in [0, 1] says
+        how much (a feathered border between renderers): the blend is scaled
+        by it.
 
     Returns
     -------
@@ -118,7 +120,11 @@ def composite_layer(canvas, height, color, alpha, layer_height, *, opacity, fall
     else:
         a = falloff_alpha(alpha, opacity=opacity, falloff=falloff)
     if mask is not None:
-        a = np.where(mask, a, 0.0).astype(np.float32)
+        mask = np.asarray(mask)
+        if mask.dtype == bool:
+            a = np.where(mask, a, 0.0).astype(np.float32)
+        else:
+            a = (a * np.clip(mask, 0.0, 1.0)).astype(np.float32)
     out = canvas + a[..., None] * (np.asarray(color, np.float32) - canvas)
     out_h = height + a * (np.asarray(layer_height, np.float32) - height)
     return out.astype(np.float32), out_h.astype(np.float32)

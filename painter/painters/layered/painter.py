@@ -34,7 +34,7 @@ from ...order.rules import (
     parse_ordering,
     stroke_salience,
 )
-from ...regions.feather import check_feather, feather_band
+from ...regions.feather import check_feather, feather_band, feather_planes
 from ...render.implicit import FILTERS, render_implicit
 from ...render.layers import composite_layer
 from ...render.lighting import apply_lighting
@@ -100,7 +100,7 @@ def _value(style_map, name):
 
 
 def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, scale, labels,
-                  reference, clip_open=None):
+                  reference, clip_open=None, feather=0):
     """Draw one layer's ordered strokes with the renderer each one's style names.
 
     Spline strokes are rasterised (:func:`painter.render.raster.render_strokes`):
@@ -144,9 +144,13 @@ def _render_layer(strokes, params, canvas, height, tensor, *, style_map, layer, 
             threshold=_value(style_map, "fg_threshold"),
             filter=FILTERS[int(np.argmax(filters))],
             texture_scale=params["texture_scale"][implicit], clip=labels,
-            reference=reference, canvas=None if layer == 0 else canvas)
+            reference=reference, canvas=None if layer == 0 else canvas,
+            **({} if clip_open is None else {"clip_open": clip_open}))
         renderer = _value(style_map, "renderer")
         mask = None if np.isscalar(renderer) else renderer >= 0.5
+        if mask is not None and clip_open is not None:
+            # Feathered borders: the implicit paint fades out over the band.
+            mask = feather_planes({"mask": mask.astype(np.float32)}, labels, feather)["mask"]
         layer_height = drawn.heights(brush_height=_value(style_map, "brush_height"),
                                      stroke_height=_value(style_map, "stroke_height"))
         alpha = drawn.coverage if layer == 0 else drawn.coverage * np.float32(opacity)
@@ -186,12 +190,12 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
         region, so one region's style does not bleed into another.
     feather : int, optional
         With ``regions``: width in pixels of the band across region borders
-        where spline strokes of both sides may paint
-        (:func:`painter.regions.feather.feather_band`), so the borders are
+        where strokes of both sides may paint
+        (:func:`painter.regions.feather.feather_band`) and, between a region
+        of each renderer, the implicit paint fades out, so the borders are
         not hard seams; give the style map the same feather
-        (:func:`painter.style.propagation.propagate_styles`).  Implicit
-        strokes keep to their region.  0 (the default): strokes are clipped
-        at the border.
+        (:func:`painter.style.propagation.propagate_styles`).  0 (the
+        default): strokes are clipped at the border.
     field : EdgeField, optional
         Stroke orientation field for every layer (e.g. a designed field from
         :func:`painter.fields.design.design_field`); it overrides the style's
@@ -302,7 +306,7 @@ def paint(image, style, *, seed, ordering="random", lighting=True, progress=None
             canvas, height = timed("render", f"{tag}: rendering", _render_layer, strokes,
                                    params, canvas, height, follow, style_map=style_map,
                                    layer=i, scale=scale, labels=labels,
-                                   reference=reference, clip_open=clip_open)
+                                   reference=reference, clip_open=clip_open, feather=feather)
         else:
             report(f"{tag}: rendering")
         layers.append(strokes)
