@@ -49,7 +49,7 @@ def check_design_shape(body):
             raise bad_request(f"'regions' must be an object with 'segmentation_id' and "
                               f"'styles', not {type_name(regions)}.", "regions")
         check_fields(regions, REGIONS_FIELDS, where="regions")
-        for key in REGIONS_FIELDS:
+        for key in ("segmentation_id", "styles"):
             if key not in regions:
                 raise bad_request(f"'regions.{key}' is required.", f"regions.{key}")
         if not isinstance(regions["segmentation_id"], str):
