@@ -1,6 +1,7 @@
 """Regions: label maps drawn or uploaded (:mod:`.maps`), automatic
-segmentation (:mod:`.segmentation`) and per-pixel maps painted by hand
-(:mod:`.painted`: a detail weight image, a stipple density)."""
+segmentation (:mod:`.segmentation`), per-pixel maps painted by hand
+(:mod:`.painted`: a detail weight image, a stipple density) and feathered
+region borders (:mod:`.feather`)."""
 
 from .maps import (
     MAX_REGIONS,
