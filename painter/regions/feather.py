@@ -26,7 +26,7 @@ import numpy as np
 
 from .maps import RegionError
 
-__all__ = ["feather_window", "feather_band", "feather_planes", "check_feather", "MAX_FEATHER"]
+__all__ = ["MAX_FEATHER", "check_feather", "feather_band", "feather_planes", "feather_window"]
 
 #: Largest feather width in pixels.
 MAX_FEATHER = 256
