@@ -153,7 +153,10 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
   const undoButton = el('button', { type: 'button', className: 'link-button', id: 'field-undo', textContent: 'Undo', disabled: true });
   const clearButton = el('button', { type: 'button', className: 'link-button', id: 'field-clear', textContent: 'Clear all', disabled: true });
   const overrideText = el('span', { id: 'field-override-text' });
-  const overrideButton = el('button', { type: 'button', className: 'button button-secondary', id: 'field-override-switch' });
+  const overrideButton = el('button', {
+    type: 'button', className: 'button button-secondary', id: 'field-override-switch',
+    textContent: 'Use only the elements',
+  });
   const overrideHint = el('div', { className: 'field-override', id: 'field-override', role: 'status', hidden: true }, [
     overrideText, overrideButton,
   ]);

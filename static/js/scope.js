@@ -23,6 +23,7 @@ export function createScope(container, { onWhole, onRegion }) {
   });
   const region = el('button', {
     type: 'button', className: 'scope-button', id: 'scope-region', 'aria-pressed': 'false', hidden: true,
+    textContent: 'Region', title: 'Edit the style of this region',
   });
   const note = el('p', { className: 'help scope-note', id: 'scope-note', 'aria-live': 'polite' });
   container.replaceChildren(
@@ -40,7 +41,7 @@ export function createScope(container, { onWhole, onRegion }) {
     whole.setAttribute('aria-pressed', inRegion ? 'false' : 'true');
     region.hidden = last === null;
     region.setAttribute('aria-pressed', inRegion ? 'true' : 'false');
-    region.textContent = selected.length > 1 ? `${last} + ${selected.length - 1} more` : (last ?? '');
+    region.textContent = selected.length > 1 ? `${last} + ${selected.length - 1} more` : (last ?? 'Region');
     container.dataset.scope = inRegion ? 'region' : 'whole';
     note.textContent = inRegion
       ? `Presets and parameters now change ${selected.length > 1 ? 'the selected regions' : last} only. `
