@@ -17,17 +17,19 @@ __all__ = ["preview_body"]
 
 
 def preview_body(params):
-    """``{"preview_url", "width", "height", "singularities"}`` of a checked request.
+    """``{"preview_url", "width", "height", "singularities", "changed",
+    "image_weight"}`` of a checked request (:func:`painter.studio.field_report`).
 
     Parameters
     ----------
     params : dict
         ``image_id``, ``elements`` (their JSON, shape-checked), ``segmentation_id``
-        (or None), ``zero_field_regions`` (checked ids), ``max_size``.
+        (or None), ``zero_field_regions`` (checked ids), ``max_size``,
+        ``image_weight`` (checked; absent in work queued before it existed).
     """
     from painter.fields.design import DesignError
     from painter.imageio import encode_png
-    from painter.studio import field_preview
+    from painter.studio import IMAGE_WEIGHT, field_report
 
     db = get_db()
     image = db.get(Image, params["image_id"])
@@ -41,15 +43,19 @@ def preview_body(params):
         region_map = load_region_map(db, seg)
         labels = region_map.labels
     parsed = check_elements(params["elements"], (image.height, image.width), labels)
+    image_weight = params.get("image_weight", IMAGE_WEIGHT)
     try:
         with decode_slot():
-            preview, points = field_preview(image_pixels(image), max_size=params["max_size"],
-                                            regions=region_map, elements=parsed,
-                                            zero_field_regions=params["zero_field_regions"])
+            report = field_report(image_pixels(image), max_size=params["max_size"],
+                                  regions=region_map, elements=parsed,
+                                  zero_field_regions=params["zero_field_regions"],
+                                  image_weight=image_weight)
     except DesignError as exc:
         field = exc.field or "elements"
         raise bad_value(f"{field}: {exc}", field) from None
+    preview = report.preview
     png = encode_png(preview, compress_level=1)
     return {"preview_url": "data:image/png;base64," + base64.b64encode(png).decode(),
             "width": int(preview.shape[1]), "height": int(preview.shape[0]),
-            "singularities": points}
+            "singularities": report.singularities,
+            "changed": round(report.changed, 4), "image_weight": image_weight}

@@ -14,13 +14,13 @@ from ..validation import check_fields, preview_size_field, read_json_object, typ
 from ..work.resources import accepted
 from ..work.service import defer, should_defer
 from .service import preview_body
-from .validation import check_elements, check_elements_shape
+from .validation import check_elements, check_elements_shape, image_weight_field
 
 __all__ = ["bp"]
 
 bp = Blueprint("field", __name__)
 
-_FIELDS = ("elements", "segmentation_id", "zero_field_regions", "max_size")
+_FIELDS = ("elements", "segmentation_id", "zero_field_regions", "max_size", "image_weight")
 
 
 @bp.post("/images/<image_id>/field-preview")
@@ -37,6 +37,7 @@ def post_field_preview(image_id):
     zero = body.get("zero_field_regions", [])
     check_id_list_shape(zero, "zero_field_regions")
     max_size = preview_size_field(body)
+    image_weight = image_weight_field(body)
     labels, count = None, 1
     if seg_id is not None:
         seg = owned_segmentation(image, seg_id, field="segmentation_id")
@@ -45,7 +46,7 @@ def post_field_preview(image_id):
     check_elements(elements, (image.height, image.width), labels)      # 422 before any work
     params = {"image_id": image.id, "elements": elements, "segmentation_id": seg_id,
               "zero_field_regions": check_region_ids(zero, count, "zero_field_regions"),
-              "max_size": max_size}
+              "max_size": max_size, "image_weight": image_weight}
     if should_defer(image):                       # a large photo: a worker draws it
         return accepted(defer(image.owner_id, "field_preview", params))
     return jsonify(preview_body(params))

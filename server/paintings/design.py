@@ -10,21 +10,25 @@ result, with full styles and canonical elements.
 from __future__ import annotations
 
 from ..db import get_db
-from ..field.validation import check_elements, check_elements_shape
+from ..field.validation import check_elements, check_elements_shape, image_weight_field
 from ..http import bad_request
 from ..regions.service import load_region_map, owned_segmentation
 from ..regions.validation import (
     check_id_list_shape,
     check_region_ids,
     check_region_styles_shape,
+    feather_field,
     region_styles,
 )
 from ..validation import check_fields, type_name
 from .painted import MAP_FIELDS, painted_maps
 
+#: The photo's field weight when a request gives none (painter.studio.IMAGE_WEIGHT).
+IMAGE_WEIGHT = 0.5
+
 __all__ = ["check_design_shape", "design_parameters", "painting_design", "public_design"]
 
-REGIONS_FIELDS = ("segmentation_id", "styles")
+REGIONS_FIELDS = ("segmentation_id", "styles", "feather")
 
 
 def check_design_shape(body):
@@ -36,7 +40,8 @@ def check_design_shape(body):
         The three fields as given (``regions`` None when absent), or None when
         the body has none of them.
     """
-    if not any(key in body for key in ("regions", "elements", "zero_field_regions")):
+    if not any(key in body for key in ("regions", "elements", "zero_field_regions",
+                                       "image_weight")):
         return None
     regions = body.get("regions")
     if regions is not None:
@@ -44,7 +49,7 @@ def check_design_shape(body):
             raise bad_request(f"'regions' must be an object with 'segmentation_id' and "
                               f"'styles', not {type_name(regions)}.", "regions")
         check_fields(regions, REGIONS_FIELDS, where="regions")
-        for key in REGIONS_FIELDS:
+        for key in ("segmentation_id", "styles"):
             if key not in regions:
                 raise bad_request(f"'regions.{key}' is required.", f"regions.{key}")
         if not isinstance(regions["segmentation_id"], str):
@@ -52,11 +57,13 @@ def check_design_shape(body):
                               f"{type_name(regions['segmentation_id'])}.",
                               "regions.segmentation_id")
         check_region_styles_shape(regions["styles"], "regions.styles")
+        feather_field(regions, "regions.feather")
     elements = body.get("elements", [])
     check_elements_shape(elements)
     zero = body.get("zero_field_regions", [])
     check_id_list_shape(zero, "zero_field_regions")
-    return {"regions": regions, "elements": elements, "zero_field_regions": zero}
+    return {"regions": regions, "elements": elements, "zero_field_regions": zero,
+            "image_weight": image_weight_field(body)}
 
 
 def design_parameters(design, *, shape, region_map, preset, base_style):
@@ -91,9 +98,15 @@ def design_parameters(design, *, shape, region_map, preset, base_style):
         regions = {"segmentation_id": design["regions"]["segmentation_id"],
                    "styles": {str(rid): {"preset": name, "style": style.to_dict()}
                               for rid, (name, style) in sorted(styles.items())}}
+        feather = feather_field(design["regions"], "regions.feather")
+        if feather:
+            regions["feather"] = feather
     elements = check_elements(design["elements"], shape, labels)
     zero = check_region_ids(design["zero_field_regions"], count, "zero_field_regions")
-    return {"regions": regions, "elements": elements, "zero_field_regions": zero}
+    out = {"regions": regions, "elements": elements, "zero_field_regions": zero}
+    if design.get("image_weight", IMAGE_WEIGHT) != IMAGE_WEIGHT:
+        out["image_weight"] = design["image_weight"]
+    return out
 
 
 def painting_design(params, image):
@@ -137,4 +150,5 @@ def public_design(design):
     design = design or {}
     return {"regions": design.get("regions"), "elements": design.get("elements", []),
             "zero_field_regions": design.get("zero_field_regions", []),
+            "image_weight": design.get("image_weight", IMAGE_WEIGHT),
             **{name: design.get(name) for name in MAP_FIELDS}}

@@ -60,7 +60,7 @@ def paint_inputs(db, image, inputs, *, progress=None, pixels=None):
     from painter.imageio import resize_to_max
     from painter.painters.registry import get_painter, paint_with
     from painter.regions import paint_weight_map
-    from painter.studio import designed_field, paint_designed
+    from painter.studio import IMAGE_WEIGHT, designed_field, paint_designed
     from painter.style import Style
 
     spec = get_painter(inputs.painter)
@@ -84,7 +84,8 @@ def paint_inputs(db, image, inputs, *, progress=None, pixels=None):
         if progress is not None:
             progress(0.02, "field design")
         field = designed_field(pixels, source_shape, elements=design.get("elements") or [],
-                               zero_field_regions=design.get("zero_field_regions") or [])
+                               zero_field_regions=design.get("zero_field_regions") or [],
+                               image_weight=design.get("image_weight", IMAGE_WEIGHT))
         if field is not None:
             options["field"] = field
     for name in MAP_FIELDS:
@@ -100,6 +101,7 @@ def paint_inputs(db, image, inputs, *, progress=None, pixels=None):
 def design_inputs(db, design, image):
     """The stored region styles and field design of a painting, as
     :func:`painter.studio.paint_designed` takes them (at the image's size)."""
+    from painter.studio import IMAGE_WEIGHT
     from painter.style import Style
 
     if not design:
@@ -111,5 +113,7 @@ def design_inputs(db, design, image):
             region_styles = {int(k): Style.from_dict(v["style"])
                              for k, v in design["regions"]["styles"].items()}
     return {"regions": regions, "region_styles": region_styles,
+            "feather": (design.get("regions") or {}).get("feather", 0),
+            "image_weight": design.get("image_weight", IMAGE_WEIGHT),
             "elements": design.get("elements") or [],
             "zero_field_regions": design.get("zero_field_regions") or []}
