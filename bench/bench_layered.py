@@ -1,8 +1,9 @@
 """Stage table of the layered painter at the sizes the search, the video
 painter and the CLI use, before and after a change, side by side.
 
-Paints astronaut with the Impressionist preset (``--preset``) at 384², 640 x
-360 and 1024² and prints the median time of every stage (reference, field,
+Paints astronaut with the Impressionist preset (``--preset``; ``--presets
+all`` or several names for a table per preset, e.g. every preset at 384² with
+``--sizes 384x384``) at 384², 640 x 360 and 1024² and prints the median time of every stage (reference, field,
 strokes, order, render, lighting, total) over warm runs.  With
 ``--baseline REF`` (a git revision, e.g. ``main``) the same table is measured
 for the code of REF in the same run, the two alternating round by round in
@@ -13,6 +14,7 @@ an environment variable (e.g. ``OMP_WAIT_POLICY=passive``) instead.  The load
 average is printed before and after.
 
     python bench/bench_layered.py --baseline main
+    python bench/bench_layered.py --presets all --sizes 384x384 --baseline main
     python bench/bench_layered.py --quick
 """
 
@@ -75,6 +77,9 @@ def main():
     ap.add_argument("--rounds", type=int, default=3,
                     help="alternating rounds (one process per variant each)")
     ap.add_argument("--preset", default="impressionist")
+    ap.add_argument("--presets", nargs="+", metavar="NAME",
+                    help="several presets, one table each (overrides --preset); 'all' for "
+                         "every preset of painter.style")
     ap.add_argument("--baseline", metavar="REF", help="git revision to compare against")
     ap.add_argument("--env", action="append", default=[], metavar="NAME=VALUE",
                     help="compare the current code with this environment variable set")
@@ -84,7 +89,12 @@ def main():
         args.sizes, args.runs, args.rounds = ["64x48"], 1, 1
     sizes = [tuple(int(v) for v in s.lower().split("x")) for s in args.sizes]
     env = [tuple(e.split("=", 1)) for e in args.env]
-    print(f"layered painter, preset {args.preset!r}; median over {args.rounds} rounds x "
+    presets = args.presets or [args.preset]
+    if presets == ["all"]:
+        sys.path.insert(0, ROOT)
+        from painter.style import PRESETS
+        presets = list(PRESETS)
+    print(f"layered painter, presets {', '.join(presets)}; median over {args.rounds} rounds x "
           f"{args.runs} warm runs; load average {os.getloadavg()[0]:.2f} "
           f"({os.cpu_count()} cores)")
     with tempfile.TemporaryDirectory() as tmp:
@@ -95,23 +105,31 @@ def main():
             variants = [("current", ROOT, ()), ("current " + " ".join(args.env), ROOT, env)]
         header = f"{'size':>10} {'variant':<24} {'strokes':>7} " + \
             " ".join(f"{k:>9}" for k in STAGES)
-        print(header)
-        for size in sizes:
-            results = {name: [] for name, _, _ in variants}
-            for _ in range(args.rounds):
-                for name, tree, venv in variants:
-                    results[name].append(_measure(tree, size, args.runs, args.preset, venv))
-            medians = {}
-            for name, _, _ in variants:
-                medians[name] = _median_stages(results[name])
-                print(f"{size[0]:>4}x{size[1]:<5} {name:<24} {results[name][0]['strokes']:>7} "
-                      + " ".join(f"{medians[name][k]:9.4f}" for k in STAGES))
-            if len(variants) == 2:
-                a, b = (medians[name] for name, _, _ in variants)
-                print(f"{'':>10} {'ratio first / second':<24} {'':>7} "
-                      + " ".join(f"{a[k] / b[k]:9.2f}" if b[k] > 1e-5 else f"{'-':>9}"
-                                 for k in STAGES))
+        for preset in presets:
+            if len(presets) > 1:
+                print(f"preset {preset!r}")
+            print(header)
+            _table(args, sizes, variants, preset)
     print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+
+def _table(args, sizes, variants, preset):
+    """Measure and print the stage table of one preset, size by size."""
+    for size in sizes:
+        results = {name: [] for name, _, _ in variants}
+        for _ in range(args.rounds):
+            for name, tree, venv in variants:
+                results[name].append(_measure(tree, size, args.runs, preset, venv))
+        medians = {}
+        for name, _, _ in variants:
+            medians[name] = _median_stages(results[name])
+            print(f"{size[0]:>4}x{size[1]:<5} {name:<24} {results[name][0]['strokes']:>7} "
+                  + " ".join(f"{medians[name][k]:9.4f}" for k in STAGES))
+        if len(variants) == 2:
+            a, b = (medians[name] for name, _, _ in variants)
+            print(f"{'':>10} {'ratio first / second':<24} {'':>7} "
+                  + " ".join(f"{a[k] / b[k]:9.2f}" if b[k] > 1e-5 else f"{'-':>9}"
+                             for k in STAGES))
 
 
 if __name__ == "__main__":
