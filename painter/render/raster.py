@@ -54,6 +54,28 @@ this leaves is below ``2**-10`` (a quarter of an 8-bit step).
 The result is deterministic and does not depend on the number of threads:
 the canvas is cut into interleaved bands of rows; each thread draws every
 stroke, in order, but only into its own bands.
+
+Per stroke, the pixels are first *claimed* (strip quads, then the caps'
+discs): a pixel claimed twice keeps its nearest chord.  The claims live in
+buffers sized by the largest stroke's bounding box, and ``stamp[p]`` holds
+the slot of pixel ``p`` in them; the slot is trusted only if it is in use
+and holds ``p`` (a sparse set), so ``stamp`` is one int32 per pixel that is
+never initialised or cleared.  Then the claimed pixels are shaded and
+composited in two short loops.  Besides the canvas-sized outputs the kernel
+allocates ``trans`` (float32) and ``stamp`` (int32) per pixel, the tile
+counters, per thread the claim buffers and texture tables, and ``shown``
+(threads x strokes); ``alpha`` only when it is asked for.
+
+Where the time goes (one thread, astronaut, layered presets at 384-1024
+px): 1-2 us per dab, 5-8 us per small (r = 2) stroke, 30-55 us per large
+(r = 8) base-layer stroke, i.e. 250-800 ns per canvas pixel per layer;
+about 60 % of it claiming, 40 % shading.  Tried and measured slower
+(0.75-0.9x side by side, same output to 0.005): drawing each stroke row by
+row, every row's span from the chords' slabs between the joint bisectors,
+nearest chord per pixel in a row buffer and shading fused in (no stamp, no
+claim buffers); the per-row loops over short spans (5-20 px) cost more than
+the claims they save.  Wider bands (16, 32 rows) were no faster with two
+threads either.
 """
 
 from __future__ import annotations
@@ -171,24 +193,25 @@ def _any_live(x_lo, x_hi, first, last, n_items, width, tiles, n_tcols):
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _claim(p, d, s, u, stroke, stamp, t_pix, t_d, t_s, t_u, nt):
+def _claim(p, d, s, u, stamp, t_pix, t_d, t_s, t_u, nt):
     """Record (distance, offset, arc length) of pixel ``p`` for the current
     stroke; a pixel seen again keeps its nearest piece of the stroke.
 
-    ``stamp[2p]`` is the last stroke that claimed ``p`` and ``stamp[2p + 1]``
-    its slot in the claim buffers.
+    ``stamp[p]`` is the pixel's slot in the claim buffers of the stroke that
+    last claimed it, which is the current stroke exactly when that slot is in
+    use and holds ``p`` (a sparse set: ``stamp`` needs no initial values and
+    no clearing between strokes).
     """
-    if stamp[2 * p] == stroke:
+    k = stamp[p]
+    if 0 <= k < nt and t_pix[k] == p:
         # Branch-free update: a data-dependent branch here costs far more.
-        k = stamp[2 * p + 1]
         old = t_d[k]
         w = np.float32(d < old)
         t_d[k] = min(d, old)
         t_s[k] = w * s + (np.float32(1.0) - w) * t_s[k]
         t_u[k] = w * u + (np.float32(1.0) - w) * t_u[k]
         return nt
-    stamp[2 * p] = stroke
-    stamp[2 * p + 1] = nt
+    stamp[p] = nt
     t_pix[nt] = p
     t_d[nt] = d
     t_s[nt] = s
@@ -287,7 +310,7 @@ def _raster_quad(ax, ay, bx, by, dx, dy, ln, nax, nay, nbx, nby, ua, wh, item, n
                     if d > wh:
                         continue
                     s = cr
-                nt = _claim(p, np.float32(d), np.float32(s), np.float32(ua + t), stroke, stamp,
+                nt = _claim(p, np.float32(d), np.float32(s), np.float32(ua + t), stamp,
                             t_pix, t_d, t_s, t_u, nt)
     return nt
 
@@ -329,7 +352,7 @@ def _raster_disc(cx, cy, dx, dy, u0, wh, item, n_items, stroke, width, height, s
                 if d2 > wh2:
                     continue
                 nt = _claim(p, np.float32(np.sqrt(d2)), np.float32(dx * py - dy * px),
-                            np.float32(u0 + px * dx + py * dy), stroke, stamp,
+                            np.float32(u0 + px * dx + py * dy), stamp,
                             t_pix, t_d, t_s, t_u, nt)
     return nt
 
@@ -621,14 +644,15 @@ def _stroke_rows(samples, sample_off, radius, height, width):
 @numba.njit(cache=True, nogil=True, parallel=True)
 def _render_kernel(canvas, hfield, out, out_h, out_a, samples, sample_off, arclen, radius, color,
                    seeds, bristle, tscale, brush_h, stroke_h, n_items, max_samples, clip, regions,
-                   shown):
+                   shown, want_alpha):
     """Paint into ``out`` / ``out_h`` (zeros on entry) over ``canvas`` / ``hfield``;
-    ``out_a`` receives the strokes' combined opacity ``1 - T`` and ``shown``
-    (items x strokes, zeros on entry) what of each stroke shows."""
+    ``out_a`` receives the strokes' combined opacity ``1 - T`` if ``want_alpha``
+    (else it may be any small array) and ``shown`` (items x strokes, zeros on
+    entry) what of each stroke shows."""
     height, width = hfield.shape
     rows, max_touched = _stroke_rows(samples, sample_off, radius, height, width)
     npix = height * width
-    stamp = np.full(2 * npix, -1, np.int32)
+    stamp = np.empty(npix, np.int32)    # see _claim: any initial values will do
     trans = np.ones(npix, np.float32)
     acc = out.reshape(-1)
     acc_h = out_h.reshape(-1)
@@ -657,7 +681,8 @@ def _render_kernel(canvas, hfield, out, out_h, out_a, samples, sample_off, arcle
             acc[3 * p + 1] += t * flat_canvas[3 * p + 1]
             acc[3 * p + 2] += t * flat_canvas[3 * p + 2]
             acc_h[p] += t * flat_height[p]
-            flat_a[p] = 1.0 - t
+            if want_alpha:
+                flat_a[p] = 1.0 - t
 
 
 # ------------------------------------------------------------------ API
@@ -794,11 +819,11 @@ def render_strokes(strokes, *, canvas, height, bristle=0.6, texture_scale=1.0,
     n_items = max(1, min(numba.get_num_threads(), (h + _BAND_ROWS - 1) // _BAND_ROWS))
     out = np.zeros((h, w, 3), np.float32)
     out_h = np.zeros((h, w), np.float32)
-    out_a = np.empty((h, w), np.float32)
+    out_a = np.empty((h, w) if return_alpha else (1, 1), np.float32)
     shown = np.zeros((n_items, n), np.float32)
     _render_kernel(_as_input(canvas), _as_input(height), out, out_h, out_a, samples,
                    sample_off, arclen, radius, color, strokes.texture, bristle, texture_scale,
                    brush_height, stroke_height, n_items, int(np.diff(sample_off).max()),
-                   clip_flat, regions, shown)
+                   clip_flat, regions, shown, bool(return_alpha))
     result = (out, out_h) + ((out_a,) if return_alpha else ())
     return result + (shown.sum(axis=0),) if return_shown else result
