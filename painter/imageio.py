@@ -56,7 +56,10 @@ __all__ = [
     "load_image",
     "inspect_image",
     "normalize_upload",
+    "UploadCheck",
+    "check_upload",
     "encode_png",
+    "encode_jpeg",
     "to_uint8",
     "to_float",
     "resize_to_max",
@@ -342,7 +345,14 @@ def _decode(im):
         uint8 for 8-bit sources, uint16 for 16-bit and 32-bit integer
         grayscale, float32 in [0, 1] for floating-point grayscale.
     """
+    return _decode_oriented(im)[0]
+
+
+def _decode_oriented(im):
+    """:func:`_decode`, and the EXIF orientation tag it applied (1 for none)."""
     try:
+        im.load()          # first: a PNG's eXIf chunk may follow its pixels
+        orientation = _orientation(im)
         ImageOps.exif_transpose(im, in_place=True)
         if im.mode in ("I;16", "I;16L", "I;16B", "I;16N", "I", "F"):
             gray = np.asarray(im)
@@ -350,13 +360,13 @@ def _decode(im):
                 gray = np.clip(np.nan_to_num(gray), 0.0, 1.0).astype(np.float32)
             else:
                 gray = np.clip(gray, 0, 65535).astype(np.uint16)
-            return np.repeat(gray[:, :, None], 3, axis=2)
+            return np.repeat(gray[:, :, None], 3, axis=2), orientation
         if im.has_transparency_data:
             rgba = im.convert("RGBA")
             white = Image.new("RGBA", rgba.size, (255, 255, 255, 255))
-            return np.asarray(Image.alpha_composite(white, rgba).convert("RGB"))
+            return np.asarray(Image.alpha_composite(white, rgba).convert("RGB")), orientation
         # An RGB image is read as it is: convert() would copy it first (4 bytes a pixel).
-        return np.asarray(im if im.mode == "RGB" else im.convert("RGB"))
+        return np.asarray(im if im.mode == "RGB" else im.convert("RGB")), orientation
     except _BOMB_ERRORS:
         raise ImageTooLarge("The image is larger than Pillow's safety limit.") from None
     except _DECODE_ERRORS as exc:
@@ -458,6 +468,128 @@ def normalize_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS, max_frames=None):
     if rgb.dtype != np.uint8:          # no copy of an 8-bit image (75 MB at 25 Mpx)
         rgb = to_uint8(rgb)
     return encode_png(rgb), rgb.shape[1], rgb.shape[0]
+
+
+#: Media type of each accepted format, as stored and served.
+MEDIA_TYPES = {"PNG": "image/png", "JPEG": "image/jpeg", "MPO": "image/jpeg",
+               "WEBP": "image/webp", "BMP": "image/bmp", "TIFF": "image/tiff",
+               "GIF": "image/gif"}
+#: Formats every current browser shows in an ``<img>``, EXIF orientation applied
+#: for JPEG (CSS ``image-orientation: from-image``, the default).
+_BROWSER_FORMATS = ("PNG", "JPEG", "MPO", "WEBP", "BMP", "GIF")
+
+
+@dataclass(frozen=True)
+class UploadCheck:
+    """What :func:`check_upload` learnt by decoding an upload once.
+
+    Attributes
+    ----------
+    format : str
+        Pillow's format name (as :class:`ImageInfo`).
+    media_type : str
+        The original's media type (``image/jpeg``, ...).
+    width, height : int
+        Size after the EXIF orientation is applied: the engine's image shape
+        is ``(height, width, 3)``.
+    orientation : int
+        The EXIF orientation tag, 1 when there is none.
+    thumbnail : bytes
+        JPEG of the oriented image, at most ``thumbnail_size`` px on its
+        longest side (never enlarged).
+    """
+
+    format: str
+    media_type: str
+    width: int
+    height: int
+    orientation: int
+    thumbnail: bytes
+
+    @property
+    def browser_ready(self):
+        """Whether a browser shows the original bytes as the engine sees them
+        (a web format, and for anything but JPEG no EXIF rotation)."""
+        return self.format in _BROWSER_FORMATS and (
+            self.orientation == 1 or self.media_type == "image/jpeg")
+
+
+def _orientation(im):
+    try:
+        value = int(im.getexif().get(0x0112, 1) or 1)
+    except _DECODE_ERRORS:
+        return 1
+    return value if 1 <= value <= 8 else 1
+
+
+def encode_jpeg(image, *, quality=85):
+    """Encode an image as baseline JPEG bytes (deterministic, no metadata).
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3)
+        Float values in [0, 1] (clipped) or uint8, RGB.
+    quality : int, optional
+        1..95.
+
+    Returns
+    -------
+    bytes
+    """
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[2] != 3 or image.size == 0:
+        raise ValueError(f"image must have shape (H, W, 3), got {image.shape}.")
+    if isinstance(quality, bool) or quality not in range(1, 96):
+        raise ValueError(f"quality must be an integer in 1..95, got {quality!r}")
+    pixels = image if image.dtype == np.uint8 else to_uint8(image)
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="JPEG", quality=quality)
+    return buffer.getvalue()
+
+
+def check_upload(data, *, max_pixels=DEFAULT_MAX_PIXELS, max_frames=None, thumbnail_size=512):
+    """Validate an upload by decoding it once, under the caps, and make its thumbnail.
+
+    The original bytes are what gets stored; this is the proof that they
+    decode (every guard of :func:`load_image` runs: format allow-list,
+    declared pixels, counted frames, strips and tiles, then the full decode
+    of the first frame with its EXIF orientation).  Nothing full-size is
+    re-encoded: the only output is a small thumbnail.
+
+    Parameters
+    ----------
+    data : bytes, str, os.PathLike or binary file object
+        Encoded image, as for :func:`load_image`.
+    max_pixels : int, optional
+        Largest accepted ``width * height``, checked before decoding.
+    max_frames : int, optional
+        Most frames accepted (default :data:`MAX_FRAMES`).
+    thumbnail_size : int, optional
+        Longest side of the thumbnail in pixels.
+
+    Returns
+    -------
+    UploadCheck
+
+    Raises
+    ------
+    UnsupportedImageFormat, ImageTooLarge, ImageDecodeError
+        As :func:`load_image`.
+    ValueError
+        For a ``thumbnail_size`` that is not a positive integer.
+    """
+    thumbnail_size = _check_positive_int(thumbnail_size, "thumbnail_size")
+    with _open(data, max_pixels, max_frames) as im:
+        fmt = im.format
+        rgb, orientation = _decode_oriented(im)
+    if rgb.dtype != np.uint8:
+        rgb = to_uint8(rgb)
+    h, w = rgb.shape[:2]
+    th, tw = resized_shape((h, w), thumbnail_size)
+    small = rgb if (th, tw) == (h, w) else cv2.resize(rgb, (tw, th), interpolation=cv2.INTER_AREA)
+    return UploadCheck(format=fmt, media_type=MEDIA_TYPES.get(fmt, "application/octet-stream"),
+                       width=w, height=h, orientation=orientation,
+                       thumbnail=encode_jpeg(small))
 
 
 def encode_png(image, *, compress_level=6):

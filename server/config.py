@@ -80,6 +80,16 @@ DEFAULTS = {
     # Retention (server.storage, `painterly gc`): owners without an API token
     # inactive this long are deleted with all they made.
     "ANONYMOUS_RETENTION_DAYS": 30,
+    # Uploads: longest side of the JPEG thumbnail made once when an upload is
+    # checked (server.images).
+    "IMAGE_THUMBNAIL_SIZE": 512,
+    # Exports (server.paintings.renders): the largest re-rendered print export
+    # (2x / 4x) in pixels, and the time-lapse's frames (at most, and their
+    # longest side) and frame rate.
+    "EXPORT_MAX_PIXELS": 25_000_000,
+    "TIMELAPSE_MAX_FRAMES": 96,
+    "TIMELAPSE_MAX_SIZE": 720,
+    "TIMELAPSE_FPS": 12,
     # Preset thumbnails: longest side of the sample photo, engine seed.
     "THUMBNAIL_SIZE": 192,
     "THUMBNAIL_SEED": 1,

@@ -13,8 +13,9 @@ it memory.  So:
   read only inside its slot (until then they stay in the multipart temp
   file).  A decode of the largest accepted image (``MAX_IMAGE_PIXELS``,
   25 Mpx) peaks at about ``DECODE_BYTES_PER_PIXEL`` (11) bytes per pixel
-  (measured: 262 MiB for a 5000 x 5000 PNG upload: Pillow's image, the uint8
-  array, the re-encoded PNG), so the decodes of one process stay under
+  (measured: 262 MiB for a 5000 x 5000 PNG upload when uploads were still
+  re-encoded: Pillow's image, the uint8 array, the PNG; an upload now keeps its
+  original bytes and encodes only a thumbnail, so it peaks lower), so the decodes of one process stay under
   ``DECODE_CONCURRENCY x 275 MB`` (550 MB) whatever the number of clients.
 * **Drawn shapes** (a segmentation's, and the brush strokes of a painting's
   painted ``weights`` / ``density`` map) are bounded before any is drawn

@@ -142,6 +142,14 @@ class Image(Base):
                                          nullable=False)
     width: Mapped[int] = mapped_column(Integer, nullable=False)
     height: Mapped[int] = mapped_column(Integer, nullable=False)
+    # The small JPEG made when the upload was checked (None for images stored
+    # before thumbnails existed: made on their first request).
+    thumbnail_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH),
+                                                          ForeignKey("blobs.id"))
+    # A PNG the browser can show, for the few originals it cannot (TIFF, a PNG
+    # or WebP whose EXIF rotates it); made on first request.  None otherwise.
+    display_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH),
+                                                        ForeignKey("blobs.id"))
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
 

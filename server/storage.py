@@ -56,6 +56,10 @@ def _size_of(db, query):
 
 def _owner_blob_queries(owner_id):
     return (select(Image.blob_id).where(Image.owner_id == owner_id),
+            select(Image.thumbnail_blob_id).where(Image.owner_id == owner_id,
+                                                  Image.thumbnail_blob_id.is_not(None)),
+            select(Image.display_blob_id).where(Image.owner_id == owner_id,
+                                                Image.display_blob_id.is_not(None)),
             select(Result.blob_id).join(Job, Job.id == Result.job_id)
             .where(Job.owner_id == owner_id),
             select(Segmentation.blob_id).where(Segmentation.owner_id == owner_id),
@@ -80,8 +84,8 @@ def _referenced(db, blob_ids):
         return set()
     ids = list(blob_ids)
     found = set()
-    for column in (Image.blob_id, Result.blob_id, Segmentation.blob_id,
-                   EvolutionCandidate.blob_id):
+    for column in (Image.blob_id, Image.thumbnail_blob_id, Image.display_blob_id,
+                   Result.blob_id, Segmentation.blob_id, EvolutionCandidate.blob_id):
         found |= set(db.scalars(select(column).where(column.in_(ids))).all())
     designs = db.scalars(select(Job.design).where(Job.design.is_not(None))).all()
     return found | (_label_blob_ids(designs) & set(ids))
@@ -141,7 +145,8 @@ def delete_image(db, image):
     int
         Bytes of blobs freed.
     """
-    blobs = {image.blob_id} | _blobs_of_jobs(db, Job.image_id == image.id)
+    blobs = ({image.blob_id, image.thumbnail_blob_id, image.display_blob_id}
+             | _blobs_of_jobs(db, Job.image_id == image.id))
     blobs |= set(db.scalars(select(Segmentation.blob_id)
                             .where(Segmentation.image_id == image.id)).all())
     blobs |= _blobs_of_evolutions(db, Evolution.image_id == image.id)

@@ -1,6 +1,7 @@
 """Tests for painter.imageio: decoding guards, conversions, PNG output, resizing."""
 
 import io
+import pathlib
 import struct
 import tracemalloc
 import zipfile
@@ -24,6 +25,7 @@ from painter.errors import (
 )
 from painter.imageio import (
     ImageInfo,
+    check_upload,
     encode_png,
     inspect_image,
     load_image,
@@ -35,6 +37,7 @@ from painter.imageio import (
     to_uint8,
 )
 
+GRACE_HOPPER = pathlib.Path(__file__).parent / "data" / "grace_hopper.jpg"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 PILLOW_VERSION = tuple(int(part) for part in PIL.__version__.split(".")[:2])
 
@@ -283,7 +286,7 @@ def test_hostile_input_rejected_with_engine_errors(name):
     payload, error = HOSTILE[name]
     tracemalloc.start()
     try:
-        for function in (load_image, normalize_upload):
+        for function in (load_image, normalize_upload, check_upload):
             with pytest.raises(error) as caught:
                 function(payload)
             assert isinstance(caught.value, PainterError)
@@ -310,7 +313,7 @@ def test_pixel_cap_checked_before_decoding(monkeypatch, astronaut):
 
     png = encode(astronaut, "PNG")
     monkeypatch.setattr(ImageFile.ImageFile, "load", refuse)
-    for function in (inspect_image, load_image, normalize_upload):
+    for function in (inspect_image, load_image, normalize_upload, check_upload):
         with pytest.raises(ImageTooLarge, match="512x512"):
             function(png, max_pixels=512 * 512 - 1)
     with pytest.raises(ImageTooLarge, match="30,000,000"):
@@ -724,3 +727,46 @@ def test_a_tiff_of_too_many_strips_is_refused_before_pillow_reads_them(monkeypat
 def test_max_frames_must_be_positive(bad):
     with pytest.raises(ValueError, match="max_frames"):
         inspect_image(gif_frames(1), max_frames=bad)
+
+
+# -- check_upload -----------------------------------------------------------
+
+
+def _jpeg_with_orientation(pixels, orientation):
+    exif = Image.Exif()
+    exif[0x0112] = orientation
+    buffer = io.BytesIO()
+    Image.fromarray(pixels).save(buffer, format="JPEG", exif=exif.tobytes(), quality=95)
+    return buffer.getvalue()
+
+
+def test_check_upload_reports_the_oriented_size_and_a_small_thumbnail():
+    photo = np.asarray(Image.open(GRACE_HOPPER).convert("RGB"))
+    jpeg = _jpeg_with_orientation(photo, 6)
+    checked = check_upload(jpeg, thumbnail_size=101)
+    assert (checked.format, checked.media_type, checked.orientation) == ("JPEG", "image/jpeg", 6)
+    h, w = photo.shape[:2]
+    assert (checked.width, checked.height) == (h, w)           # turned a quarter
+    assert checked.browser_ready
+    thumb = load_image(checked.thumbnail)
+    assert max(thumb.shape[:2]) == 101 and thumb.shape[0] < thumb.shape[1]
+    # The thumbnail is the oriented photo, reduced.
+    oriented = resize_area(load_image(jpeg), thumb.shape[:2][::-1])
+    assert np.abs(thumb - oriented).mean() < 0.03
+
+
+def test_check_upload_rotated_png_is_not_browser_ready():
+    pixels = np.zeros((20, 40, 3), np.uint8)
+    exif = Image.Exif()
+    exif[0x0112] = 8
+    buffer = io.BytesIO()
+    Image.fromarray(pixels).save(buffer, format="PNG", exif=exif.tobytes())
+    checked = check_upload(buffer.getvalue())
+    assert (checked.width, checked.height, checked.orientation) == (20, 40, 8)
+    assert not checked.browser_ready
+    assert check_upload(encode_png(pixels)).browser_ready
+
+
+def test_check_upload_thumbnail_size_is_checked(astronaut):
+    with pytest.raises(ValueError, match="thumbnail_size"):
+        check_upload(encode(astronaut, "PNG"), thumbnail_size=0)

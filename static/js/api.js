@@ -94,6 +94,45 @@ async function binary(method, url, { json, signal } = {}) {
 }
 
 /**
+ * POST a form by XMLHttpRequest, reporting the upload's progress; the answer and its refusals as `request`'s.
+ *
+ * @param {string} url
+ * @param {FormData} form
+ * @param {{onProgress: (fraction: number) => void, signal?: AbortSignal}} options
+ * @returns {Promise<any>} the parsed JSON body
+ */
+function uploadWithProgress(url, form, { onProgress, signal }) {
+  return new Promise((resolve, reject) => {
+    const xhr = new XMLHttpRequest();
+    xhr.open('POST', url);
+    xhr.withCredentials = true;
+    xhr.setRequestHeader('Accept', 'application/json');
+    xhr.upload.addEventListener('progress', (event) => {
+      if (event.lengthComputable && event.total > 0) onProgress(Math.min(1, event.loaded / event.total));
+    });
+    xhr.upload.addEventListener('load', () => onProgress(1));
+    xhr.addEventListener('load', () => {
+      let data;
+      try {
+        data = xhr.responseText ? JSON.parse(xhr.responseText) : null;
+      } catch {
+        data = undefined;
+      }
+      const answer = { status: xhr.status, statusText: xhr.statusText };
+      if (xhr.status < 200 || xhr.status >= 300) reject(refusal(answer, data));
+      else if (data === undefined) reject(new ApiError(xhr.status, 'bad_response', 'The server sent an answer that is not JSON.'));
+      else resolve(data);
+    });
+    xhr.addEventListener('error', () => reject(new ApiError(0, 'network_error',
+      'The Painterly server cannot be reached. Check that it is running and try again.')));
+    xhr.addEventListener('abort', () => reject(new DOMException('The upload was cancelled.', 'AbortError')));
+    signal?.addEventListener('abort', () => xhr.abort(), { once: true });
+    onProgress(0);
+    xhr.send(form);
+  });
+}
+
+/**
  * Build the API client.
  *
  * @param {string} root base URL of API v1, e.g. "/api/v1"
@@ -165,15 +204,19 @@ export function createApi(root) {
     },
 
     /**
-     * Upload a photo (multipart field "file").
+     * Upload a photo (multipart field "file"). With `onProgress` it is sent by XMLHttpRequest, whose upload
+     * events `fetch` does not give: `onProgress(fraction)` for the bytes sent, 1 once they are all sent
+     * (the server then checks the photo).
      *
      * @param {File} file
+     * @param {{onProgress?: (fraction: number) => void, signal?: AbortSignal}} [options]
      * @returns {Promise<{id: string, width: number, height: number, url: string, content_url: string}>}
      */
-    async uploadImage(file) {
+    async uploadImage(file, { onProgress, signal } = {}) {
       const form = new FormData();
       form.append('file', file, file.name);
-      return (await request('POST', '/images', { form })).body;
+      if (!onProgress) return (await request('POST', '/images', { form, signal })).body;
+      return uploadWithProgress(base + '/images', form, { onProgress, signal });
     },
 
     async getImage(imageId) {

@@ -192,6 +192,18 @@ function showPhoto(image, img) {
 
 // --- photo ----------------------------------------------------------------------------------------------
 
+/** The upload's progress in percent, in the notice (a new text only when the percent changes). */
+function uploadProgress(file) {
+  let shown = -1;
+  return (fraction) => {
+    const percent = Math.round(fraction * 100);
+    if (percent === shown) return;
+    shown = percent;
+    notice.info(percent < 100 ? `Uploading “${file.name}”… ${percent} %`
+      : `Uploaded “${file.name}” (100 %); the server is checking it…`);
+  };
+}
+
 async function handleFile(file) {
   const problem = precheck(file, { maxBytes: maxUploadBytes });
   if (problem) {
@@ -203,8 +215,9 @@ async function handleFile(file) {
   updatePaintButton();
   notice.info(`Uploading “${file.name}”…`);
   try {
-    const image = await api.uploadImage(file);
-    const img = await loadImage(image.content_url);
+    const image = await api.uploadImage(file, { onProgress: uploadProgress(file) });
+    notice.info(`Opening “${file.name}”…`);
+    const img = await loadImage(image.display_url ?? image.content_url);
     showPhoto({ ...image, name: file.name }, img);
     notice.success(`“${file.name}” is ready (${image.width} × ${image.height} px). Pick a style and paint.`);
   } catch (err) {
@@ -506,7 +519,7 @@ async function showEarlier(painting) {
     const imageId = painting.parameters?.image_id;
     if (imageId && state.image?.id !== imageId) {
       const image = await api.getImage(imageId);
-      const img = await loadImage(image.content_url);
+      const img = await loadImage(image.display_url ?? image.content_url);
       showPhoto({ ...image, name: `photo ${image.width} × ${image.height}` }, img);
     }
     await showResult(painting);
@@ -579,7 +592,7 @@ const evolve = createEvolve({
 /** Put the photo `imageId` back on the stage (a resumed evolution's). */
 async function restorePhoto(imageId) {
   const image = await api.getImage(imageId);
-  const img = await loadImage(image.content_url);
+  const img = await loadImage(image.display_url ?? image.content_url);
   showPhoto({ ...image, name: `photo ${image.width} × ${image.height}` }, img);
 }
 

@@ -40,35 +40,43 @@ def test_health_reports_database_and_broker(client):
     assert response.get_json() == {"status": "ok", "database": "ok", "broker": "ok"}
 
 
-def test_upload_is_reencoded_and_served(client, astronaut_png):
+def test_upload_is_stored_as_uploaded_and_served(client, astronaut_png):
     body = upload_ok(client, astronaut_png)
-    assert set(body) >= {"id", "width", "height", "url", "content_url", "created_at"}
+    assert set(body) >= {"id", "width", "height", "url", "content_url", "display_url",
+                         "thumbnail_url", "created_at"}
     assert len(body["id"]) == 32 and int(body["id"], 16) >= 0
     assert (body["width"], body["height"]) == (96, 96)
     again = client.get(body["url"])
     assert again.status_code == 200 and again.get_json() == body
     content = client.get(body["content_url"])
     assert content.status_code == 200 and content.mimetype == "image/png"
+    assert content.data == astronaut_png            # the original bytes, not a re-encode
     assert _png_size(content.data) == (96, 96)
     # Conditional GET of an immutable blob.
     etag = content.headers["ETag"]
     assert client.get(body["content_url"], headers={"If-None-Match": etag}).status_code == 304
 
 
-def test_upload_applies_exif_orientation_and_strips_metadata(client):
+def test_upload_keeps_the_original_and_applies_exif_orientation(client):
+    from painter.imageio import load_image
+
     pixels = np.zeros((20, 40, 3), np.uint8)
     pixels[:, :20] = 255
     exif = Image.Exif()
     exif[0x0112] = 6            # orientation: rotate 90° clockwise to display
-    exif[0x010E] = "secret description"
+    exif[0x010E] = "own description"
     buffer = io.BytesIO()
     Image.fromarray(pixels).save(buffer, format="JPEG", exif=exif.tobytes(), quality=95)
     body = upload_ok(client, buffer.getvalue(), filename="photo.jpg")
     assert (body["width"], body["height"]) == (20, 40)
-    content = client.get(body["content_url"]).data
-    assert b"secret description" not in content
-    with Image.open(io.BytesIO(content)) as im:
-        assert im.size == (20, 40) and not im.getexif()
+    content = client.get(body["content_url"])
+    assert content.mimetype == "image/jpeg" and content.data == buffer.getvalue()
+    # The engine sees it turned: white (the stored left half) is now the top half.
+    photo = load_image(content.data)
+    assert photo.shape == (40, 20, 3)
+    assert photo[:18].mean() > 0.9 and photo[22:].mean() < 0.1
+    # A browser applies a JPEG's orientation itself: the display copy is the original.
+    assert client.get(body["display_url"]).data == buffer.getvalue()
 
 
 def test_presets_list_every_preset_with_full_style(client):
@@ -277,9 +285,12 @@ def test_browser_session_cookie_identifies_owner(app, astronaut_png):
 def test_upload_of_png_with_alpha_and_gif(client):
     rgba = np.zeros((10, 12, 4), np.uint8)
     rgba[..., 3] = 0
+    from painter.imageio import load_image
+
     body = upload_ok(client, png_bytes(rgba))
-    with Image.open(io.BytesIO(client.get(body["content_url"]).data)) as im:
-        assert im.mode == "RGB" and im.getpixel((0, 0)) == (255, 255, 255)
+    # Stored as uploaded; the engine composites the alpha over white.
+    assert client.get(body["content_url"]).data == png_bytes(rgba)
+    assert np.all(load_image(client.get(body["content_url"]).data) == 1.0)
     buffer = io.BytesIO()
     Image.new("P", (8, 6)).save(buffer, format="GIF")
     assert (upload_ok(client, buffer.getvalue(), filename="a.gif")["width"]) == 8

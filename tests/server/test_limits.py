@@ -98,7 +98,7 @@ def test_eight_concurrent_uploads_decode_two_at_a_time(make_app, astronaut_png, 
     from painter import imageio
 
     app = make_app(DECODE_CONCURRENCY=2, DECODE_WAIT=60)
-    original = imageio.normalize_upload
+    original = imageio.check_upload
     lock, state = threading.Lock(), {"now": 0, "most": 0}
 
     def counting(data, **kwargs):
@@ -112,7 +112,7 @@ def test_eight_concurrent_uploads_decode_two_at_a_time(make_app, astronaut_png, 
             with lock:
                 state["now"] -= 1
 
-    monkeypatch.setattr(imageio, "normalize_upload", counting)
+    monkeypatch.setattr(imageio, "check_upload", counting)
     statuses = []
 
     def one():
