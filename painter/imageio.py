@@ -60,6 +60,8 @@ __all__ = [
     "check_upload",
     "encode_png",
     "encode_jpeg",
+    "encode_webp",
+    "encode_animated_webp",
     "to_uint8",
     "to_float",
     "resize_to_max",
@@ -544,6 +546,68 @@ def encode_jpeg(image, *, quality=85):
     pixels = image if image.dtype == np.uint8 else to_uint8(image)
     buffer = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="JPEG", quality=quality)
+    return buffer.getvalue()
+
+
+def encode_webp(image, *, quality=90, lossless=False):
+    """Encode an image as WebP bytes (deterministic, no metadata).
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3)
+        Float values in [0, 1] (clipped) or uint8, RGB.
+    quality : int, optional
+        1..100 (with ``lossless``, the effort).
+    lossless : bool, optional
+
+    Returns
+    -------
+    bytes
+    """
+    return encode_animated_webp([image], durations=[0], quality=quality, lossless=lossless)
+
+
+def encode_animated_webp(frames, *, durations, quality=80, lossless=False, loop=0):
+    """Encode frames as one (animated) WebP.
+
+    Parameters
+    ----------
+    frames : sequence of ndarray, each shape (H, W, 3)
+        Float in [0, 1] or uint8, all of one shape.
+    durations : sequence of int
+        Milliseconds each frame shows, one per frame.
+    quality : int, optional
+        1..100.
+    lossless : bool, optional
+    loop : int, optional
+        Times to play (0: for ever).
+
+    Returns
+    -------
+    bytes
+    """
+    frames = [np.asarray(f) for f in frames]
+    if not frames:
+        raise ValueError("frames must hold at least one image, got none.")
+    shape = frames[0].shape
+    if len(shape) != 3 or shape[2] != 3 or frames[0].size == 0 or \
+            any(f.shape != shape for f in frames):
+        raise ValueError(f"frames must all have one shape (H, W, 3), got {shape} and "
+                         f"{sorted({f.shape for f in frames} - {shape})[:1]}.")
+    durations = [int(d) for d in durations]
+    if len(durations) != len(frames) or min(durations) < 0:
+        raise ValueError(f"durations must be {len(frames)} non-negative milliseconds, got "
+                         f"{len(durations)}.")
+    if isinstance(quality, bool) or quality not in range(1, 101):
+        raise ValueError(f"quality must be an integer in 1..100, got {quality!r}")
+    images = [Image.fromarray(np.ascontiguousarray(f if f.dtype == np.uint8 else to_uint8(f)))
+              for f in frames]
+    buffer = io.BytesIO()
+    options = dict(format="WEBP", quality=quality, lossless=bool(lossless), method=3)
+    if len(images) > 1:
+        options.update(save_all=True, append_images=images[1:], duration=durations,
+                       loop=int(loop), minimize_size=False, allow_mixed=False)
+    images[0].save(buffer, **options)
     return buffer.getvalue()
 
 

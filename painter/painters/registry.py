@@ -80,6 +80,12 @@ class PainterSpec:
         CLI and the API); None starts from the parameters' defaults.
     rank : int
         Position in listings (lower first).
+    replayable : bool
+        Whether its strokes are drawn by one raster pass
+        (:func:`painter.render.raster.render_strokes` with the params' texture
+        and lighting, :mod:`painter.render.replay`), so that a re-render at a
+        larger size or stroke by stroke (a time-lapse) is the same painting.
+        False for a painter that draws its strokes its own way (oil stamps).
     fits : callable or None
         ``fits(params, shape)``: raises :class:`StyleError` (naming the
         parameter) when ``params`` cannot paint an image of ``shape``
@@ -99,6 +105,7 @@ class PainterSpec:
     default_preset: str | None = None
     rank: int = 100
     fits: Callable | None = field(default=None, repr=False)
+    replayable: bool = True
 
     def __post_init__(self):
         if not (isinstance(self.params, type) and issubclass(self.params, ParameterSet)):
@@ -183,6 +190,7 @@ class PainterSpec:
                         for p in self.presets.values()],
             "options": sorted(self.options),
             "default_preset": self.default_preset,
+            "replayable": self.replayable,
         }
 
 

@@ -62,6 +62,10 @@ def _painter(spec):
                                 "description": "The preset a painting starts from when "
                                                "the request names none."}
                                if spec.default_preset else {"type": "null"}),
+            "replayable": {"type": "boolean", "enum": [spec.replayable],
+                           "description": "Whether its paintings re-render at 2x / 4x and "
+                                          "as a time-lapse (its strokes are drawn in one "
+                                          "raster pass)."},
         }}
 
 

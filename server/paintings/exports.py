@@ -26,6 +26,7 @@ from sqlalchemy.exc import IntegrityError
 from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import blob_folder, get_db, new_id, store_blob, store_blob_file
 from ..models import Blob, Result, utcnow
+from .renders import WORKER_KINDS
 from .results import RESULT_KINDS, derived_bytes, result_blob_id
 
 __all__ = ["EXPORT_TASK", "EXPORT_KINDS", "built_by_worker", "request_export", "build_export"]
@@ -42,9 +43,10 @@ def _marker(job_id, kind):
 
 
 def built_by_worker(job, kind):
-    """Whether ``kind`` of ``job`` is built by an export task (else on first download)."""
-    return kind in EXPORT_KINDS and (job.stroke_count or 0) > \
-        current_app.config["EXPORT_INLINE_STROKES"]
+    """Whether ``kind`` of ``job`` is built by an export task (else on first download):
+    a large SVG or stroke JSON, and every re-render (:data:`.renders.WORKER_KINDS`)."""
+    return kind in WORKER_KINDS or (kind in EXPORT_KINDS and (job.stroke_count or 0) >
+                                    current_app.config["EXPORT_INLINE_STROKES"])
 
 
 def _publish(job_id, kind):

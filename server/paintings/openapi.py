@@ -77,9 +77,12 @@ def schemas():
                 "height": {"type": ["integer", "null"], "minimum": 1},
                 "attempts": {"type": "integer", "minimum": 0},
                 "links": {"type": "object",
-                          "required": ["self", "image", "png", "svg", "strokes"],
+                          "required": ["self", "image", "png", "svg", "strokes", "export",
+                                       "timelapse_webp", "timelapse_mp4"],
                           "properties": {k: {"type": "string"}
-                                         for k in ("self", "image", "png", "svg", "strokes")}},
+                                         for k in ("self", "image", "png", "svg", "strokes",
+                                                   "export", "timelapse_webp",
+                                                   "timelapse_mp4")}},
             }},
         **_painted_map_schemas(),
         "PaintingList": {"type": "object", "required": ["paintings"],
@@ -199,19 +202,48 @@ def paths():
                                   "content": json_content({"type": "object"})},
                           "304": {"description": "Not modified (ETag matched)."},
                           **_building("stroke list"), **errors(404, 409)}}},
+        "/api/v1/paintings/{painting_id}/export": {"get": {
+            "operationId": "getPaintingExport", "tags": ["paintings"],
+            "summary": "The painting as PNG, JPEG or WebP, at its size or re-rendered from its "
+                       "strokes at 2x or 4x for print (lit as the painting; at most "
+                       "EXPORT_MAX_PIXELS). Content-Disposition names it "
+                       "painterly-<preset>-<seed>[-2x].<ext>.",
+            "parameters": [painting_id,
+                           {"name": "format", "in": "query", "required": False,
+                            "schema": {"type": "string", "enum": ["png", "jpeg", "webp"],
+                                       "default": "png"}},
+                           {"name": "scale", "in": "query", "required": False,
+                            "schema": {"type": "integer", "enum": [1, 2, 4], "default": 1}}],
+            "responses": {**file_response("The painting.", "image/*"),
+                          **_building("re-render"), **errors(400, 404, 409, 422)}}},
+        "/api/v1/paintings/{painting_id}/timelapse.{fmt}": {"get": {
+            "operationId": "getPaintingTimelapse", "tags": ["paintings"],
+            "summary": "The painting stroke by stroke (at most TIMELAPSE_MAX_FRAMES frames of "
+                       "at most TIMELAPSE_MAX_SIZE px, the finished painting held 1.5 s): an "
+                       "animated WebP or an MP4 (H.264, or MPEG-4 Part 2 where OpenCV has no "
+                       "H.264 encoder).",
+            "parameters": [painting_id,
+                           {"name": "fmt", "in": "path", "required": True,
+                            "schema": {"type": "string", "enum": ["webp", "mp4"]}}],
+            "responses": {**file_response("The time-lapse.", "image/webp"),
+                          **_building("time-lapse"), **errors(404, 409, 422)}}},
     }
 
 
 def _building(what):
     """The 202 of an export a worker builds first (server.paintings.exports)."""
+    from .renders import WORKER_KINDS
+
     return {"202": {
-        "description": f"The painting is large: its {what} is being built by a worker; ask "
+        "description": f"The {what} is being built by a worker (a large painting's SVG or "
+                       "stroke list, every re-render); ask "
                        "again after Retry-After seconds.",
         "headers": {"Retry-After": {"schema": {"type": "integer"}}},
         "content": json_content({
             "type": "object", "required": ["status", "kind", "painting_id"],
             "properties": {"status": {"const": "building"},
-                           "kind": {"type": "string", "enum": ["svg", "strokes"]},
+                           "kind": {"type": "string",
+                                    "enum": ["svg", "strokes", *sorted(WORKER_KINDS)]},
                            "painting_id": {"type": "string"},
                            "stroke_count": {"type": ["integer", "null"]},
                            "started_at": {"type": ["string", "null"], "format": "date-time"},

@@ -55,7 +55,12 @@ def painting_resource(job):
                   "image": url_for("api.images.get_image", image_id=job.image_id),
                   "png": link("api.paintings.get_painting_png"),
                   "svg": link("api.paintings.get_painting_svg"),
-                  "strokes": link("api.paintings.get_painting_strokes")},
+                  "strokes": link("api.paintings.get_painting_strokes"),
+                  "export": link("api.paintings.get_painting_export"),
+                  "timelapse_webp": url_for("api.paintings.get_painting_timelapse",
+                                            painting_id=job.id, fmt="webp"),
+                  "timelapse_mp4": url_for("api.paintings.get_painting_timelapse",
+                                           painting_id=job.id, fmt="mp4")},
     }
 
 

@@ -29,15 +29,18 @@ from sqlalchemy.exc import IntegrityError
 
 from ..db import get_db, read_blob, store_blob
 from ..models import Result
+from .renders import RENDER_KINDS
 
 __all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob", "result_blob_id",
-           "derived_bytes"]
+           "derived_bytes", "load_stroke_set"]
 
 #: Downloadable kind -> (media type, file name).
 RESULT_KINDS = {
     "png": ("image/png", "painting.png"),
     "svg": ("image/svg+xml", "painting.svg"),
     "strokes": ("application/json", "strokes.json"),
+    # Other formats, print sizes and the time-lapse (.renders).
+    **RENDER_KINDS,
 }
 _STROKESET = "strokeset"
 _NPZ = "application/x-npz"
@@ -117,8 +120,19 @@ def result_blob_id(db, job_id, kind):
     return _blob_id(db, job_id, kind)
 
 
+def load_stroke_set(db, job_id):
+    """``(StrokeSet, background)`` of a job's stored stroke set, or None."""
+    source_id = _blob_id(db, job_id, _STROKESET)
+    return None if source_id is None else _load_strokeset(read_blob(db, source_id)[0])
+
+
 def derived_bytes(db, job_id, kind):
-    """The SVG or stroke JSON of a job's stored stroke set (not stored), or None."""
+    """The SVG or stroke JSON of a job's stored stroke set (not stored), or None;
+    for a kind of :data:`.renders.WORKER_KINDS`, its re-render."""
+    if kind in RENDER_KINDS:
+        from .renders import render_bytes
+
+        return render_bytes(db, job_id, kind)
     source_id = _blob_id(db, job_id, _STROKESET)
     if source_id is None or kind not in RESULT_KINDS:
         return None

@@ -14,10 +14,10 @@ from ..identity import current_owner_id
 from ..models import Blob, Image, Job
 from ..salience import service as salience
 from ..validation import read_json_object
-from . import exports, service
+from . import exports, renders, service
 from .design import painting_design
 from .resources import accepted, painting_resource
-from .results import RESULT_KINDS, result_blob, result_blob_id
+from .results import result_blob, result_blob_id
 from .validation import check_fit, check_stroke_budget, painting_parameters
 
 __all__ = ["bp"]
@@ -82,7 +82,7 @@ def _result(painting_id, kind):
     if job.status != "done":
         raise ApiError(409, "not_ready", f"The painting is {job.status}, not done; its files "
                        "exist once its status is 'done'.")
-    name = RESULT_KINDS[kind][1]
+    name = renders.file_name(job, kind)
     db = get_db()
     blob_id = result_blob_id(db, job.id, kind)
     if blob_id is None and exports.built_by_worker(job, kind):
@@ -91,13 +91,12 @@ def _result(painting_id, kind):
     path = None if blob_id is None else blob_path(db, blob_id)
     if path is not None:
         blob = db.get(Blob, blob_id)
-        return file_response(path, blob.media_type, etag=blob.sha256,
-                             filename=f"{job.id}-{name}")
+        return file_response(path, blob.media_type, etag=blob.sha256, filename=name)
     found = result_blob(job, kind)
     if found is None:
         raise not_found("result")
     data, media_type, sha = found
-    return blob_response(data, media_type, etag=sha, filename=f"{job.id}-{name}")
+    return blob_response(data, media_type, etag=sha, filename=name)
 
 
 @bp.get("/paintings/<painting_id>/painting.png")
@@ -113,3 +112,50 @@ def get_painting_svg(painting_id):
 @bp.get("/paintings/<painting_id>/strokes.json")
 def get_painting_strokes(painting_id):
     return _result(painting_id, "strokes")
+
+
+def _render(job, kind):
+    """A re-encoded or re-rendered export (:mod:`.renders`): made inline, or 202
+    ``building`` while an export task makes it."""
+    renders.check_export(job, kind)
+    db = get_db()
+    blob_id = result_blob_id(db, job.id, kind)
+    if blob_id is None and kind in renders.WORKER_KINDS:
+        body = exports.request_export(job, kind)
+        return jsonify(body), 202, {"Retry-After": str(body["retry_after"])}
+    if blob_id is None:
+        blob_id = renders.convert_inline(job, kind)
+    blob = db.get(Blob, blob_id)
+    name = renders.file_name(job, kind)
+    path = blob_path(db, blob_id)
+    if path is not None:
+        return file_response(path, blob.media_type, etag=blob.sha256, filename=name)
+    return blob_response(db.get(Blob, blob_id).data, blob.media_type, etag=blob.sha256,
+                         filename=name)
+
+
+def _choice(name, choices, default):
+    value = request.args.get(name, default)
+    if value not in choices:
+        raise ApiError(400, "invalid_request", f"'{name}' must be one of "
+                       f"{', '.join(map(str, choices))}, got {value!r}.", field=name)
+    return value
+
+
+@bp.get("/paintings/<painting_id>/export")
+def get_painting_export(painting_id):
+    """The painting as PNG, JPEG or WebP at 1x, 2x or 4x (``format``, ``scale``)."""
+    fmt = _choice("format", tuple(renders.FORMATS), "png")
+    scale = int(_choice("scale", tuple(str(s) for s in renders.SCALES), "1"))
+    kind = renders.export_kind(fmt, scale)
+    if kind == "png":
+        return _result(painting_id, "png")
+    return _render(owned(Job, painting_id, "painting"), kind)
+
+
+@bp.get("/paintings/<painting_id>/timelapse.<fmt>")
+def get_painting_timelapse(painting_id, fmt):
+    """The painting stroke by stroke, as an animated WebP or an MP4."""
+    if fmt not in renders.TIMELAPSE_FORMATS:
+        raise not_found("time-lapse format")
+    return _render(owned(Job, painting_id, "painting"), renders.timelapse_kind(fmt))

@@ -266,6 +266,41 @@ export function createApi(root) {
       return (await request('POST', '/videos', { form })).body;
     },
 
+    /**
+     * GET an export the server may build first (a re-render, a time-lapse, a large SVG): while it answers
+     * 202 "building", wait its Retry-After and ask again (at most `maxWait` seconds in all).
+     *
+     * @param {string} url a link of the painting resource, with its query
+     * @param {{signal?: AbortSignal, onBuilding?: (body: object) => void, maxWait?: number}} [options]
+     * @returns {Promise<{blob: Blob, filename: string|null}>} `filename` from Content-Disposition
+     */
+    async fetchExport(url, { signal, onBuilding, maxWait = 600 } = {}) {
+      const started = Date.now();
+      for (;;) {
+        const response = await send('GET', url, { signal, cache: 'no-store' });
+        if (response.status === 202) {
+          const body = await readBody(response);
+          onBuilding?.(body ?? {});
+          const wait = Math.max(1, Number(response.headers.get('Retry-After')) || 2);
+          if ((Date.now() - started) / 1000 + wait > maxWait) {
+            throw new ApiError(504, 'export_timeout', 'The export is taking too long; try again later.');
+          }
+          await new Promise((resolve, reject) => {
+            const timer = setTimeout(resolve, wait * 1000);
+            signal?.addEventListener('abort', () => {
+              clearTimeout(timer);
+              reject(new DOMException('The export was cancelled.', 'AbortError'));
+            }, { once: true });
+          });
+          continue;
+        }
+        if (!response.ok) throw refusal(response, await readBody(response));
+        const disposition = response.headers.get('Content-Disposition') ?? '';
+        const match = /filename="([^"]+)"/.exec(disposition);
+        return { blob: await response.blob(), filename: match ? match[1] : null };
+      }
+    },
+
     /** URL of source frame `index` of a video (for an <img>), at most `maxSize` px on its longest side. */
     videoFrameUrl(videoId, index, maxSize) {
       const query = maxSize ? `?max_size=${Number(maxSize)}` : '';

@@ -30,6 +30,8 @@ import { createRegions } from './regions.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
 import { createEvolve } from './evolve.js';
+import { createExport } from './export.js';
+import { createTimelapse } from './timelapse.js';
 
 /** The preset chosen at first when the first painter has it. */
 const DEFAULT_PRESET = 'impressionist';
@@ -118,6 +120,15 @@ const result = createResultView({
   empty: ui.resultEmpty, body: ui.resultBody, image: ui.resultImage, caption: ui.resultCaption,
   png: ui.downloadPng, svg: ui.downloadSvg, json: ui.downloadJson, facts: ui.resultFacts,
 });
+// Export (format, print size) and time-lapse of the shown painting (static/js/export.js, timelapse.js).
+let shownPaintingImage = null;
+const isOnStage = () => state.image?.id === state.shown?.parameters?.image_id;
+const exporter = createExport(document.getElementById('export-panel'), api, { notice });
+const timelapse = createTimelapse(document.getElementById('timelapse-panel'), api, {
+  notice,
+  showFrame: (frame) => { if (isOnStage()) { viewer.setPainting(frame); compare.show(true); } },
+  restore: () => { if (isOnStage() && shownPaintingImage) viewer.setPainting(shownPaintingImage); },
+});
 const jobView = {
   panel: ui.job, label: ui.jobLabel, percent: ui.jobPercent, progress: ui.jobProgress, cancel: ui.jobCancel,
 };
@@ -171,6 +182,9 @@ function updatePaintButton() {
 
 function clearResult() {
   state.shown = null;
+  shownPaintingImage = null;
+  exporter.show(null);
+  timelapse.show(null);
   result.clear();
   viewer.setPainting(null);
   compare.show(false);
@@ -393,6 +407,9 @@ async function loadStyles() {
 async function showResult(painting) {
   const img = await result.show(painting, { presetLabel: paintingLabel(painting) });
   state.shown = painting;
+  shownPaintingImage = img;
+  exporter.show(painting);
+  timelapse.show(painting);
   if (state.image?.id === painting.parameters?.image_id) {
     viewer.setPainting(img);
     compare.show(true);

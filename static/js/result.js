@@ -12,10 +12,15 @@ function secondsBetween(start, end) {
   return Number.isFinite(a) && Number.isFinite(b) ? (b - a) / 1000 : NaN;
 }
 
-function fileStem(painting, presetLabel) {
-  const name = (presetLabel || painting.parameters?.preset || 'painting').toLowerCase().replace(/[^a-z0-9]+/g, '-');
-  const seed = painting.parameters?.seed;
-  return `painterly-${name}${Number.isInteger(seed) ? `-${seed}` : ''}`;
+/**
+ * `painterly-<preset or painter>-<seed>`: the stem of the names the server's Content-Disposition gives
+ * (server/paintings/renders.py `file_name`), so a saved file is named the same whichever way it is saved.
+ */
+export function fileStem(painting) {
+  const { preset, painter, seed } = painting.parameters ?? {};
+  const slug = String(preset || painter || 'painting').toLowerCase().replace(/[^a-z0-9]+/g, '-')
+    .replace(/^-+|-+$/g, '') || 'painting';
+  return `painterly-${slug}${Number.isInteger(seed) ? `-${seed}` : ''}`;
 }
 
 /**
@@ -62,7 +67,7 @@ export function createResultView(view) {
       const image = await loadImage(links.png);
       if (shownId !== painting.id) return image; // another result was asked for meanwhile
 
-      const stem = fileStem(painting, presetLabel);
+      const stem = fileStem(painting);
       view.image.src = image.src;
       view.image.alt = `Painting in the ${presetLabel || parameters.preset || 'chosen'} style, `
         + `${image.naturalWidth} × ${image.naturalHeight} pixels`;

@@ -52,4 +52,4 @@ PAINTER = PainterSpec(
                 "abstraction.",
     source="Synthesis of Oil-Style Paintings, seed 004",
     params=OilParams, run=_run, presets=PRESETS, default_preset="oil", rank=20,
-    fits=_fits)
+    fits=_fits, replayable=False)
