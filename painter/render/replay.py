@@ -20,9 +20,11 @@ layer falloff and the implicit renderer are not replayed.
 
 from __future__ import annotations
 
+import contextlib
 import numbers
 
 import cv2
+import numba
 import numpy as np
 
 from ..errors import PainterError
@@ -134,6 +136,20 @@ def _canvas(background, shape):
     return cv2.resize(background, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
+@contextlib.contextmanager
+def _numba_threads(count):
+    """Run the block's numba kernels on ``count`` threads (None: as they are)."""
+    if count is None:
+        yield
+        return
+    previous = numba.get_num_threads()
+    numba.set_num_threads(min(count, previous))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
+
+
 def replay_frames(strokes, *, checkpoints, background, scale=1.0, bristle=0.6,
                   texture_scale=1.0, brush_height=0.5, stroke_height=0.5, light_azimuth=135.0,
                   lighting=True):
@@ -181,11 +197,17 @@ def replay_frames(strokes, *, checkpoints, background, scale=1.0, bristle=0.6,
     options = {"bristle": bristle, "texture_scale": texture_scale * scale,
                "brush_height": brush_height * scale, "stroke_height": stroke_height * scale}
     lit = lighting and (brush_height > 0 or stroke_height > 0)
+    # Many small passes: numba's parallel launch per pass costs more than the
+    # pass (74 ms against 5 ms for a chunk of a 600 px painting on a busy
+    # 2-core machine), so a replay of several checkpoints renders on the
+    # calling thread alone; the output does not depend on the thread count.
+    threads = 1 if len(counts) > 1 else None
     done = 0
     for count in counts:
         if count > done:
-            canvas, height = render_strokes(drawn.take(np.arange(done, count)), canvas=canvas,
-                                            height=height, **options)
+            with _numba_threads(threads):
+                canvas, height = render_strokes(drawn.take(np.arange(done, count)),
+                                                canvas=canvas, height=height, **options)
             done = int(count)
         yield apply_lighting(canvas, height, azimuth=light_azimuth) if lit else canvas.copy()
 

@@ -26,7 +26,8 @@ from sqlalchemy.exc import IntegrityError
 from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import blob_folder, get_db, new_id, store_blob, store_blob_file
 from ..models import Blob, Result, utcnow
-from .renders import WORKER_KINDS
+from .kinds import WORKER_KINDS
+from .renders import render_bytes
 from .results import RESULT_KINDS, derived_bytes, result_blob_id
 
 __all__ = ["EXPORT_TASK", "EXPORT_KINDS", "built_by_worker", "request_export", "build_export"]
@@ -116,7 +117,8 @@ def build_export(job_id, kind):
     try:
         if result_blob_id(db, job_id, kind) is not None:
             return "skipped"
-        data = derived_bytes(db, job_id, kind)
+        data = (render_bytes(db, job_id, kind) if kind in WORKER_KINDS
+                else derived_bytes(db, job_id, kind))
         if data is None:
             return "skipped"
         blob, path = _store(db, job_id, kind, data)

@@ -232,7 +232,7 @@ def paths():
 
 def _building(what):
     """The 202 of an export a worker builds first (server.paintings.exports)."""
-    from .renders import WORKER_KINDS
+    from .kinds import WORKER_KINDS
 
     return {"202": {
         "description": f"The {what} is being built by a worker (a large painting's SVG or "

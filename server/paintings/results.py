@@ -29,7 +29,7 @@ from sqlalchemy.exc import IntegrityError
 
 from ..db import get_db, read_blob, store_blob
 from ..models import Result
-from .renders import RENDER_KINDS
+from .kinds import RENDER_KINDS
 
 __all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob", "result_blob_id",
            "derived_bytes", "load_stroke_set"]
@@ -39,7 +39,7 @@ RESULT_KINDS = {
     "png": ("image/png", "painting.png"),
     "svg": ("image/svg+xml", "painting.svg"),
     "strokes": ("application/json", "strokes.json"),
-    # Other formats, print sizes and the time-lapse (.renders).
+    # Other formats, print sizes and the time-lapse (.kinds, made by .renders).
     **RENDER_KINDS,
 }
 _STROKESET = "strokeset"
@@ -127,12 +127,7 @@ def load_stroke_set(db, job_id):
 
 
 def derived_bytes(db, job_id, kind):
-    """The SVG or stroke JSON of a job's stored stroke set (not stored), or None;
-    for a kind of :data:`.renders.WORKER_KINDS`, its re-render."""
-    if kind in RENDER_KINDS:
-        from .renders import render_bytes
-
-        return render_bytes(db, job_id, kind)
+    """The SVG or stroke JSON of a job's stored stroke set (not stored), or None."""
     source_id = _blob_id(db, job_id, _STROKESET)
     if source_id is None or kind not in RESULT_KINDS:
         return None
