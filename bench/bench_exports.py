@@ -67,7 +67,7 @@ def main(argv=None):
               replay_frames(painting.strokes, checkpoints=counts, background=CANVAS_COLOR,
                             **options)]
     replayed = time.perf_counter() - t0
-    webp = encode_animated_webp(frames, durations=[83] * (len(frames) - 1) + [1500])
+    webp = encode_animated_webp(frames, durations=[83] * (len(frames) - 1) + [1500], method=1)
     encoded = time.perf_counter() - t0 - replayed
     with tempfile.TemporaryDirectory() as folder:
         t1 = time.perf_counter()

@@ -191,7 +191,7 @@ def render_bytes(db, job_id, kind):
             hold = max(1, round(_HOLD_MS * fps / 1000))
             return _mp4(frames + [frames[-1]] * hold, fps)
         durations = [round(1000 / fps)] * (len(frames) - 1) + [_HOLD_MS]
-        return encode_animated_webp(frames, durations=durations, quality=80)
+        return encode_animated_webp(frames, durations=durations, quality=80, method=1)
     from painter.render.replay import render_scaled
 
     fmt = kind.split("@", 1)[0]
