@@ -8,10 +8,12 @@ Measures, side by side in one run:
 2. Over HTTP on 127.0.0.1 (the real app, werkzeug, one thread per request):
    ``POST /api/v1/images`` then ``GET display_url``, the time until the studio
    has the bytes it shows, and their size.
+3. With ``--browser``: the studio in Debian's Chromium (Playwright), from
+   choosing the file to the photo drawn on the stage (``data-photo=loaded``).
 
 Usage::
 
-    python bench/bench_upload.py [--runs 3]
+    python bench/bench_upload.py [--runs 3] [--browser]
 """
 
 from __future__ import annotations
@@ -63,6 +65,8 @@ def multipart(data, filename):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--browser", action="store_true",
+                        help="also time the studio in /usr/bin/chromium")
     args = parser.parse_args(argv)
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     import json
@@ -118,12 +122,43 @@ def main(argv=None):
                 t2 = time.perf_counter()
                 posts.append(t1 - t0)
                 totals.append(t2 - t0)
+            if args.browser:
+                studio = browser_times(base, jpeg, args.runs)
         finally:
             httpd.shutdown()
     print(f"loopback    POST /images: {statistics.median(posts):.2f} s; until the display "
           f"bytes are in ({len(shown) / 1e6:.2f} MB, the original): "
           f"{statistics.median(totals):.2f} s (median of {args.runs})")
+    if args.browser:
+        print(f"Chromium    file chosen -> photo on the stage: {statistics.median(studio):.2f} s "
+              f"(median of {args.runs})")
     print(f"load average: {os.getloadavg()}")
+
+
+def browser_times(base, jpeg, runs):
+    """Seconds from choosing the file to the photo drawn, in the studio."""
+    from playwright.sync_api import sync_playwright
+
+    times = []
+    with tempfile.TemporaryDirectory() as folder, sync_playwright() as p:
+        path = Path(folder) / "big.jpg"
+        path.write_bytes(jpeg)
+        browser = p.chromium.launch(executable_path="/usr/bin/chromium")
+        try:
+            for _ in range(runs):
+                page = browser.new_page(viewport={"width": 1400, "height": 900})
+                page.goto(base + "/")
+                page.wait_for_selector("#app[data-ready=true]", state="attached", timeout=120_000)
+                # Preset thumbnails are painted on a fresh server's first visit: not part of an upload.
+                page.wait_for_load_state("networkidle", timeout=300_000)
+                t0 = time.perf_counter()
+                page.set_input_files("#file-input", str(path))
+                page.wait_for_selector("#stage[data-photo=loaded]", timeout=120_000)
+                times.append(time.perf_counter() - t0)
+                page.close()
+        finally:
+            browser.close()
+    return times
 
 
 if __name__ == "__main__":
