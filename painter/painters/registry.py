@@ -85,7 +85,8 @@ class PainterSpec:
         (:func:`painter.render.raster.render_strokes` with the params' texture
         and lighting, :mod:`painter.render.replay`), so that a re-render at a
         larger size or stroke by stroke (a time-lapse) is the same painting.
-        False for a painter that draws its strokes its own way (oil stamps).
+        False for a painter that draws its strokes its own way (oil stamps)
+        or whose marks are shapes (stippling, mosaic).
     fits : callable or None
         ``fits(params, shape)``: raises :class:`StyleError` (naming the
         parameter) when ``params`` cannot paint an image of ``shape``

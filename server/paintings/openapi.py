@@ -37,7 +37,7 @@ def schemas():
             "type": "object",
             "required": ["id", "status", "progress", "stage", "error", "created_at",
                          "started_at", "finished_at", "timings", "parameters", "stroke_count",
-                         "width", "height", "attempts", "links"],
+                         "width", "height", "attempts", "replayable", "links"],
             "properties": {
                 "id": ID,
                 "status": {"type": "string",
@@ -76,6 +76,9 @@ def schemas():
                 "width": {"type": ["integer", "null"], "minimum": 1},
                 "height": {"type": ["integer", "null"], "minimum": 1},
                 "attempts": {"type": "integer", "minimum": 0},
+                "replayable": {"type": "boolean",
+                               "description": "Whether its painter's strokes re-render: the "
+                                              "2x / 4x exports and the time-lapse exist."},
                 "links": {"type": "object",
                           "required": ["self", "image", "png", "svg", "strokes", "export",
                                        "timelapse_webp", "timelapse_mp4"],

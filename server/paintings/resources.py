@@ -29,6 +29,13 @@ def _parameters(job):
             **public_design(job.design)}
 
 
+def _replayable(job):
+    from painter.painters.registry import available_painters
+
+    spec = available_painters().get(stored_painting(job).painter)
+    return bool(spec is not None and spec.replayable)
+
+
 def painting_resource(job):
     def link(endpoint):
         return url_for(endpoint, painting_id=job.id)
@@ -51,6 +58,7 @@ def painting_resource(job):
         "width": job.width,
         "height": job.height,
         "attempts": job.attempts,
+        "replayable": _replayable(job),
         "links": {"self": link("api.paintings.get_painting"),
                   "image": url_for("api.images.get_image", image_id=job.image_id),
                   "png": link("api.paintings.get_painting_png"),

@@ -84,6 +84,10 @@ export function createExport(root, api, { notice }) {
       controller?.abort();
       painting = next && next.links?.export ? next : null;
       root.hidden = !painting;
+      // Print sizes re-render the strokes: only for a painter whose strokes do (not oil, dots or tiles).
+      const rerenders = painting?.replayable !== false;
+      for (const option of scale.options) option.disabled = option.value !== '1' && !rerenders;
+      if (!rerenders) scale.value = '1';
       button.disabled = false;
       describe();
     },

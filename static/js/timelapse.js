@@ -213,7 +213,8 @@ export function createTimelapse(root, api, { notice, showFrame, restore }) {
       const replaying = source !== null;
       reset();
       if (replaying) restore();
-      painting = next && next.links?.timelapse_webp ? next : null;
+      // A painter whose strokes do not re-render (oil stamps, dots, tiles) has no time-lapse.
+      painting = next && next.links?.timelapse_webp && next.replayable !== false ? next : null;
       root.hidden = !painting;
     },
     get playing() {

@@ -170,8 +170,12 @@ def test_exports_are_refused_with_json(built, make_app):
                               "export_too_large")
     assert error["field"] == "scale" and "limit" in error["message"]
     # Oil paintings stamp their strokes their own way: no re-render.
+    assert painting["replayable"] is True
     oil = _painting(app, client, painter="oil", preset="oil")
+    assert oil["replayable"] is False
     assert_json_error(client.get(oil["links"]["timelapse_webp"]), 422, "not_replayable")
+    assert_json_error(client.get(oil["links"]["export"], query_string={"scale": 2}), 422,
+                      "not_replayable")
     assert client.get(oil["links"]["export"], query_string={"format": "jpeg"}).status_code == 200
     # Not done yet: 409.
     image = upload_ok(client, GRACE_HOPPER.read_bytes(), filename="grace.jpg")

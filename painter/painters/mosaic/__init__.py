@@ -41,4 +41,4 @@ PAINTER = PainterSpec(
                 "grout between them.",
     source="Hausner 2001, in Hertzmann's survey (seed 001)",
     params=MosaicParams, run=_run, presets=PRESETS, default_preset="opus-vermiculatum",
-    rank=40)
+    rank=40, replayable=False)

@@ -54,4 +54,4 @@ PAINTER = PainterSpec(
                 "them evenly and sizes them by tone.",
     source="Hertzmann's survey (seed 001): Lloyd's method, Deussen et al., Secord",
     params=StipplingParams, run=_run, presets=PRESETS,
-    options=frozenset({"density"}), default_preset="secord", rank=30)
+    options=frozenset({"density"}), default_preset="secord", rank=30, replayable=False)
