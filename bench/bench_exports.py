@@ -6,7 +6,7 @@ animated WebP and as an MP4), as the export task does them.
 
 Usage::
 
-    python bench/bench_exports.py [--size 768]
+    python bench/bench_exports.py [--size 768] [--quick]
 """
 
 from __future__ import annotations
@@ -25,7 +25,12 @@ sys.path.insert(0, str(REPO))
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=768)
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke run: a 96 px painting, 12 time-lapse frames")
     args = parser.parse_args(argv)
+    frames_max = 96
+    if args.quick:
+        args.size, frames_max = 96, 12
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from painter.imageio import (
         encode_animated_webp,
@@ -62,7 +67,7 @@ def main(argv=None):
         print(f"re-render {scale}x ({image.shape[1]} x {image.shape[0]}): {rendered:.2f} s, "
               f"PNG {time.perf_counter() - t0 - rendered:.2f} s, {len(png) / 1e6:.1f} MB")
     t0 = time.perf_counter()
-    counts = checkpoints_for(len(painting.strokes), 96)
+    counts = checkpoints_for(len(painting.strokes), frames_max)
     frames = [to_uint8(resize_to_max(f, 720)) for f in
               replay_frames(painting.strokes, checkpoints=counts, background=CANVAS_COLOR,
                             **options)]

@@ -13,7 +13,7 @@ Measures, side by side in one run:
 
 Usage::
 
-    python bench/bench_upload.py [--runs 3] [--browser]
+    python bench/bench_upload.py [--runs 3] [--browser] [--quick]
 """
 
 from __future__ import annotations
@@ -65,6 +65,8 @@ def multipart(data, filename):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke run: one run of a 1.5 Mpx JPEG, no browser")
     parser.add_argument("--browser", action="store_true",
                         help="also time the studio in /usr/bin/chromium")
     args = parser.parse_args(argv)
@@ -79,8 +81,11 @@ def main(argv=None):
     from server import create_app
 
     print(f"load average: {os.getloadavg()}")
-    jpeg = photo_jpeg()
-    print(f"photo: 4740 x 3160 JPEG, {len(jpeg) / 1e6:.2f} MB")
+    size = (1500, 1000) if args.quick else (4740, 3160)
+    if args.quick:
+        args.runs, args.browser = 1, False
+    jpeg = photo_jpeg(*size, target=100_000 if args.quick else 1_000_000)
+    print(f"photo: {size[0]} x {size[1]} JPEG, {len(jpeg) / 1e6:.2f} MB")
     old, new = [], []
     for _ in range(args.runs):
         t0 = time.perf_counter()
