@@ -36,6 +36,8 @@ from sqlalchemy.exc import IntegrityError
 from ..celery_app import PUBLISH_RETRY, celery_app
 from ..db import blob_folder, get_db, new_id, store_blob, store_blob_file
 from ..models import Blob, Result, utcnow
+from .kinds import WORKER_KINDS
+from .renders import render_bytes
 from .results import RESULT_KINDS, result_blob_id, stored_strokeset
 
 __all__ = ["EXPORT_TASK", "EXPORT_KINDS", "built_by_worker", "request_export", "build_export"]
@@ -52,9 +54,10 @@ def _marker(job_id, kind):
 
 
 def built_by_worker(job, kind):
-    """Whether ``kind`` of ``job`` is built by an export task (else on first download)."""
-    return kind in EXPORT_KINDS and (job.stroke_count or 0) > \
-        current_app.config["EXPORT_INLINE_STROKES"]
+    """Whether ``kind`` of ``job`` is built by an export task (else on first download):
+    a large SVG or stroke JSON, and every re-render (:data:`.renders.WORKER_KINDS`)."""
+    return kind in WORKER_KINDS or (kind in EXPORT_KINDS and (job.stroke_count or 0) >
+                                    current_app.config["EXPORT_INLINE_STROKES"])
 
 
 def _publish(job_id, kind):
@@ -137,6 +140,16 @@ def _write(db, job_id, kind, strokes, background):
     return tmp, digest.hexdigest(), size
 
 
+def _write_bytes(data):
+    """Write ``data`` to a temporary file of the blob folder; ``(path, sha256, size)``."""
+    folder = blob_folder()
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".export-")
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(data)
+    return tmp, hashlib.sha256(data).hexdigest(), len(data)
+
+
 def _store(db, kind, tmp, sha256, size):
     """The blob of a written export: its file moved into the blob folder, or its
     bytes in the row when small."""
@@ -159,14 +172,23 @@ def build_export(job_id, kind):
     """
     db = get_db()
     try:
-        if result_blob_id(db, job_id, kind) is not None or kind not in EXPORT_KINDS:
+        if result_blob_id(db, job_id, kind) is not None or (
+                kind not in EXPORT_KINDS and kind not in WORKER_KINDS):
             return "skipped"
-        source = stored_strokeset(db, job_id)
-        if source is None:
-            return "skipped"
-        strokes, background = source
-        tmp, sha256, size = _write(db, job_id, kind, strokes, background)
-        del strokes, background, source
+        if kind in WORKER_KINDS:
+            # A re-render (print size, time-lapse): made whole, then stored alike.
+            data = render_bytes(db, job_id, kind)
+            if data is None:
+                return "skipped"
+            tmp, sha256, size = _write_bytes(data)
+            del data
+        else:
+            source = stored_strokeset(db, job_id)
+            if source is None:
+                return "skipped"
+            strokes, background = source
+            tmp, sha256, size = _write(db, job_id, kind, strokes, background)
+            del strokes, background, source
         blob, path = _store(db, kind, tmp, sha256, size)
         try:
             db.flush()

@@ -29,6 +29,13 @@ def _parameters(job):
             **public_design(job.design)}
 
 
+def _replayable(job):
+    from painter.painters.registry import available_painters
+
+    spec = available_painters().get(stored_painting(job).painter)
+    return bool(spec is not None and spec.replayable)
+
+
 def painting_resource(job):
     def link(endpoint):
         return url_for(endpoint, painting_id=job.id)
@@ -51,11 +58,17 @@ def painting_resource(job):
         "width": job.width,
         "height": job.height,
         "attempts": job.attempts,
+        "replayable": _replayable(job),
         "links": {"self": link("api.paintings.get_painting"),
                   "image": url_for("api.images.get_image", image_id=job.image_id),
                   "png": link("api.paintings.get_painting_png"),
                   "svg": link("api.paintings.get_painting_svg"),
-                  "strokes": link("api.paintings.get_painting_strokes")},
+                  "strokes": link("api.paintings.get_painting_strokes"),
+                  "export": link("api.paintings.get_painting_export"),
+                  "timelapse_webp": url_for("api.paintings.get_painting_timelapse",
+                                            painting_id=job.id, fmt="webp"),
+                  "timelapse_mp4": url_for("api.paintings.get_painting_timelapse",
+                                           painting_id=job.id, fmt="mp4")},
     }
 
 

@@ -29,6 +29,7 @@ from sqlalchemy.exc import IntegrityError
 
 from ..db import get_db, read_blob, store_blob
 from ..models import Result
+from .kinds import RENDER_KINDS
 
 __all__ = ["RESULT_KINDS", "STORED_KINDS", "encode_painting", "result_blob", "result_blob_id",
            "stored_strokeset"]
@@ -38,6 +39,8 @@ RESULT_KINDS = {
     "png": ("image/png", "painting.png"),
     "svg": ("image/svg+xml", "painting.svg"),
     "strokes": ("application/json", "strokes.json"),
+    # Other formats, print sizes and the time-lapse (.kinds, made by .renders).
+    **RENDER_KINDS,
 }
 _STROKESET = "strokeset"
 _NPZ = "application/x-npz"

@@ -142,6 +142,45 @@ async function binary(method, url, { json, signal } = {}) {
 }
 
 /**
+ * POST a form by XMLHttpRequest, reporting the upload's progress; the answer and its refusals as `request`'s.
+ *
+ * @param {string} url
+ * @param {FormData} form
+ * @param {{onProgress: (fraction: number) => void, signal?: AbortSignal}} options
+ * @returns {Promise<any>} the parsed JSON body
+ */
+function uploadWithProgress(url, form, { onProgress, signal }) {
+  return new Promise((resolve, reject) => {
+    const xhr = new XMLHttpRequest();
+    xhr.open('POST', url);
+    xhr.withCredentials = true;
+    xhr.setRequestHeader('Accept', 'application/json');
+    xhr.upload.addEventListener('progress', (event) => {
+      if (event.lengthComputable && event.total > 0) onProgress(Math.min(1, event.loaded / event.total));
+    });
+    xhr.upload.addEventListener('load', () => onProgress(1));
+    xhr.addEventListener('load', () => {
+      let data;
+      try {
+        data = xhr.responseText ? JSON.parse(xhr.responseText) : null;
+      } catch {
+        data = undefined;
+      }
+      const answer = { status: xhr.status, statusText: xhr.statusText };
+      if (xhr.status < 200 || xhr.status >= 300) reject(refusal(answer, data));
+      else if (data === undefined) reject(new ApiError(xhr.status, 'bad_response', 'The server sent an answer that is not JSON.'));
+      else resolve(data);
+    });
+    xhr.addEventListener('error', () => reject(new ApiError(0, 'network_error',
+      'The Painterly server cannot be reached. Check that it is running and try again.')));
+    xhr.addEventListener('abort', () => reject(new DOMException('The upload was cancelled.', 'AbortError')));
+    signal?.addEventListener('abort', () => xhr.abort(), { once: true });
+    onProgress(0);
+    xhr.send(form);
+  });
+}
+
+/**
  * Build the API client.
  *
  * @param {string} root base URL of API v1, e.g. "/api/v1"
@@ -214,15 +253,19 @@ export function createApi(root) {
     },
 
     /**
-     * Upload a photo (multipart field "file").
+     * Upload a photo (multipart field "file"). With `onProgress` it is sent by XMLHttpRequest, whose upload
+     * events `fetch` does not give: `onProgress(fraction)` for the bytes sent, 1 once they are all sent
+     * (the server then checks the photo).
      *
      * @param {File} file
+     * @param {{onProgress?: (fraction: number) => void, signal?: AbortSignal}} [options]
      * @returns {Promise<{id: string, width: number, height: number, url: string, content_url: string}>}
      */
-    async uploadImage(file) {
+    async uploadImage(file, { onProgress, signal } = {}) {
       const form = new FormData();
       form.append('file', file, file.name);
-      return (await request('POST', '/images', { form })).body;
+      if (!onProgress) return (await request('POST', '/images', { form, signal })).body;
+      return uploadWithProgress(base + '/images', form, { onProgress, signal });
     },
 
     async getImage(imageId) {
@@ -293,6 +336,41 @@ export function createApi(root) {
       const form = new FormData();
       form.append('file', file, file.name || 'clip.mp4');
       return (await request('POST', '/videos', { form })).body;
+    },
+
+    /**
+     * GET an export the server may build first (a re-render, a time-lapse, a large SVG): while it answers
+     * 202 "building", wait its Retry-After and ask again (at most `maxWait` seconds in all).
+     *
+     * @param {string} url a link of the painting resource, with its query
+     * @param {{signal?: AbortSignal, onBuilding?: (body: object) => void, maxWait?: number}} [options]
+     * @returns {Promise<{blob: Blob, filename: string|null}>} `filename` from Content-Disposition
+     */
+    async fetchExport(url, { signal, onBuilding, maxWait = 600 } = {}) {
+      const started = Date.now();
+      for (;;) {
+        const response = await send('GET', url, { signal, cache: 'no-store' });
+        if (response.status === 202) {
+          const body = await readBody(response);
+          onBuilding?.(body ?? {});
+          const wait = Math.max(1, Number(response.headers.get('Retry-After')) || 2);
+          if ((Date.now() - started) / 1000 + wait > maxWait) {
+            throw new ApiError(504, 'export_timeout', 'The export is taking too long; try again later.');
+          }
+          await new Promise((resolve, reject) => {
+            const timer = setTimeout(resolve, wait * 1000);
+            signal?.addEventListener('abort', () => {
+              clearTimeout(timer);
+              reject(new DOMException('The export was cancelled.', 'AbortError'));
+            }, { once: true });
+          });
+          continue;
+        }
+        if (!response.ok) throw refusal(response, await readBody(response));
+        const disposition = response.headers.get('Content-Disposition') ?? '';
+        const match = /filename="([^"]+)"/.exec(disposition);
+        return { blob: await response.blob(), filename: match ? match[1] : null };
+      }
     },
 
     /** URL of source frame `index` of a video (for an <img>), at most `maxSize` px on its longest side. */

@@ -36,6 +36,8 @@ import { watchWarmup } from './warmup.js';
 import { createBlend } from './blend.js';
 import { createPreview } from './preview.js';
 import { loadPhotoThumbnails } from './thumbnails.js';
+import { createExport } from './export.js';
+import { createTimelapse } from './timelapse.js';
 
 /** The preset chosen at first when the first painter has it. */
 const DEFAULT_PRESET = 'impressionist';
@@ -153,6 +155,15 @@ const result = createResultView({
   empty: ui.resultEmpty, body: ui.resultBody, image: ui.resultImage, caption: ui.resultCaption,
   png: ui.downloadPng, svg: ui.downloadSvg, json: ui.downloadJson, facts: ui.resultFacts,
 });
+// Export (format, print size) and time-lapse of the shown painting (static/js/export.js, timelapse.js).
+let shownPaintingImage = null;
+const isOnStage = () => state.image?.id === state.shown?.parameters?.image_id;
+const exporter = createExport(document.getElementById('export-panel'), api, { notice });
+const timelapse = createTimelapse(document.getElementById('timelapse-panel'), api, {
+  notice,
+  showFrame: (frame) => { if (isOnStage()) { viewer.setPainting(frame); compare.show(true); } },
+  restore: () => { if (isOnStage() && shownPaintingImage) viewer.setPainting(shownPaintingImage); },
+});
 const jobView = {
   panel: ui.job, label: ui.jobLabel, percent: ui.jobPercent, progress: ui.jobProgress, cancel: ui.jobCancel,
 };
@@ -206,6 +217,9 @@ function updatePaintButton() {
 
 function clearResult() {
   state.shown = null;
+  shownPaintingImage = null;
+  exporter.show(null);
+  timelapse.show(null);
   result.clear();
   preview.clear();
   viewer.setPainting(null);
@@ -230,6 +244,18 @@ function showPhoto(image, img) {
 
 // --- photo ----------------------------------------------------------------------------------------------
 
+/** The upload's progress in percent, in the notice (a new text only when the percent changes). */
+function uploadProgress(file) {
+  let shown = -1;
+  return (fraction) => {
+    const percent = Math.round(fraction * 100);
+    if (percent === shown) return;
+    shown = percent;
+    notice.info(percent < 100 ? `Uploading “${file.name}”… ${percent} %`
+      : `Uploaded “${file.name}” (100 %); the server is checking it…`);
+  };
+}
+
 async function handleFile(file) {
   const problem = precheck(file, { maxBytes: maxUploadBytes });
   if (problem) {
@@ -241,8 +267,9 @@ async function handleFile(file) {
   updatePaintButton();
   notice.info(`Uploading “${file.name}”…`);
   try {
-    const image = await api.uploadImage(file);
-    const img = await loadImage(image.content_url);
+    const image = await api.uploadImage(file, { onProgress: uploadProgress(file) });
+    notice.info(`Opening “${file.name}”…`);
+    const img = await loadImage(image.display_url ?? image.content_url);
     showPhoto({ ...image, name: file.name }, img);
     notice.success(`“${file.name}” is ready (${image.width} × ${image.height} px). Pick a style and paint.`);
   } catch (err) {
@@ -440,6 +467,9 @@ async function loadStyles() {
 async function showResult(painting) {
   const img = await result.show(painting, { presetLabel: paintingLabel(painting) });
   state.shown = painting;
+  shownPaintingImage = img;
+  exporter.show(painting);
+  timelapse.show(painting);
   if (state.image?.id === painting.parameters?.image_id) {
     preview.showFull();
     blend.reset();
@@ -568,7 +598,7 @@ async function showEarlier(painting) {
     const imageId = painting.parameters?.image_id;
     if (imageId && state.image?.id !== imageId) {
       const image = await api.getImage(imageId);
-      const img = await loadImage(image.content_url);
+      const img = await loadImage(image.display_url ?? image.content_url);
       showPhoto({ ...image, name: `photo ${image.width} × ${image.height}` }, img);
     }
     await showResult(painting);
@@ -656,7 +686,7 @@ const evolve = createEvolve({
 /** Put the photo `imageId` back on the stage (a resumed evolution's). */
 async function restorePhoto(imageId) {
   const image = await api.getImage(imageId);
-  const img = await loadImage(image.content_url);
+  const img = await loadImage(image.display_url ?? image.content_url);
   showPhoto({ ...image, name: `photo ${image.width} × ${image.height}` }, img);
 }
 

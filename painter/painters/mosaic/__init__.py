@@ -51,4 +51,4 @@ PAINTER = PainterSpec(
     source="Hausner 2001, in Hertzmann's survey (seed 001)",
     params=MosaicParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
     default_preset="opus-vermiculatum",
-    rank=40)
+    rank=40, replayable=False)

@@ -60,4 +60,4 @@ PAINTER = PainterSpec(
     source="Synthesis of Oil-Style Paintings, seed 004",
     params=OilParams, run=_run, estimate_strokes=_estimate, presets=PRESETS,
     default_preset="oil", rank=20,
-    fits=_fits)
+    fits=_fits, replayable=False)
