@@ -21,6 +21,8 @@ import json
 import sys
 import time
 
+from .errors import PainterError
+
 __all__ = ["main", "build_parser"]
 
 EXIT_USAGE = 2
@@ -40,7 +42,9 @@ def build_parser(prog="painterly"):
     parser = _Parser(prog=prog, description="Turn photographs into stroke-based paintings.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     p = sub.add_parser("paint", help="paint an image")
-    p.add_argument("input", help="photo to paint (PNG, JPEG, WebP, BMP, TIFF or GIF)")
+    p.add_argument("input", nargs="?", default=None,
+                   help="photo to paint (PNG, JPEG, WebP, BMP, TIFF or GIF); with --project, "
+                        "default the project's photo")
     p.add_argument("-o", "--output", required=True, help="where to write the painting (PNG)")
     p.add_argument("--painter", default="layered",
                    help="painting algorithm (see `painterly painters`; default layered)")
@@ -52,7 +56,11 @@ def build_parser(prog="painterly"):
                             "over the impressionist preset)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one parameter (repeatable)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--project", default=None, metavar="FILE.json",
+                   help="paint a project file (the studio's export): its painter, style, "
+                        "regions, elements and options; --set, --seed, --max-size, "
+                        "--ordering and --no-lighting override it")
+    p.add_argument("--seed", type=int, default=None, help="random seed (default 0)")
     p.add_argument("--max-size", type=int, default=None, metavar="PX",
                    help="shrink the photo so its longest side is at most PX")
     p.add_argument("--ordering", default="random",
@@ -213,6 +221,12 @@ def _paint(args):
     from .painters.registry import get_painter
     from .rng import check_seed
 
+    if args.project:
+        return _paint_project(args)
+    if args.input is None:
+        raise _UsageError("a photo to paint is required (or --project FILE.json)")
+    if args.seed is None:
+        args.seed = 0
     spec = get_painter(args.painter)
     params = _params_from_args(args, spec)
     t0 = time.perf_counter()
@@ -234,6 +248,59 @@ def _paint(args):
     finally:
         bar.close()
     return _write_painting(args, spec, result, t0)
+
+
+def _paint_project(args):
+    """``paint --project FILE.json [photo]``: the project's painting (painter.project)."""
+    import dataclasses
+
+    from . import imageio
+    from .project import paint_project, parse_project
+    from .rng import check_seed
+
+    given = [flag for flag, used in (("--painter", args.painter != "layered"),
+                                      ("--preset", args.preset is not None),
+                                      ("--params", args.params is not None),
+                                      ("--generations", args.generations is not None),
+                                      ("--ga-state", args.ga_state is not None))
+             if used]
+    if given:
+        raise _UsageError(f"{given[0]} cannot be combined with --project (the project names "
+                          "its painter and style; use --set to change a parameter)")
+    project = parse_project(_read_json(args.project, "project file"),
+                            require_photo=args.input is None)
+    changes = dict(project.params)
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise _UsageError(f"--set expects KEY=VALUE, got {item!r}")
+        changes[key.strip()] = _parse_value(value.strip())
+    options = dict(project.options)
+    if args.ordering != "random":
+        options["ordering"] = args.ordering
+    if args.no_lighting:
+        options["lighting"] = False
+    project = dataclasses.replace(project, params=changes, options=options)
+    t0 = time.perf_counter()
+    if args.input is not None:
+        image = _load_photo(args.input)
+    else:
+        try:
+            image = imageio.load_image(project.photo)
+        except PainterError as exc:
+            raise _UsageError(f"{args.project}: photo: {exc}") from None
+    if args.max_size is not None and args.max_size < 1:
+        raise _UsageError(f"--max-size must be a positive integer, got {args.max_size}")
+    if args.seed is not None:
+        check_seed(args.seed, name="--seed")
+    bar = _Bar(not args.quiet and sys.stderr.isatty())
+    try:
+        result = paint_project(project, image, seed=args.seed, max_size=args.max_size,
+                               progress=bar)
+    finally:
+        bar.close()
+    from .painters.registry import get_painter
+    return _write_painting(args, get_painter(project.painter), result, t0)
 
 
 def _evolve(args, image, params, bar):
@@ -304,7 +371,6 @@ def _write_painting(args, spec, result, t0):
 
 def _load_photo(path, max_size=None):
     from . import imageio
-    from .errors import PainterError
 
     try:
         image = imageio.load_image(path)
@@ -538,8 +604,6 @@ def _painters(args):
 
 def main(argv=None):
     """Run the command line; returns the exit status."""
-    from .errors import PainterError
-
     args = build_parser().parse_args(argv)
     try:
         if args.command == "paint":

@@ -16,6 +16,7 @@ from .images import views as images
 from .painters import views as painters
 from .paintings import views as paintings
 from .presets import views as presets
+from .projects import views as projects
 from .regions import views as regions
 from .salience import views as salience
 from .tokens import views as tokens
@@ -25,7 +26,7 @@ __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
 for _feature in (tokens, images, presets, painters, paintings, regions, field, evolutions,
-                 videos, salience):
+                 videos, salience, projects):
     bp.register_blueprint(_feature.bp)
 
 

@@ -36,6 +36,8 @@ DEFAULTS = {
     # Request limits: the whole body, a JSON body, the pixels of an upload.
     "MAX_CONTENT_LENGTH": 32 * MiB,
     "MAX_JSON_LENGTH": 256 * 1024,
+    # A project's saved document (server.projects), without its photo and labels.
+    "MAX_PROJECT_LENGTH": 2 * MiB,
     # Parts of a multipart body (an upload is one, 'file'): Flask's setting.
     "MAX_FORM_PARTS": 16,
     "MAX_IMAGE_PIXELS": 25_000_000,

@@ -20,6 +20,10 @@ nothing but a database URL and a broker URL in common:
 ``results``
     The blobs a finished job produced, one per ``(job_id, kind)``; the
     primary key makes writing a result idempotent.
+``projects``
+    A saved studio project of one photo (:mod:`server.projects`): its name and
+    the studio's document (painter, style, regions, elements, options, the
+    paintings made), autosaved as the user edits.
 ``salience_models``, ``salience_jobs``, ``salience_evals``
     Trained salience classifiers, the salience part of a ``salience``
     painting (model, GA settings, stored generation) and a generation's
@@ -49,7 +53,7 @@ from sqlalchemy.types import TypeDecorator
 
 __all__ = ["Base", "Owner", "Token", "Blob", "Image", "Job", "Result", "Segmentation",
            "Evolution", "EvolutionCandidate", "Video", "VideoPainting", "VideoChunk",
-           "VideoFrame", "SalienceModelRow", "SalienceJob", "SalienceEval",
+           "VideoFrame", "Project", "SalienceModelRow", "SalienceJob", "SalienceEval",
            "JOB_STATUSES", "ACTIVE_STATUSES", "FINAL_STATUSES", "CANDIDATE_STATUSES", "utcnow"]
 
 JOB_STATUSES = ("queued", "running", "done", "failed", "cancelled")
@@ -416,6 +420,32 @@ class VideoFrame(Base):
     index: Mapped[int] = mapped_column(Integer, primary_key=True)
     blob_id: Mapped[str] = mapped_column(String(ID_LENGTH), nullable=False)
     strokes_blob_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+
+
+# ------------------------------------------------------------- projects
+class Project(Base):
+    """A studio project: one photo (``image_id``) and the studio's document about it.
+
+    ``document`` is a :mod:`painter.project` document without the photo's and
+    the labels' bytes (the image and ``segmentation_id`` name them);
+    ``job_id`` is the painting running when the studio last saved, so a reload
+    follows it.  ``revision`` grows by one at every save.
+    """
+
+    __tablename__ = "projects"
+    __table_args__ = (Index("ix_projects_owner", "owner_id", "updated_at"),)
+
+    id: Mapped[str] = _id_column()
+    owner_id: Mapped[str] = _owner_fk()
+    image_id: Mapped[str] = mapped_column(String(ID_LENGTH),
+                                          ForeignKey("images.id", ondelete="CASCADE"),
+                                          nullable=False)
+    name: Mapped[str] = mapped_column(String(200), nullable=False)
+    document: Mapped[dict] = mapped_column(JSON, nullable=False)
+    job_id: Mapped[str | None] = mapped_column(String(ID_LENGTH))
+    revision: Mapped[int] = mapped_column(Integer, nullable=False, default=0)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
 
 # ------------------------------------------------------------- salience

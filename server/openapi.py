@@ -14,6 +14,7 @@ from .images import openapi as images
 from .painters import openapi as painters
 from .paintings import openapi as paintings
 from .presets import openapi as presets
+from .projects import openapi as projects
 from .regions import openapi as regions
 from .salience import openapi as salience
 from .schema import json_content, ref
@@ -24,7 +25,7 @@ __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
 FEATURES = (tokens, images, presets, painters, paintings, regions, field, evolutions, videos,
-            salience)
+            salience, projects)
 
 
 def _schemas():
@@ -71,7 +72,8 @@ _UNSAFE_ERRORS = {
 
 #: The operations that make jobs or store bytes, under the owner's quotas (server.quotas).
 _QUOTA_OPERATIONS = {"uploadImage", "createPainting", "createSegmentation", "createEvolution",
-                     "rateCandidate", "finishEvolution"}
+                     "rateCandidate", "finishEvolution", "createProject", "importProject",
+                     "duplicateProject"}
 _QUOTA_ERROR = ("The owner is at a quota (too_many_jobs, too_many_renders, storage_quota); "
                 "Retry-After says when to try again.")
 

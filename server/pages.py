@@ -22,6 +22,12 @@ def editor():
     return render_template("editor.html")
 
 
+@bp.get("/p/<project_id>")
+def project_page(project_id):
+    """The studio with a saved project open (static/js/project.js loads it)."""
+    return render_template("editor.html")
+
+
 @bp.get("/video")
 def video_studio():
     return render_template("video.html")

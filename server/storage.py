@@ -9,7 +9,7 @@ Deleting a resource deletes its rows (the foreign keys cascade from owners and
 images down) and then the blobs that nothing references any more.
 
 Retention: an anonymous owner (a browser session, no API token) whose last
-activity (its newest image, painting, segmentation or evolution, or its
+activity (its newest image, painting, segmentation, evolution or project save, or its
 creation) is older than ``ANONYMOUS_RETENTION_DAYS`` is deleted with all it
 made by :func:`collect_garbage` (``painterly gc``); owners with a token are
 kept until they delete their resources.  Blobs referenced by nothing (left by
@@ -33,13 +33,15 @@ from .models import (
     Image,
     Job,
     Owner,
+    Project,
     Result,
     Segmentation,
     Token,
     utcnow,
 )
 
-__all__ = ["storage_used", "delete_image", "delete_evolution", "delete_segmentation",
+__all__ = ["storage_used", "delete_image", "delete_project", "delete_evolution",
+           "delete_segmentation",
            "delete_owner", "collect_garbage", "ORPHAN_GRACE"]
 
 log = logging.getLogger(__name__)
@@ -155,7 +157,59 @@ def delete_image(db, image):
     db.execute(delete(Result).where(Result.job_id.in_(job_ids)))
     db.execute(delete(Job).where(Job.image_id == image.id))
     db.execute(delete(Segmentation).where(Segmentation.image_id == image.id))
+    db.execute(delete(Project).where(Project.image_id == image.id))
     db.execute(delete(Image).where(Image.id == image.id))
+    return _drop_blobs(db, blobs)
+
+
+def _project_references(db, projects):
+    """The segmentation and painting ids the documents of ``projects`` name."""
+    segs, jobs = set(), set()
+    for project in projects:
+        document = project.document or {}
+        seg = (document.get("regions") or {}).get("segmentation_id")
+        if seg:
+            segs.add(seg)
+        studio = document.get("studio") or {}
+        jobs |= {p.get("id") for p in document.get("paintings") or [] if isinstance(p, dict)}
+        jobs.add(project.job_id or studio.get("job_id"))
+    return segs, jobs - {None}
+
+
+def delete_project(db, project):
+    """Delete a project with what only it uses (committed): with its photo, everything
+    made of the photo (:func:`delete_image`), unless another project of the owner keeps
+    the photo; then its segmentation and paintings that no other project names.
+
+    Returns
+    -------
+    int
+        Bytes of blobs freed.
+    """
+    others = db.scalars(select(Project).where(Project.image_id == project.image_id,
+                                              Project.id != project.id)).all()
+    if not others:
+        db.execute(delete(Project).where(Project.id == project.id))
+        image = db.get(Image, project.image_id)
+        if image is None:
+            db.commit()
+            return 0
+        return delete_image(db, image)
+    segs, jobs = _project_references(db, [project])
+    kept_segs, kept_jobs = _project_references(db, others)
+    segs, jobs = segs - kept_segs, jobs - kept_jobs
+    where = (Job.id.in_(jobs) & (Job.owner_id == project.owner_id)
+             & (Job.image_id == project.image_id))
+    blobs = _blobs_of_jobs(db, where)
+    blobs |= set(db.scalars(select(Segmentation.blob_id).where(
+        Segmentation.id.in_(segs), Segmentation.image_id == project.image_id)).all())
+    _cancel_active(db, where)
+    db.commit()
+    db.execute(delete(Result).where(Result.job_id.in_(select(Job.id).where(where))))
+    db.execute(delete(Job).where(where))
+    db.execute(delete(Segmentation).where(Segmentation.id.in_(segs),
+                                          Segmentation.image_id == project.image_id))
+    db.execute(delete(Project).where(Project.id == project.id))
     return _drop_blobs(db, blobs)
 
 
@@ -193,6 +247,7 @@ def delete_owner(db, owner_id):
     db.execute(delete(Result).where(Result.job_id.in_(job_ids)))
     db.execute(delete(Job).where(Job.owner_id == owner_id))
     db.execute(delete(Segmentation).where(Segmentation.owner_id == owner_id))
+    db.execute(delete(Project).where(Project.owner_id == owner_id))
     db.execute(delete(Image).where(Image.owner_id == owner_id))
     db.execute(delete(Token).where(Token.owner_id == owner_id))
     db.execute(delete(Owner).where(Owner.id == owner_id))
@@ -203,7 +258,8 @@ def _last_activity(db, owner_id, created_at):
     times = [created_at]
     for column, owner in ((Image.created_at, Image.owner_id), (Job.created_at, Job.owner_id),
                           (Segmentation.updated_at, Segmentation.owner_id),
-                          (Evolution.updated_at, Evolution.owner_id)):
+                          (Evolution.updated_at, Evolution.owner_id),
+                          (Project.updated_at, Project.owner_id)):
         times.append(db.scalar(select(func.max(column)).where(owner == owner_id)))
     return max(t for t in times if t is not None)
 

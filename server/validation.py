@@ -33,8 +33,9 @@ def type_name(value):
                                                                           type(value).__name__)
 
 
-def read_json_object(*, allow_empty=False):
-    """Parse the request body as one JSON object, within ``MAX_JSON_LENGTH``.
+def read_json_object(*, allow_empty=False, limit=None):
+    """Parse the request body as one JSON object, within ``limit`` bytes (default
+    ``MAX_JSON_LENGTH``).
 
     Raises
     ------
@@ -42,7 +43,7 @@ def read_json_object(*, allow_empty=False):
         415 if the body is not ``application/json``, 413 if it is too long,
         400 if it is not valid JSON or not an object.
     """
-    limit = current_app.config["MAX_JSON_LENGTH"]
+    limit = limit or current_app.config["MAX_JSON_LENGTH"]
     request.max_content_length = limit
     if request.content_length is not None and request.content_length > limit:
         raise ApiError(413, "too_large", f"A JSON body may have at most {limit:,} bytes.")
