@@ -630,6 +630,30 @@ export function createField(container, { api, overlay, stage, notice, onArm = ()
       overlay.redraw();
     },
 
+    /**
+     * The design as a project saves it (project.js): the elements (the request's JSON form) and the names of
+     * the zero-field regions (the whole photo's key without regions).
+     */
+    snapshot() {
+      return { elements: state.elements.map(toJSON), zero: [...state.zero].sort() };
+    },
+
+    /** Put a saved design back (a reload, undo / redo): the inverse of `snapshot`. */
+    restore({ elements = [], zero = [] } = {}) {
+      state.elements = elements.map((e) => ({
+        id: state.nextId++, kind: e.kind, x: e.x, y: e.y, rotation: ((e.rotation ?? 0) * Math.PI) / 180,
+        radius: e.radius ?? DEFAULT_RADIUS, strength: e.strength ?? 1,
+      }));
+      if (!state.elements.some((e) => e.id === state.selected)) state.selected = null;
+      state.zero = new Set(zero);
+      if (state.elements.length && !state.showPreview) {
+        state.showPreview = true;
+        showPreview.checked = true;
+      }
+      renderZero();
+      changed();
+    },
+
     /** The painting request's "elements" and "zero_field_regions" ({} when the design is empty or unused). */
     requestPart() {
       const part = {};

@@ -30,6 +30,7 @@ import { createRegions } from './regions.js';
 import { precheck, setupUpload } from './upload.js';
 import { createViewer } from './viewer.js';
 import { createEvolve } from './evolve.js';
+import { createProjects } from './project.js';
 
 /** The preset chosen at first when the first painter has it. */
 const DEFAULT_PRESET = 'impressionist';
@@ -66,6 +67,7 @@ const state = {
   uploading: false,
   job: null, // the running startPainting() handle
   shown: null, // the painting resource shown in the result card
+  projectOptions: null, // the options a project was restored with, kept while the inputs hold a typo
 };
 
 const notice = createNotice({ box: ui.notice, text: ui.noticeText, close: ui.noticeClose });
@@ -206,6 +208,7 @@ async function handleFile(file) {
     const image = await api.uploadImage(file);
     const img = await loadImage(image.content_url);
     showPhoto({ ...image, name: file.name }, img);
+    projects.photoUploaded(image, file.name);
     notice.success(`“${file.name}” is ready (${image.width} × ${image.height} px). Pick a style and paint.`);
   } catch (err) {
     // A refusal by the server is shown in its own words; anything else is a failure on the way.
@@ -436,6 +439,7 @@ async function paint(event) {
       if (!listed) {
         listed = true;
         history.refresh(); // the new job shows in the list while it runs
+        projects.paintingStarted(painting);
       }
     },
   });
@@ -467,6 +471,7 @@ async function paint(event) {
     }
   } finally {
     state.job = null;
+    projects.paintingEnded();
     updatePaintButton();
     history.refresh();
   }
@@ -577,10 +582,10 @@ const evolve = createEvolve({
 }, api, { getImage: () => state.image, notice, onFinish: paintEvolved, restoreImage: restorePhoto });
 
 /** Put the photo `imageId` back on the stage (a resumed evolution's). */
-async function restorePhoto(imageId) {
+async function restorePhoto(imageId, name) {
   const image = await api.getImage(imageId);
   const img = await loadImage(image.content_url);
-  showPhoto({ ...image, name: `photo ${image.width} × ${image.height}` }, img);
+  showPhoto({ ...image, name: name ?? `photo ${image.width} × ${image.height}` }, img);
 }
 
 function setEvolving(on) {
@@ -591,15 +596,21 @@ function setEvolving(on) {
   if (on) evolve.redraw();
 }
 
-/** "Use this one": paint the chosen candidate at full size and show it with the job and result views. */
-async function paintEvolved(begin) {
+/**
+ * "Use this one": paint the chosen candidate at full size and show it with the job and result views. A
+ * reloaded project follows its running painting the same way (`begin` then fetches it).
+ */
+async function paintEvolved(begin, { doneText = 'The evolved painting is ready at full size.' } = {}) {
   if (state.job) {
     notice.info('A painting is already running; wait for it to finish.');
     return;
   }
   setEvolving(false);
   const job = startPainting({ ...api, createPainting: begin }, null, {
-    onUpdate: (painting) => renderJob(jobView, painting),
+    onUpdate: (painting) => {
+      renderJob(jobView, painting);
+      projects.paintingStarted(painting);
+    },
   });
   state.job = job;
   updatePaintButton();
@@ -609,7 +620,7 @@ async function paintEvolved(begin) {
     const painting = await job.done;
     if (painting.status === 'done') {
       await showResult(painting);
-      notice.success('The evolved painting is ready at full size.');
+      notice.success(doneText);
     } else if (painting.status === 'failed') {
       notice.error(`The painting failed: ${painting.error?.message ?? 'no reason was given.'}`);
     } else {
@@ -622,6 +633,7 @@ async function paintEvolved(begin) {
     }
   } finally {
     state.job = null;
+    projects.paintingEnded();
     updatePaintButton();
     history.refresh();
   }
@@ -629,9 +641,93 @@ async function paintEvolved(begin) {
 
 listen(evolveUi.evolveToggle, 'click', () => setEvolving(evolveUi.evolve.hidden));
 
+// --- projects (static/js/project.js) and undo / redo ------------------------------------------------------
+
+/** The project's document: what the person chose and edited (painter.project's format, without bytes). */
+function projectDocument() {
+  const read = options.read();
+  const regionSnap = regions?.snapshot() ?? null;
+  const design = field.snapshot();
+  const drawn = regionSnap && (regionSnap.segmentationId || regionSnap.shapes.length);
+  const ids = new Map((regionSnap?.regions ?? []).map((r) => [r.name, r.id]));
+  return {
+    painter: state.painterName,
+    preset: state.presetName,
+    params: { ...(params && !regions?.hasSelection() ? params.overrides() : state.globalStyle) },
+    options: read.ok ? { ...read.values, seed: read.values.seed ?? null } : state.projectOptions ?? {},
+    regions: drawn ? {
+      segmentation_id: regionSnap.segmentationId, mode: regionSnap.mode, shapes: regionSnap.shapes,
+      merges: regionSnap.merges, regions: regionSnap.regions, method: regionSnap.method ?? undefined,
+      granularity: regionSnap.granularity ?? undefined,
+      styles: Object.fromEntries(Object.entries(regionSnap.byId).map(([id, e]) => [id,
+        e.style ? { preset: e.preset, params: e.style } : { preset: e.preset }])),
+    } : null,
+    elements: design.elements,
+    zero_field_regions: design.zero.map((name) => ids.get(name) ?? (ids.size ? undefined : 0))
+      .filter((id) => id !== undefined),
+    maps: painted.requestPart(),
+    studio: { zero_names: design.zero },
+  };
+}
+
+/** Put a project's document back into the controls (a reload, undo / redo). */
+async function applyProjectDocument(doc) {
+  regions?.deselect();
+  if (doc.painter && doc.painter !== state.painterName) {
+    choosePainter(doc.painter, { preset: doc.preset ?? undefined });
+  } else if (doc.preset && doc.preset !== state.presetName && presetNamed(doc.preset)) {
+    choosePreset(doc.preset);
+    gallery?.select(doc.preset);
+  }
+  params?.reset();
+  params?.setValues(doc.params ?? {});
+  if (doc.options) {
+    options.setValues(doc.options);
+    if (doc.options.seed === null) ui.seedInput.value = '';
+    state.projectOptions = doc.options;
+  }
+  const saved = doc.regions;
+  const byName = {};
+  for (const [id, entry] of Object.entries(saved?.styles ?? {})) {
+    const name = saved.regions?.[Number(id)]?.name;
+    if (name) byName[name] = { preset: entry.preset ?? state.presetName, style: { ...(entry.params ?? {}) } };
+  }
+  const wanted = {
+    segmentationId: saved?.segmentation_id ?? null, mode: saved?.mode ?? null, shapes: saved?.shapes ?? [],
+    merges: saved?.merges ?? [], styles: byName,
+  };
+  const now = regions?.snapshot();
+  if (regions && JSON.stringify([wanted.segmentationId, wanted.shapes, wanted.merges, wanted.styles])
+      !== JSON.stringify([now.segmentationId, now.shapes, now.merges, now.styles])) {
+    await regions.restore(wanted);
+  }
+  field.restore({ elements: doc.elements ?? [], zero: doc.studio?.zero_names ?? [] });
+  if (doc.maps) painted.setValues(doc.maps);
+  updatePaintButton();
+}
+
+const projectUi = byIds(['project-bar', 'project-name', 'project-status', 'undo-button', 'redo-button',
+  'project-duplicate', 'project-export', 'project-delete', 'project-import-input', 'projects', 'projects-list',
+  'projects-empty']);
+const projects = createProjects({
+  bar: projectUi.projectBar, name: projectUi.projectName, status: projectUi.projectStatus,
+  undo: projectUi.undoButton, redo: projectUi.redoButton, duplicate: projectUi.projectDuplicate,
+  exportLink: projectUi.projectExport, remove: projectUi.projectDelete, importInput: projectUi.projectImportInput,
+  listSection: projectUi.projects, list: projectUi.projectsList, listEmpty: projectUi.projectsEmpty,
+}, api, {
+  capture: projectDocument,
+  apply: applyProjectDocument,
+  openPhoto: restorePhoto,
+  resumePainting: (id) => paintEvolved(() => api.getPainting(id), { doneText: 'The painting is finished.' }),
+  showPainting: async (id) => showResult(await api.getPainting(id)),
+  notice,
+  ready: () => Boolean(currentPainter()),
+});
+
 updatePaintButton();
-loadStyles();
+const stylesLoaded = loadStyles();
 history.refresh();
+stylesLoaded.then(() => projects.start());
 // A reload resumes the evolution that was open (its photo comes back with it).
 evolve.resume().then((resumed) => { if (resumed) setEvolving(true); });
 root.dataset.ready = 'true';

@@ -179,6 +179,46 @@ export function createRegions(container, {
         ? { segmentationId: state.segmentation.id, regions: regionList(state).map((r) => ({ ...r })) } : null;
     },
 
+    /**
+     * The regions as a project saves them (project.js): how they were made (the shapes drawn, the merges made
+     * on them), the segmentation that holds them, its regions and each styled region's style by id and name.
+     */
+    snapshot() {
+      const seg = state.segmentation;
+      const styles = {};
+      for (const [name, entry] of state.styles) styles[name] = { preset: entry.preset, style: { ...entry.style } };
+      return {
+        segmentationId: seg?.id ?? null, mode: state.mode, shapes: state.shapes.map((s) => ({ ...s })),
+        merges: state.merges.map((g) => [...g]), regions: regionList(state).map(({ id, name, color }) => ({ id, name, color })),
+        styles, byId: stylesById(state), method: seg?.method ?? null, granularity: seg?.granularity ?? null,
+      };
+    },
+
+    /**
+     * Put saved regions back: the segmentation `segmentationId` is loaded again (or, when it is gone, the
+     * shapes are drawn again), then the styles are given back by region name.
+     *
+     * @returns {Promise<void>} settled once the regions are shown
+     */
+    async restore(snap) {
+      const same = JSON.stringify([snap?.shapes ?? [], snap?.merges ?? []])
+        === JSON.stringify([state.shapes, state.merges]);
+      if (!snap?.segmentationId && !(snap?.shapes ?? []).length) {
+        if (state.segmentation || state.shapes.length) segmentation.removeAll();
+        return;
+      }
+      state.mode = snap.mode ?? null;
+      state.shapes = (snap.shapes ?? []).map((s) => ({ ...s }));
+      state.merges = (snap.merges ?? []).map((g) => [...g]);
+      const styles = new Map(Object.entries(snap.styles ?? {}).map(([n, e]) => [n, { preset: e.preset, style: { ...e.style } }]));
+      if (snap.segmentationId && (snap.segmentationId !== state.segmentation?.id || (!same && state.mode === 'shapes'))) {
+        await segmentation.reload(snap.segmentationId, { replay: state.mode === 'shapes' && !same });
+      }
+      state.styles = styles;
+      changed();
+      onSelect(shownStyle(state));
+    },
+
     setTool: tools.setTool,
 
     destroy() {

@@ -238,7 +238,36 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
     clearDisplay();
   }
 
+  /**
+   * Show the stored segmentation `segId` again (a project's: a reload, undo / redo). With `replay`, or when it
+   * is gone, the drawn shapes of the state are sent again so the map matches them.
+   */
+  function reload(segId, { replay = false } = {}) {
+    return enqueue('The regions could not be restored', async (stale) => {
+      let resource = null;
+      try {
+        resource = (await api.request('GET', `${imagePath()}/${encodeURIComponent(segId)}`)).body;
+      } catch (err) {
+        if (err.status !== 404 || !state.shapes.length) throw err;
+      }
+      if (stale()) return;
+      if (resource && !replay) {
+        await load(resource, stale);
+        return;
+      }
+      state.segmentation = resource;
+      const sent = [...state.shapes];
+      resource = resource
+        ? (await api.request('PUT', `${imagePath()}/${encodeURIComponent(resource.id)}`, { json: { shapes: sent } })).body
+        : (await api.request('POST', imagePath(), { json: { shapes: sent } })).body;
+      if (stale()) return;
+      state.segmentation = resource;
+      const merged = await replayMerges(stale);
+      if (merged) await load(merged, stale);
+    });
+  }
+
   return {
-    addShape, undoShape, autoSegment, merge, removeAll, refreshMask, destroy: () => worker.terminate(),
+    addShape, undoShape, autoSegment, merge, removeAll, refreshMask, reload, destroy: () => worker.terminate(),
   };
 }
