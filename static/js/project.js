@@ -328,6 +328,8 @@ export function createProjects(ui, api, hooks) {
     listen(ui.remove, 'click', remove),
     listen(ui.importInput, 'change', importFile),
     listen(window, 'pagehide', () => { if (project) save(); }),
+    // Back / forward between projects (an upload pushes the new project's URL): open what the URL says.
+    listen(window, 'popstate', () => window.location.reload()),
   ]);
   const interval = window.setInterval(check, CHECK_EVERY_MS);
 
