@@ -192,7 +192,6 @@ def export_project(project):
     records = {job.id: _painting_record(job) for job in project_paintings(project)}
     out["paintings"] = [records.get(p.get("id"), p) for p in out.get("paintings") or []
                         if isinstance(p, dict)]
-    out.pop("studio", None)
     return out
 
 
@@ -243,7 +242,6 @@ def import_project(owner_id, data):
     image = Image(id=new_id(), owner_id=owner_id, blob_id=blob.id, width=width, height=height)
     db.add(image)
     document = copy.deepcopy(project.document)
-    document.pop("studio", None)
     if region_map is not None:
         from painter.regions import Region
 

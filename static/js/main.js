@@ -207,6 +207,7 @@ async function handleFile(file) {
   try {
     const image = await api.uploadImage(file);
     const img = await loadImage(image.content_url);
+    await projects.flush(); // the open project keeps its last edits; the new photo starts a new one
     showPhoto({ ...image, name: file.name }, img);
     projects.photoUploaded(image, file.name);
     notice.success(`“${file.name}” is ready (${image.width} × ${image.height} px). Pick a style and paint.`);

@@ -211,6 +211,10 @@ export function createProjects(ui, api, hooks) {
 
   /** A new photo was uploaded: it starts a new project (the URL becomes its own). */
   async function photoUploaded(image, fileName) {
+    // The photo on the stage is no longer the open project's: nothing more is saved into that one.
+    project = null;
+    window.clearTimeout(saveTimer);
+    ui.bar.hidden = true;
     await saving;
     try {
       const resource = (await api.request('POST', '/projects', {

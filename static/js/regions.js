@@ -211,7 +211,9 @@ export function createRegions(container, {
       state.shapes = (snap.shapes ?? []).map((s) => ({ ...s }));
       state.merges = (snap.merges ?? []).map((g) => [...g]);
       const styles = new Map(Object.entries(snap.styles ?? {}).map(([n, e]) => [n, { preset: e.preset, style: { ...e.style } }]));
-      if (snap.segmentationId && (snap.segmentationId !== state.segmentation?.id || (!same && state.mode === 'shapes'))) {
+      if (!snap.segmentationId) {
+        await segmentation.reload(null, { replay: true }); // only the shapes are known (an imported file's)
+      } else if (snap.segmentationId !== state.segmentation?.id || (!same && state.mode === 'shapes')) {
         await segmentation.reload(snap.segmentationId, { replay: state.mode === 'shapes' && !same });
       }
       state.styles = styles;

@@ -171,3 +171,33 @@ def test_start_page_lists_the_project(page, small_photo):
     page.wait_for_url(re.compile(f"/p/{project_id}$"))
     expect(page.locator("#project-name")).to_have_value("Cat by the sea")
     expect(page.locator("#stage")).to_have_attribute("data-photo", "loaded", timeout=SERVER_TIMEOUT_MS)
+
+
+def test_undo_redo_element_and_region_edits(page, small_photo):
+    expect = _expect()
+    project_id = _new_project(page, small_photo)
+    stage = page.locator("#stage")
+    page.locator(".palette-button[data-kind=saddle]").click()
+    page.mouse.click(*_screen(page, 90, 40))
+    expect(stage).to_have_attribute("data-field-elements", "1")
+    page.get_by_role("button", name="Polygon", exact=True).click()
+    for x, y in [*POLYGON, POLYGON[0]]:
+        page.mouse.click(*_screen(page, x, y))
+    expect(stage).to_have_attribute("data-regions", "2", timeout=SERVER_TIMEOUT_MS)
+    page.get_by_role("button", name="Select", exact=True).click()
+    _saved(page, project_id, lambda d: d.get("regions") and d.get("elements"), "the region and the element")
+
+    undo, redo = page.locator("#undo-button"), page.locator("#redo-button")
+    undo.click()                                           # the polygon goes
+    expect(stage).not_to_have_attribute("data-regions", "2", timeout=SERVER_TIMEOUT_MS)
+    expect(stage).to_have_attribute("data-field-elements", "1")
+    undo.click()                                           # then the element
+    expect(stage).to_have_attribute("data-field-elements", "0")
+    _saved(page, project_id, lambda d: not d.get("regions") and not d.get("elements"), "both undone")
+    redo.click()
+    expect(stage).to_have_attribute("data-field-elements", "1")
+    redo.click()                                           # the polygon is drawn again
+    expect(stage).to_have_attribute("data-regions", "2", timeout=SERVER_TIMEOUT_MS)
+    saved = _saved(page, project_id, lambda d: d.get("regions") and d.get("elements"), "both redone")
+    assert saved["document"]["elements"][0]["kind"] == "saddle"
+    assert len(saved["document"]["regions"]["shapes"]) == 1

@@ -246,16 +246,18 @@ export function createSegmentation(state, { api, pictures, container, stage, ove
     return enqueue('The regions could not be restored', async (stale) => {
       let resource = null;
       try {
-        resource = (await api.request('GET', `${imagePath()}/${encodeURIComponent(segId)}`)).body;
+        if (segId) resource = (await api.request('GET', `${imagePath()}/${encodeURIComponent(segId)}`)).body;
       } catch (err) {
         if (err.status !== 404 || !state.shapes.length) throw err;
       }
+      if (!resource && !state.shapes.length) return;
       if (stale()) return;
       if (resource && !replay) {
         await load(resource, stale);
         return;
       }
       state.segmentation = resource;
+      if (!resource) state.mode = 'shapes';
       const sent = [...state.shapes];
       resource = resource
         ? (await api.request('PUT', `${imagePath()}/${encodeURIComponent(resource.id)}`, { json: { shapes: sent } })).body
