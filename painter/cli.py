@@ -3,7 +3,8 @@
 
 ``painterly paint --painter NAME`` paints with any registered painter
 (:mod:`painter.painters.registry`; ``layered`` by default), its parameters
-given by ``--preset``, ``--params FILE.json`` and ``--set KEY=VALUE``.  With
+given by ``--preset``, ``--params FILE.json`` and ``--set KEY=VALUE``, or all of
+a studio project's settings by ``--project FILE.json`` (:mod:`painter.project`).  With
 ``--painter salience``, ``--generations N`` runs the genetic search of
 :mod:`painter.painters.salience.evolve` instead of one pass.
 ``painterly salience`` writes a photo's salience map (and its classes);

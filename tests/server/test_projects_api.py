@@ -234,3 +234,19 @@ def test_storage_quota_applies_to_import(make_app, photo_png_at):
     body = {"format": "painterly.project", "version": 1,
             "photo": {"data": encode_base64(photo_png_at(SHAPE))}}
     assert_json_error(client.post("/api/v1/projects/import", json=body), 429, "storage_quota")
+
+
+def test_a_database_from_before_projects_gets_the_table(make_app, photo_png_at):
+    import sqlalchemy as sa
+
+    from server.db import database
+
+    first = make_app()
+    with database(first).engine.begin() as conn:
+        conn.exec_driver_sql("DROP TABLE projects")
+    database(first).dispose()
+    app = make_app()                                  # starting again upgrades the database
+    assert "projects" in sa.inspect(database(app).engine).get_table_names()
+    client = app.test_client()
+    photo = upload_ok(client, photo_png_at(SHAPE))
+    assert client.post("/api/v1/projects", json={"image_id": photo["id"]}).status_code == 201
