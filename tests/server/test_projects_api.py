@@ -190,7 +190,7 @@ def test_painting_history_duplicate_and_delete(client, photo):
     doc = {**project["document"], "paintings": [{"id": job["id"]}]}
     saved = client.patch(project["url"], json={"document": doc, "job_id": job["id"]}).get_json()
     assert saved["job_id"] == job["id"]
-    wait_for(client, job["id"], {"done"})
+    wait_for(client, job["id"], {"done"}, timeout=300)   # the first painting may compile kernels
     got = client.get(project["url"]).get_json()
     assert [p["id"] for p in got["paintings"]] == [job["id"]]
     assert got["thumbnail_url"].endswith(f"/paintings/{job['id']}/painting.png")
@@ -250,3 +250,30 @@ def test_a_database_from_before_projects_gets_the_table(make_app, photo_png_at):
     client = app.test_client()
     photo = upload_ok(client, photo_png_at(SHAPE))
     assert client.post("/api/v1/projects", json={"image_id": photo["id"]}).status_code == 201
+
+
+def test_retention_counts_project_saves_and_deletes_projects_with_their_owner(bare_app,
+                                                                             photo_png_at):
+    import datetime as dt
+
+    from server.db import get_db
+    from server.models import Owner, Project
+    from server.storage import collect_garbage
+
+    client = bare_app.test_client()
+    photo = upload_ok(client, photo_png_at(SHAPE))
+    project = _create(client, photo, name="Kept while edited")
+    later = dt.datetime.now(dt.UTC) + dt.timedelta(days=40)
+    with bare_app.app_context():
+        db = get_db()
+        row = db.get(Project, project["id"])
+        owner_id = row.owner_id
+        row.updated_at = later - dt.timedelta(days=2)        # saved recently, seen from `later`
+        db.commit()
+        collect_garbage(db, retention_days=30, now=later)
+        assert db.get(Project, project["id"]) is not None
+        db.get(Project, project["id"]).updated_at = later - dt.timedelta(days=35)
+        db.commit()
+        collect_garbage(db, retention_days=30, now=later)
+        db.expire_all()
+        assert db.get(Project, project["id"]) is None and db.get(Owner, owner_id) is None
