@@ -35,9 +35,10 @@ def schemas():
                                "created_at": _TIME, "url": {"type": "string"},
                                "png_url": {"type": "string"}}}
     return {
-        "ProjectFile": PROJECT_SCHEMA | {"description": "A project as one file (GET "
-                                         ".../export, POST /api/v1/projects/import, "
-                                         "painterly paint --project)."},
+        "ProjectFile": {k: v for k, v in PROJECT_SCHEMA.items() if k not in ("$schema", "$id")}
+        | {"description": "A project as one file (GET .../export, POST "
+                          "/api/v1/projects/import, painterly paint --project); the same "
+                          "schema as GET /api/v1/projects/schema.json."},
         "ProjectDocument": document,
         "ProjectSummary": {"type": "object", "required": list(summary_props),
                            "properties": summary_props},
