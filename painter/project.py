@@ -181,6 +181,8 @@ def _check_regions(regions):
             raise ProjectError(f"'{where}.id' must be {i} (regions are listed by id)",
                                field=f"{where}.id")
         entry_name = _expect(entry.get("name", f"Region {i}"), "string", f"{where}.name")
+        if not entry_name.strip():
+            raise ProjectError(f"'{where}.name' must not be empty", field=f"{where}.name")
         color = entry.get("color", [0.5, 0.5, 0.5])
         _expect(color, "array", f"{where}.color")
         if len(color) != 3 or not all(isinstance(c, (int, float)) and not isinstance(c, bool)

@@ -69,7 +69,11 @@ def check_document(document, *, name=None):
         raise bad_request("A saved document does not carry region labels: "
                           "'regions.segmentation_id' names them.", "document.regions.labels")
     limit = current_app.config["MAX_PROJECT_LENGTH"]
-    size = len(json.dumps(document, separators=(",", ":")))
+    try:
+        size = len(json.dumps(document, separators=(",", ":"), allow_nan=False))
+    except ValueError:
+        raise bad_request("The document holds NaN or an infinity, which JSON has no "
+                          "number for.", "document") from None
     if size > limit:
         raise ApiError(413, "too_large", f"A project's document may have at most {limit:,} "
                        f"bytes, this one has {size:,}.", field="document")

@@ -277,3 +277,14 @@ def test_retention_counts_project_saves_and_deletes_projects_with_their_owner(ba
         collect_garbage(db, retention_days=30, now=later)
         db.expire_all()
         assert db.get(Project, project["id"]) is None and db.get(Owner, owner_id) is None
+
+
+def test_documents_with_nan_or_blank_region_names_are_400(client, photo):
+    url = "/api/v1/projects"
+    body = '{"image_id": "IMAGE", "document": {"elements": [{"x": NaN}]}}'
+    response = client.post(url, data=body.replace("IMAGE", photo["id"]),
+                           content_type="application/json")
+    assert_json_error(response, 400, field="document")
+    assert_json_error(client.post(url, json={"image_id": photo["id"], "document": {
+        "regions": {"regions": [{"id": 0, "name": " "}]}}}), 400, "invalid_project",
+        "document.regions.regions[0].name")
