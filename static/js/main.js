@@ -671,6 +671,21 @@ function projectDocument() {
   };
 }
 
+/**
+ * What makes two documents one undo step: everything but what the server adds to drawn regions later (the
+ * segmentation's id and numbering); region styles count by region name. Automatic regions are their
+ * segmentation.
+ */
+function undoKey(doc) {
+  const saved = doc.regions;
+  const regionsKey = saved && {
+    mode: saved.mode, shapes: saved.shapes, merges: saved.merges,
+    segmentation: saved.mode === 'shapes' ? null : saved.segmentation_id,
+    styles: Object.entries(saved.styles ?? {}).map(([id, e]) => [saved.regions?.[Number(id)]?.name ?? id, e]).sort(),
+  };
+  return JSON.stringify({ ...doc, regions: regionsKey, zero_field_regions: null });
+}
+
 /** Put a project's document back into the controls (a reload, undo / redo). */
 async function applyProjectDocument(doc) {
   regions?.deselect();
@@ -717,6 +732,7 @@ const projects = createProjects({
   listSection: projectUi.projects, list: projectUi.projectsList, listEmpty: projectUi.projectsEmpty,
 }, api, {
   capture: projectDocument,
+  undoKey,
   apply: applyProjectDocument,
   openPhoto: restorePhoto,
   resumePainting: (id) => paintEvolved(() => api.getPainting(id), { doneText: 'The painting is finished.' }),

@@ -48,11 +48,12 @@ function inTextField(target) {
  * @param {object} ui {bar, name, status, undo, redo, duplicate, exportLink, remove, importInput, list,
  *   listSection, listEmpty}
  * @param {ReturnType<import('./api.js').createApi>} api
- * @param {{capture: () => object, apply: (doc: object) => Promise<void>,
+ * @param {{capture: () => object, apply: (doc: object) => Promise<void>, undoKey?: (doc: object) => string,
  *          openPhoto: (imageId: string, name: string) => Promise<void>,
  *          resumePainting: (paintingId: string) => void, showPainting: (paintingId: string) => Promise<void>,
  *          notice: ReturnType<import('./notice.js').createNotice>, ready: () => boolean}} hooks
- *   `ready()` is false until the painters are loaded (a document cannot be applied before)
+ *   `ready()` is false until the painters are loaded (a document cannot be applied before); `undoKey` says
+ *   which documents are one undo step (default: equal JSON)
  */
 export function createProjects(ui, api, hooks) {
   const { notice } = hooks;
@@ -67,6 +68,7 @@ export function createProjects(ui, api, hooks) {
 
   const undo = createUndo({
     capture: hooks.capture,
+    key: hooks.undoKey,
     apply: async (doc) => {
       restoring = true;
       try {

@@ -3,8 +3,10 @@
  * regions and their styles, design elements, options), compared as JSON.
  *
  * The studio does not tell this module about every edit. `record()` is called after any input (and now and
- * then): when the snapshot differs from the last one, the last one goes on the undo stack and the redo
- * stack is dropped. A slider dragged for a second is therefore one step. `undo()` and `redo()` hand a
+ * then): when the snapshot's `key` differs from the last one's, the last snapshot goes on the undo stack and
+ * the redo stack is dropped. A slider dragged for a second is therefore one step. The key leaves out what
+ * the server adds later (a drawn region's segmentation id and numbering): a snapshot whose key is unchanged
+ * replaces the current one, so its answer does not become a step of its own. `undo()` and `redo()` hand a
  * snapshot to `apply`, which may be asynchronous (regions load from the server); nothing is recorded until
  * it has settled, and the state it leaves is the new current snapshot.
  */
@@ -13,11 +15,17 @@
  * @param {{capture: () => object, apply: (snapshot: object) => (Promise<void>|void),
  *          onChange?: (can: {undo: boolean, redo: boolean}) => void, limit?: number}} options
  */
-export function createUndo({ capture, apply, onChange = () => {}, limit = 200 }) {
+export function createUndo({ capture, apply, key = (snapshot) => JSON.stringify(snapshot), onChange = () => {}, limit = 200 }) {
   let past = [];
   let future = [];
-  let current = null;
+  let current = null; // JSON of the current snapshot
+  let currentKey = null;
   let busy = false;
+
+  function take() {
+    const snapshot = capture();
+    return { json: JSON.stringify(snapshot), key: key(snapshot) };
+  }
 
   const tell = () => onChange({ undo: past.length > 0, redo: future.length > 0 });
 
@@ -30,7 +38,7 @@ export function createUndo({ capture, apply, onChange = () => {}, limit = 200 })
     try {
       await apply(JSON.parse(current));
     } finally {
-      current = JSON.stringify(capture());
+      ({ json: current, key: currentKey } = take());
       busy = false;
       tell();
     }
@@ -41,16 +49,17 @@ export function createUndo({ capture, apply, onChange = () => {}, limit = 200 })
     /** Take the state as it is now; a change since the last call becomes one undo step. */
     record() {
       if (busy) return false;
-      const key = JSON.stringify(capture());
-      if (current === null) {
-        current = key;
+      const now = take();
+      if (current === null || now.key === currentKey) {
+        current = now.json;
+        currentKey = now.key;
         return false;
       }
-      if (key === current) return false;
       past.push(current);
       if (past.length > limit) past = past.slice(past.length - limit);
       future = [];
-      current = key;
+      current = now.json;
+      currentKey = now.key;
       tell();
       return true;
     },
@@ -62,7 +71,7 @@ export function createUndo({ capture, apply, onChange = () => {}, limit = 200 })
     reset() {
       past = [];
       future = [];
-      current = busy ? current : JSON.stringify(capture());
+      if (!busy) ({ json: current, key: currentKey } = take());
       tell();
     },
 
