@@ -179,8 +179,9 @@ function clearResult() {
 }
 
 function showPhoto(image, img) {
+  const another = state.image?.id !== image.id; // a project reopening the evolution's photo keeps the evolution
   state.image = image;
-  evolve?.photoChanged();
+  if (another) evolve?.photoChanged();
   viewer.setPhoto(img);
   regions?.setImage(image);
   field.setImage(image);
@@ -652,7 +653,7 @@ function projectDocument() {
   const drawn = regionSnap && (regionSnap.segmentationId || regionSnap.shapes.length);
   const ids = new Map((regionSnap?.regions ?? []).map((r) => [r.name, r.id]));
   return {
-    painter: state.painterName,
+    painter: state.painterName ?? undefined, // undefined: not loaded yet (the format's default then)
     preset: state.presetName,
     params: { ...(params && !regions?.hasSelection() ? params.overrides() : state.globalStyle) },
     options: read.ok ? { ...read.values, seed: read.values.seed ?? null } : state.projectOptions ?? {},
@@ -739,6 +740,7 @@ const projects = createProjects({
   showPainting: async (id) => showResult(await api.getPainting(id)),
   notice,
   ready: () => Boolean(currentPainter()),
+  imageId: () => state.image?.id ?? null,
 });
 
 updatePaintButton();

@@ -54,7 +54,22 @@ def _new_project(page, photo):
     expect(page.locator("#project-bar")).to_be_visible()
     expect(page.locator("#project-name")).to_have_value("harbour")
     expect(page.locator("#projects")).to_be_hidden()
+    _settled(page)
     return page.url.rsplit("/", 1)[1]
+
+
+def _settled(page):
+    """Wait until the canvas keeps its place and size (the start page's list just went away, and the
+    viewer fits the photo to the new size a frame later), so clicks land on the pixels meant."""
+    deadline = time.monotonic() + SERVER_TIMEOUT_MS / 1000
+    last = None
+    while True:
+        box = page.locator("#stage").bounding_box()
+        if box == last:
+            return
+        assert time.monotonic() < deadline, "the canvas never settled"
+        last = box
+        page.wait_for_timeout(250)
 
 
 def _saved(page, project_id, predicate, what):
@@ -177,9 +192,10 @@ def test_undo_redo_element_and_region_edits(page, small_photo):
     expect = _expect()
     project_id = _new_project(page, small_photo)
     stage = page.locator("#stage")
-    page.locator(".palette-button[data-kind=saddle]").click()
-    page.mouse.click(*_screen(page, 90, 40))
+    page.locator(".palette-button[data-kind=saddle]").press("Enter")     # placed in the middle
     expect(stage).to_have_attribute("data-field-elements", "1")
+    # Edits less than CHECK_AFTER_INPUT_MS (250 ms) apart are one undo step; a person is slower than that.
+    _saved(page, project_id, lambda d: d.get("elements"), "the element")
     page.get_by_role("button", name="Polygon", exact=True).click()
     for x, y in [*POLYGON, POLYGON[0]]:
         page.mouse.click(*_screen(page, x, y))
