@@ -17,6 +17,7 @@ from .painters import views as painters
 from .paintings import views as paintings
 from .presets import views as presets
 from .previews import views as previews
+from .projects import views as projects
 from .regions import views as regions
 from .salience import views as salience
 from .tokens import views as tokens
@@ -27,7 +28,7 @@ __all__ = ["bp"]
 
 bp = Blueprint("api", __name__, url_prefix="/api/v1")
 for _feature in (tokens, images, presets, painters, paintings, previews, regions, field,
-                 evolutions, videos, salience, work):
+                 evolutions, videos, salience, work, projects):
     bp.register_blueprint(_feature.bp)
 
 

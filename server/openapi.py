@@ -15,6 +15,7 @@ from .painters import openapi as painters
 from .paintings import openapi as paintings
 from .presets import openapi as presets
 from .previews import openapi as previews
+from .projects import openapi as projects
 from .regions import openapi as regions
 from .salience import openapi as salience
 from .schema import json_content, ref
@@ -26,7 +27,7 @@ __all__ = ["openapi_document", "FEATURES"]
 
 #: The features' documents, in the order their operations are listed.
 FEATURES = (tokens, images, presets, painters, paintings, previews, regions, field, evolutions,
-            videos, salience, work)
+            videos, salience, work, projects)
 
 
 def _schemas():
@@ -84,7 +85,8 @@ _UNSAFE_ERRORS = {
 
 #: The operations that make jobs or store bytes, under the owner's quotas (server.quotas).
 _QUOTA_OPERATIONS = {"uploadImage", "createPainting", "createSegmentation", "createEvolution",
-                     "rateCandidate", "finishEvolution"}
+                     "rateCandidate", "finishEvolution", "createProject", "importProject",
+                     "duplicateProject"}
 _QUOTA_ERROR = ("The owner is at a quota (too_many_jobs, too_many_renders, storage_quota); "
                 "Retry-After says when to try again.")
 
