@@ -50,6 +50,9 @@ DEFAULTS = {
     # Segmentations and field previews of larger images are deferred to a worker
     # (202 + GET /api/v1/work/{id}); smaller ones are answered in the request.
     "SYNC_MAX_PIXELS": 1_000_000,
+    # A segmentation's overlay PNG (drawn scaled over the photo) is made at most
+    # this many pixels on its longest side.
+    "OVERLAY_MAX_SIZE": 2048,
     "DECODE_WAIT": 3.0,
     "MAX_SHAPES": 1000,
     "MAX_SHAPE_POINTS": 100_000,

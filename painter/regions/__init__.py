@@ -9,6 +9,7 @@ from .maps import (
     Region,
     RegionError,
     RegionMap,
+    label_boundaries,
     region_palette,
     resize_labels,
 )
@@ -24,4 +25,4 @@ from .segmentation import (
     slic_parameters,
 )
 
-__all__ = ['paint_weight_map', 'check_painted_strokes', 'PaintedMapError', 'Region', 'RegionMap', 'RegionError', 'region_palette', 'resize_labels', 'MAX_REGIONS', 'SHAPE_TYPES', 'segment', 'mean_shift', 'slic', 'felzenszwalb', 'METHODS', 'mean_shift_parameters', 'slic_parameters', 'felzenszwalb_parameters']
+__all__ = ['paint_weight_map', 'check_painted_strokes', 'PaintedMapError', 'Region', 'RegionMap', 'RegionError', 'region_palette', 'label_boundaries', 'resize_labels', 'MAX_REGIONS', 'SHAPE_TYPES', 'segment', 'mean_shift', 'slic', 'felzenszwalb', 'METHODS', 'mean_shift_parameters', 'slic_parameters', 'felzenszwalb_parameters']

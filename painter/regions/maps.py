@@ -51,7 +51,8 @@ from PIL import Image
 from ..errors import PainterError, UnsupportedImageFormat
 from ..imageio import DEFAULT_MAX_PIXELS, _decode, _open
 
-__all__ = ["Region", "RegionMap", "RegionError", "region_palette", "resize_labels",
+__all__ = ["Region", "RegionMap", "RegionError", "region_palette", "label_boundaries",
+           "resize_labels",
            "MAX_REGIONS", "SHAPE_TYPES"]
 
 #: Largest number of regions in a map: ids must fit the 16-bit label PNG.
@@ -298,15 +299,7 @@ class RegionMap:
         -------
         edges : ndarray, shape (H, W), dtype bool
         """
-        lab = self.labels
-        edges = np.zeros(lab.shape, dtype=bool)
-        vertical = lab[1:, :] != lab[:-1, :]
-        edges[1:, :] |= vertical
-        edges[:-1, :] |= vertical
-        horizontal = lab[:, 1:] != lab[:, :-1]
-        edges[:, 1:] |= horizontal
-        edges[:, :-1] |= horizontal
-        return edges
+        return label_boundaries(self.labels)
 
     def colored(self):
         """Visualisation with every pixel in its region's colour.
@@ -609,6 +602,30 @@ class RegionMap:
             resized = RegionMap(renumber[labels], regions)
             new_ids = np.where(present, renumber, -1).astype(np.int64)
         return (resized, new_ids) if return_ids else resized
+
+
+def label_boundaries(labels):
+    """Pixels of a label image with a 4-neighbour of another label.
+
+    Parameters
+    ----------
+    labels : (H, W) int ndarray
+        Not modified.
+
+    Returns
+    -------
+    edges : (H, W) bool ndarray
+        A boundary between two labels is marked on both sides.
+    """
+    labels = np.asarray(labels)
+    edges = np.zeros(labels.shape, dtype=bool)
+    vertical = labels[1:, :] != labels[:-1, :]
+    edges[1:, :] |= vertical
+    edges[:-1, :] |= vertical
+    horizontal = labels[:, 1:] != labels[:, :-1]
+    edges[:, 1:] |= horizontal
+    edges[:, :-1] |= horizontal
+    return edges
 
 
 def resize_labels(labels, shape):

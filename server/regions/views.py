@@ -43,6 +43,7 @@ __all__ = ["bp", "segmentation_resource"]
 bp = Blueprint("regions", __name__)
 
 _OVERLAY_ALPHA = 115          # ~0.45 of 255
+
 _STYLE_MAP_FIELDS = ("segmentation_id", "styles", "param", "max_size", "preset", "style",
                      "feather")
 
@@ -182,17 +183,25 @@ def get_segmentation_labels(image_id, seg_id):
 
 @bp.get("/images/<image_id>/segmentations/<seg_id>/overlay.png")
 def get_segmentation_overlay(image_id, seg_id):
-    from painter.imageio import encode_png
+    """The region picture the studio draws over the photo (scaled to it), at most
+    ``OVERLAY_MAX_SIZE`` px on its longest side: its work is bounded whatever the
+    photo's size (a 25 Mpx photo's full-size overlay took 3.5 s and 1.3 GB)."""
+    from painter.imageio import encode_png, resized_shape
+    from painter.regions import label_boundaries, resize_labels
 
     image = _owned_image(image_id)
     seg = owned_segmentation(image, seg_id)
     with decode_slot():
         region_map = load_region_map(get_db(), seg)
+        labels = region_map.labels
+        shape = resized_shape(labels.shape, current_app.config["OVERLAY_MAX_SIZE"])
+        if shape != labels.shape:
+            labels = resize_labels(labels, shape)
         # The palette in uint8, then indexed: the same bytes as colored() * 255 without
         # its float32 image (12 bytes a pixel; 300 MB at 25 Mpx).
         palette = np.array([r.color for r in region_map.regions], dtype=np.float32)
-        rgb = np.clip(np.rint(palette * 255), 0, 255).astype(np.uint8)[region_map.labels]
-        alpha = np.where(region_map.boundaries(), 255, _OVERLAY_ALPHA).astype(np.uint8)
+        rgb = np.clip(np.rint(palette * 255), 0, 255).astype(np.uint8)[labels]
+        alpha = np.where(label_boundaries(labels), 255, _OVERLAY_ALPHA).astype(np.uint8)
         png = encode_png(np.dstack([rgb, alpha]), compress_level=1)
     _, _, sha = read_blob(get_db(), seg.blob_id)
     return _png(png, etag=f"overlay-{sha}", filename=f"segmentation-{seg.id}-overlay.png")

@@ -151,6 +151,33 @@ def test_the_overlay_is_the_region_colours(client, astronaut_png):
     assert set(np.unique(overlay[..., 3]).tolist()) <= {115, 255}
 
 
+def test_the_overlay_of_a_large_photo_is_bounded_in_pixels(make_app, astronaut_png):
+    """Whatever the photo's size, the overlay is made at most OVERLAY_MAX_SIZE px long
+    (the studio draws it scaled over the photo): the same picture, nearest-neighbour
+    reduced, with the borders of the reduced labels."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from painter.regions import label_boundaries, resize_labels
+
+    client = make_app(OVERLAY_MAX_SIZE=41).test_client()
+    image = upload_ok(client, astronaut_png)
+    seg = client.post(f"/api/v1/images/{image['id']}/segmentations",
+                      json={"method": "slic", "granularity": 0.4}).get_json()
+    overlay = np.asarray(Image.open(io.BytesIO(client.get(seg["overlay_url"]).data)))
+    labels = np.asarray(Image.open(io.BytesIO(client.get(seg["labels_url"]).data)))
+    h, w = labels.shape
+    assert max(overlay.shape[:2]) == 41 and max(h, w) > 41
+    assert abs(overlay.shape[1] / overlay.shape[0] - w / h) < 0.03
+    small = resize_labels(labels.astype(np.int32), overlay.shape[:2])
+    palette = np.array([r["color"] for r in seg["regions"]], np.float32)
+    expected = np.clip(np.rint(palette * 255), 0, 255).astype(np.uint8)[small]
+    assert np.array_equal(overlay[..., :3], expected)
+    assert np.array_equal(overlay[..., 3] == 255, label_boundaries(small))
+
+
 # ------------------------------------------------------------ stroke budget
 def test_a_layered_painting_over_the_stroke_budget_is_refused_before_it_starts(make_app,
                                                                                astronaut_png):
