@@ -10,8 +10,15 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
+# After installing, compile the engine's numba kernels once (every painter paints a
+# small synthetic photo; cached next to the sources), so that the first painting
+# after `make serve` does not wait on compilation. A failure here only means the
+# kernels compile on first use.
 $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e '.[test]'
+	@echo "Compiling the engine's kernels (once; cached next to the sources)"
+	@OPENBLAS_NUM_THREADS=1 $(PY) -c 'from painter.painters.warmup import warm_up; warm_up()' \
+	  || echo "kernel warm-up failed: they will compile on first use"
 	touch $(STAMP)
 
 install: $(STAMP)
