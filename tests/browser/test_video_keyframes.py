@@ -134,7 +134,7 @@ def test_keyframes_with_a_region_and_an_element(page, clip):
     painting = _sent(requests, "/video-paintings")
     assert painting["max_size"] == 40 and painting["preset"] == "impressionist"
     _check_keyframes(painting["keyframes"], (H // 2, W // 2))
-    expect(page.locator("#video-links a")).to_have_count(2)
+    expect(page.locator("#video-links a")).to_have_count(3)      # MP4, WebM, PNG zip
     if page.locator("#player-frames").is_visible():
         page.wait_for_function("() => document.getElementById('player-image').naturalWidth === 40")
         first = page.locator("#player-image").get_attribute("src")
