@@ -203,7 +203,7 @@ def import_project(owner_id, data):
     Project
     """
     from painter.errors import ImageDecodeError, ImageTooLarge, UnsupportedImageFormat
-    from painter.imageio import normalize_upload
+    from painter.imageio import check_upload
     from painter.project import ProjectError, parse_project
     from painter.regions import RegionError, RegionMap
 
@@ -216,14 +216,17 @@ def import_project(owner_id, data):
     config = current_app.config
     try:
         with decode_slot():
-            png, width, height = normalize_upload(project.photo,
-                                                  max_pixels=config["MAX_IMAGE_PIXELS"],
-                                                  max_frames=config["MAX_IMAGE_FRAMES"])
+            # Checked as an upload is, and kept as it is (as uploads are): an
+            # exported import exports the same photo bytes again.
+            checked = check_upload(project.photo, max_pixels=config["MAX_IMAGE_PIXELS"],
+                                   max_frames=config["MAX_IMAGE_FRAMES"],
+                                   thumbnail_size=config["IMAGE_THUMBNAIL_SIZE"])
     except UnsupportedImageFormat as exc:
         raise ApiError(415, "unsupported_media_type", f"photo.data: {exc}",
                        field="photo.data") from None
     except (ImageTooLarge, ImageDecodeError) as exc:
         raise ApiError(422, "invalid_image", f"photo.data: {exc}", field="photo.data") from None
+    width, height = checked.width, checked.height
     if project.photo_size is not None and project.photo_size != (width, height):
         raise bad_value(f"'photo' says {project.photo_size[0]} x {project.photo_size[1]} px "
                         f"but the image is {width} x {height}.", "photo")
@@ -235,11 +238,18 @@ def import_project(owner_id, data):
                                                       max_pixels=config["MAX_IMAGE_PIXELS"])
         except (RegionError, ImageDecodeError, ImageTooLarge, UnsupportedImageFormat) as exc:
             raise bad_value(f"'regions.labels': {exc}", "regions.labels") from None
-    check_storage_quota(owner_id, len(png) + len(project.labels or b""))
+    photo = bytes(project.photo)
+    check_storage_quota(owner_id, len(photo) + len(checked.thumbnail)
+                        + len(project.labels or b""))
     ensure_owner(owner_id)
     db = get_db()
-    blob = store_blob(db, png, kind="upload", media_type="image/png")
-    image = Image(id=new_id(), owner_id=owner_id, blob_id=blob.id, width=width, height=height)
+    blob = store_blob(db, photo, kind="upload", media_type=checked.media_type)
+    thumbnail = store_blob(db, checked.thumbnail, kind="upload.thumbnail",
+                           media_type="image/jpeg")
+    db.flush()
+    image = Image(id=new_id(), owner_id=owner_id, blob_id=blob.id, width=width, height=height,
+                  thumbnail_blob_id=thumbnail.id,
+                  display_blob_id=blob.id if checked.browser_ready else None)
     db.add(image)
     document = copy.deepcopy(project.document)
     if region_map is not None:
