@@ -16,7 +16,8 @@ change to the preview on screen in Chromium.
 The load average is printed before and after; the numbers of a shared machine are noisy, compare runs
 made side by side.
 
-Run: ``.venv/bin/python bench/bench_preview.py [--size 320] [--runs 3] [--browser]``.
+Run: ``.venv/bin/python bench/bench_preview.py [--size 320] [--runs 3] [--browser]`` (``--quick``: a
+smoke run at small sizes, as ``make bench BENCH_ARGS=--quick`` and the tests do).
 """
 
 from __future__ import annotations
@@ -61,9 +62,13 @@ def _app():
                        "PREVIEW_WAIT": 120}, instance_path=tempfile.mkdtemp(prefix="bench-preview-"))
 
 
-def _cases():
+def _cases(quick=False):
     from painter.painters.registry import available_painters
 
+    if quick:                       # one preset of the layered painter, one other painter
+        yield "layered", "impressionist"
+        yield "segmentation", None
+        return
     for name, spec in available_painters().items():
         if spec.presets and name == "layered":
             for preset in spec.presets:
@@ -84,7 +89,7 @@ def bench_server(args):
     print(f"server: POST /api/v1/previews at {args.size} px for a painting of {args.max_size} px, median of "
           f"{args.runs} warm runs; load average {os.getloadavg()[0]:.2f}")
     print(f"{'painter':<14} {'preset':<30} " + " ".join(f"{label:>16}" for label in images))
-    for painter, preset in _cases():
+    for painter, preset in _cases(args.quick):
         row = []
         for image in images.values():
             body = {"image_id": image["id"], "painter": painter, "max_size": args.max_size,
@@ -158,7 +163,11 @@ def main():
     parser.add_argument("--browser", action="store_true")
     parser.add_argument("--changes", type=int, default=6)
     parser.add_argument("--no-server", action="store_true")
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke run: small sizes, one run, two painters, no browser")
     args = parser.parse_args()
+    if args.quick:
+        args.size, args.max_size, args.photo, args.runs, args.browser = 96, 192, 160, 1, False
     if not args.no_server:
         bench_server(args)
     if args.browser:
