@@ -134,25 +134,39 @@ def console():
 
 
 @pytest.fixture()
-def page(browser, live_server, console):
-    """A fresh browser context (a fresh anonymous session) on the live server.
+def new_page(browser, live_server, console):
+    """A factory of pages, each in a fresh browser context (a fresh anonymous session) on the live
+    server: ``new_page(**context_options)`` (Playwright's ``new_context`` options, e.g. a phone's
+    viewport; a 1440 x 900 desktop by default).
 
     Uncaught JavaScript errors and console errors fail the test (see ConsoleErrors for refusals a test
     causes on purpose).
     """
-    context = browser.new_context(base_url=live_server, viewport={"width": 1440, "height": 900},
-                                  accept_downloads=True)
-    context.set_default_timeout(30_000)
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.on("console", console.record)
+    contexts, errors = [], []
+
+    def make(**options):
+        options = {"viewport": {"width": 1440, "height": 900}, "accept_downloads": True, **options}
+        context = browser.new_context(base_url=live_server, **options)
+        contexts.append(context)
+        context.set_default_timeout(30_000)
+        page = context.new_page()
+        page.on("pageerror", lambda exc: errors.append(str(exc)))
+        page.on("console", console.record)
+        return page
+
     try:
-        yield page
+        yield make
     finally:
-        context.close()
+        for context in contexts:
+            context.close()
     assert not errors, f"JavaScript errors on the page: {errors}"
     assert not console.unexpected(), f"Errors in the browser console: {console.unexpected()}"
+
+
+@pytest.fixture()
+def page(new_page):
+    """A desktop page (:func:`new_page`'s default)."""
+    return new_page()
 
 
 @pytest.fixture(scope="module")

@@ -210,20 +210,9 @@ def _on_screen(page, selector):
 
 
 @pytest.fixture()
-def phone(browser, live_server, console):
-    context = browser.new_context(base_url=live_server, viewport={"width": 390, "height": 844},
-                                  device_scale_factor=2, is_mobile=True, has_touch=True)
-    context.set_default_timeout(30_000)
-    page = context.new_page()
-    errors = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.on("console", console.record)
-    try:
-        yield page
-    finally:
-        context.close()
-    assert not errors, errors
-    assert not console.unexpected(), console.unexpected()
+def phone(new_page):
+    return new_page(viewport={"width": 390, "height": 844}, device_scale_factor=2, is_mobile=True,
+                    has_touch=True)
 
 
 def test_phone_paint_bar_result_and_no_nested_scrolling(phone, astronaut_png):
