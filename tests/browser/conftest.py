@@ -11,6 +11,7 @@ binary or the Python package every browser test is skipped with the reason.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import threading
@@ -40,31 +41,26 @@ def _missing_browser():
     return None
 
 
-@pytest.fixture(scope="module")
-def live_server(tmp_path_factory):
-    """The real Painterly app on a free 127.0.0.1 port, with the embedded Celery worker.
-
-    Yields the base URL (no trailing slash). The instance folder (SQLite database, filesystem broker,
-    secret key) is a fresh temporary folder.
-    """
-    from werkzeug.serving import make_server
-
+def browser_app(instance):
+    """A Painterly app for a browser test, in the instance folder ``instance``; a developer's
+    ``PAINTERLY_*`` settings (database, broker) do not reach it."""
     from server import create_app
-    from server.db import database
-    from server.embedded import EmbeddedWorker
 
-    instance = tmp_path_factory.mktemp("instance")
     with pytest.MonkeyPatch.context() as env:
-        # A developer's PAINTERLY_DATABASE_URL or PAINTERLY_BROKER_URL must not reach the test app.
         for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
             env.delenv(key)
-        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
-                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
-    # Paint one preset thumbnail first: the engine's JIT compilation (seconds on a fresh checkout) then
-    # happens here, not while the page waits on an upload behind the gallery's thumbnail requests.
-    warm = app.test_client().get(f"/api/v1/presets/{WARM_PRESET}/thumbnail.png")
-    assert warm.status_code == 200, warm.get_data(as_text=True)[:500]
-    worker = EmbeddedWorker(app, concurrency=2).start()
+        return create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
+                                       "THUMBNAIL_SIZE": 64}, instance_path=instance)
+
+
+@contextlib.contextmanager
+def serving(app):
+    """Serve ``app`` on a free 127.0.0.1 port in a thread; yields the base URL (no trailing
+    slash). On exit the server stops and the app's database is disposed of."""
+    from werkzeug.serving import make_server
+
+    from server.db import database
+
     httpd = make_server("127.0.0.1", 0, app, threaded=True)
     thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
     thread.start()
@@ -73,8 +69,37 @@ def live_server(tmp_path_factory):
     finally:
         httpd.shutdown()
         thread.join(10)
-        worker.stop(timeout=10)
         database(app).dispose()
+
+
+@pytest.fixture(scope="module")
+def app_kit():
+    """:func:`browser_app` and :func:`serving`, for a test module that serves an app of its own."""
+    import types
+
+    return types.SimpleNamespace(app=browser_app, serving=serving)
+
+
+@pytest.fixture(scope="module")
+def live_server(tmp_path_factory):
+    """The real Painterly app on a free 127.0.0.1 port, with the embedded Celery worker.
+
+    Yields the base URL (no trailing slash). The instance folder (SQLite database, filesystem broker,
+    secret key) is a fresh temporary folder.
+    """
+    from server.embedded import EmbeddedWorker
+
+    app = browser_app(tmp_path_factory.mktemp("instance"))
+    # Paint one preset thumbnail first: the engine's JIT compilation (seconds on a fresh checkout) then
+    # happens here, not while the page waits on an upload behind the gallery's thumbnail requests.
+    warm = app.test_client().get(f"/api/v1/presets/{WARM_PRESET}/thumbnail.png")
+    assert warm.status_code == 200, warm.get_data(as_text=True)[:500]
+    worker = EmbeddedWorker(app, concurrency=2).start()
+    with serving(app) as url:
+        try:
+            yield url
+        finally:
+            worker.stop(timeout=10)
 
 
 @pytest.fixture(scope="module")

@@ -2,40 +2,25 @@
 
 from __future__ import annotations
 
-import os
 import threading
 
 import pytest
 
 
 @pytest.fixture(scope="module")
-def warming(tmp_path_factory):
+def warming(tmp_path_factory, app_kit):
     """A live app whose warm-up is held until the test releases it; yields (url, release)."""
-    from werkzeug.serving import make_server
-
-    from server import create_app
-    from server.db import database
     from server.warmup import start_warmup
 
-    instance = tmp_path_factory.mktemp("instance")
-    with pytest.MonkeyPatch.context() as env:
-        for key in [k for k in os.environ if k.startswith("PAINTERLY_")]:
-            env.delenv(key)
-        app = create_app(test_config={"TESTING": True, "SECRET_KEY": "browser-test",
-                                      "THUMBNAIL_SIZE": 64}, instance_path=instance)
+    app = app_kit.app(tmp_path_factory.mktemp("instance"))
     release = threading.Event()
     warmup = start_warmup(app, painters=[], after=lambda: release.wait(120))
-    httpd = make_server("127.0.0.1", 0, app, threaded=True)
-    thread = threading.Thread(target=httpd.serve_forever, name="painterly-test-http", daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{httpd.server_port}", release
-    finally:
-        release.set()
-        warmup.wait(30)
-        httpd.shutdown()
-        thread.join(10)
-        database(app).dispose()
+    with app_kit.serving(app) as url:
+        try:
+            yield url, release
+        finally:
+            release.set()
+            warmup.wait(30)
 
 
 def test_the_warming_up_hint_shows_until_the_engine_is_ready(browser, warming):
